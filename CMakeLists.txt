@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.25)
+project(fogbot VERSION 0.1.0 LANGUAGES C CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(FOGBOT_WERROR "Treat warnings as errors" OFF)
+option(FOGBOT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FOGBOT_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+option(FOGBOT_TESTS "Build the tests" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(warnings)
+include(sanitizers)
+include(dependencies)
+
+if(FOGBOT_TESTS)
+  enable_testing()
+  include(GoogleTest)
+endif()
+
+# Every area owns its folder and its own CMakeLists.txt; the order is the dependency order.
+foreach(area protocol edge_agent/core sim/camera sim sim/network server/vision server/ibvs console/core
+             protocol/transport edge_agent server console scenario)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/${area}/CMakeLists.txt)
+    add_subdirectory(${area})
+  endif()
+endforeach()
+
+if(FOGBOT_TESTS)
+  add_subdirectory(tests)
+endif()
+if(EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,51 @@
+# Imported targets for the Debian 12 packages that scripts/deps.sh installs. Each area links only the
+# ones it needs, so pure libraries never see Asio, OpenCV, ODE or ncurses headers.
+find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)
+
+pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
+add_library(fogbot::sodium ALIAS PkgConfig::SODIUM)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+find_package(Boost 1.74 REQUIRED)
+add_library(fogbot_asio INTERFACE)
+add_library(fogbot::asio ALIAS fogbot_asio)
+target_link_libraries(fogbot_asio INTERFACE Boost::boost Threads::Threads)
+target_compile_definitions(fogbot_asio INTERFACE BOOST_ASIO_NO_DEPRECATED)
+
+# Debian's per-module OpenCV packages ship no CMake config (only the umbrella libopencv-dev does, and it
+# pulls in every module), so the four modules we use are found by hand as fogbot::opencv.
+find_path(FOGBOT_OPENCV_INCLUDE opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+add_library(fogbot_opencv INTERFACE)
+add_library(fogbot::opencv ALIAS fogbot_opencv)
+target_include_directories(fogbot_opencv SYSTEM INTERFACE ${FOGBOT_OPENCV_INCLUDE})
+foreach(module core imgproc imgcodecs videoio)
+  find_library(FOGBOT_OPENCV_${module} opencv_${module} REQUIRED)
+  target_link_libraries(fogbot_opencv INTERFACE ${FOGBOT_OPENCV_${module}})
+endforeach()
+
+pkg_check_modules(APRILTAG REQUIRED IMPORTED_TARGET apriltag)
+add_library(fogbot::apriltag ALIAS PkgConfig::APRILTAG)
+
+pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
+add_library(fogbot::ode ALIAS PkgConfig::ODE)
+
+set(CURSES_NEED_NCURSES TRUE)
+find_package(Curses REQUIRED)
+add_library(fogbot_curses INTERFACE)
+add_library(fogbot::curses ALIAS fogbot_curses)
+target_include_directories(fogbot_curses SYSTEM INTERFACE ${CURSES_INCLUDE_DIRS})
+target_link_libraries(fogbot_curses INTERFACE ${CURSES_LIBRARIES})
+
+if(FOGBOT_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+
+# All fogbot code includes by path from the repository root: #include "protocol/codec.hpp".
+add_library(fogbot_root_include INTERFACE)
+add_library(fogbot::root_include ALIAS fogbot_root_include)
+target_include_directories(fogbot_root_include INTERFACE ${PROJECT_SOURCE_DIR})
+
+find_package(nlohmann_json 3.10 REQUIRED)
+add_library(fogbot::json ALIAS nlohmann_json::nlohmann_json)
