@@ -14,6 +14,9 @@ option(FOGBOT_WERROR "Treat warnings as errors" OFF)
 option(FOGBOT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FOGBOT_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(FOGBOT_TESTS "Build the tests" ON)
+# A developer building one area while others are mid-edit can restrict the build, e.g.
+# -DFOGBOT_AREAS="protocol;edge_agent/core". Test areas use the same names.
+set(FOGBOT_AREAS "all" CACHE STRING "Areas to build: all, or a list of area folders")
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(warnings)
@@ -28,7 +31,7 @@ endif()
 # Every area owns its folder and its own CMakeLists.txt; the order is the dependency order.
 foreach(area protocol edge_agent/core sim/camera sim sim/network server/vision server/ibvs console/core
              protocol/transport edge_agent server console scenario)
-  if(EXISTS ${PROJECT_SOURCE_DIR}/${area}/CMakeLists.txt)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/${area}/CMakeLists.txt AND (FOGBOT_AREAS STREQUAL "all" OR area IN_LIST FOGBOT_AREAS))
     add_subdirectory(${area})
   endif()
 endforeach()
@@ -36,6 +39,6 @@ endforeach()
 if(FOGBOT_TESTS)
   add_subdirectory(tests)
 endif()
-if(EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
+if(EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt AND (FOGBOT_AREAS STREQUAL "all" OR "bench" IN_LIST FOGBOT_AREAS))
   add_subdirectory(bench)
 endif()

@@ -12,7 +12,8 @@ find_package(Boost 1.74 REQUIRED)
 add_library(fogbot_asio INTERFACE)
 add_library(fogbot::asio ALIAS fogbot_asio)
 target_link_libraries(fogbot_asio INTERFACE Boost::boost Threads::Threads)
-target_compile_definitions(fogbot_asio INTERFACE BOOST_ASIO_NO_DEPRECATED)
+# Boost 1.74 awaitable.hpp misses <utility> under GCC 12 in C++20; fogbot uses no coroutines.
+target_compile_definitions(fogbot_asio INTERFACE BOOST_ASIO_NO_DEPRECATED BOOST_ASIO_DISABLE_CO_AWAIT)
 
 # Debian's per-module OpenCV packages ship no CMake config (only the umbrella libopencv-dev does, and it
 # pulls in every module), so the four modules we use are found by hand as fogbot::opencv.

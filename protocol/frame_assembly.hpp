@@ -1,0 +1,79 @@
+#pragma once
+// Camera frames as JPEG fragments: splitting a frame into datagram-sized fragments, and reassembling
+// them with bounded buffers. Incomplete frames are evicted when newer ones complete or when they age
+// out; outdated fragments are dropped: the newest frame wins, so latency never builds up. Pure.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "protocol/messages.hpp"
+
+namespace fogbot::protocol {
+
+/// The largest fragment payload that fits one datagram with its fragment fields.
+inline constexpr std::size_t kMaxFragmentDataBytes = kMaxPayloadBytes - 29;  // 29 bytes of fragment fields
+
+struct FrameInfo {
+  std::uint32_t frame_id = 0;
+  std::int64_t capture_time_us = 0;
+  std::uint16_t width_px = 0;
+  std::uint16_t height_px = 0;
+};
+
+/// How many fragments a frame of `bytes` needs (0 when it is empty).
+std::size_t fragment_count(std::size_t bytes, std::size_t max_data = kMaxFragmentDataBytes);
+/// Fragment `index` of `jpeg`; its data views `jpeg`.
+FrameFragment make_fragment(const FrameInfo& info, std::span<const std::uint8_t> jpeg, std::uint16_t index,
+                            std::size_t max_data = kMaxFragmentDataBytes);
+
+struct AssemblerConfig {
+  std::size_t slots = 3;                     // frames in flight at once
+  std::size_t max_frame_bytes = 256 * 1024;  // bigger frames are rejected
+  std::uint16_t max_fragments = 256;
+  std::int64_t max_age_us = 1'000'000;       // an incomplete frame older than this is dropped
+};
+
+class FrameAssembler {
+ public:
+  enum class Result : std::uint8_t { incomplete, complete, duplicate, outdated, inconsistent, too_large };
+  struct Stats {
+    std::uint64_t fragments = 0, completed = 0, evicted_incomplete = 0, outdated = 0, duplicates = 0,
+                  inconsistent = 0, too_large = 0;
+  };
+  struct Frame {
+    FrameInfo info;
+    std::span<const std::uint8_t> bytes;  // valid until the next add() that completes a frame
+  };
+
+  explicit FrameAssembler(const AssemblerConfig& config);  // throws std::invalid_argument
+
+  Result add(const FrameFragment& fragment, std::int64_t now_us);
+  /// The frame the last `complete` result assembled.
+  [[nodiscard]] Frame frame() const { return Frame{completed_info_, completed_}; }
+  [[nodiscard]] const Stats& stats() const { return stats_; }
+
+ private:
+  struct Slot {
+    bool used = false;
+    FrameInfo info;
+    std::uint16_t count = 0;
+    std::uint32_t total_bytes = 0;
+    std::uint32_t received_bytes = 0;
+    std::uint16_t received = 0;
+    std::int64_t first_seen_us = 0;
+    std::vector<std::uint8_t> data;
+    std::vector<bool> got;
+  };
+  [[nodiscard]] bool is_outdated(std::uint32_t frame_id) const;
+  Slot& slot_for(const FrameFragment& fragment, std::int64_t now_us);
+
+  AssemblerConfig config_;
+  std::vector<Slot> slots_;
+  bool have_completed_ = false;
+  std::uint32_t last_completed_id_ = 0;
+  FrameInfo completed_info_;
+  std::vector<std::uint8_t> completed_;
+  Stats stats_;
+};
+
+}  // namespace fogbot::protocol

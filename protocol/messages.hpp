@@ -1,0 +1,288 @@
+#pragma once
+// The fogbot message set (protocol version 1). docs/protocol.md documents every byte; the golden
+// vectors in tests/protocol/golden_test.cpp pin it so that a format change is deliberate.
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <variant>
+
+namespace fogbot::protocol {
+
+inline constexpr std::uint16_t kMagic = 0x4246;  // bytes 'F' 'B' on the wire
+inline constexpr std::uint8_t kVersion = 1;
+inline constexpr std::size_t kMaxDatagramBytes = 1200;  // no IP fragmentation on cellular paths
+inline constexpr std::size_t kHeaderBytes = 26;
+inline constexpr std::size_t kTagBytes = 32;  // HMAC-SHA-512/256 (libsodium crypto_auth)
+inline constexpr std::size_t kMaxPayloadBytes = kMaxDatagramBytes - kHeaderBytes - kTagBytes;
+inline constexpr std::size_t kMaxTagsPerFrame = 8;
+inline constexpr std::size_t kMaxTextBytes = 96;
+
+enum class MessageType : std::uint8_t {
+  hello = 1,
+  hello_ack = 2,
+  drive = 3,
+  stop = 4,
+  estop = 5,
+  estop_release = 6,
+  arm = 7,
+  mode = 8,
+  telemetry = 9,
+  detections = 10,
+  frame_fragment = 11,
+  ping = 12,
+  pong = 13,
+  pickup_status = 14,
+  event = 15,
+  balancer_command = 16,
+  balancer_state = 17,
+};
+const char* to_string(MessageType type);
+
+/// Which stream a command belongs to. The edge keeps liveness and sequence state per source.
+enum class CommandSource : std::uint8_t { teleop = 0, pickup = 1 };
+
+enum class PeerRole : std::uint8_t { robot = 1, operator_console = 2, server = 3, low_level = 4 };
+
+/// Registers a robot or operator with the server (and the edge with an external low-level controller).
+struct Hello {
+  PeerRole role = PeerRole::robot;
+  std::uint32_t robot_id = 0;  // operators: the robot to drive; robots: 0
+  std::string name;            // at most 32 bytes, for logs
+  bool operator==(const Hello&) const = default;
+};
+
+enum class HelloResult : std::uint8_t { accepted = 0, not_allowed = 1, robot_unknown = 2, full = 3 };
+struct HelloAck {
+  HelloResult result = HelloResult::accepted;
+  std::uint32_t peer_id = 0;  // the robot an operator is bound to, or the operator driving a robot
+  std::uint32_t session_timeout_ms = 0;
+  bool operator==(const HelloAck&) const = default;
+};
+
+/// A velocity command. origin_seq/origin_time_us are set by the command's author (operator or the
+/// server's pickup controller); the relay keeps origin_seq and rewrites origin_time_us into its own
+/// clock, so that the edge can judge the command's age end to end.
+struct Drive {
+  CommandSource source = CommandSource::teleop;
+  bool deadman = false;
+  std::uint16_t ttl_ms = 0;
+  float linear_mps = 0;
+  float yaw_rate_radps = 0;
+  float height_rate_mps = 0;
+  std::uint64_t origin_seq = 0;
+  std::int64_t origin_time_us = 0;
+  bool operator==(const Drive&) const = default;
+};
+
+/// An explicit stop; senders send several copies, the edge acts on the first.
+struct Stop {
+  CommandSource source = CommandSource::teleop;
+  std::uint8_t copy = 0;
+  std::uint64_t origin_seq = 0;
+  std::int64_t origin_time_us = 0;
+  bool operator==(const Stop&) const = default;
+};
+
+/// Latching emergency stop, and its explicit release.
+struct EStop {
+  std::uint8_t copy = 0;
+  std::int64_t origin_time_us = 0;
+  bool operator==(const EStop&) const = default;
+};
+struct EStopRelease {
+  std::uint8_t copy = 0;
+  std::int64_t origin_time_us = 0;
+  bool operator==(const EStopRelease&) const = default;
+};
+
+enum class ArmActionKind : std::uint8_t { grasp = 1, release = 2, clap = 3, disco = 4 };
+struct Arm {
+  ArmActionKind action = ArmActionKind::grasp;
+  std::uint64_t origin_seq = 0;
+  bool operator==(const Arm&) const = default;
+};
+
+enum class ModeKind : std::uint8_t { teleop = 1, start_pickup = 2, cancel_pickup = 3 };
+struct Mode {
+  ModeKind mode = ModeKind::teleop;
+  std::int32_t tag_id = -1;  // -1: any tag
+  std::uint64_t origin_seq = 0;
+  bool operator==(const Mode&) const = default;
+};
+
+/// Counters of one command source at the edge.
+struct SourceLink {
+  float window_ms = 0;
+  std::uint32_t received = 0;
+  std::uint32_t lost = 0;
+  std::uint32_t reordered = 0;
+  std::uint32_t duplicated = 0;
+  std::uint32_t stale = 0;
+  bool operator==(const SourceLink&) const = default;
+};
+
+/// The robot's state, its liveness state and its link statistics; edge -> server -> operator, 20 Hz.
+struct Telemetry {
+  std::int64_t robot_time_us = 0;
+  std::uint8_t liveness_state = 0;  // fogbot::edge::LivenessState
+  std::uint8_t active_source = 0xFF;  // CommandSource, 0xFF: none
+  bool estopped = false;
+  bool fell = false;
+  bool pickup_active = false;
+  std::uint8_t arm_phase = 0;
+  bool box_grasped = false;
+  float linear_mps = 0;
+  float yaw_rate_radps = 0;
+  float height_m = 0;
+  float lean_rad = 0;
+  float pitch_rad = 0;
+  float odom_x_m = 0;
+  float odom_y_m = 0;
+  float odom_heading_rad = 0;
+  float setpoint_linear_mps = 0;
+  float setpoint_yaw_rate_radps = 0;
+  SourceLink teleop;
+  SourceLink pickup;
+  std::uint32_t rejected = 0;  // datagrams the edge rejected (all reasons)
+  bool operator==(const Telemetry&) const = default;
+};
+
+struct TagObservation {
+  std::int32_t id = 0;
+  std::array<float, 8> corners_px{};  // x0 y0 x1 y1 x2 y2 x3 y3, OpenCV pixel-centre convention
+  float centre_x_px = 0;
+  float centre_y_px = 0;
+  float size_px = 0;
+  float decision_margin = 0;
+  bool operator==(const TagObservation&) const = default;
+};
+
+/// AprilTag detections of one camera frame; server -> operator.
+struct Detections {
+  std::uint32_t frame_id = 0;
+  std::int64_t capture_time_us = 0;  // robot clock
+  std::uint16_t width_px = 0;
+  std::uint16_t height_px = 0;
+  float detect_ms = 0;
+  std::uint8_t count = 0;
+  std::array<TagObservation, kMaxTagsPerFrame> tags{};
+  bool operator==(const Detections&) const = default;
+};
+
+enum class FrameEncoding : std::uint8_t { jpeg = 1 };
+
+/// One fragment of a JPEG camera frame. `data` views the datagram buffer it was decoded from.
+struct FrameFragment {
+  std::uint32_t frame_id = 0;
+  std::int64_t capture_time_us = 0;
+  std::uint16_t width_px = 0;
+  std::uint16_t height_px = 0;
+  FrameEncoding encoding = FrameEncoding::jpeg;
+  std::uint16_t index = 0;
+  std::uint16_t count = 0;
+  std::uint32_t offset = 0;
+  std::uint32_t total_bytes = 0;
+  std::span<const std::uint8_t> data;
+  bool operator==(const FrameFragment& o) const;
+};
+
+/// Round-trip time and clock offset: the ping's send time is its header time.
+struct Ping {
+  std::uint32_t ping_id = 0;
+  bool operator==(const Ping&) const = default;
+};
+/// Echoes the ping's header send time and the time it was received; the pong's header time is its
+/// send time (NTP's t0, t1 and t2; the receiver of the pong takes t3).
+struct Pong {
+  std::uint32_t ping_id = 0;
+  std::int64_t ping_send_time_us = 0;
+  std::int64_t ping_recv_time_us = 0;
+  bool operator==(const Pong&) const = default;
+};
+
+/// The cloud controller's pickup state; server -> operator.
+struct PickupStatus {
+  std::uint8_t phase = 0;  // fogbot::server::ibvs::Phase
+  std::uint8_t retries = 0;
+  std::int32_t tag_id = -1;
+  float size_px = 0;
+  float target_size_px = 0;
+  float error_x_px = 0;
+  float error_y_px = 0;
+  float lambda_per_s = 0;
+  float elapsed_s = 0;
+  float round_trip_ms = 0;
+  std::string reason;  // at most kMaxTextBytes
+  bool operator==(const PickupStatus&) const = default;
+};
+
+enum class EventCode : std::uint16_t {
+  info = 0,
+  pickup_cancelled_by_operator = 1,
+  estop_latched = 2,
+  estop_released = 3,
+  link_lost = 4,
+  link_restored = 5,
+  window_expired = 6,
+  stop_received = 7,
+  pickup_started = 8,
+  pickup_succeeded = 9,
+  pickup_failed = 10,
+  robot_fell = 11,
+  session_expired = 12,
+};
+struct Event {
+  EventCode code = EventCode::info;
+  std::string text;  // at most kMaxTextBytes
+  bool operator==(const Event&) const = default;
+};
+
+/// Edge -> external low-level controller (the robot's own computer, or fogbot-sim --serve), 200 Hz.
+struct BalancerCommand {
+  float linear_mps = 0;
+  float yaw_rate_radps = 0;
+  float height_m = 0;
+  std::uint8_t arm_action = 0;  // 0 none, else ArmActionKind
+  std::uint32_t arm_seq = 0;    // increments with each new arm request, so repeats are idempotent
+  bool operator==(const BalancerCommand&) const = default;
+};
+
+/// External low-level controller -> edge: what the robot's sensors and controller report, 200 Hz.
+struct BalancerState {
+  std::int64_t robot_time_us = 0;
+  float linear_mps = 0;
+  float yaw_rate_radps = 0;
+  float height_m = 0;
+  float lean_rad = 0;
+  float pitch_rad = 0;
+  float odom_x_m = 0;
+  float odom_y_m = 0;
+  float odom_heading_rad = 0;
+  bool fell = false;
+  std::uint8_t arm_phase = 0;
+  bool box_grasped = false;
+  bool operator==(const BalancerState&) const = default;
+};
+
+using Message = std::variant<Hello, HelloAck, Drive, Stop, EStop, EStopRelease, Arm, Mode, Telemetry,
+                             Detections, FrameFragment, Ping, Pong, PickupStatus, Event,
+                             BalancerCommand, BalancerState>;
+
+MessageType type_of(const Message& message);
+
+/// The fixed header in front of every payload.
+struct Header {
+  MessageType type = MessageType::hello;
+  std::uint32_t sender_id = 0;
+  std::uint64_t seq = 0;
+  std::int64_t send_time_us = 0;  // the sender's monotonic clock
+  bool operator==(const Header&) const = default;
+};
+
+struct Packet {
+  Header header;
+  Message message;
+};
+
+}  // namespace fogbot::protocol

@@ -1,0 +1,91 @@
+#include "protocol/transport/endpoint.hpp"
+
+#include <stdexcept>
+
+namespace fogbot::transport {
+
+udp::endpoint parse_endpoint(const std::string& text) {
+  const auto colon = text.rfind(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 == text.size()) {
+    throw std::invalid_argument("address '" + text + "' is not HOST:PORT");
+  }
+  std::string host = text.substr(0, colon);
+  if (host.size() > 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
+  const std::string port_text = text.substr(colon + 1);
+  std::size_t used = 0;
+  unsigned long port = 0;
+  try {
+    port = std::stoul(port_text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != port_text.size() || port > 65535) throw std::invalid_argument("bad port in '" + text + "'");
+  if (host == "localhost") host = "127.0.0.1";
+  boost::system::error_code ec;
+  const auto address = asio::ip::make_address(host, ec);
+  if (ec) throw std::invalid_argument("bad address '" + host + "' in '" + text + "' (a numeric address is needed)");
+  return {address, static_cast<unsigned short>(port)};
+}
+
+std::string to_string(const udp::endpoint& endpoint) {
+  return endpoint.address().to_string() + ":" + std::to_string(endpoint.port());
+}
+
+Endpoint::Endpoint(asio::io_context& io, const udp::endpoint& bind, const protocol::Keyring& receive_keys,
+                   std::uint32_t own_id, Handler on_packet, RejectHandler on_reject)
+    : socket_(io, bind.protocol()),
+      receiver_(receive_keys),
+      sequencer_(own_id, wall_us()),
+      on_packet_(std::move(on_packet)),
+      on_reject_(std::move(on_reject)) {
+  // A large receive buffer: bursts of camera fragments must not be lost in the kernel (ANCHORS.md).
+  boost::system::error_code ignored;
+  socket_.set_option(asio::socket_base::receive_buffer_size(4 * 1024 * 1024), ignored);
+  socket_.bind(bind);
+  do_receive();
+}
+
+void Endpoint::do_receive() {
+  socket_.async_receive_from(asio::buffer(rx_buffer_), from_, [this](boost::system::error_code ec, std::size_t n) {
+    if (ec == asio::error::operation_aborted) return;
+    if (!ec) {
+      auto result = receiver_.accept(std::span<const std::uint8_t>(rx_buffer_.data(), n));
+      if (result.ok()) {
+        if (on_packet_) on_packet_(result.packet, from_);
+      } else if (on_reject_) {
+        on_reject_(result.reject, from_);
+      }
+    }
+    // Errors such as ICMP port unreachable on a connected peer are not fatal for a UDP server.
+    do_receive();
+  });
+}
+
+bool Endpoint::send(const udp::endpoint& to, const protocol::Key& key, const protocol::Message& message) {
+  const protocol::Header header = sequencer_.next(now_us());
+  const std::size_t n = protocol::encode(header, message, key, tx_buffer_);
+  if (n == 0) {
+    ++send_errors_;
+    return false;
+  }
+  boost::system::error_code ec;
+  socket_.send_to(asio::buffer(tx_buffer_.data(), n), to, 0, ec);
+  if (ec) {
+    ++send_errors_;
+    return false;
+  }
+  ++sent_;
+  return true;
+}
+
+void Endpoint::send_raw(const udp::endpoint& to, std::span<const std::uint8_t> bytes) {
+  boost::system::error_code ec;
+  socket_.send_to(asio::buffer(bytes.data(), bytes.size()), to, 0, ec);
+}
+
+void Endpoint::close() {
+  boost::system::error_code ignored;
+  socket_.close(ignored);
+}
+
+}  // namespace fogbot::transport

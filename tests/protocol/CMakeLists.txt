@@ -1,0 +1,13 @@
+fogbot_add_test(protocol_test
+  SOURCES codec_test.cpp replay_window_test.cpp clock_sync_test.cpp frame_assembly_test.cpp keys_test.cpp flags_test.cpp
+          golden_test.cpp
+  LIBS fogbot::protocol fogbot::sodium)
+target_compile_definitions(protocol_test PRIVATE FOGBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# A bounded libFuzzer run of the decoder (clang is on the machine; skipped without it).
+find_program(FOGBOT_CLANGXX clang++)
+if(FOGBOT_CLANGXX)
+  add_test(NAME protocol_decode_fuzz
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_run.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR} 60)
+  set_tests_properties(protocol_decode_fuzz PROPERTIES LABELS fuzz TIMEOUT 600)
+endif()

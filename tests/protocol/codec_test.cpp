@@ -1,0 +1,273 @@
+#include <gtest/gtest.h>
+#include <sodium.h>
+
+#include <cmath>
+#include <limits>
+
+#include "protocol/codec.hpp"
+#include "protocol/frame_assembly.hpp"
+#include "protocol/wire.hpp"
+#include "tests/protocol/test_support.hpp"
+
+namespace fogbot::protocol {
+namespace {
+
+using test::encode_vec;
+using test::fixed_key;
+using test::ring_with;
+
+constexpr std::uint32_t kSender = 42;
+
+Header header(std::uint64_t seq = 7) { return Header{MessageType::hello, kSender, seq, 123456789}; }
+
+std::vector<Message> one_of_each() {
+  Telemetry t;
+  t.robot_time_us = 5'000'000;
+  t.liveness_state = 1;
+  t.active_source = 0;
+  t.estopped = true;
+  t.box_grasped = true;
+  t.linear_mps = 0.25f;
+  t.lean_rad = -0.01f;
+  t.teleop = SourceLink{41.5f, 100, 2, 1, 0, 3};
+  t.rejected = 9;
+  Detections d;
+  d.frame_id = 77;
+  d.capture_time_us = 999;
+  d.width_px = 640;
+  d.height_px = 480;
+  d.detect_ms = 4.5f;
+  d.count = 2;
+  d.tags[0].id = 3;
+  d.tags[0].corners_px = {1, 2, 3, 4, 5, 6, 7, 8};
+  d.tags[1].id = 11;
+  d.tags[1].size_px = 192.0f;
+  static const std::vector<std::uint8_t> jpeg(300, 0xAB);
+  FrameFragment f;
+  f.frame_id = 5;
+  f.capture_time_us = 1000;
+  f.width_px = 640;
+  f.height_px = 480;
+  f.index = 1;
+  f.count = 3;
+  f.offset = 300;
+  f.total_bytes = 900;
+  f.data = jpeg;
+  PickupStatus p;
+  p.phase = 2;
+  p.tag_id = 0;
+  p.size_px = 150;
+  p.target_size_px = 192;
+  p.reason = "aligning height";
+  return {Hello{PeerRole::operator_console, 1001, "op-1"},
+          HelloAck{HelloResult::accepted, 1001, 3000},
+          Drive{CommandSource::teleop, true, 300, 0.4f, -0.5f, 0.01f, 99, -5},
+          Stop{CommandSource::pickup, 2, 100, 12345},
+          EStop{1, 77},
+          EStopRelease{0, 78},
+          Arm{ArmActionKind::disco, 4},
+          Mode{ModeKind::start_pickup, -1, 8},
+          t,
+          d,
+          f,
+          Ping{17},
+          Pong{17, 100, 250},
+          p,
+          Event{EventCode::pickup_cancelled_by_operator, "operator drove"},
+          BalancerCommand{0.1f, 0.2f, 0.45f, 1, 3},
+          BalancerState{10, 0.1f, 0.0f, 0.45f, 0.02f, 0.01f, 1.0f, 2.0f, 0.5f, false, 2, true}};
+}
+
+TEST(Codec, EveryMessageRoundTrips) {
+  const Key key = fixed_key();
+  const Keyring ring = ring_with(kSender, key);
+  const auto messages = one_of_each();
+  // 17 message types, one of each, in MessageType order.
+  ASSERT_EQ(messages.size(), 17u);
+  for (std::size_t i = 0; i < messages.size(); ++i) {
+    const auto bytes = encode_vec(header(), messages[i], key);
+    ASSERT_GT(bytes.size(), kHeaderBytes + kTagBytes) << i;
+    ASSERT_LE(bytes.size(), kMaxDatagramBytes);
+    const DecodeResult r = decode(bytes, ring);
+    ASSERT_TRUE(r.ok()) << "message " << i << ": " << to_string(r.reject);
+    EXPECT_EQ(static_cast<std::size_t>(r.packet.header.type), i + 1);
+    EXPECT_EQ(r.packet.header.sender_id, kSender);
+    EXPECT_EQ(r.packet.header.seq, 7u);
+    EXPECT_EQ(r.packet.header.send_time_us, 123456789);
+    EXPECT_TRUE(r.packet.message == messages[i]) << "message " << i;
+  }
+}
+
+TEST(Codec, HeaderIsLittleEndianAtDocumentedOffsets) {
+  const auto bytes = encode_vec(Header{MessageType::hello, 0x01020304, 0x1122334455667788ull, 0x0A0B}, Ping{1},
+                                fixed_key());
+  // magic 0x4246 -> 46 42; version 1; type ping = 12; sender 04 03 02 01; seq 88 77 ... 11.
+  EXPECT_EQ(bytes[0], 0x46);
+  EXPECT_EQ(bytes[1], 0x42);
+  EXPECT_EQ(bytes[2], 1);
+  EXPECT_EQ(bytes[3], 12);
+  EXPECT_EQ(bytes[4], 0x04);
+  EXPECT_EQ(bytes[7], 0x01);
+  EXPECT_EQ(bytes[8], 0x88);
+  EXPECT_EQ(bytes[15], 0x11);
+  EXPECT_EQ(bytes[16], 0x0B);
+  EXPECT_EQ(bytes[17], 0x0A);
+  // payload length 4 (the ping id) at offset 24; datagram = 26 + 4 + 32 = 62 bytes.
+  EXPECT_EQ(bytes[24], 4);
+  EXPECT_EQ(bytes[25], 0);
+  EXPECT_EQ(bytes.size(), 62u);
+}
+
+TEST(Codec, LargestFragmentFitsOneDatagram) {
+  std::vector<std::uint8_t> data(kMaxFragmentDataBytes, 1);
+  FrameFragment f;
+  f.count = 1;
+  f.total_bytes = static_cast<std::uint32_t>(data.size());
+  f.data = data;
+  auto bytes = encode_vec(header(), f, fixed_key());
+  // 26 header + (29 fragment fields + 1113 data) + 32 tag = 1200 bytes exactly.
+  EXPECT_EQ(bytes.size(), kMaxDatagramBytes);
+  std::vector<std::uint8_t> too_big(data.size() + 1, 1);
+  f.data = too_big;
+  f.total_bytes = static_cast<std::uint32_t>(too_big.size());
+  std::vector<std::uint8_t> out(kMaxDatagramBytes);
+  EXPECT_EQ(encode(header(), f, fixed_key(), out), 0u);
+}
+
+class Rejects : public ::testing::Test {
+ protected:
+  Key key = fixed_key();
+  Keyring ring = ring_with(kSender, key);
+  std::vector<std::uint8_t> good = encode_vec(header(), Drive{CommandSource::teleop, true, 300, 0.3f, 0, 0, 1, 2}, key);
+
+  Reject verdict(const std::vector<std::uint8_t>& bytes) { return decode(bytes, ring).reject; }
+  /// Re-signs a tampered datagram so that the check under test, not the tag, rejects it.
+  std::vector<std::uint8_t> resign(std::vector<std::uint8_t> bytes) {
+    const std::size_t signed_len = bytes.size() - kTagBytes;
+    crypto_auth_hmac(bytes, signed_len);
+    return bytes;
+  }
+  void crypto_auth_hmac(std::vector<std::uint8_t>& bytes, std::size_t signed_len) {
+    crypto_auth(bytes.data() + signed_len, bytes.data(), signed_len, key.bytes.data());
+  }
+};
+
+TEST_F(Rejects, GoodDatagramPasses) { EXPECT_EQ(verdict(good), Reject::none); }
+
+TEST_F(Rejects, Truncated) {
+  EXPECT_EQ(verdict({}), Reject::truncated);
+  EXPECT_EQ(verdict({good.begin(), good.begin() + 57}), Reject::truncated);  // 26 + 32 - 1
+}
+
+TEST_F(Rejects, TooLarge) { EXPECT_EQ(verdict(std::vector<std::uint8_t>(kMaxDatagramBytes + 1, 0)), Reject::too_large); }
+
+TEST_F(Rejects, BadMagic) {
+  auto b = good;
+  b[0] ^= 0xFF;
+  EXPECT_EQ(verdict(b), Reject::bad_magic);
+}
+
+TEST_F(Rejects, BadVersion) {
+  auto b = good;
+  b[2] = 2;
+  EXPECT_EQ(verdict(resign(b)), Reject::bad_version);
+}
+
+TEST_F(Rejects, UnknownType) {
+  auto b = good;
+  b[3] = 200;
+  EXPECT_EQ(verdict(resign(b)), Reject::unknown_type);
+  b[3] = 0;
+  EXPECT_EQ(verdict(resign(b)), Reject::unknown_type);
+}
+
+TEST_F(Rejects, LengthFieldDisagreesWithDatagram) {
+  auto b = good;
+  b[24] = static_cast<std::uint8_t>(b[24] + 1);
+  EXPECT_EQ(verdict(resign(b)), Reject::bad_length);
+}
+
+TEST_F(Rejects, PayloadShorterThanItsType) {
+  // A ping payload (4 bytes) relabelled as a drive (32 bytes): signed correctly, still rejected.
+  auto b = encode_vec(header(), Ping{1}, key);
+  b[3] = static_cast<std::uint8_t>(MessageType::drive);
+  EXPECT_EQ(verdict(resign(b)), Reject::bad_length);
+}
+
+TEST_F(Rejects, UnknownSender) {
+  auto b = encode_vec(Header{MessageType::hello, 43, 1, 0}, Ping{1}, key);
+  EXPECT_EQ(verdict(b), Reject::unknown_sender);
+}
+
+TEST_F(Rejects, BadTag) {
+  auto b = good;
+  b[30] ^= 1;  // a payload byte: the tag no longer matches
+  EXPECT_EQ(verdict(b), Reject::bad_tag);
+  auto c = good;
+  c.back() ^= 1;  // the tag itself
+  EXPECT_EQ(verdict(c), Reject::bad_tag);
+  Key other = key;
+  other.bytes[0] ^= 1;  // a sender with the wrong key
+  EXPECT_EQ(verdict(encode_vec(header(), Ping{1}, other)), Reject::bad_tag);
+}
+
+TEST_F(Rejects, BadValues) {
+  // NaN velocity, an out-of-range enum, a bool that is neither 0 nor 1, a tag count above 8.
+  EXPECT_EQ(verdict(encode_vec(header(), Drive{CommandSource::teleop, true, 1, std::nanf(""), 0, 0, 0, 0}, key)),
+            Reject::bad_value);
+  EXPECT_EQ(verdict(encode_vec(header(),
+                               Drive{CommandSource::teleop, true, 1, std::numeric_limits<float>::infinity(), 0, 0, 0, 0},
+                               key)),
+            Reject::bad_value);
+  auto b = good;
+  b[kHeaderBytes] = 9;  // source
+  EXPECT_EQ(verdict(resign(b)), Reject::bad_value);
+  b = good;
+  b[kHeaderBytes + 1] = 2;  // deadman
+  EXPECT_EQ(verdict(resign(b)), Reject::bad_value);
+  Detections d;
+  d.count = 0;
+  auto det = encode_vec(header(), d, key);
+  det[kHeaderBytes + 4 + 8 + 2 + 2 + 4] = 9;  // count field after frame id, time, size, detect_ms
+  EXPECT_EQ(verdict(resign(det)), Reject::bad_value);
+}
+
+TEST_F(Rejects, FragmentOutsideItsFrame) {
+  std::vector<std::uint8_t> data(10, 1);
+  FrameFragment f;
+  f.count = 2;
+  f.index = 2;  // index must be < count
+  f.total_bytes = 20;
+  f.data = data;
+  EXPECT_EQ(verdict(encode_vec(header(), f, key)), Reject::bad_value);
+  f.index = 1;
+  f.offset = 15;  // 15 + 10 > 20
+  EXPECT_EQ(verdict(encode_vec(header(), f, key)), Reject::bad_value);
+}
+
+TEST_F(Rejects, OverlongText) {
+  auto b = encode_vec(header(), Event{EventCode::info, ""}, key);
+  // Claim a 200-byte text in a datagram that carries none.
+  b[kHeaderBytes + 2] = 200;
+  EXPECT_EQ(verdict(resign(b)), Reject::bad_value);
+}
+
+TEST(Codec, PeekSender) {
+  const auto b = encode_vec(Header{MessageType::hello, 0xABCD, 1, 0}, Ping{1}, fixed_key());
+  std::uint32_t id = 0;
+  ASSERT_TRUE(peek_sender(b, id));
+  EXPECT_EQ(id, 0xABCDu);
+  EXPECT_FALSE(peek_sender(std::span<const std::uint8_t>(b.data(), 10), id));
+}
+
+TEST(Wire, ReaderNeverReadsPastItsEnd) {
+  const std::uint8_t three[3] = {1, 2, 3};
+  WireReader r(three);
+  EXPECT_EQ(r.get<std::uint16_t>(), 0x0201);
+  EXPECT_EQ(r.get<std::uint32_t>(), 0u);  // only one byte left: fails, returns zero
+  EXPECT_FALSE(r.ok());
+  EXPECT_TRUE(r.get_bytes(1).empty());
+}
+
+}  // namespace
+}  // namespace fogbot::protocol

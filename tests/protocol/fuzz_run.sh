@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Builds the decoder's libFuzzer target with clang in its own tree and runs it for a bounded time on the
+# checked-in seed corpus (copied, so the run never writes into the source tree). Fails on any crash,
+# sanitizer report, leak or timeout the fuzzer finds.
+set -euo pipefail
+src=$1
+work=$2
+seconds=${3:-60}
+mkdir -p "$work"
+cmake -S "$src" -B "$work/build-fuzz" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFOGBOT_FUZZ=ON -DFOGBOT_TESTS=OFF \
+  -DFOGBOT_AREAS=protocol -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ >"$work/fuzz-configure.log"
+cmake --build "$work/build-fuzz" --target fogbot-fuzz-decode -j2 >"$work/fuzz-build.log"
+rm -rf "$work/fuzz-corpus" && mkdir -p "$work/fuzz-corpus" "$work/fuzz-artifacts"
+cp "$src"/protocol/fuzz/corpus/* "$work/fuzz-corpus/"
+"$work/build-fuzz/bin/fogbot-fuzz-decode" -max_total_time="$seconds" -rss_limit_mb=1024 -timeout=5 \
+  -artifact_prefix="$work/fuzz-artifacts/" "$work/fuzz-corpus" 2>"$work/fuzz.log" || {
+  tail -40 "$work/fuzz.log"
+  exit 1
+}
+grep -E '^#[0-9]+.*(DONE|pulse)' "$work/fuzz.log" | tail -1
+echo "fuzz: $(grep -c . "$work/fuzz.log") log lines, no crash in ${seconds}s"
