@@ -29,8 +29,8 @@ if(FOGBOT_TESTS)
 endif()
 
 # Every area owns its folder and its own CMakeLists.txt; the order is the dependency order.
-foreach(area protocol edge_agent/core sim/camera sim sim/network server/vision server/ibvs console/core
-             protocol/transport edge_agent server console scenario)
+foreach(area protocol edge_agent/core sim/camera sim sim/network protocol/transport sim/lowlevel server/vision
+             server/ibvs console/core edge_agent server console scenario)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${area}/CMakeLists.txt AND (FOGBOT_AREAS STREQUAL "all" OR area IN_LIST FOGBOT_AREAS))
     add_subdirectory(${area})
   endif()

@@ -1,0 +1,240 @@
+// fogbot-bench-relay: the relay's added forwarding latency under load, against a raw loopback UDP round
+// trip measured in the same run (ANCHORS.md: 11 to 32 us median on these machines).
+//
+// One process, three threads: the real ServerNode on its own io_context; a raw UDP echo thread (the
+// baseline: two hops through a user-space process that does nothing); and the load thread with N
+// operator and N robot endpoints. Operators send drive commands at 50 Hz; the relayed command's arrival
+// at its robot gives the relay path's latency (two hops plus verify, re-time, re-sign). K robots also
+// stream camera frames at 15 Hz, so detection workers load the same two cores.
+//
+//   fogbot-bench-relay [pairs=200] [camera_streams=10] [seconds=10]
+// Prints JSON: relay one-way latency (operator send to robot receive), the raw round trip, and the
+// difference of their percentiles: the relay's added latency.
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <iostream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "protocol/frame_assembly.hpp"
+#include "server/server_node.hpp"
+#include "sim/camera/renderer.hpp"
+
+namespace {
+
+using namespace fogbot;
+using transport::asio::io_context;
+using transport::udp;
+
+nlohmann::json percentiles(std::vector<double> v) {
+  if (v.empty()) return {{"count", 0}};
+  std::sort(v.begin(), v.end());
+  auto q = [&](double p) { return v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())))]; };
+  return {{"count", v.size()}, {"median_us", q(0.5)}, {"p90_us", q(0.9)}, {"p99_us", q(0.99)}, {"max_us", v.back()}};
+}
+
+double pct(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())))];
+}
+
+std::vector<std::uint8_t> camera_jpeg() {
+  sim::CameraRenderer renderer(sim::CameraConfig{});
+  sim::BoxView box;
+  box.world_from_box = sim::Pose3::identity();
+  box.world_from_box.translation_m = Eigen::Vector3d(2.0, 0.0, 0.5);
+  box.size_m = Eigen::Vector3d(0.3, 0.3, 0.3);
+  sim::SceneView scene;
+  scene.box = box;
+  sim::Pose3 camera = sim::Pose3::identity();
+  camera.rotation = sim::forward_left_up_from_optical();
+  camera.translation_m = Eigen::Vector3d(0, 0, 0.5);
+  std::vector<std::uint8_t> jpeg;
+  cv::imencode(".jpg", renderer.render(camera, scene), jpeg, {cv::IMWRITE_JPEG_QUALITY, 80});
+  return jpeg;
+}
+
+struct Peer {
+  protocol::KeyFile key;
+  std::unique_ptr<transport::Endpoint> endpoint;
+  protocol::ClockSync clock;
+  bool accepted = false;
+  std::uint64_t seq = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int pairs = argc > 1 ? std::atoi(argv[1]) : 200;
+  const int cameras = argc > 2 ? std::atoi(argv[2]) : 10;
+  const double seconds = argc > 3 ? std::atof(argv[3]) : 10.0;
+  if (pairs < 1 || pairs > 1000 || cameras < 0 || cameras > pairs || seconds <= 0) {
+    std::cerr << "usage: fogbot-bench-relay [pairs 1..1000] [camera_streams 0..pairs] [seconds > 0]\n";
+    return 2;
+  }
+  const auto server_addr = transport::parse_endpoint("127.0.0.1:0");
+  protocol::Keyring keys;
+  std::vector<Peer> ops(static_cast<std::size_t>(pairs)), robots(static_cast<std::size_t>(pairs));
+  for (int i = 0; i < pairs; ++i) {
+    robots[static_cast<std::size_t>(i)].key = {static_cast<std::uint32_t>(1000 + i), protocol::PeerRole::robot, protocol::generate_key()};
+    ops[static_cast<std::size_t>(i)].key = {static_cast<std::uint32_t>(5000 + i), protocol::PeerRole::operator_console, protocol::generate_key()};
+    keys.add(robots[static_cast<std::size_t>(i)].key.id, protocol::PeerRole::robot, robots[static_cast<std::size_t>(i)].key.key);
+    keys.add(ops[static_cast<std::size_t>(i)].key.id, protocol::PeerRole::operator_console, ops[static_cast<std::size_t>(i)].key.key);
+  }
+  // The relay under test, on its own thread.
+  io_context server_io;
+  server::ServerConfig config;
+  config.listen = server_addr;
+  config.view = false;
+  server::ServerNode node(server_io, config, keys, server::AccessList{});
+  const udp::endpoint server = node.local_endpoint();
+  std::thread server_thread([&] { server_io.run(); });
+
+  // The baseline: a raw UDP echo on its own thread (no decoding, no authentication).
+  io_context echo_io;
+  udp::socket echo(echo_io, transport::parse_endpoint("127.0.0.1:0"));
+  std::atomic<bool> stop_echo{false};
+  std::thread echo_thread([&] {
+    std::array<std::uint8_t, 64> buf{};
+    udp::endpoint from;
+    echo.non_blocking(false);
+    while (!stop_echo) {
+      boost::system::error_code ec;
+      const std::size_t n = echo.receive_from(transport::asio::buffer(buf), from, 0, ec);
+      if (!ec && n > 0) echo.send_to(transport::asio::buffer(buf.data(), n), from, 0, ec);
+    }
+  });
+
+  io_context io;
+  std::vector<double> relay_us, raw_us;
+  std::vector<std::int64_t> sent_at(1 << 20, 0);  // by op index * 4096 + seq % 4096
+  auto slot = [](std::size_t op, std::uint64_t seq) { return (op << 12) | (seq & 4095); };
+  std::vector<std::unique_ptr<protocol::Keyring>> rings;  // one per peer, outliving its endpoint
+  for (std::size_t i = 0; i < ops.size(); ++i) {
+    for (Peer* p : {&ops[i], &robots[i]}) {
+      auto& ring = rings.emplace_back(std::make_unique<protocol::Keyring>());
+      ring->add(config.server_id, protocol::PeerRole::server, p->key.key);
+      const bool is_robot = p == &robots[i];
+      p->endpoint = std::make_unique<transport::Endpoint>(
+          io, transport::parse_endpoint("127.0.0.1:0"), *ring, p->key.id,
+          [&, p, i, is_robot](const protocol::Packet& pk, const udp::endpoint&) {
+            const std::int64_t t = transport::now_us();
+            if (const auto* ack = std::get_if<protocol::HelloAck>(&pk.message)) p->accepted = ack->result == protocol::HelloResult::accepted;
+            if (const auto* ping = std::get_if<protocol::Ping>(&pk.message)) p->endpoint->send(server, p->key.key, protocol::Pong{ping->ping_id, pk.header.send_time_us, t});
+            if (const auto* pong = std::get_if<protocol::Pong>(&pk.message)) p->clock.add(pong->ping_send_time_us, pong->ping_recv_time_us, pk.header.send_time_us, t);
+            if (const auto* d = std::get_if<protocol::Drive>(&pk.message); d && is_robot) {
+              const std::int64_t at = sent_at[slot(i, d->origin_seq)];
+              if (at > 0 && relay_us.size() < 2'000'000) relay_us.push_back(static_cast<double>(t - at));
+            }
+          });
+    }
+  }
+  // Register everyone and synchronise clocks (the relay forwards no drive before that).
+  const auto jpeg = camera_jpeg();
+  auto register_all = [&] {
+    for (std::size_t i = 0; i < ops.size(); ++i) {
+      robots[i].endpoint->send(server, robots[i].key.key, protocol::Hello{protocol::PeerRole::robot, 0, "bench"});
+      ops[i].endpoint->send(server, ops[i].key.key, protocol::Hello{protocol::PeerRole::operator_console, robots[i].key.id, "bench"});
+      ops[i].endpoint->send(server, ops[i].key.key, protocol::Ping{1});
+    }
+  };
+  for (int round = 0; round < 20; ++round) {
+    register_all();
+    io.run_for(std::chrono::milliseconds(100));
+    io.restart();
+    if (std::all_of(ops.begin(), ops.end(), [](const Peer& p) { return p.accepted; })) break;
+  }
+  io.run_for(std::chrono::milliseconds(600));  // the server's pings (4 Hz) complete its clock sync
+  io.restart();
+
+  udp::socket raw(io, transport::parse_endpoint("127.0.0.1:0"));
+  const udp::endpoint echo_at = echo.local_endpoint();
+  std::array<std::uint8_t, 64> raw_buf{};
+  udp::endpoint raw_from;
+  std::function<void()> raw_receive = [&] {
+    raw.async_receive_from(transport::asio::buffer(raw_buf), raw_from, [&](boost::system::error_code ec, std::size_t n) {
+      if (!ec && n == sizeof(std::int64_t)) {
+        std::int64_t t0 = 0;
+        std::memcpy(&t0, raw_buf.data(), sizeof t0);
+        raw_us.push_back(static_cast<double>(transport::now_us() - t0));
+      }
+      if (ec != transport::asio::error::operation_aborted) raw_receive();
+    });
+  };
+  raw_receive();
+
+  // The load: every operator at 50 Hz, spread over the 20 ms period; camera streams at 15 Hz; a raw echo
+  // probe every millisecond, interleaved with the relay traffic.
+  const std::int64_t start = transport::now_us();
+  const std::int64_t end = start + static_cast<std::int64_t>(seconds * 1e6);
+  std::int64_t next_raw = start, next_ping = start;
+  std::vector<std::int64_t> next_drive(ops.size()), next_frame(static_cast<std::size_t>(cameras));
+  for (std::size_t i = 0; i < ops.size(); ++i) next_drive[i] = start + static_cast<std::int64_t>(i) * 20'000 / pairs;
+  for (std::size_t k = 0; k < next_frame.size(); ++k) next_frame[k] = start + static_cast<std::int64_t>(k) * 66'666 / std::max(cameras, 1);
+  std::uint32_t frame_id = 0;
+  std::uint64_t drives = 0, fragments = 0;
+  while (transport::now_us() < end) {
+    const std::int64_t t = transport::now_us();
+    for (std::size_t i = 0; i < ops.size(); ++i) {
+      if (t < next_drive[i]) continue;
+      next_drive[i] += 20'000;
+      Peer& op = ops[i];
+      const std::uint64_t seq = ++op.seq;
+      sent_at[slot(i, seq)] = transport::now_us();
+      op.endpoint->send(server, op.key.key, protocol::Drive{protocol::CommandSource::teleop, true, 300, 0.1F, 0, 0, seq, t});
+      ++drives;
+    }
+    for (std::size_t k = 0; k < next_frame.size(); ++k) {
+      if (t < next_frame[k]) continue;
+      next_frame[k] += 66'666;
+      const protocol::FrameInfo info{++frame_id, t, 640, 480};
+      for (std::size_t f = 0; f < protocol::fragment_count(jpeg.size()); ++f) {
+        robots[k].endpoint->send(server, robots[k].key.key, protocol::make_fragment(info, jpeg, static_cast<std::uint16_t>(f)));
+        ++fragments;
+      }
+    }
+    if (t >= next_raw) {
+      next_raw += 1000;
+      const std::int64_t t0 = transport::now_us();
+      boost::system::error_code ec;
+      raw.send_to(transport::asio::buffer(&t0, sizeof t0), echo_at, 0, ec);
+    }
+    if (t >= next_ping) {  // keep the operators' clocks fresh, as a console does
+      next_ping += 250'000;
+      for (auto& op : ops) op.endpoint->send(server, op.key.key, protocol::Ping{2});
+    }
+    io.poll();
+    io.restart();
+  }
+  io.run_for(std::chrono::milliseconds(100));
+  stop_echo = true;
+  boost::system::error_code ec;
+  raw.send_to(transport::asio::buffer(&ec, 1), echo_at, 0, ec);  // wake the echo thread
+  echo_thread.join();
+  transport::asio::post(server_io, [&] { node.shutdown(); });
+  server_thread.join();
+
+  nlohmann::json out = {
+      {"benchmark", "relay_latency"},
+      {"pairs", pairs},
+      {"camera_streams", cameras},
+      {"seconds", seconds},
+      {"drives_sent", drives},
+      {"drives_relayed", relay_us.size()},
+      {"fragments_sent", fragments},
+      {"relay_one_way", percentiles(relay_us)},
+      {"raw_round_trip", percentiles(raw_us)},
+      {"added_latency_us",
+       {{"median", pct(relay_us, 0.5) - pct(raw_us, 0.5)},
+        {"p99", pct(relay_us, 0.99) - pct(raw_us, 0.99)}}},
+      {"server", node.report()},
+  };
+  std::cout << out.dump(2) << "\n";
+  for (auto* list : {&ops, &robots}) {
+    for (auto& p : *list) p.endpoint.reset();  // sockets go before the io_context they use
+  }
+  return 0;
+}

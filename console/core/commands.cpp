@@ -1,0 +1,135 @@
+#include "console/core/commands.hpp"
+
+#include <stdexcept>
+
+namespace fogbot::console {
+
+const char* to_string(ArmAction action) {
+  switch (action) {
+    case ArmAction::grasp: return "grasp";
+    case ArmAction::release: return "release";
+    case ArmAction::clap: return "clap";
+    case ArmAction::disco: return "disco";
+  }
+  return "?";
+}
+
+std::optional<ArmAction> arm_action_from_string(const std::string& name) {
+  for (auto action : {ArmAction::grasp, ArmAction::release, ArmAction::clap, ArmAction::disco}) {
+    if (name == to_string(action)) return action;
+  }
+  return std::nullopt;
+}
+
+const char* to_string(CommandKind kind) {
+  switch (kind) {
+    case CommandKind::drive: return "drive";
+    case CommandKind::stop: return "stop";
+    case CommandKind::estop: return "estop";
+    case CommandKind::estop_release: return "release";
+    case CommandKind::arm: return "arm";
+    case CommandKind::pickup_start: return "pickup start";
+    case CommandKind::pickup_cancel: return "pickup cancel";
+  }
+  return "?";
+}
+
+void SenderConfig::validate() const {
+  if (tick_us <= 0) throw std::invalid_argument("SenderConfig: tick_us must be positive");
+  if (stop_copies == 0) throw std::invalid_argument("SenderConfig: stop_copies must be at least 1");
+  if (discrete_copies == 0) {
+    throw std::invalid_argument("SenderConfig: discrete_copies must be at least 1");
+  }
+  if (max_pending == 0) throw std::invalid_argument("SenderConfig: max_pending must be at least 1");
+}
+
+CommandSender::CommandSender(SenderConfig config) : config_(config) { config_.validate(); }
+
+void CommandSender::set_drive(std::optional<DriveSetpoint> drive) { drive_ = drive; }
+
+void CommandSender::enqueue(Command command, std::uint8_t copies) {
+  if (command.kind == CommandKind::stop) {
+    // A stop already on its way is restarted rather than doubled.
+    for (auto& pending : pending_) {
+      if (pending.command.kind == CommandKind::stop) {
+        pending.remaining = copies;
+        return;
+      }
+    }
+  }
+  if (pending_.size() >= config_.max_pending) {
+    ++dropped_;
+    return;
+  }
+  command.command_id = next_id_++;
+  pending_.push_back(Pending{command, copies});
+}
+
+void CommandSender::push(CommandKind kind, ArmAction arm, std::int32_t tag_id) {
+  Command command;
+  command.kind = kind;
+  command.arm = arm;
+  command.tag_id = tag_id;
+  switch (kind) {
+    case CommandKind::drive:
+      return;
+    case CommandKind::stop:
+      enqueue(command, config_.stop_copies);
+      return;
+    case CommandKind::estop:
+      // The latch itself resends every tick; nothing to queue.
+      if (!estop_latched_) estop_copy_ = 0;
+      estop_latched_ = true;
+      return;
+    case CommandKind::estop_release:
+      if (!estop_latched_) return;
+      estop_latched_ = false;
+      enqueue(command, config_.discrete_copies);
+      return;
+    case CommandKind::arm:
+    case CommandKind::pickup_start:
+    case CommandKind::pickup_cancel:
+      enqueue(command, config_.discrete_copies);
+      return;
+  }
+}
+
+std::vector<Command> CommandSender::tick() {
+  std::vector<Command> out;
+  const bool driving = drive_.has_value() && !estop_latched_;
+  if (estop_latched_) {
+    Command estop;
+    estop.kind = CommandKind::estop;
+    estop.copy = estop_copy_;
+    estop_copy_ = static_cast<std::uint8_t>(estop_copy_ + 1);
+    out.push_back(estop);
+  } else if (driving) {
+    Command drive;
+    drive.kind = CommandKind::drive;
+    drive.drive = *drive_;
+    out.push_back(drive);
+  } else if (was_driving_) {
+    // The held input ended: say so explicitly instead of waiting for the edge's window to expire.
+    Command stop;
+    stop.kind = CommandKind::stop;
+    enqueue(stop, config_.stop_copies);
+  }
+  was_driving_ = driving;
+  // One copy of each pending action per tick.
+  for (auto it = pending_.begin(); it != pending_.end();) {
+    Command copy = it->command;
+    const auto total = it->command.kind == CommandKind::stop ? config_.stop_copies
+                                                              : config_.discrete_copies;
+    copy.copy = static_cast<std::uint8_t>(total - it->remaining);
+    out.push_back(copy);
+    if (--it->remaining == 0) {
+      it = pending_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  sent_ += out.size();
+  return out;
+}
+
+}  // namespace fogbot::console

@@ -1,0 +1,155 @@
+#include "console/protocol_mapping.hpp"
+
+namespace fogbot::console {
+namespace {
+
+protocol::ArmActionKind arm_kind(ArmAction action) {
+  switch (action) {
+    case ArmAction::grasp: return protocol::ArmActionKind::grasp;
+    case ArmAction::release: return protocol::ArmActionKind::release;
+    case ArmAction::clap: return protocol::ArmActionKind::clap;
+    case ArmAction::disco: return protocol::ArmActionKind::disco;
+  }
+  return protocol::ArmActionKind::grasp;
+}
+
+}  // namespace
+
+CommandEncoder::CommandEncoder(std::uint64_t first_seq, std::uint16_t ttl_ms)
+    : base_(first_seq), next_seq_(first_seq), ttl_ms_(ttl_ms) {}
+
+protocol::Message CommandEncoder::encode(const Command& command, std::int64_t now_us) {
+  switch (command.kind) {
+    case CommandKind::drive: {
+      protocol::Drive drive;
+      drive.source = protocol::CommandSource::teleop;
+      drive.deadman = true;  // an input holds it; release is an explicit stop
+      drive.ttl_ms = ttl_ms_;
+      drive.linear_mps = static_cast<float>(command.drive.linear_mps);
+      drive.yaw_rate_radps = static_cast<float>(command.drive.yaw_rate_radps);
+      drive.height_rate_mps = static_cast<float>(command.drive.height_rate_mps);
+      drive.origin_seq = next_seq_++;
+      drive.origin_time_us = now_us;
+      return drive;
+    }
+    case CommandKind::stop: {
+      if (command.command_id != stop_command_id_ || stop_seq_ == 0) {
+        stop_command_id_ = command.command_id;
+        stop_seq_ = next_seq_++;
+      }
+      protocol::Stop stop;
+      stop.source = protocol::CommandSource::teleop;
+      stop.copy = command.copy;
+      stop.origin_seq = stop_seq_;
+      stop.origin_time_us = now_us;
+      return stop;
+    }
+    case CommandKind::estop: return protocol::EStop{command.copy, now_us};
+    case CommandKind::estop_release: return protocol::EStopRelease{command.copy, now_us};
+    case CommandKind::arm: return protocol::Arm{arm_kind(command.arm), base_ + command.command_id};
+    case CommandKind::pickup_start:
+      return protocol::Mode{protocol::ModeKind::start_pickup, command.tag_id,
+                            base_ + command.command_id};
+    case CommandKind::pickup_cancel:
+      return protocol::Mode{protocol::ModeKind::cancel_pickup, -1, base_ + command.command_id};
+  }
+  return protocol::Stop{};
+}
+
+const char* liveness_name(std::uint8_t state) {
+  static const char* const kNames[] = {"stopped", "active",   "holding",
+                                       "ramping_down", "estopped", "link_lost"};
+  return state < 6 ? kNames[state] : "unknown";
+}
+
+const char* pickup_phase_name(std::uint8_t phase) {
+  static const char* const kNames[] = {"idle", "approach", "align_height", "grasp",
+                                       "done", "failed",   "lost",         "back_off"};
+  return phase < 8 ? kNames[phase] : "unknown";
+}
+
+const char* event_name(protocol::EventCode code) {
+  switch (code) {
+    case protocol::EventCode::info: return "info";
+    case protocol::EventCode::pickup_cancelled_by_operator: return "pickup cancelled by operator";
+    case protocol::EventCode::estop_latched: return "e-stop latched";
+    case protocol::EventCode::estop_released: return "e-stop released";
+    case protocol::EventCode::link_lost: return "link lost";
+    case protocol::EventCode::link_restored: return "link restored";
+    case protocol::EventCode::window_expired: return "window expired";
+    case protocol::EventCode::stop_received: return "stop received";
+    case protocol::EventCode::pickup_started: return "pickup started";
+    case protocol::EventCode::pickup_succeeded: return "pickup succeeded";
+    case protocol::EventCode::pickup_failed: return "pickup failed";
+    case protocol::EventCode::robot_fell: return "robot fell";
+    case protocol::EventCode::session_expired: return "session expired";
+  }
+  return "event";
+}
+
+void apply_telemetry(const protocol::Telemetry& t, RobotStatus& status, LinkView& link) {
+  status.telemetry_seen = true;
+  status.liveness = liveness_name(t.liveness_state);
+  status.estopped = t.estopped;
+  status.fell = t.fell;
+  status.box_grasped = t.box_grasped;
+  status.linear_mps = t.linear_mps;
+  status.yaw_rate_radps = t.yaw_rate_radps;
+  status.height_m = t.height_m;
+  status.lean_rad = t.lean_rad;
+  status.mode = t.fell ? "fallen" : t.estopped ? "estop" : t.pickup_active ? "pickup" : "teleop";
+  if (t.pickup_active && status.pickup != PickupOutcome::succeeded &&
+      status.pickup != PickupOutcome::failed) {
+    status.pickup = PickupOutcome::running;
+  }
+  link.window_ms = t.teleop.window_ms;
+  link.auth_rejects = t.rejected;
+}
+
+void apply_pickup_status(const protocol::PickupStatus& p, RobotStatus& status, PickupView& view) {
+  view.phase = pickup_phase_name(p.phase);
+  view.tag_id = p.tag_id;
+  view.size_px = p.size_px;
+  view.target_size_px = p.target_size_px;
+  view.error_x_px = p.error_x_px;
+  view.error_y_px = p.error_y_px;
+  view.elapsed_s = p.elapsed_s;
+  view.reason = p.reason;
+  status.pickup_phase = view.phase;
+  switch (p.phase) {
+    case 0:  // idle: an earlier run's result stays; a cancel is known from its event, since an
+             // idle status may still be in flight just after a start
+      view.active = false;
+      break;
+    case 4:
+      view.active = false;
+      status.pickup = PickupOutcome::succeeded;
+      break;
+    case 5:
+      view.active = false;
+      status.pickup = PickupOutcome::failed;
+      break;
+    default:
+      view.active = true;
+      status.pickup = PickupOutcome::running;
+      break;
+  }
+}
+
+std::string apply_event(const protocol::Event& event, RobotStatus& status) {
+  switch (event.code) {
+    case protocol::EventCode::pickup_succeeded: status.pickup = PickupOutcome::succeeded; break;
+    case protocol::EventCode::pickup_failed: status.pickup = PickupOutcome::failed; break;
+    case protocol::EventCode::pickup_cancelled_by_operator:
+      status.pickup = PickupOutcome::cancelled;
+      break;
+    case protocol::EventCode::pickup_started: status.pickup = PickupOutcome::running; break;
+    case protocol::EventCode::robot_fell: status.fell = true; break;
+    default: break;
+  }
+  std::string line = event_name(event.code);
+  if (!event.text.empty()) line += ": " + event.text;
+  return line;
+}
+
+}  // namespace fogbot::console

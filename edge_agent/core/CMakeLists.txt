@@ -1,0 +1,15 @@
+# The edge agent's pure command core: liveness, estimator, ramps, mux, states (no sockets, no clock).
+add_library(fogbot_edge_core
+  arrival_estimator.cpp
+  command_mux.cpp
+  command_unit.cpp
+  config.cpp
+  event_buffer.cpp
+  height_control.cpp
+  jerk_limited_ramp.cpp
+  liveness_state.cpp
+  sequence_tracker.cpp
+  source_channel.cpp
+  types.cpp)
+add_library(fogbot::edge_core ALIAS fogbot_edge_core)
+target_link_libraries(fogbot_edge_core PUBLIC fogbot::root_include PRIVATE fogbot::warnings)

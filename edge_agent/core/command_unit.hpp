@@ -1,0 +1,77 @@
+#pragma once
+// The edge agent's command unit: receives commands (through the adapter), decides whether the robot
+// may move, and produces the balancer set-point at a fixed tick. It composes the per-source liveness
+// (SourceChannel), the priority mux, the ramps and the state classification, in ros2
+// diff_drive_controller's order: liveness decides first, then the ramps shape.
+//
+// Pure: time is an argument (int64 microseconds of the edge's monotonic clock), nothing here reads a
+// clock, sleeps, allocates after construction or throws after construction.
+
+#include <array>
+#include <cstdint>
+#include <optional>
+
+#include "edge_agent/core/command_mux.hpp"
+#include "edge_agent/core/config.hpp"
+#include "edge_agent/core/event_buffer.hpp"
+#include "edge_agent/core/height_control.hpp"
+#include "edge_agent/core/jerk_limited_ramp.hpp"
+#include "edge_agent/core/source_channel.hpp"
+#include "edge_agent/core/types.hpp"
+
+namespace fogbot::edge {
+
+class CommandUnit {
+ public:
+  /// Validates the configuration (throws std::invalid_argument naming the bad field).
+  explicit CommandUnit(const EdgeConfig& config);
+
+  /// A drive command that arrived at now_us. Returns what became of it (also counted per source).
+  DriveVerdict on_drive(const DriveCommand& command, int64_t now_us);
+  /// Any copy of an explicit stop for a source; the first copy acts, bypassing the window. A teleop
+  /// (operator) stop also cancels a running pickup.
+  void on_stop(Source source, uint64_t seq, int64_t now_us);
+  /// Latches the e-stop: every source off, ramp down at the e-stop deceleration. Repeats are harmless.
+  void on_estop(int64_t now_us);
+  /// Releases a latched e-stop. The robot stays still until a drive command with the deadman bit,
+  /// sent after now_us, arrives.
+  void on_estop_release(int64_t now_us);
+  /// The adapter's view of the server link. Down: every source off, ramp down. Up again: only
+  /// commands sent after now_us may move the robot.
+  void on_link_state(bool up, int64_t now_us);
+  /// Operator cancel of the automatic pickup (mode message).
+  void cancel_pickup(int64_t now_us);
+
+  /// Advances the unit to now_us; call every tick_us. Does not allocate.
+  TickOutput tick(int64_t now_us);
+
+  SourceStatus source_status(Source source) const;
+  LivenessState state() const { return state_; }
+  bool estop_latched() const { return estop_latched_; }
+  bool pickup_cancelled() const { return pickup_cancelled_; }
+  const EdgeConfig& config() const { return config_; }
+
+ private:
+  SourceChannel& channel(Source source) { return channels_[static_cast<std::size_t>(source)]; }
+  const SourceChannel& channel(Source source) const {
+    return channels_[static_cast<std::size_t>(source)];
+  }
+  bool asks_for_motion(const DriveCommand& command) const;
+  void raise_pickup_cancel(EdgeEvent kind, int64_t now_us);
+
+  EdgeConfig config_;
+  std::array<SourceChannel, kSourceCount> channels_;
+  JerkLimitedRamp linear_;
+  JerkLimitedRamp yaw_;
+  HeightControl height_;
+  EventBuffer events_;
+  bool estop_latched_ = false;
+  bool link_up_ = true;
+  bool pickup_cancelled_ = false;
+  int64_t last_pickup_packet_us_ = 0;
+  bool has_ticked_ = false;
+  int64_t last_tick_us_ = 0;
+  LivenessState state_ = LivenessState::stopped;
+};
+
+}  // namespace fogbot::edge

@@ -1,0 +1,85 @@
+#include "edge_agent/sim_balancer.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+
+namespace fogbot::edge {
+
+SimBalancer::SimBalancer(const SimBalancerConfig& config)
+    : config_(config), world_(std::make_unique<sim::World>(config.scene)), encoder_(config.jpeg_quality) {}
+
+HeightRange SimBalancer::height_range() const {
+  const auto& model = world_->config().controller.model;
+  return HeightRange{model.min_height_m(), model.max_height_m(), config_.scene.start_height_m};
+}
+
+void SimBalancer::command(const BalancerSetpoint& setpoint, std::int64_t now_us) {
+  sim::BalancerCommand cmd;
+  cmd.linear_mps = setpoint.setpoint.linear_mps;
+  cmd.yaw_rate_radps = setpoint.setpoint.yaw_rate_radps;
+  cmd.height_m = setpoint.setpoint.height_m;
+  // The simulation starts an arm action on a change of `arm`; a new request sequence is such a change.
+  cmd.arm = sim::ArmAction::none;
+  if (setpoint.arm != ArmRequest::none && setpoint.arm_seq != last_arm_seq_) {
+    cmd.arm = static_cast<sim::ArmAction>(static_cast<int>(setpoint.arm));
+    last_arm_seq_ = setpoint.arm_seq;
+  }
+  world_->set_command(cmd);
+  if (last_now_us_ < 0) {
+    last_now_us_ = now_us;
+    sim_to_edge_us_ = now_us - world_->time_us();
+  }
+  std::int64_t dt = now_us - last_now_us_;
+  const auto max_dt = static_cast<std::int64_t>(config_.max_step_s * 1e6);
+  if (dt > max_dt) {
+    // The process stalled: the simulated world pauses rather than jumping; keep the clock mapping.
+    sim_to_edge_us_ += dt - max_dt;
+    dt = max_dt;
+  }
+  if (dt > 0) world_->step(dt);
+  last_now_us_ = now_us;
+  const auto truth = world_->truth();
+  peak_lean_rad_ = std::max(peak_lean_rad_, std::abs(truth.true_lean_rad));
+  fell_ = fell_ || truth.fallen;
+  if (world_->camera_due()) {
+    sim::CameraFrame frame = world_->render();
+    encoder_.submit(std::move(frame.image), frame.capture_time_us + sim_to_edge_us_);
+  }
+}
+
+std::optional<RobotReport> SimBalancer::report() const {
+  const sim::RobotState s = world_->state();
+  RobotReport r;
+  r.time_us = s.time_us + sim_to_edge_us_;
+  r.linear_mps = s.linear_mps;
+  r.yaw_rate_radps = s.yaw_rate_radps;
+  r.height_m = s.height_m;
+  r.lean_rad = s.lean_rad;
+  r.pitch_rad = s.pitch_rad;
+  r.odom_x_m = s.odom_x_m;
+  r.odom_y_m = s.odom_y_m;
+  r.odom_heading_rad = s.odom_heading_rad;
+  r.fell = s.fallen;
+  r.arm_phase = static_cast<std::uint8_t>(s.arm);
+  r.box_grasped = s.box_grasped;
+  return r;
+}
+
+std::optional<CameraImage> SimBalancer::take_frame() { return encoder_.take(); }
+
+nlohmann::json SimBalancer::truth() const {
+  const auto t = world_->truth();
+  return {{"fell", fell_},
+          {"peak_lean_rad", peak_lean_rad_},
+          {"box_present", t.box_present},
+          {"box_clear_of_support_s", t.box_clear_of_support_s},
+          {"box_clear_max_s", t.box_clear_max_s},
+          {"box_attached", t.box_attached},
+          {"robot_x_m", t.chassis_position_m.x()},
+          {"robot_y_m", t.chassis_position_m.y()},
+          {"robot_yaw_rad", t.yaw_rad},
+          {"sim_time_s", static_cast<double>(t.time_us) * 1e-6}};
+}
+
+}  // namespace fogbot::edge

@@ -1,0 +1,41 @@
+#pragma once
+// The in-process balancer backend: the ODE simulation of sim/, stepped in step with the edge's clock,
+// its camera rendered at its own rate and JPEG-encoded for the uplink.
+#include <memory>
+
+#include "edge_agent/balancer.hpp"
+#include "edge_agent/jpeg_encoder.hpp"
+#include "sim/lowlevel/scenes.hpp"
+#include "sim/world.hpp"
+
+namespace fogbot::edge {
+
+struct SimBalancerConfig {
+  sim::SceneConfig scene;
+  int jpeg_quality = 80;
+  double max_step_s = 0.05;  // a stalled process never makes the physics jump further than this
+};
+
+class SimBalancer final : public Balancer {
+ public:
+  explicit SimBalancer(const SimBalancerConfig& config);
+  [[nodiscard]] HeightRange height_range() const override;
+  void command(const BalancerSetpoint& setpoint, std::int64_t now_us) override;
+  [[nodiscard]] std::optional<RobotReport> report() const override;
+  std::optional<CameraImage> take_frame() override;
+  [[nodiscard]] nlohmann::json truth() const override;
+
+  sim::World& world() { return *world_; }
+
+ private:
+  SimBalancerConfig config_;
+  std::unique_ptr<sim::World> world_;
+  std::int64_t last_now_us_ = -1;
+  std::int64_t sim_to_edge_us_ = 0;
+  std::uint32_t last_arm_seq_ = 0;
+  JpegEncoder encoder_;
+  double peak_lean_rad_ = 0;
+  bool fell_ = false;
+};
+
+}  // namespace fogbot::edge

@@ -1,0 +1,396 @@
+#include "scenario/report.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <set>
+#include <sstream>
+
+namespace fogbot::scenario {
+namespace {
+
+using nlohmann::json;
+
+// Reasons named as protocol::to_string(Reject) spells them.
+const std::set<std::string> kFormatReasons = {"truncated",    "too_large",  "bad_magic", "bad_version",
+                                              "unknown_type", "bad_length", "bad_value"};
+const std::set<std::string> kAuthReasons = {"bad_tag", "unknown_sender"};
+
+uint64_t take(uint64_t& pool, uint64_t want) {
+  uint64_t got = std::min(pool, want);
+  pool -= got;
+  return got;
+}
+
+std::optional<double> number_at(const json& j, const char* key) {
+  if (!j.is_object() || !j.contains(key) || !j[key].is_number()) return std::nullopt;
+  return j[key].get<double>();
+}
+
+std::optional<bool> bool_at(const json& j, const char* key) {
+  if (!j.is_object() || !j.contains(key)) return std::nullopt;
+  if (j[key].is_boolean()) return j[key].get<bool>();
+  if (j[key].is_number()) return j[key].get<double>() != 0;  // a count ("attempted": 2) counts as true
+  return std::nullopt;
+}
+
+json percentiles_json(const Percentiles& p) {
+  return {{"count", p.count}, {"median", p.median}, {"p95", p.p95}, {"p99", p.p99}, {"max", p.max}};
+}
+
+json hop_json(const HopCounters& h) {
+  return {{"sent", h.sent},           {"delivered", h.delivered},   {"lost", h.lost},
+          {"duplicated", h.duplicated}, {"reordered", h.reordered}, {"out_of_order", h.out_of_order},
+          {"dropped", h.dropped},     {"injected", h.injected}};
+}
+
+json exit_json(const std::optional<ExitStatus>& e) {
+  if (!e) return {{"kind", "running"}};
+  if (e->signaled) return {{"kind", "signaled"}, {"signal", e->signal}, {"text", describe(*e)}};
+  return {{"kind", "exited"}, {"code", e->code}, {"text", describe(*e)}};
+}
+
+// "edge#2" -> "edge": memory and counters are grouped by role.
+std::string role_of(const std::string& process) { return process.substr(0, process.find('#')); }
+
+std::string format_double(double v, int precision) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*f", precision, v);
+  return buffer;
+}
+
+}  // namespace
+
+std::map<std::string, uint64_t> unexplained_rejections(const std::map<std::string, uint64_t>& rejected,
+                                                       const RejectBudget& budget) {
+  std::map<std::string, uint64_t> unexplained;
+  auto remain = [&](const std::string& reason, uint64_t left) {
+    if (left > 0) unexplained[reason] += left;
+  };
+  uint64_t garbage = budget.garbage;
+  for (const auto& [reason, n] : rejected) {
+    if (kFormatReasons.count(reason)) remain(reason, n - take(garbage, n));
+  }
+  // Garbage that got past the format checks fails authentication, like a wrong key does.
+  uint64_t auth = budget.wrong_key + garbage;
+  for (const auto& [reason, n] : rejected) {
+    if (kAuthReasons.count(reason)) remain(reason, n - take(auth, n));
+  }
+  uint64_t repeats = budget.replayed + budget.duplicated;
+  if (auto it = rejected.find("replay"); it != rejected.end()) {
+    remain("replay", it->second - take(repeats, it->second));
+  }
+  // A duplicate or replay can also land behind the window; late datagrams always can.
+  uint64_t late = budget.out_of_order + repeats;
+  if (auto it = rejected.find("too_old"); it != rejected.end()) {
+    remain("too_old", it->second - take(late, it->second));
+  }
+  for (const auto& [reason, n] : rejected) {
+    bool known = kFormatReasons.count(reason) || kAuthReasons.count(reason) || reason == "replay" ||
+                 reason == "too_old" || reason == "none";
+    if (!known) remain(reason, n);
+  }
+  return unexplained;
+}
+
+void absorb_rejections(TrialResult& trial, const json& report, const std::string& process) {
+  if (!report.is_object()) return;
+  auto& into = trial.rejected[role_of(process)];
+  // "datagrams.rejected" (the contract), or "link.rejected" (fogbot-console's link statistics).
+  for (const char* section : {"datagrams", "link"}) {
+    if (!report.contains(section) || !report[section].is_object()) continue;
+    const json& part = report[section];
+    if (!part.contains("rejected") || !part["rejected"].is_object()) continue;
+    for (const auto& [reason, n] : part["rejected"].items()) {
+      if (n.is_number_unsigned() || n.is_number_integer()) into[reason] += n.get<uint64_t>();
+    }
+    break;
+  }
+}
+
+void absorb_edge_report(TrialResult& trial, const json& report, const std::string& process) {
+  bool first = !trial.edge_report_seen;
+  trial.edge_report_seen = true;
+  auto fell = bool_at(report, "fell");
+  auto lean = number_at(report, "peak_lean_rad");
+  if (!fell || !lean) {
+    trial.failures.push_back(process + " report lacks \"fell\" or \"peak_lean_rad\"");
+  }
+  trial.fell = trial.fell || fell.value_or(false);
+  trial.peak_lean_rad = first ? lean.value_or(0) : std::max(trial.peak_lean_rad, lean.value_or(0));
+  if (report.contains("pickup") && report["pickup"].is_object()) {
+    const json& pickup = report["pickup"];
+    trial.pickup_attempted = trial.pickup_attempted || bool_at(pickup, "attempted").value_or(false);
+    bool succeeded = bool_at(pickup, "succeeded").value_or(false);
+    if (succeeded && !trial.pickup_succeeded) trial.pickup_time_s = number_at(pickup, "time_s");
+    trial.pickup_succeeded = trial.pickup_succeeded || succeeded;
+  }
+  if (report.contains("stops") && report["stops"].is_object()) {
+    for (const auto& [cause, entry] : report["stops"].items()) {
+      // The contract's "<cause>": [ms, ...], or fogbot-edge's {"samples_ms": [ms, ...], ...}.
+      const json* latencies = &entry;
+      if (entry.is_object() && entry.contains("samples_ms")) latencies = &entry["samples_ms"];
+      if (!latencies->is_array()) continue;
+      for (const auto& v : *latencies) {
+        if (v.is_number()) trial.stops_ms[cause].push_back(v.get<double>());
+      }
+    }
+  }
+  if (auto f = number_at(report, "false_stops")) trial.false_stops += static_cast<uint64_t>(*f);
+  absorb_rejections(trial, report, process);
+}
+
+void absorb_console_report(TrialResult& trial, const json& report, const std::string& process,
+                           bool main_script) {
+  if (main_script && report.contains("expectations") && report["expectations"].is_object()) {
+    trial.expectations_passed += static_cast<uint64_t>(number_at(report["expectations"], "passed").value_or(0));
+    trial.expectations_failed += static_cast<uint64_t>(number_at(report["expectations"], "failed").value_or(0));
+  }
+  absorb_rejections(trial, report, process);
+}
+
+void evaluate(TrialResult& trial, const Criteria& criteria) {
+  auto fail = [&](std::string why) { trial.failures.push_back(std::move(why)); };
+  if (trial.timed_out) fail("timed out");
+  if (trial.fell) fail("the robot fell");
+  if (!trial.edge_report_seen) fail("no edge report");
+  for (const auto& p : trial.processes) {
+    if (p.crashed) fail(p.name + " crashed: " + (p.exit ? describe(*p.exit) : "?"));
+    if (p.unclean_exit) fail(p.name + " did not exit cleanly after SIGTERM: " + (p.exit ? describe(*p.exit) : "?"));
+    if (p.report_expected && !p.report_found) fail(p.name + " wrote no report");
+    if (p.memory.growing) {
+      fail(p.name + " memory keeps growing: +" + std::to_string(p.memory.growth_kib) + " KiB");
+    }
+  }
+  for (const auto& [cause, latencies] : trial.stops_ms) {
+    auto bound_it = criteria.stop_bound_ms.find(cause);
+    double bound = bound_it == criteria.stop_bound_ms.end() ? criteria.default_stop_bound_ms : bound_it->second;
+    int over = 0;
+    double worst = 0;
+    for (double ms : latencies) {
+      if (ms > bound) ++over;
+      worst = std::max(worst, ms);
+    }
+    if (over > 0) {
+      fail(std::to_string(over) + " " + cause + " stop(s) over " + format_double(bound, 0) + " ms (worst " +
+           format_double(worst, 1) + " ms)");
+    }
+  }
+  trial.unexplained.clear();
+  for (const auto& [process, reasons] : trial.rejected) {
+    auto budget_it = trial.budgets.find(process);
+    RejectBudget budget = budget_it == trial.budgets.end() ? RejectBudget{} : budget_it->second;
+    auto unexplained = unexplained_rejections(reasons, budget);
+    for (const auto& [reason, n] : unexplained) {
+      fail(std::to_string(n) + " unexplained " + reason + " rejection(s) at " + process);
+    }
+    if (!unexplained.empty()) trial.unexplained[process] = unexplained;
+  }
+  if (criteria.require_console_success) {
+    if (!trial.console_exit_code) {
+      fail("the console script did not finish");
+    } else if (*trial.console_exit_code != 0) {
+      fail("the console script failed (exit " + std::to_string(*trial.console_exit_code) + ", " +
+           std::to_string(trial.expectations_failed) + " expectation(s) failed)");
+    }
+  }
+  if (criteria.require_pickup && !trial.pickup_succeeded) fail("no successful pickup");
+}
+
+json to_json(const TrialResult& t) {
+  json j;
+  j["index"] = t.index;
+  j["seed"] = t.seed;
+  j["scenario"] = t.scenario;
+  j["profile"] = t.profile;
+  j["passed"] = t.passed();
+  j["failures"] = t.failures;
+  j["notes"] = t.notes;
+  j["duration_s"] = t.duration_s;
+  j["timed_out"] = t.timed_out;
+  j["pickup"] = {{"attempted", t.pickup_attempted},
+                 {"succeeded", t.pickup_succeeded},
+                 {"time_s", t.pickup_time_s ? json(*t.pickup_time_s) : json(nullptr)}};
+  j["fell"] = t.fell;
+  j["peak_lean_rad"] = t.peak_lean_rad;
+  j["stops_ms"] = json::object();
+  for (const auto& [cause, v] : t.stops_ms) j["stops_ms"][cause] = v;
+  j["false_stops"] = t.false_stops;
+  j["console"] = {{"exit_code", t.console_exit_code ? json(*t.console_exit_code) : json(nullptr)},
+                  {"expectations_passed", t.expectations_passed},
+                  {"expectations_failed", t.expectations_failed}};
+  j["hops"] = json::object();
+  for (const auto& [hop, h] : t.hops) j["hops"][hop] = hop_json(h);
+  j["rejected"] = json::object();
+  for (const auto& [process, reasons] : t.rejected) j["rejected"][process] = reasons;
+  j["unexplained_rejections"] = json::object();
+  for (const auto& [process, reasons] : t.unexplained) j["unexplained_rejections"][process] = reasons;
+  j["reject_budgets"] = json::object();
+  for (const auto& [process, b] : t.budgets) {
+    j["reject_budgets"][process] = {{"garbage", b.garbage},       {"wrong_key", b.wrong_key},
+                                    {"replayed", b.replayed},     {"duplicated", b.duplicated},
+                                    {"out_of_order", b.out_of_order}};
+  }
+  j["processes"] = json::array();
+  for (const auto& p : t.processes) {
+    j["processes"].push_back({{"name", p.name},
+                              {"pid", p.pid},
+                              {"exit", exit_json(p.exit)},
+                              {"sent_signals", p.sent_signals},
+                              {"crashed", p.crashed},
+                              {"unclean_exit", p.unclean_exit},
+                              {"report", p.report_path ? json(*p.report_path) : json(nullptr)},
+                              {"report_found", p.report_found},
+                              {"vm_hwm_kib", p.memory.peak_hwm_kib},
+                              {"vm_rss_first_kib", p.memory.first_rss_kib},
+                              {"vm_rss_last_kib", p.memory.last_rss_kib},
+                              {"rss_growth_kib", p.memory.growth_kib},
+                              {"memory_evaluated", p.memory.evaluated},
+                              {"memory_growing", p.memory.growing}});
+  }
+  j["faults"] = json::array();
+  for (const auto& f : t.faults) j["faults"].push_back({{"at_s", f.at_s}, {"what", f.what}, {"detail", f.detail}});
+  return j;
+}
+
+json run_report(const RunInfo& info, const std::vector<TrialResult>& trials) {
+  json j;
+  j["tool"] = "fogbot-scenario";
+  j["schema_version"] = 1;
+  j["scenario"] = info.scenario;
+  j["profile"] = info.profile;
+  j["seed"] = info.seed;
+  j["trials_requested"] = info.trials;
+  j["jobs"] = info.jobs;
+  j["bin_dir"] = info.bin_dir;
+  j["started_utc"] = info.started_utc;
+  j["wall_s"] = info.wall_s;
+
+  int passed = 0, falls = 0, crashes = 0, pickups = 0;
+  uint64_t false_stops = 0;
+  double peak_lean = 0;
+  std::vector<double> pickup_times;
+  std::map<std::string, std::vector<double>> stops;
+  std::map<std::string, HopCounters> hops;
+  std::map<std::string, std::map<std::string, uint64_t>> rejected;
+  std::map<std::string, int64_t> peak_memory, max_growth;
+  for (const auto& t : trials) {
+    passed += t.passed() ? 1 : 0;
+    falls += t.fell ? 1 : 0;
+    pickups += t.pickup_succeeded ? 1 : 0;
+    false_stops += t.false_stops;
+    peak_lean = std::max(peak_lean, t.peak_lean_rad);
+    if (t.pickup_succeeded && t.pickup_time_s) pickup_times.push_back(*t.pickup_time_s);
+    for (const auto& [cause, v] : t.stops_ms) stops[cause].insert(stops[cause].end(), v.begin(), v.end());
+    for (const auto& [name, h] : t.hops) {
+      auto& total = hops[name];
+      total.sent += h.sent;
+      total.delivered += h.delivered;
+      total.lost += h.lost;
+      total.duplicated += h.duplicated;
+      total.reordered += h.reordered;
+      total.out_of_order += h.out_of_order;
+      total.dropped += h.dropped;
+      total.injected += h.injected;
+    }
+    for (const auto& [process, reasons] : t.rejected) {
+      for (const auto& [reason, n] : reasons) rejected[process][reason] += n;
+    }
+    for (const auto& p : t.processes) {
+      crashes += p.crashed ? 1 : 0;
+      auto role = role_of(p.name);
+      peak_memory[role] = std::max(peak_memory[role], p.memory.peak_hwm_kib);
+      max_growth[role] = std::max(max_growth[role], p.memory.growth_kib);
+    }
+  }
+  json summary;
+  summary["trials"] = trials.size();
+  summary["passed"] = passed;
+  summary["success_rate"] = trials.empty() ? 0.0 : static_cast<double>(passed) / static_cast<double>(trials.size());
+  summary["pickups_succeeded"] = pickups;
+  summary["pickup_time_s"] = percentiles_json(summarize(pickup_times));
+  summary["falls"] = falls;
+  summary["peak_lean_rad"] = peak_lean;
+  summary["false_stops"] = false_stops;
+  summary["crashes"] = crashes;
+  summary["stop_latency_ms"] = json::object();
+  for (const auto& [cause, v] : stops) summary["stop_latency_ms"][cause] = percentiles_json(summarize(v));
+  summary["hops"] = json::object();
+  for (const auto& [name, h] : hops) summary["hops"][name] = hop_json(h);
+  summary["rejected"] = json::object();
+  for (const auto& [process, reasons] : rejected) summary["rejected"][process] = reasons;
+  summary["peak_vm_hwm_kib"] = peak_memory;
+  summary["max_rss_growth_kib"] = max_growth;
+  j["summary"] = summary;
+  j["passed"] = passed == static_cast<int>(trials.size()) && !trials.empty();
+  j["trials"] = json::array();
+  for (const auto& t : trials) j["trials"].push_back(to_json(t));
+  return j;
+}
+
+std::string run_table(const RunInfo& info, const std::vector<TrialResult>& trials) {
+  json r = run_report(info, trials);
+  const json& s = r["summary"];
+  std::ostringstream out;
+  out << "fogbot-scenario: " << info.scenario << " on " << info.profile << ", seed " << info.seed << ", "
+      << trials.size() << " trial(s), " << info.jobs << " at a time: " << s["passed"].get<int>() << "/"
+      << trials.size() << " passed\n\n";
+  char line[256];
+  std::snprintf(line, sizeof line, "%-5s %-5s %-8s %-9s %-5s %-9s %-6s %s\n", "trial", "ok", "pickup", "time_s",
+                "fell", "lean_rad", "stops", "failures");
+  out << line;
+  for (const auto& t : trials) {
+    std::size_t stop_count = 0;
+    for (const auto& [cause, v] : t.stops_ms) stop_count += v.size();
+    std::string failures;
+    for (const auto& f : t.failures) {
+      if (!failures.empty()) failures += "; ";
+      failures += f;
+    }
+    std::snprintf(line, sizeof line, "%-5d %-5s %-8s %-9s %-5s %-9.3f %-6zu ", t.index, t.passed() ? "PASS" : "FAIL",
+                  t.pickup_succeeded ? "yes" : (t.pickup_attempted ? "failed" : "-"),
+                  t.pickup_time_s ? format_double(*t.pickup_time_s, 1).c_str() : "-", t.fell ? "YES" : "no",
+                  t.peak_lean_rad, stop_count);
+    out << line << failures << "\n";
+  }
+  if (!s["stop_latency_ms"].empty()) {
+    out << "\nstop latency ms by cause    n      median   p95      p99      max\n";
+    for (const auto& [cause, p] : s["stop_latency_ms"].items()) {
+      std::snprintf(line, sizeof line, "  %-24s %-6zu %-8.1f %-8.1f %-8.1f %-8.1f\n", cause.c_str(),
+                    p["count"].get<std::size_t>(), p["median"].get<double>(), p["p95"].get<double>(),
+                    p["p99"].get<double>(), p["max"].get<double>());
+      out << line;
+    }
+  }
+  out << "false stops: " << s["false_stops"].get<uint64_t>() << ", falls: " << s["falls"].get<int>()
+      << ", crashes: " << s["crashes"].get<int>() << "\n";
+  if (!s["hops"].empty()) {
+    out << "\ndatagrams per hop          sent     delivered lost     out_order dup      dropped  injected\n";
+    for (const auto& [name, h] : s["hops"].items()) {
+      std::snprintf(line, sizeof line, "  %-24s %-8llu %-9llu %-8llu %-9llu %-8llu %-8llu %-8llu\n", name.c_str(),
+                    static_cast<unsigned long long>(h["sent"].get<uint64_t>()),
+                    static_cast<unsigned long long>(h["delivered"].get<uint64_t>()),
+                    static_cast<unsigned long long>(h["lost"].get<uint64_t>()),
+                    static_cast<unsigned long long>(h["out_of_order"].get<uint64_t>()),
+                    static_cast<unsigned long long>(h["duplicated"].get<uint64_t>()),
+                    static_cast<unsigned long long>(h["dropped"].get<uint64_t>()),
+                    static_cast<unsigned long long>(h["injected"].get<uint64_t>()));
+      out << line;
+    }
+  }
+  if (!s["rejected"].empty()) {
+    out << "\nrejected datagrams by process and reason\n";
+    for (const auto& [process, reasons] : s["rejected"].items()) {
+      out << "  " << process << ":";
+      for (const auto& [reason, n] : reasons.items()) out << " " << reason << "=" << n.get<uint64_t>();
+      out << "\n";
+    }
+  }
+  out << "\npeak memory (VmHWM KiB) and largest RSS growth after warm-up\n";
+  for (const auto& [role, kib] : s["peak_vm_hwm_kib"].items()) {
+    out << "  " << role << ": " << kib.get<int64_t>() << " KiB, growth " << s["max_rss_growth_kib"][role].get<int64_t>()
+        << " KiB\n";
+  }
+  return out.str();
+}
+
+}  // namespace fogbot::scenario

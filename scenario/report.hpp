@@ -1,0 +1,138 @@
+#pragma once
+// What one scenario trial found, the pass criteria, and the run's JSON report and table
+// (schema: docs/scenario.md). Pure: no processes, no sockets, no clock.
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "scenario/process.hpp"
+#include "scenario/stats.hpp"
+
+namespace fogbot::scenario {
+
+/// One direction of one hop, from a proxy's counters ("console_to_server", "server_to_edge", ...).
+struct HopCounters {
+  uint64_t sent = 0;          ///< datagrams that entered the proxy
+  uint64_t delivered = 0;     ///< datagrams that left it
+  uint64_t lost = 0;
+  uint64_t duplicated = 0;
+  uint64_t reordered = 0;     ///< netem's reorder rule
+  uint64_t out_of_order = 0;  ///< arrive before an earlier-sent datagram (jitter or reorder)
+  uint64_t dropped = 0;       ///< queue, pending and no-client drops
+  uint64_t injected = 0;      ///< replayed datagrams added by the harness
+};
+
+/// What may explain rejected datagrams at one process: counts of things the harness or the network
+/// did that the receiver must reject.
+struct RejectBudget {
+  uint64_t garbage = 0;       ///< garbage datagrams aimed at it (any malformed reason, or bad_tag)
+  uint64_t wrong_key = 0;     ///< datagrams from a sender with a wrong key (bad_tag, unknown_sender)
+  uint64_t replayed = 0;      ///< replayed captures (replay, too_old)
+  uint64_t duplicated = 0;    ///< duplicates made by the proxies on its inbound hops (replay)
+  uint64_t out_of_order = 0;  ///< late datagrams on its inbound hops (too_old)
+};
+
+/// The rejections of `rejected` (reason -> count, reasons of protocol::Reject's to_string) that the
+/// budget does not explain. Unknown reasons are never explained.
+std::map<std::string, uint64_t> unexplained_rejections(const std::map<std::string, uint64_t>& rejected,
+                                                       const RejectBudget& budget);
+
+/// One child process as the report shows it.
+struct ProcessRecord {
+  std::string name;
+  int pid = 0;
+  std::optional<ExitStatus> exit;
+  std::vector<int> sent_signals;
+  bool crashed = false;
+  bool unclean_exit = false;  ///< did not exit 0 within the grace period after our SIGTERM
+  std::optional<std::string> report_path;
+  bool report_expected = false;
+  bool report_found = false;
+  MemoryTrend memory;
+};
+
+/// Something the harness did during a trial.
+struct FaultEvent {
+  double at_s = 0;
+  std::string what;    ///< "kill_server", "restart_server", "garbage", "wrong_key", "replay", ...
+  std::string detail;
+};
+
+struct TrialResult {
+  int index = 0;
+  uint64_t seed = 0;
+  std::string scenario{};
+  std::string profile{};
+  double duration_s = 0;
+  bool timed_out = false;
+  // From the edge reports (summed or maxed over restarts).
+  bool edge_report_seen = false;
+  bool pickup_attempted = false;
+  bool pickup_succeeded = false;
+  std::optional<double> pickup_time_s;
+  bool fell = false;
+  double peak_lean_rad = 0;
+  std::map<std::string, std::vector<double>> stops_ms;  ///< cause -> latencies
+  uint64_t false_stops = 0;
+  // From the console report of the main script.
+  std::optional<int> console_exit_code;
+  uint64_t expectations_passed = 0;
+  uint64_t expectations_failed = 0;
+  // Datagrams.
+  std::map<std::string, HopCounters> hops;
+  std::map<std::string, std::map<std::string, uint64_t>> rejected;     ///< process -> reason -> n
+  std::map<std::string, RejectBudget> budgets;                          ///< process -> budget
+  std::map<std::string, std::map<std::string, uint64_t>> unexplained;  ///< filled by evaluate()
+  std::vector<ProcessRecord> processes;
+  std::vector<FaultEvent> faults;
+  std::vector<std::string> notes;     ///< harness remarks that are not failures
+  std::vector<std::string> failures;  ///< filled by evaluate(); empty = passed
+  bool passed() const { return failures.empty(); }
+};
+
+/// Reads an edge agent's report (contract in docs/scenario.md) into the trial; several reports (an
+/// edge restarted) accumulate. Missing "fell" or "peak_lean_rad" is noted as a failure by evaluate().
+void absorb_edge_report(TrialResult& trial, const nlohmann::json& report, const std::string& process);
+/// Reads a console report (expectations, datagrams.rejected). `main_script`: it ran the trial's script.
+void absorb_console_report(TrialResult& trial, const nlohmann::json& report, const std::string& process,
+                           bool main_script);
+/// Reads "datagrams.rejected" of any report into trial.rejected[process].
+void absorb_rejections(TrialResult& trial, const nlohmann::json& report, const std::string& process);
+
+/// Pass criteria of a trial.
+struct Criteria {
+  bool require_pickup = false;           ///< static and carrier scenarios
+  bool require_console_success = true;   ///< the main script's expectations held (exit 0)
+  double default_stop_bound_ms = 1000;   ///< for causes not in stop_bound_ms
+  std::map<std::string, double> stop_bound_ms{};
+};
+
+/// Fills trial.unexplained and trial.failures: any fall, crash, unclean exit, missing report, stop
+/// over its bound, unexplained rejection, growing memory, time-out, failed pickup or script.
+void evaluate(TrialResult& trial, const Criteria& criteria);
+
+/// The run as a whole.
+struct RunInfo {
+  std::string scenario{};
+  std::string profile{};
+  uint64_t seed = 0;
+  int trials = 0;
+  int jobs = 1;
+  std::string bin_dir{};
+  std::string started_utc{};
+  double wall_s = 0;
+};
+
+nlohmann::json to_json(const TrialResult& trial);
+/// The whole run: info, every trial and a summary (success rate, pickup time and stop-latency
+/// percentiles, falls, crashes, datagram totals per hop, rejections per reason, peak memory).
+nlohmann::json run_report(const RunInfo& info, const std::vector<TrialResult>& trials);
+/// A short fixed-width table for people.
+std::string run_table(const RunInfo& info, const std::vector<TrialResult>& trials);
+
+}  // namespace fogbot::scenario

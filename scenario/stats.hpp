@@ -1,0 +1,52 @@
+#pragma once
+// Small statistics for the scenario reports: percentiles of latencies and the trend of a process's
+// resident memory. Pure.
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace fogbot::scenario {
+
+/// Order statistics of a sample; all zero when count is 0.
+struct Percentiles {
+  std::size_t count = 0;
+  double median = 0;
+  double p95 = 0;
+  double p99 = 0;
+  double max = 0;
+};
+
+/// Nearest-rank percentiles (the value at rank ceil(q n)); NaN values are ignored.
+Percentiles summarize(std::vector<double> values);
+
+/// One reading of /proc/PID/status.
+struct MemorySample {
+  double at_s = 0;       ///< seconds since the process started
+  int64_t vm_rss_kib = 0;
+  int64_t vm_hwm_kib = 0;
+};
+
+/// Whether resident memory keeps growing. Samples before warmup_s are ignored (start-up allocation).
+/// The rest is cut in four quarters; memory "keeps growing" when the median of each quarter exceeds
+/// the one before and the last quarter's median exceeds the first's by more than
+/// max(min_growth_kib, min_growth_fraction * first quarter's median). Fewer than 8 samples after the
+/// warm-up are not judged (evaluated = false).
+struct MemoryTrend {
+  bool evaluated = false;
+  bool growing = false;
+  int64_t first_rss_kib = 0;   ///< first sample after warm-up
+  int64_t last_rss_kib = 0;    ///< last sample
+  int64_t growth_kib = 0;      ///< last quarter's median - first quarter's median
+  int64_t peak_hwm_kib = 0;    ///< largest VmHWM seen
+};
+
+struct MemoryTrendConfig {
+  double warmup_s = 5.0;
+  int64_t min_growth_kib = 4096;
+  double min_growth_fraction = 0.10;
+};
+
+MemoryTrend analyze_memory(const std::vector<MemorySample>& samples, const MemoryTrendConfig& config = {});
+
+}  // namespace fogbot::scenario

@@ -1,0 +1,101 @@
+#include "server/ibvs/geometry.hpp"
+
+#include <cassert>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace fogbot::server::ibvs {
+
+void validate(const CameraModel& camera) {
+  if (!(camera.fx_px > 0) || !(camera.fy_px > 0) || !std::isfinite(camera.fx_px) ||
+      !std::isfinite(camera.fy_px)) {
+    throw std::invalid_argument("CameraModel: fx_px and fy_px must be finite and > 0");
+  }
+  if (camera.width_px <= 0 || camera.height_px <= 0) {
+    throw std::invalid_argument("CameraModel: width_px and height_px must be > 0");
+  }
+  if (!(camera.cx_px >= 0 && camera.cx_px < camera.width_px) ||
+      !(camera.cy_px >= 0 && camera.cy_px < camera.height_px)) {
+    throw std::invalid_argument("CameraModel: principal point (cx_px, cy_px) must lie in the image");
+  }
+}
+
+double wrap_angle(double angle_rad) {
+  const double two_pi = 2.0 * std::numbers::pi;
+  double wrapped = std::fmod(angle_rad + std::numbers::pi, two_pi);
+  if (wrapped <= 0) wrapped += two_pi;
+  return wrapped - std::numbers::pi;
+}
+
+MotionDelta motion_between(const RobotPose& from, const RobotPose& to) {
+  const double dx = to.x_m - from.x_m;
+  const double dy = to.y_m - from.y_m;
+  const double c = std::cos(from.heading_rad);
+  const double s = std::sin(from.heading_rad);
+  return MotionDelta{c * dx + s * dy, -s * dx + c * dy, wrap_angle(to.heading_rad - from.heading_rad),
+                     to.height_m - from.height_m};
+}
+
+double depth_from_size(double size_px, double focal_px, double tag_size_m) {
+  assert(size_px > 0);
+  return focal_px * tag_size_m / size_px;
+}
+
+Eigen::Vector3d camera_point_from_features(const Features& features, const CameraModel& camera,
+                                           double tag_size_m) {
+  const double z = depth_from_size(features.size_px, camera.fx_px, tag_size_m);
+  const double x = (features.centre_x_px - camera.cx_px) / camera.fx_px;
+  const double y = (features.centre_y_px - camera.cy_px) / camera.fy_px;
+  return {x * z, y * z, z};
+}
+
+Features features_from_camera_point(const Eigen::Vector3d& point, const CameraModel& camera,
+                                    double tag_size_m, const Features& like) {
+  assert(point.z() > 0);
+  Features out = like;
+  out.centre_x_px = camera.cx_px + camera.fx_px * point.x() / point.z();
+  out.centre_y_px = camera.cy_px + camera.fy_px * point.y() / point.z();
+  out.size_px = camera.fx_px * tag_size_m / point.z();
+  return out;
+}
+
+Eigen::Vector3d world_from_camera(const RobotPose& pose, const Eigen::Vector3d& camera_point) {
+  // Camera to robot axes: forward = z_c, left = -x_c, up = -y_c.
+  const double forward = camera_point.z();
+  const double left = -camera_point.x();
+  const double up = -camera_point.y();
+  const double c = std::cos(pose.heading_rad);
+  const double s = std::sin(pose.heading_rad);
+  return {pose.x_m + c * forward - s * left, pose.y_m + s * forward + c * left, pose.height_m + up};
+}
+
+Eigen::Vector3d camera_vector_from_world(const RobotPose& pose, const Eigen::Vector3d& world_vector) {
+  const double c = std::cos(pose.heading_rad);
+  const double s = std::sin(pose.heading_rad);
+  const double forward = c * world_vector.x() + s * world_vector.y();
+  const double left = -s * world_vector.x() + c * world_vector.y();
+  const double up = world_vector.z();
+  return {-left, -up, forward};
+}
+
+Eigen::Vector3d camera_from_world(const RobotPose& pose, const Eigen::Vector3d& world_point) {
+  const Eigen::Vector3d relative{world_point.x() - pose.x_m, world_point.y() - pose.y_m,
+                                 world_point.z() - pose.height_m};
+  return camera_vector_from_world(pose, relative);
+}
+
+bool compensate_self_motion(const Features& measured, const MotionDelta& delta,
+                            const CameraModel& camera, double tag_size_m, Features& out) {
+  // The capture pose is the origin; the current pose is the delta expressed in it.
+  const RobotPose capture{};
+  const RobotPose now{delta.forward_m, delta.left_m, delta.yaw_rad, delta.height_m};
+  const Eigen::Vector3d world =
+      world_from_camera(capture, camera_point_from_features(measured, camera, tag_size_m));
+  const Eigen::Vector3d seen = camera_from_world(now, world);
+  if (!(seen.z() > 1e-3)) return false;
+  out = features_from_camera_point(seen, camera, tag_size_m, measured);
+  return true;
+}
+
+}  // namespace fogbot::server::ibvs

@@ -1,0 +1,100 @@
+#pragma once
+// Value types shared by the IBVS controller, and the pinhole geometry that links a tag detection, a
+// point in the camera frame, and a point in the robot's odometry frame.
+//
+// Frames (docs/ibvs.md, "Frames and signs"):
+//   camera C: x right, y down, z forward along the optical axis (the paper's and OpenCV's convention);
+//   robot R:  forward, left, up; the camera sits on the yaw axis and looks forward, so
+//             forward = z_c, left = -x_c, up = -y_c;
+//   odometry W: the robot's own odometry frame (x, y, heading counter-clockwise from above, height).
+#include <cstdint>
+
+#include <Eigen/Core>
+
+namespace fogbot::server::ibvs {
+
+/// Pinhole intrinsics of the robot camera (pixel centres at integer coordinates, OpenCV convention).
+struct CameraModel {
+  double fx_px = 600;
+  double fy_px = 600;
+  double cx_px = 319.5;
+  double cy_px = 239.5;
+  int width_px = 640;
+  int height_px = 480;
+};
+
+/// Throws std::invalid_argument unless focal lengths are positive and the centre lies in the image.
+void validate(const CameraModel& camera);
+
+/// One detection of the target tag (or its absence) in one frame. capture_us is the frame's capture
+/// time on the server's monotonic clock (the caller maps the robot's clock through clock sync).
+struct Features {
+  bool visible = false;
+  double centre_x_px = 0;
+  double centre_y_px = 0;
+  double size_px = 0;  // mean edge length of the tag in the image
+  int tag_id = -1;
+  int64_t capture_us = 0;
+};
+
+/// The robot's odometry as reported in telemetry (about 20 Hz), time on the server's clock.
+struct RobotMotion {
+  int64_t time_us = 0;
+  double odom_x_m = 0;
+  double odom_y_m = 0;
+  double odom_heading_rad = 0;
+  double height_m = 0;
+};
+
+/// A pose of the camera in the odometry frame (the camera is on the yaw axis, so it is the robot's).
+struct RobotPose {
+  double x_m = 0;
+  double y_m = 0;
+  double heading_rad = 0;
+  double height_m = 0;
+};
+
+/// The robot's motion between two instants, in the robot frame of the first: what the brief calls the
+/// odometry deltas since capture.
+struct MotionDelta {
+  double forward_m = 0;
+  double left_m = 0;
+  double yaw_rad = 0;
+  double height_m = 0;
+};
+
+/// Angle wrapped to (-pi, pi].
+double wrap_angle(double angle_rad);
+
+/// The delta from pose `from` to pose `to`, expressed in the robot frame at `from`.
+MotionDelta motion_between(const RobotPose& from, const RobotPose& to);
+
+/// Depth of a fronto-parallel tag from its image size: Z = f * tag_size_m / size_px.
+double depth_from_size(double size_px, double focal_px, double tag_size_m);
+
+/// The tag centre in the camera frame (X, Y, Z) from a detection: Z from size, X = x Z, Y = y Z with the
+/// normalised coordinates x = (u - cx) / fx, y = (v - cy) / fy. Requires size_px > 0.
+Eigen::Vector3d camera_point_from_features(const Features& features, const CameraModel& camera,
+                                           double tag_size_m);
+
+/// The inverse of camera_point_from_features; keeps visible, tag_id and capture_us from `like`.
+/// Requires point.z() > 0.
+Features features_from_camera_point(const Eigen::Vector3d& point, const CameraModel& camera,
+                                    double tag_size_m, const Features& like);
+
+/// A camera-frame point moved into the odometry frame, given the camera pose.
+Eigen::Vector3d world_from_camera(const RobotPose& pose, const Eigen::Vector3d& camera_point);
+
+/// An odometry-frame point moved into the camera frame, given the camera pose.
+Eigen::Vector3d camera_from_world(const RobotPose& pose, const Eigen::Vector3d& world_point);
+
+/// An odometry-frame vector (a velocity) rotated into the camera frame.
+Eigen::Vector3d camera_vector_from_world(const RobotPose& pose, const Eigen::Vector3d& world_vector);
+
+/// What the camera would see after the robot moved by `delta` since capture, for a static target:
+/// the brief's "bring the measured features to now" with the odometry deltas since capture.
+/// Returns false (and leaves `out` untouched) if the tag would be at or behind the camera.
+bool compensate_self_motion(const Features& measured, const MotionDelta& delta,
+                            const CameraModel& camera, double tag_size_m, Features& out);
+
+}  // namespace fogbot::server::ibvs

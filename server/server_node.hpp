@@ -1,0 +1,113 @@
+#pragma once
+// fogbot-server's network side: one authenticated UDP port for every robot and operator. Relays
+// operator commands to the robot (rewriting their origin time into the server clock), relays
+// telemetry and events back, ingests camera fragments into the detection worker of each robot, and
+// runs the IBVS pickup controller of each robot at its own fixed rate.
+#include <cstdint>
+#include <map>
+#include <future>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "protocol/frame_assembly.hpp"
+#include "protocol/transport/endpoint.hpp"
+#include "server/ibvs/pickup_controller.hpp"
+#include "server/sessions.hpp"
+#include "server/view_encoder.hpp"
+#include "server/vision/detection_worker.hpp"
+
+namespace fogbot::server {
+
+/// The pickup controller tuned to the simulated robot's grasp spot (docs/sim.md,
+/// sim/scene_geometry.hpp): a 0.16 m tag seen from 0.45 m at 600 px focal length is 213.3 px wide.
+ibvs::PickupConfig default_pickup();
+
+struct ServerConfig {
+  transport::udp::endpoint listen;
+  std::uint32_t server_id = 1;
+  std::size_t max_sessions = 1024;
+  std::int64_t session_timeout_us = 3'000'000;
+  std::int64_t ping_period_us = 250'000;
+  vision::DetectorConfig detector;
+  ibvs::PickupConfig pickup = default_pickup();
+  ibvs::CameraModel camera;
+  std::uint16_t pickup_ttl_ms = 600;  // the cloud controller's commands expire after this
+  bool view = true;
+  double view_rate_hz = 5;
+  int view_width_px = 160;
+  int stop_copies = 3;
+};
+
+/// Validates a configuration (throws std::invalid_argument naming the bad field).
+void validate(const ServerConfig& config);
+
+class ServerNode {
+ public:
+  ServerNode(transport::asio::io_context& io, const ServerConfig& config, const protocol::Keyring& keys, AccessList acl);
+  ~ServerNode();
+  void shutdown();
+  [[nodiscard]] bool stopped() const { return stopping_; }
+  [[nodiscard]] nlohmann::json report() const;
+  [[nodiscard]] transport::udp::endpoint local_endpoint() const { return endpoint_->local_endpoint(); }
+
+ private:
+  struct Robot {
+    explicit Robot(const ServerConfig& config);
+    protocol::FrameAssembler assembler;
+    std::unique_ptr<vision::DetectionWorker> detector;  // built off the network thread at the first frame
+    std::future<std::unique_ptr<vision::DetectionWorker>> detector_coming;
+    std::uint64_t frames_before_detector = 0;
+    ibvs::PickupController pickup;
+    bool pickup_active = false;
+    std::int64_t pickup_started_us = 0;
+    ibvs::Phase last_phase = ibvs::Phase::idle;
+    std::uint64_t pickup_seq = 0;
+    std::uint64_t arm_seq = 0;
+    bool grasp_sent = false;
+    std::int64_t last_view_us = 0;
+    protocol::Telemetry telemetry;
+    bool have_telemetry = false;
+    std::uint64_t frames = 0;
+  };
+
+  void on_packet(const protocol::Packet& packet, const transport::udp::endpoint& from);
+  void on_reject(protocol::Reject reason, const transport::udp::endpoint& from);
+  void from_operator(Session& op, const protocol::Packet& packet);
+  void from_robot(Session& robot, const protocol::Packet& packet);
+  void send_to(const Session& peer, const protocol::Message& message);
+  void to_operators(std::uint32_t robot_id, const protocol::Message& message);
+  Robot& robot_state(std::uint32_t robot_id);
+  void start_pickup(std::uint32_t robot_id, std::int64_t now_us);
+  void end_pickup(std::uint32_t robot_id, Robot& robot, const char* why, protocol::EventCode code);
+  void service();      // 5 ms: detection results, views, pings, expiry
+  void ibvs_tick();    // the cloud controller's rate
+  void schedule(transport::asio::steady_timer& timer, std::int64_t period_us, void (ServerNode::*fn)());
+
+  transport::asio::io_context& io_;
+  ServerConfig config_;
+  const protocol::Keyring& keys_;
+  SessionTable sessions_;
+  std::unique_ptr<transport::Endpoint> endpoint_;
+  std::map<std::uint32_t, std::unique_ptr<Robot>> robots_;
+  std::unique_ptr<ViewEncoder> views_;
+  transport::asio::steady_timer service_timer_, ibvs_timer_;
+  std::map<std::uint32_t, transport::udp::endpoint> addresses_;
+  std::map<std::uint32_t, std::uint64_t> last_mode_seq_;  // per operator: copies of one mode request
+  std::int64_t next_ping_us_ = 0, next_expire_us_ = 0;
+  std::uint32_t ping_id_ = 0;
+  bool stopping_ = false;
+  std::int64_t start_us_ = 0;
+
+  struct Counters {
+    std::uint64_t relayed_to_robot = 0, relayed_to_operator = 0, unregistered = 0, unsynced_drives = 0,
+                  no_robot = 0, not_allowed = 0, frames_completed = 0, detections_sent = 0, views_sent = 0,
+                  pickups_started = 0, pickups_done = 0, pickups_failed = 0, pickups_cancelled = 0,
+                  sessions_expired = 0, hellos = 0;
+  } counters_;
+  std::vector<double> detect_ms_, total_ms_, queue_ms_;
+  std::vector<double> pickup_times_s_;
+  std::vector<double> relay_us_;  // time spent from datagram handling to forward, per relayed command
+};
+
+}  // namespace fogbot::server

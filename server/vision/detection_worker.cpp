@@ -1,0 +1,82 @@
+#include "server/vision/detection_worker.hpp"
+
+#include <utility>
+
+namespace fogbot::server::vision {
+
+DetectionWorker::DetectionWorker(const DetectorConfig& config)
+    : pipeline_(config), max_jpeg_bytes_(config.max_jpeg_bytes), thread_([this] { run(); }) {}
+
+DetectionWorker::~DetectionWorker() {
+  {
+    const std::lock_guard lock(mutex_);
+    stop_ = true;
+  }
+  work_ready_.notify_all();
+  thread_.join();
+}
+
+void DetectionWorker::submit(uint32_t frame_id, int64_t capture_us, std::vector<uint8_t> jpeg) {
+  const auto now = std::chrono::steady_clock::now();
+  {
+    const std::lock_guard lock(mutex_);
+    ++stats_.submitted;
+    // Refused here, so that memory stays bounded by two frames (pending and in progress).
+    if (jpeg.size() > max_jpeg_bytes_) {
+      ++stats_.rejected;
+      return;
+    }
+    if (pending_.put(Job{frame_id, capture_us, std::move(jpeg), now})) ++stats_.dropped;
+  }
+  work_ready_.notify_one();
+}
+
+std::optional<DetectionResult> DetectionWorker::take_result() {
+  const std::lock_guard lock(mutex_);
+  return results_.take();
+}
+
+std::optional<DetectionResult> DetectionWorker::wait_result(std::chrono::milliseconds timeout) {
+  std::unique_lock lock(mutex_);
+  result_ready_.wait_for(lock, timeout, [this] { return !results_.empty(); });
+  return results_.take();
+}
+
+bool DetectionWorker::wait_idle(std::chrono::milliseconds timeout) {
+  std::unique_lock lock(mutex_);
+  return result_ready_.wait_for(lock, timeout, [this] { return pending_.empty() && !busy_; });
+}
+
+DetectionWorker::Stats DetectionWorker::stats() const {
+  const std::lock_guard lock(mutex_);
+  return stats_;
+}
+
+void DetectionWorker::run() {
+  for (;;) {
+    std::optional<Job> job;
+    {
+      std::unique_lock lock(mutex_);
+      work_ready_.wait(lock, [this] { return stop_ || !pending_.empty(); });
+      if (stop_) return;
+      job = pending_.take();
+      busy_ = true;
+    }
+    const auto started = std::chrono::steady_clock::now();
+    std::optional<DetectionResult> result = pipeline_.process(job->frame_id, job->capture_us, job->jpeg);
+    if (result) {
+      result->timings.queue_ms = std::chrono::duration<double, std::milli>(started - job->submitted_at).count();
+    }
+    {
+      const std::lock_guard lock(mutex_);
+      ++stats_.processed;
+      if (!result) ++stats_.decode_errors;
+      if (result && results_.put(std::move(*result))) ++stats_.results_overwritten;
+      busy_ = false;
+    }
+    // Woken for results and for idleness alike.
+    result_ready_.notify_all();
+  }
+}
+
+}  // namespace fogbot::server::vision

@@ -1,0 +1,11 @@
+# The simulated phone camera: OpenCV rendering of the tagged box scene (no ODE).
+add_library(fogbot_sim_camera
+  renderer.cpp
+  background.cpp
+  geometry.cpp
+  painter.cpp
+  tag_texture.cpp)
+add_library(fogbot::sim_camera ALIAS fogbot_sim_camera)
+target_link_libraries(fogbot_sim_camera
+  PUBLIC fogbot::root_include fogbot::opencv Eigen3::Eigen
+  PRIVATE fogbot::apriltag fogbot::warnings)

@@ -1,0 +1,52 @@
+// Writes a sample console recording (every channel, a real JPEG camera frame) for the independent
+// @mcap/core reader test: mcap_sample OUT.mcap
+#include <fstream>
+#include <iostream>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "console/core/recording.hpp"
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::cerr << "usage: mcap_sample OUT.mcap\n";
+    return 2;
+  }
+  std::ofstream file(argv[1], std::ios::binary);
+  if (!file) {
+    std::cerr << "cannot open " << argv[1] << "\n";
+    return 1;
+  }
+  using fogbot::console::RecordChannel;
+  fogbot::console::SessionRecorder recorder(file);
+  const std::uint64_t t0 = 1'700'000'000'000'000'000ULL;
+  cv::Mat image(120, 160, CV_8UC1, cv::Scalar(90));
+  cv::rectangle(image, cv::Rect(60, 40, 40, 40), cv::Scalar(255), cv::FILLED);
+  std::vector<std::uint8_t> jpeg;
+  cv::imencode(".jpg", image, jpeg, {cv::IMWRITE_JPEG_QUALITY, 80});
+  for (int i = 0; i < 10; ++i) {
+    const std::uint64_t t = t0 + static_cast<std::uint64_t>(i) * 20'000'000ULL;
+    fogbot::console::Command drive;
+    drive.kind = fogbot::console::CommandKind::drive;
+    drive.drive.linear_mps = 0.3;
+    recorder.record_command(t, drive);
+    recorder.record(RecordChannel::telemetry, t,
+                    {{"robot_time_us", i * 20000}, {"liveness", "active"}, {"estopped", false},
+                     {"fell", false}, {"linear_mps", 0.29}, {"yaw_rate_radps", 0.0},
+                     {"height_m", 0.5}, {"lean_rad", 0.01}, {"window_ms", 250.0}});
+  }
+  recorder.record(RecordChannel::detections, t0, {{"frame_id", 1}, {"width_px", 160},
+                                                  {"height_px", 120}, {"tags", nlohmann::json::array()}});
+  recorder.record(RecordChannel::pickup, t0, {{"phase", "approach"}, {"tag_id", 0}, {"size_px", 40.0},
+                                              {"target_size_px", 80.0}, {"error_x_px", 1.0},
+                                              {"error_y_px", 2.0}, {"elapsed_s", 1.0}});
+  recorder.record(RecordChannel::event, t0, {{"code", "estop_latched"}, {"text", "e-stop"}});
+  recorder.record_jpeg(t0, jpeg);
+  recorder.record_jpeg(t0 + 100'000'000ULL, jpeg);
+  if (recorder.finish() != fogbot::console::McapResult::ok) return 1;
+  std::cout << recorder.messages() << " messages\n";
+  return 0;
+}

@@ -1,0 +1,228 @@
+// A fake fogbot-server and robot for the console's program tests: answers hello and pings, plays a
+// robot that follows the console's commands (drive -> active and moving, stop -> stopped, e-stop ->
+// latched, pickup start -> a pickup that succeeds after --pickup-s), sends telemetry at 20 Hz and a
+// synthetic camera frame with a tag detection at 5 Hz. At exit (SIGINT/SIGTERM or --duration-s) it
+// writes the commands it received as JSON to --report.
+//   fake_server --listen 127.0.0.1:PORT --key OPERATOR.key [--report FILE] [--pickup-s 1]
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <optional>
+
+#include <nlohmann/json.hpp>
+
+#include "protocol/flags.hpp"
+#include "protocol/frame_assembly.hpp"
+#include "protocol/transport/endpoint.hpp"
+
+namespace {
+
+using namespace fogbot;
+
+class FakeServer {
+ public:
+  FakeServer(transport::asio::io_context& io, const transport::udp::endpoint& listen,
+             const protocol::KeyFile& key, double pickup_s, double duration_s)
+      : key_(key), timer_(io), pickup_s_(pickup_s), duration_s_(duration_s) {
+    keys_.add(key.id, key.role, key.key);
+    endpoint_ = std::make_unique<transport::Endpoint>(
+        io, listen, keys_, 1,
+        [this](const protocol::Packet& p, const transport::udp::endpoint& from) { on_packet(p, from); });
+    start_us_ = transport::now_us();
+    std::cerr << "fake_server: listening on " << transport::to_string(endpoint_->local_endpoint()) << "\n";
+    schedule();
+  }
+
+  void stop() {
+    stopped_ = true;
+    timer_.cancel();
+    endpoint_->close();
+  }
+  [[nodiscard]] bool stopped() const { return stopped_; }
+  [[nodiscard]] unsigned port() const { return endpoint_->local_endpoint().port(); }
+
+  nlohmann::json report() const {
+    return {{"received", counts_}, {"stop_copies_max", stop_copies_max_},
+            {"estop_latched", estopped_}, {"drive_max_linear_mps", drive_max_},
+            {"hello", hello_}, {"pongs", pongs_}};
+  }
+
+ private:
+  void send(const protocol::Message& m) {
+    if (operator_) endpoint_->send(*operator_, key_.key, m);
+  }
+
+  void on_packet(const protocol::Packet& packet, const transport::udp::endpoint& from) {
+    const std::int64_t t = transport::now_us();
+    operator_ = from;
+    counts_[protocol::to_string(protocol::type_of(packet.message))] =
+        counts_.value(protocol::to_string(protocol::type_of(packet.message)), 0) + 1;
+    std::visit(
+        [&](const auto& m) {
+          using M = std::decay_t<decltype(m)>;
+          if constexpr (std::is_same_v<M, protocol::Hello>) {
+            ++hello_;
+            send(protocol::HelloAck{protocol::HelloResult::accepted, m.robot_id, 5000});
+          } else if constexpr (std::is_same_v<M, protocol::Ping>) {
+            send(protocol::Pong{m.ping_id, packet.header.send_time_us, t});
+          } else if constexpr (std::is_same_v<M, protocol::Pong>) {
+            ++pongs_;
+          } else if constexpr (std::is_same_v<M, protocol::Drive>) {
+            if (!estopped_) {
+              linear_ = m.linear_mps;
+              yaw_ = m.yaw_rate_radps;
+              height_ += m.height_rate_mps * 0.02f;
+              drive_until_us_ = t + 250'000;  // the paper's 250 ms window
+              drive_max_ = std::max(drive_max_, static_cast<double>(m.linear_mps));
+            }
+          } else if constexpr (std::is_same_v<M, protocol::Stop>) {
+            stop_copies_max_ = std::max<int>(stop_copies_max_, m.copy + 1);
+            drive_until_us_ = 0;
+          } else if constexpr (std::is_same_v<M, protocol::EStop>) {
+            if (!estopped_) send(protocol::Event{protocol::EventCode::estop_latched, "fake"});
+            estopped_ = true;
+            drive_until_us_ = 0;
+          } else if constexpr (std::is_same_v<M, protocol::EStopRelease>) {
+            if (estopped_) send(protocol::Event{protocol::EventCode::estop_released, "fake"});
+            estopped_ = false;
+          } else if constexpr (std::is_same_v<M, protocol::Mode>) {
+            if (m.mode == protocol::ModeKind::start_pickup && !pickup_until_us_) {
+              pickup_until_us_ = t + static_cast<std::int64_t>(pickup_s_ * 1e6);
+              send(protocol::Event{protocol::EventCode::pickup_started, ""});
+            } else if (m.mode == protocol::ModeKind::cancel_pickup && pickup_until_us_) {
+              pickup_until_us_.reset();
+              send(protocol::Event{protocol::EventCode::pickup_cancelled_by_operator, ""});
+            }
+          }
+        },
+        packet.message);
+  }
+
+  void schedule() {
+    if (stopped_) return;
+    timer_.expires_after(std::chrono::milliseconds(50));
+    timer_.async_wait([this](boost::system::error_code ec) {
+      if (ec || stopped_) return;
+      tick();
+      schedule();
+    });
+  }
+
+  void tick() {
+    const std::int64_t t = transport::now_us();
+    ++ticks_;
+    const bool driving = t < drive_until_us_ && !estopped_;
+    protocol::Telemetry telemetry;
+    telemetry.robot_time_us = t;
+    telemetry.liveness_state = estopped_ ? 4 : driving ? 1 : 0;  // estopped, active, stopped
+    telemetry.estopped = estopped_;
+    telemetry.pickup_active = pickup_until_us_.has_value();
+    telemetry.linear_mps = driving ? linear_ : 0.0f;
+    telemetry.yaw_rate_radps = driving ? yaw_ : 0.0f;
+    telemetry.height_m = height_;
+    telemetry.lean_rad = driving ? 0.05f : 0.0f;
+    telemetry.teleop.window_ms = 250;
+    send(telemetry);
+    if (pickup_until_us_) {
+      protocol::PickupStatus status;
+      const bool done = t >= *pickup_until_us_;
+      status.phase = done ? 4 : 1;  // done / approach
+      status.tag_id = 0;
+      status.size_px = 60;
+      status.target_size_px = 80;
+      status.elapsed_s = 1;
+      send(status);
+      if (done) {
+        send(protocol::Event{protocol::EventCode::pickup_succeeded, "fake grasp"});
+        pickup_until_us_.reset();
+      }
+    }
+    if (ticks_ % 4 == 0) send_frame(t);
+    if (ticks_ % 20 == 0) send(protocol::Ping{++ping_id_});
+    if (duration_s_ > 0 && static_cast<double>(t - start_us_) * 1e-6 > duration_s_) stop();
+  }
+
+  void send_frame(std::int64_t t) {
+    cv::Mat image(120, 160, CV_8UC1, cv::Scalar(70));
+    cv::rectangle(image, cv::Rect(60, 40, 40, 40), cv::Scalar(230), cv::FILLED);
+    std::vector<std::uint8_t> jpeg;
+    cv::imencode(".jpg", image, jpeg, {cv::IMWRITE_JPEG_QUALITY, 80});
+    const protocol::FrameInfo info{++frame_id_, t, 160, 120};
+    const auto count = protocol::fragment_count(jpeg.size());
+    for (std::size_t i = 0; i < count; ++i) {
+      send(protocol::make_fragment(info, jpeg, static_cast<std::uint16_t>(i)));
+    }
+    protocol::Detections d;
+    d.frame_id = frame_id_;
+    d.width_px = 160;
+    d.height_px = 120;
+    d.count = 1;
+    d.tags[0].corners_px = {60, 40, 100, 40, 100, 80, 60, 80};
+    d.tags[0].centre_x_px = 80;
+    d.tags[0].centre_y_px = 60;
+    d.tags[0].size_px = 40;
+    send(d);
+  }
+
+  protocol::KeyFile key_;
+  protocol::Keyring keys_;
+  transport::asio::steady_timer timer_;
+  std::unique_ptr<transport::Endpoint> endpoint_;
+  std::optional<transport::udp::endpoint> operator_;
+  double pickup_s_;
+  double duration_s_;
+  std::int64_t start_us_ = 0;
+  bool stopped_ = false;
+  std::uint64_t ticks_ = 0;
+  std::uint32_t ping_id_ = 0;
+  std::uint32_t frame_id_ = 0;
+  bool estopped_ = false;
+  float linear_ = 0, yaw_ = 0, height_ = 0.5f;
+  std::int64_t drive_until_us_ = 0;
+  std::optional<std::int64_t> pickup_until_us_;
+  nlohmann::json counts_ = nlohmann::json::object();
+  int stop_copies_max_ = 0;
+  double drive_max_ = 0;
+  int hello_ = 0;
+  int pongs_ = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string listen = "127.0.0.1:0", key_path, report_path, port_file;
+  double pickup_s = 1.0, duration_s = 0;
+  protocol::Flags flags("fake_server", "A fake server + robot for fogbot-console's tests.");
+  flags.add("listen", &listen, "HOST:PORT to listen on");
+  flags.add("key", &key_path, "the operator's key file");
+  flags.add("report", &report_path, "write what was received here at exit");
+  flags.add("port-file", &port_file, "write the bound port here once listening");
+  flags.add("pickup-s", &pickup_s, "a started pickup succeeds after this long");
+  flags.add("duration-s", &duration_s, "exit after this long (0: until a signal)");
+  const auto outcome = flags.parse(argc, argv, std::cout, std::cerr);
+  if (outcome != protocol::Flags::Outcome::run) return protocol::Flags::exit_status(outcome);
+  try {
+    transport::asio::io_context io;
+    FakeServer server(io, transport::parse_endpoint(listen), protocol::read_key_file(key_path), pickup_s,
+                      duration_s);
+    if (!port_file.empty()) {
+      std::ofstream(port_file + ".tmp") << server.port() << "\n";
+      std::rename((port_file + ".tmp").c_str(), port_file.c_str());  // appears complete
+    }
+    transport::asio::signal_set signals(io, SIGINT, SIGTERM);
+    signals.async_wait([&](boost::system::error_code ec, int) {
+      if (!ec) server.stop();
+    });
+    while (!server.stopped()) io.run_for(std::chrono::milliseconds(100));
+    if (!report_path.empty()) std::ofstream(report_path) << server.report().dump(2) << "\n";
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "fake_server: " << e.what() << "\n";
+    return 1;
+  }
+}

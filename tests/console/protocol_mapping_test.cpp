@@ -1,0 +1,111 @@
+#include <gtest/gtest.h>
+
+#include "console/protocol_mapping.hpp"
+
+namespace fogbot::console {
+namespace {
+
+Command make(CommandKind kind, std::uint64_t id = 0, std::uint8_t copy = 0) {
+  Command c;
+  c.kind = kind;
+  c.command_id = id;
+  c.copy = copy;
+  return c;
+}
+
+TEST(CommandEncoder, DrivesTakeFreshSeqsAndStopCopiesShareOne) {
+  // First seq 1000: drives 1000, 1001; the stop (3 copies) 1002; the next drive 1003.
+  CommandEncoder encoder(1000, 500);
+  Command drive = make(CommandKind::drive);
+  drive.drive.linear_mps = 0.25;
+  const auto d0 = std::get<protocol::Drive>(encoder.encode(drive, 10));
+  const auto d1 = std::get<protocol::Drive>(encoder.encode(drive, 20));
+  EXPECT_EQ(d0.origin_seq, 1000U);
+  EXPECT_EQ(d1.origin_seq, 1001U);
+  EXPECT_TRUE(d0.deadman);
+  EXPECT_EQ(d0.ttl_ms, 500);
+  EXPECT_FLOAT_EQ(d0.linear_mps, 0.25f);
+  EXPECT_EQ(d1.origin_time_us, 20);
+  for (std::uint8_t copy = 0; copy < 3; ++copy) {
+    const auto stop = std::get<protocol::Stop>(encoder.encode(make(CommandKind::stop, 7, copy), 30));
+    EXPECT_EQ(stop.origin_seq, 1002U);
+    EXPECT_EQ(stop.copy, copy);
+  }
+  EXPECT_EQ(std::get<protocol::Drive>(encoder.encode(drive, 40)).origin_seq, 1003U);
+  // A new stop action gets a new seq.
+  EXPECT_EQ(std::get<protocol::Stop>(encoder.encode(make(CommandKind::stop, 8), 50)).origin_seq,
+            1004U);
+}
+
+TEST(CommandEncoder, ActionsCarryTheirIdOffsetByTheStartSeq) {
+  CommandEncoder encoder(1'000'000, 500);
+  Command arm = make(CommandKind::arm, 3, 1);
+  arm.arm = ArmAction::disco;
+  const auto a = std::get<protocol::Arm>(encoder.encode(arm, 0));
+  EXPECT_EQ(a.action, protocol::ArmActionKind::disco);
+  EXPECT_EQ(a.origin_seq, 1'000'003U);
+  Command pickup = make(CommandKind::pickup_start, 4);
+  pickup.tag_id = 9;
+  const auto m = std::get<protocol::Mode>(encoder.encode(pickup, 0));
+  EXPECT_EQ(m.mode, protocol::ModeKind::start_pickup);
+  EXPECT_EQ(m.tag_id, 9);
+  EXPECT_EQ(std::get<protocol::Mode>(encoder.encode(make(CommandKind::pickup_cancel, 5), 0)).mode,
+            protocol::ModeKind::cancel_pickup);
+  EXPECT_EQ(std::get<protocol::EStop>(encoder.encode(make(CommandKind::estop, 0, 4), 9)).copy, 4);
+  EXPECT_TRUE(std::holds_alternative<protocol::EStopRelease>(
+      encoder.encode(make(CommandKind::estop_release), 0)));
+}
+
+TEST(Names, LivenessAndPhases) {
+  EXPECT_STREQ(liveness_name(1), "active");
+  EXPECT_STREQ(liveness_name(5), "link_lost");
+  EXPECT_STREQ(liveness_name(200), "unknown");
+  EXPECT_STREQ(pickup_phase_name(2), "align_height");
+  EXPECT_STREQ(pickup_phase_name(99), "unknown");
+}
+
+TEST(ApplyTelemetry, FillsStatusAndLink) {
+  protocol::Telemetry t;
+  t.liveness_state = 3;
+  t.estopped = true;
+  t.linear_mps = 0.2f;
+  t.teleop.window_ms = 180;
+  t.rejected = 4;
+  RobotStatus status;
+  LinkView link;
+  apply_telemetry(t, status, link);
+  EXPECT_TRUE(status.telemetry_seen);
+  EXPECT_EQ(status.liveness, "ramping_down");
+  EXPECT_EQ(status.mode, "estop");
+  EXPECT_DOUBLE_EQ(link.window_ms, 180);
+  EXPECT_EQ(link.auth_rejects, 4U);
+  t.estopped = false;
+  t.pickup_active = true;
+  apply_telemetry(t, status, link);
+  EXPECT_EQ(status.mode, "pickup");
+  EXPECT_EQ(status.pickup, PickupOutcome::running);
+}
+
+TEST(ApplyPickup, OutcomeFollowsPhaseAndEvents) {
+  RobotStatus status;
+  PickupView view;
+  protocol::PickupStatus p;
+  p.phase = 1;  // approach
+  apply_pickup_status(p, status, view);
+  EXPECT_EQ(status.pickup, PickupOutcome::running);
+  EXPECT_TRUE(view.active);
+  p.phase = 0;  // idle right after a start: not a cancel
+  apply_pickup_status(p, status, view);
+  EXPECT_EQ(status.pickup, PickupOutcome::running);
+  p.phase = 4;  // done
+  apply_pickup_status(p, status, view);
+  EXPECT_EQ(status.pickup, PickupOutcome::succeeded);
+  const auto line = apply_event({protocol::EventCode::pickup_cancelled_by_operator, "space"}, status);
+  EXPECT_EQ(status.pickup, PickupOutcome::cancelled);
+  EXPECT_EQ(line, "pickup cancelled by operator: space");
+  apply_event({protocol::EventCode::robot_fell, ""}, status);
+  EXPECT_TRUE(status.fell);
+}
+
+}  // namespace
+}  // namespace fogbot::console

@@ -1,0 +1,148 @@
+#include "edge_agent/core/source_channel.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "tests/edge_agent/core/harness.hpp"
+
+namespace fogbot::edge {
+namespace {
+
+using test::drive;
+
+EdgeConfig fixed_config() {
+  EdgeConfig config;
+  config.mode = LivenessMode::fixed;
+  return config;
+}
+
+TEST(SourceChannel, FirstPacketTurnsOnWindowTurnsOff) {
+  SourceChannel channel(Source::teleop, fixed_config());
+  const auto result = channel.on_drive(drive(Source::teleop, 1, 0, 0.3F), 1000, false);
+  EXPECT_EQ(result.verdict, DriveVerdict::accepted);
+  EXPECT_TRUE(result.switched_on);
+  // Arrived at 1 ms, window 250 ms: on until 251 ms exclusive.
+  EXPECT_FALSE(channel.expire(250999));
+  EXPECT_TRUE(channel.on());
+  EXPECT_TRUE(channel.expire(251000));
+  EXPECT_FALSE(channel.on());
+  EXPECT_FALSE(channel.expire(300000));  // reported once
+}
+
+TEST(SourceChannel, DuplicateDoesNotProlong) {
+  SourceChannel channel(Source::teleop, fixed_config());
+  channel.on_drive(drive(Source::teleop, 1, 0, 0.3F), 0, false);
+  // The duplicate copy arrives 200 ms later: it must not move the 250 ms deadline.
+  EXPECT_EQ(channel.on_drive(drive(Source::teleop, 1, 0, 0.3F), 200000, false).verdict,
+            DriveVerdict::duplicated);
+  EXPECT_EQ(channel.deadline_us(), 250000);
+  EXPECT_EQ(channel.status().duplicated, 1U);
+}
+
+TEST(SourceChannel, ReorderedOlderNeverOverridesNewer) {
+  SourceChannel channel(Source::teleop, fixed_config());
+  channel.on_drive(drive(Source::teleop, 1, 0, 0.1F), 1000, false);
+  channel.on_drive(drive(Source::teleop, 3, 40000, 0.3F), 41000, false);  // seq 2 missing: lost 1
+  EXPECT_EQ(channel.status().lost, 1U);
+  const auto late = channel.on_drive(drive(Source::teleop, 2, 20000, -0.5F), 60000, false);
+  EXPECT_EQ(late.verdict, DriveVerdict::reordered);
+  EXPECT_FLOAT_EQ(channel.latest().linear_mps, 0.3F);  // still seq 3's command
+  EXPECT_EQ(channel.deadline_us(), 41000 + 250000);   // not prolonged by the late packet
+  EXPECT_EQ(channel.status().reordered, 1U);
+  EXPECT_EQ(channel.status().lost, 0U);  // the gap was filled (late, not lost)
+}
+
+TEST(SourceChannel, StaleCommandDroppedAndCounted) {
+  SourceChannel channel(Source::teleop, fixed_config());
+  // Sent at 0 with TTL 100 ms, arriving at 100.001 ms: age 100001 us > 100000 us.
+  EXPECT_EQ(channel.on_drive(drive(Source::teleop, 1, 0, 0.3F, true, 100), 100001, false).verdict,
+            DriveVerdict::stale);
+  EXPECT_FALSE(channel.on());
+  // Exactly at the TTL it is still fresh enough: age 100000 us is not > 100000 us.
+  EXPECT_EQ(channel.on_drive(drive(Source::teleop, 2, 0, 0.3F, true, 100), 100000, false).verdict,
+            DriveVerdict::accepted);
+  EXPECT_EQ(channel.status().stale, 1U);
+}
+
+TEST(SourceChannel, ExtremeSendTimesAreStaleOrInvalidWithoutOverflow) {
+  SourceChannel channel(Source::teleop, fixed_config());
+  // INT64_MIN is 2^63 us in the past: stale (no age subtraction that could overflow).
+  EXPECT_EQ(channel.on_drive(drive(Source::teleop, 1, INT64_MIN, 0.3F), 1000000, false).verdict,
+            DriveVerdict::stale);
+  // INT64_MAX is far in the future: invalid.
+  EXPECT_EQ(channel.on_drive(drive(Source::teleop, 2, INT64_MAX, 0.3F), 1000000, false).verdict,
+            DriveVerdict::invalid);
+  EXPECT_FALSE(channel.on());
+}
+
+TEST(SourceChannel, InvalidPacketsNeverTouchSequence) {
+  SourceChannel channel(Source::teleop, fixed_config());
+  DriveCommand nan_command = drive(Source::teleop, 1000000, 0, 0.3F);
+  nan_command.linear_mps = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_EQ(channel.on_drive(nan_command, 0, false).verdict, DriveVerdict::invalid);
+  EXPECT_EQ(channel.on_drive(drive(Source::teleop, 2, 0, 0.3F, true, 0), 0, false).verdict,
+            DriveVerdict::invalid);  // ttl 0
+  // Sent 60 ms in the future, over max_future_us 50 ms.
+  EXPECT_EQ(channel.on_drive(drive(Source::teleop, 3, 60001, 0.3F), 1, false).verdict,
+            DriveVerdict::invalid);
+  EXPECT_EQ(channel.on_drive(drive(Source::pickup, 4, 0, 0.3F), 0, false).verdict,
+            DriveVerdict::invalid);  // wrong source
+  // The garbage seq 1000000 was not recorded, so seq 5 is fresh.
+  EXPECT_EQ(channel.on_drive(drive(Source::teleop, 5, 0, 0.3F), 0, false).verdict,
+            DriveVerdict::accepted);
+  EXPECT_EQ(channel.status().invalid, 4U);
+  EXPECT_EQ(channel.status().received, 5U);
+}
+
+TEST(SourceChannel, StopActsOnceAndFencesOlderDrives) {
+  SourceChannel channel(Source::teleop, fixed_config());
+  channel.on_drive(drive(Source::teleop, 9, 0, 0.3F), 0, false);
+  EXPECT_TRUE(channel.on_stop(11));   // first copy acts
+  EXPECT_FALSE(channel.on());
+  EXPECT_FALSE(channel.on_stop(11));  // second copy: no-op
+  // Drive 10 was delayed behind the stop: the stop took seq 11, so 10 is older than the newest.
+  EXPECT_EQ(channel.on_drive(drive(Source::teleop, 10, 0, 0.3F), 1000, false).verdict,
+            DriveVerdict::reordered);
+  EXPECT_FALSE(channel.on());
+  EXPECT_EQ(channel.on_drive(drive(Source::teleop, 12, 2000, 0.3F), 2000, false).verdict,
+            DriveVerdict::accepted);
+  EXPECT_TRUE(channel.on());
+  EXPECT_FALSE(channel.on_stop(11));  // an old stop copy does not stop newer motion
+  EXPECT_TRUE(channel.on());
+  EXPECT_EQ(channel.status().lost, 0U);  // stop seq 11 filled the gap between drives 10 and 12
+}
+
+TEST(SourceChannel, FenceRefusesCommandsSentBefore) {
+  SourceChannel channel(Source::teleop, fixed_config());
+  channel.fence(100000);
+  EXPECT_EQ(channel.on_drive(drive(Source::teleop, 1, 100000, 0.3F), 120000, false).verdict,
+            DriveVerdict::fenced);  // sent exactly at the fence: not newer
+  EXPECT_EQ(channel.on_drive(drive(Source::teleop, 2, 100001, 0.3F), 120000, false).verdict,
+            DriveVerdict::accepted);
+  EXPECT_EQ(channel.on_drive(drive(Source::teleop, 3, 110000, 0.3F), 120000, true).verdict,
+            DriveVerdict::fenced);  // blocked (e-stop or link down)
+  EXPECT_EQ(channel.status().fenced, 2U);
+}
+
+TEST(SourceChannel, DeadmanOffSwitchesOff) {
+  SourceChannel channel(Source::teleop, fixed_config());
+  channel.on_drive(drive(Source::teleop, 1, 0, 0.3F), 0, false);
+  const auto result = channel.on_drive(drive(Source::teleop, 2, 20000, 0.3F, false), 20000, false);
+  EXPECT_EQ(result.verdict, DriveVerdict::accepted);
+  EXPECT_TRUE(result.deadman_released);
+  EXPECT_FALSE(channel.on());
+}
+
+TEST(SourceChannel, LatePacketAfterDeadlineReportsExpiry) {
+  SourceChannel channel(Source::teleop, fixed_config());
+  channel.on_drive(drive(Source::teleop, 1, 0, 0.3F), 0, false);
+  // Next packet at 252 ms, before any tick ran: the window had expired at 250 ms.
+  const auto result = channel.on_drive(drive(Source::teleop, 2, 252000, 0.3F), 252000, false);
+  EXPECT_TRUE(result.expired);
+  EXPECT_TRUE(result.switched_on);
+}
+
+}  // namespace
+}  // namespace fogbot::edge

@@ -1,0 +1,238 @@
+// The trial runner end to end with fake programs: bash scripts that follow the programs' command-line
+// contract (flags, --report at exit, SIGTERM handling) and send a datagram now and then through
+// bash's /dev/udp. Bounded: each trial takes a few seconds with a small --time-scale.
+#include "scenario/harness.hpp"
+
+#include <gtest/gtest.h>
+
+#include <stdlib.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <thread>
+#include <fstream>
+
+#include "scenario/cli.hpp"
+
+namespace fogbot::scenario {
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* const kArgLoop = R"(report=""; server=""
+while [ $# -gt 0 ]; do
+  case "$1" in --report) report="$2"; shift;; --server) server="$2"; shift;; --out) out="$2"; shift;; esac
+  shift
+done
+host=${server%:*}; port=${server##*:}
+ping() { [ -n "$server" ] && { echo "hello" > /dev/udp/$host/$port; } 2>/dev/null; }
+)";
+
+void write_fake(const fs::path& dir, const std::string& name, const std::string& body) {
+  fs::path path = dir / name;
+  std::ofstream out(path);
+  out << "#!/bin/bash\n" << kArgLoop << body;
+  out.close();
+  fs::permissions(path, fs::perms::owner_all);
+}
+
+class HarnessWithFakes : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("fogbot-harness-test-" + std::to_string(getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_ / "bin");
+    write_fake(dir_ / "bin", "fogbot-keygen", R"([ -n "$out" ] || exit 2
+echo "fake key" > "$out"; chmod 600 "$out"
+)");
+    write_fake(dir_ / "bin", "fogbot-server", R"(finish() {
+  [ -n "$FAKE_SERVER_CRASH" ] && kill -SEGV $$
+  printf '{"datagrams":{"received":10,"rejected":{}}}' > "$report"; exit 0; }
+trap finish TERM INT
+while true; do sleep 0.2 & wait $!; done
+)");
+    write_fake(dir_ / "bin", "fogbot-edge", R"(finish() {
+  printf '{"fell":false,"peak_lean_rad":0.05,"pickup":{"attempted":true,"succeeded":true,"time_s":1.5},'\
+'"stops":{"explicit":[40,55]},"false_stops":0,"datagrams":{"received":10,"rejected":{"bad_magic":%s}}}' \
+    "${FAKE_EDGE_REJECTS:-0}" > "$report"; exit 0; }
+trap finish TERM INT
+while true; do ping; sleep 0.1 & wait $!; done
+)");
+    write_fake(dir_ / "bin", "fogbot-console", R"(finish() {
+  printf '{"expectations":{"passed":1,"failed":%s},"link":{}}' "${FAKE_CONSOLE_EXIT:-0}" > "$report"
+  exit ${FAKE_CONSOLE_EXIT:-0}; }
+trap finish TERM INT
+for i in $(seq ${FAKE_CONSOLE_LOOPS:-5}); do ping; sleep 0.1 & wait $!; done
+finish
+)");
+    config_.bin_dir = (dir_ / "bin").string();
+    config_.work_dir = (dir_ / "work").string();
+    config_.kind = Kind::teleop;
+    config_.profile_spec = "delay=2,loss=10";
+    config_.time_scale = 0.1;
+    config_.grace_s = 2;
+    config_.timeout_s = 20;
+    config_.sample_period_s = 0.1;
+    config_.base_port = static_cast<uint16_t>(41000 + getpid() % 2000 * 10);
+    config_.verbose = false;
+    unsetenv("FAKE_SERVER_CRASH");
+    unsetenv("FAKE_EDGE_REJECTS");
+    unsetenv("FAKE_CONSOLE_EXIT");
+    unsetenv("FAKE_CONSOLE_LOOPS");
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  static bool has_failure(const TrialResult& t, const std::string& needle) {
+    for (const auto& f : t.failures) {
+      if (f.find(needle) != std::string::npos) return true;
+    }
+    return false;
+  }
+
+  fs::path dir_;
+  HarnessConfig config_;
+};
+
+TEST_F(HarnessWithFakes, TeleopTrialPassesAndCountsHops) {
+  validate(config_);
+  auto t = run_trial(config_, 0, 0);
+  EXPECT_TRUE(t.passed()) << (t.failures.empty() ? "" : t.failures.front());
+  ASSERT_TRUE(t.console_exit_code.has_value());
+  EXPECT_EQ(*t.console_exit_code, 0);
+  EXPECT_EQ(t.stops_ms["explicit"].size(), 2u);
+  // The console fake sends 5 hellos, the edge fake one every 0.1 s; 10 % loss on the way.
+  EXPECT_GE(t.hops["console_to_server"].sent, 4u);
+  EXPECT_GT(t.hops["edge_to_server"].sent, 3u);
+  EXPECT_EQ(t.hops["edge_to_server"].sent, t.hops["edge_to_server"].delivered + t.hops["edge_to_server"].lost);
+  ASSERT_EQ(t.processes.size(), 3u);  // server, edge, console
+  for (const auto& p : t.processes) {
+    EXPECT_TRUE(p.report_found) << p.name;
+    EXPECT_FALSE(p.crashed) << p.name;
+    EXPECT_GT(p.memory.peak_hwm_kib, 0) << p.name;
+  }
+  EXPECT_TRUE(fs::exists(fs::path(config_.work_dir) / "trial-0" / "keys" / "robot-10.key"));
+  EXPECT_TRUE(fs::exists(fs::path(config_.work_dir) / "trial-0" / "console-1.script"));
+}
+
+TEST_F(HarnessWithFakes, UnexplainedRejectionsCrashesAndFailedScriptsFail) {
+  setenv("FAKE_EDGE_REJECTS", "3", 1);  // no garbage was sent in teleop: 3 bad_magic are unexplained
+  setenv("FAKE_SERVER_CRASH", "1", 1);  // dies by SIGSEGV when asked to stop
+  setenv("FAKE_CONSOLE_EXIT", "1", 1);
+  auto t = run_trial(config_, 0, 0);
+  EXPECT_FALSE(t.passed());
+  EXPECT_TRUE(has_failure(t, "3 unexplained bad_magic rejection(s) at edge"));
+  EXPECT_TRUE(has_failure(t, "server crashed: signal 11"));
+  EXPECT_TRUE(has_failure(t, "server wrote no report"));
+  EXPECT_TRUE(has_failure(t, "console script failed"));
+}
+
+TEST_F(HarnessWithFakes, FaultTimelineRunsEveryFault) {
+  config_.kind = Kind::faults;
+  setenv("FAKE_EDGE_REJECTS", "3", 1);  // explained now by the garbage sent at the edge's address
+  auto t = run_trial(config_, 0, 0);
+  std::vector<std::string> seen;
+  for (const auto& f : t.faults) seen.push_back(f.what);
+  for (const char* what : {"garbage", "wrong_key", "replay", "kill_server", "restart_server", "stop_edge",
+                           "restart_edge", "restart_console"}) {
+    EXPECT_NE(std::find(seen.begin(), seen.end(), what), seen.end()) << what;
+  }
+  std::vector<std::string> names;
+  for (const auto& p : t.processes) names.push_back(p.name);
+  EXPECT_NE(std::find(names.begin(), names.end(), "server#2"), names.end());
+  EXPECT_NE(std::find(names.begin(), names.end(), "edge#2"), names.end());
+  EXPECT_NE(std::find(names.begin(), names.end(), "console#2"), names.end());
+  EXPECT_NE(std::find(names.begin(), names.end(), "intruder"), names.end());
+  for (const auto& p : t.processes) {
+    if (p.name == "server") {
+      EXPECT_FALSE(p.crashed);  // the SIGKILL was ours
+      EXPECT_FALSE(p.report_expected);
+    }
+  }
+  EXPECT_GE(t.budgets["server"].garbage, 300u);  // direct, and through both proxies
+  EXPECT_GT(t.budgets["server"].replayed, 0u);
+  // The fake server never sends anything, so the recovery check after its restart must fail, and
+  // nothing else may (the edge's 3 rejections are explained by the garbage aimed at it).
+  EXPECT_TRUE(has_failure(t, "the edge did not reconnect to the restarted server"));
+  EXPECT_TRUE(has_failure(t, "the console did not reconnect to the restarted server"));
+  EXPECT_EQ(t.failures.size(), 2u) << t.failures.back();
+}
+
+TEST_F(HarnessWithFakes, CliRunsTrialsInParallelAndWritesTheReport) {
+  fs::path report = dir_ / "report.json";
+  int status = run_cli({"--scenario", "teleop", "--profile", "lan", "--trials", "2", "--jobs", "2", "--seed", "5",
+                        "--bin-dir", config_.bin_dir, "--work-dir", config_.work_dir, "--base-port",
+                        std::to_string(config_.base_port), "--time-scale", "0.1", "--grace-s", "2", "--quiet",
+                        "--report", report.string()});
+  EXPECT_EQ(status, 0);
+  std::ifstream in(report);
+  auto j = nlohmann::json::parse(in);
+  EXPECT_TRUE(j["passed"].get<bool>());
+  EXPECT_EQ(j["trials"].size(), 2u);
+  EXPECT_NE(j["trials"][0]["seed"], j["trials"][1]["seed"]);
+}
+
+TEST_F(HarnessWithFakes, AStopRequestEndsTheRunningTrialAndStartsNoOther) {
+  // The console fake would run 5 s (50 x 0.1 s); a stop request at 1.5 s ends the trial at once,
+  // with every process stopped by SIGTERM and its report read.
+  setenv("FAKE_CONSOLE_LOOPS", "50", 1);
+  std::thread stopper([] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    request_stop();
+  });
+  auto start = std::chrono::steady_clock::now();
+  config_.trials = 3;
+  auto results = run_trials(config_);
+  stopper.join();
+  double took_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  clear_stop_request();
+  ASSERT_EQ(results.size(), 1u);  // trials 1 and 2 never started
+  EXPECT_TRUE(has_failure(results[0], "interrupted by a signal"));
+  EXPECT_LT(took_s, 4.5);
+  for (const auto& p : results[0].processes) EXPECT_TRUE(p.report_found) << p.name;
+}
+
+TEST(HarnessConfig, RejectsBadValues) {
+  HarnessConfig c;
+  c.work_dir = "/tmp/x";
+  EXPECT_NO_THROW(validate(c, false));
+  auto rejects = [&](auto mutate) {
+    HarnessConfig bad = c;
+    mutate(bad);
+    EXPECT_THROW(validate(bad, false), std::invalid_argument);
+  };
+  rejects([](HarnessConfig& h) { h.trials = 0; });
+  rejects([](HarnessConfig& h) { h.jobs = 0; });
+  rejects([](HarnessConfig& h) { h.jobs = 100; });
+  rejects([](HarnessConfig& h) { h.base_port = 65530; });
+  rejects([](HarnessConfig& h) { h.time_scale = 0; });
+  rejects([](HarnessConfig& h) { h.profile_spec = "lte-worst"; });
+  rejects([](HarnessConfig& h) { h.work_dir.clear(); });
+  HarnessConfig no_programs = c;
+  no_programs.bin_dir = "/nonexistent";
+  EXPECT_THROW(validate(no_programs, true), std::invalid_argument);
+}
+
+TEST(Cli, UsageErrorsExitTwo) {
+  EXPECT_EQ(run_cli({"--bogus"}), 2);
+  EXPECT_EQ(run_cli({"--scenario", "dance"}), 2);
+  EXPECT_EQ(run_cli({"--trials", "x"}), 2);
+  EXPECT_EQ(run_cli({"--profile", "lte-worst"}), 2);
+  EXPECT_EQ(run_cli({"--bin-dir", "/nonexistent"}), 2);
+  EXPECT_EQ(run_cli({"--stop-bound-ms", "explicit"}), 2);
+  auto o = parse_cli({"--stop-bound-ms", "explicit=300,*=900", "--scenario", "carrier"});
+  EXPECT_DOUBLE_EQ(o.harness.criteria.stop_bound_ms["explicit"], 300);
+  EXPECT_DOUBLE_EQ(o.harness.criteria.default_stop_bound_ms, 900);
+  EXPECT_EQ(o.harness.kind, Kind::carrier_pickup);
+}
+
+TEST(TrialSeed, DiffersByIndexAndRepeats) {
+  EXPECT_EQ(trial_seed(1, 0), trial_seed(1, 0));
+  EXPECT_NE(trial_seed(1, 0), trial_seed(1, 1));
+  EXPECT_NE(trial_seed(1, 0), trial_seed(2, 0));
+  EXPECT_LT(trial_seed(~0ULL, 7), 1'000'000'000ULL);
+}
+
+}  // namespace
+}  // namespace fogbot::scenario

@@ -1,0 +1,259 @@
+// The harness's pure parts: statistics, memory trend, rejection accounting, criteria, report.
+#include "scenario/report.hpp"
+
+#include <gtest/gtest.h>
+
+#include <signal.h>
+
+#include <cmath>
+
+#include "scenario/process.hpp"
+#include "scenario/stats.hpp"
+
+namespace fogbot::scenario {
+namespace {
+
+using nlohmann::json;
+
+TEST(Summarize, NearestRankPercentiles) {
+  // 1..100: median is rank 50 = 50, p95 rank 95 = 95, p99 = 99, max = 100.
+  std::vector<double> v;
+  for (int i = 100; i >= 1; --i) v.push_back(i);
+  auto p = summarize(v);
+  EXPECT_EQ(p.count, 100u);
+  EXPECT_DOUBLE_EQ(p.median, 50);
+  EXPECT_DOUBLE_EQ(p.p95, 95);
+  EXPECT_DOUBLE_EQ(p.p99, 99);
+  EXPECT_DOUBLE_EQ(p.max, 100);
+}
+
+TEST(Summarize, EmptySingleAndNan) {
+  EXPECT_EQ(summarize({}).count, 0u);
+  EXPECT_DOUBLE_EQ(summarize({}).max, 0);
+  auto one = summarize({7.5, std::nan("")});  // NaN ignored: one value is every percentile
+  EXPECT_EQ(one.count, 1u);
+  EXPECT_DOUBLE_EQ(one.median, 7.5);
+  EXPECT_DOUBLE_EQ(one.p99, 7.5);
+}
+
+std::vector<MemorySample> ramp(int n, double kib_per_sample, int64_t base = 50'000) {
+  std::vector<MemorySample> samples;
+  for (int i = 0; i < n; ++i) {
+    int64_t rss = base + static_cast<int64_t>(kib_per_sample * i);
+    samples.push_back({static_cast<double>(i), rss, rss});
+  }
+  return samples;
+}
+
+TEST(AnalyzeMemory, SteadyLeakIsGrowing) {
+  // 100 samples at 1 s, warm-up 5 s ignored: 95 samples rising 200 KiB each; quarter medians differ by
+  // about 24 * 200 = 4.8 MiB, first to last about 14 MiB > max(4 MiB, 10 % of 55 MiB = 5.5 MiB).
+  auto t = analyze_memory(ramp(100, 200));
+  EXPECT_TRUE(t.evaluated);
+  EXPECT_TRUE(t.growing);
+  EXPECT_GT(t.growth_kib, 13'000);
+  EXPECT_EQ(t.peak_hwm_kib, 50'000 + 99 * 200);
+  EXPECT_EQ(t.first_rss_kib, 50'000 + 5 * 200);  // first sample at or after 5 s
+}
+
+TEST(AnalyzeMemory, FlatOrSmallGrowthIsNot) {
+  EXPECT_FALSE(analyze_memory(ramp(100, 0)).growing);
+  // 20 KiB a sample: about 1.4 MiB over the run, under the 4 MiB floor.
+  EXPECT_FALSE(analyze_memory(ramp(100, 20)).growing);
+}
+
+TEST(AnalyzeMemory, StartupGrowthThenPlateauIsNot) {
+  // Grows for the first 40 samples (after warm-up), then flat: quarters 3 and 4 are equal.
+  std::vector<MemorySample> s;
+  for (int i = 0; i < 100; ++i) {
+    int64_t rss = 50'000 + 500 * std::min(i, 40);
+    s.push_back({static_cast<double>(i), rss, rss});
+  }
+  auto t = analyze_memory(s);
+  EXPECT_TRUE(t.evaluated);
+  EXPECT_FALSE(t.growing);
+}
+
+TEST(AnalyzeMemory, TooFewSamplesAreNotJudged) {
+  auto t = analyze_memory(ramp(12, 10'000));  // 7 samples after the 5 s warm-up
+  EXPECT_FALSE(t.evaluated);
+  EXPECT_FALSE(t.growing);
+}
+
+TEST(ParseProcStatus, ReadsKilobytes) {
+  auto s = parse_proc_status("Name:\tfogbot-edge\nVmPeak:\t  300 kB\nVmHWM:\t   12345 kB\nVmRSS:\t    9876 kB\n");
+  ASSERT_TRUE(s.has_value());
+  EXPECT_EQ(s->vm_hwm_kib, 12345);
+  EXPECT_EQ(s->vm_rss_kib, 9876);
+  EXPECT_FALSE(parse_proc_status("Name: x\nVmRSS: 5 kB\n").has_value());  // no VmHWM (a zombie)
+  EXPECT_FALSE(parse_proc_status("VmHWM: lots\nVmRSS: 5 kB\n").has_value());
+}
+
+TEST(IsCrash, OnlySignalsTheHarnessDidNotSend) {
+  EXPECT_FALSE(is_crash(ExitStatus{false, 3, 0}, {}));          // an exit code is not a crash
+  EXPECT_TRUE(is_crash(ExitStatus{true, 0, SIGSEGV}, {}));
+  EXPECT_FALSE(is_crash(ExitStatus{true, 0, SIGKILL}, {SIGKILL}));
+  EXPECT_TRUE(is_crash(ExitStatus{true, 0, SIGABRT}, {SIGTERM}));
+  EXPECT_EQ(describe(ExitStatus{true, 0, SIGKILL}), "signal 9 (SIGKILL)");
+  EXPECT_EQ(describe(ExitStatus{false, 2, 0}), "exit 2");
+}
+
+TEST(UnexplainedRejections, BudgetsExplainTheirReasons) {
+  RejectBudget budget;
+  budget.garbage = 100;
+  budget.wrong_key = 10;
+  budget.duplicated = 5;
+  budget.out_of_order = 3;
+  // 90 format rejections use 90 of the garbage, so 10 garbage + 10 wrong key = 20 explain auth
+  // rejections: 25 bad_tag leaves 5 unexplained. replay 5 <= 5 duplicates; too_old 3 <= 3 late.
+  std::map<std::string, uint64_t> rejected = {
+      {"bad_magic", 60}, {"truncated", 30}, {"bad_tag", 25}, {"replay", 5}, {"too_old", 3}};
+  auto u = unexplained_rejections(rejected, budget);
+  ASSERT_EQ(u.size(), 1u);
+  EXPECT_EQ(u["bad_tag"], 5u);
+}
+
+TEST(UnexplainedRejections, NothingExplainsWithoutABudgetAndUnknownReasonsNever) {
+  auto u = unexplained_rejections({{"bad_magic", 2}, {"mystery", 1}, {"none", 0}}, RejectBudget{.garbage = 0});
+  EXPECT_EQ(u["bad_magic"], 2u);
+  EXPECT_EQ(u["mystery"], 1u);
+  EXPECT_EQ(u.count("none"), 0u);
+  RejectBudget lots{.garbage = 1000, .wrong_key = 1000, .replayed = 1000, .duplicated = 0, .out_of_order = 0};
+  EXPECT_EQ(unexplained_rejections({{"mystery", 1}}, lots).size(), 1u);
+  // Leftover replays explain too_old as well: 10 replayed, 4 replay rejections, 6 too_old.
+  EXPECT_TRUE(unexplained_rejections({{"replay", 4}, {"too_old", 6}}, RejectBudget{.replayed = 10}).empty());
+  EXPECT_EQ(unexplained_rejections({{"replay", 4}, {"too_old", 7}}, RejectBudget{.replayed = 10})["too_old"], 1u);
+}
+
+json edge_report(bool fell, double lean, bool succeeded, std::vector<double> explicit_stops) {
+  return {{"fell", fell},
+          {"peak_lean_rad", lean},
+          {"pickup", {{"attempted", true}, {"succeeded", succeeded}, {"time_s", 41.5}}},
+          {"stops", {{"explicit", explicit_stops}}},
+          {"false_stops", 1},
+          {"datagrams", {{"received", 1000}, {"rejected", {{"bad_magic", 4}}}}}};
+}
+
+TrialResult passing_trial() {
+  TrialResult t;
+  t.console_exit_code = 0;
+  absorb_edge_report(t, edge_report(false, 0.08, true, {30, 45}), "edge");
+  t.budgets["edge"].garbage = 4;
+  return t;
+}
+
+TEST(Evaluate, AGoodTrialPasses) {
+  auto t = passing_trial();
+  evaluate(t, Criteria{.require_pickup = true});
+  EXPECT_TRUE(t.passed()) << (t.failures.empty() ? "" : t.failures.front());
+  EXPECT_TRUE(t.pickup_succeeded);
+  EXPECT_DOUBLE_EQ(*t.pickup_time_s, 41.5);
+  EXPECT_EQ(t.false_stops, 1u);
+  EXPECT_EQ(t.rejected["edge"]["bad_magic"], 4u);
+}
+
+TEST(Evaluate, EachCriterionFails) {
+  auto fails_with = [](auto mutate, const std::string& needle, Criteria criteria = {}) {
+    auto t = passing_trial();
+    mutate(t);
+    evaluate(t, criteria);
+    bool found = false;
+    for (const auto& f : t.failures) found = found || f.find(needle) != std::string::npos;
+    EXPECT_TRUE(found) << "expected a failure containing '" << needle << "'";
+  };
+  fails_with([](TrialResult& t) { absorb_edge_report(t, edge_report(true, 1.2, true, {}), "edge#2"); }, "fell");
+  fails_with([](TrialResult& t) { t.budgets["edge"].garbage = 0; }, "unexplained bad_magic");
+  fails_with([](TrialResult& t) { t.stops_ms["explicit"].push_back(1500); }, "explicit stop(s) over 1000 ms");
+  fails_with([](TrialResult& t) { t.stops_ms["liveness"].push_back(400); }, "liveness stop(s) over 300 ms",
+             Criteria{.stop_bound_ms = {{"liveness", 300}}});
+  fails_with([](TrialResult& t) { t.console_exit_code = 1; }, "console script failed");
+  fails_with([](TrialResult& t) { t.console_exit_code.reset(); }, "did not finish");
+  fails_with([](TrialResult& t) { t.timed_out = true; }, "timed out");
+  fails_with([](TrialResult& t) { t.pickup_succeeded = false; }, "no successful pickup", Criteria{.require_pickup = true});
+  fails_with(
+      [](TrialResult& t) {
+        ProcessRecord p;
+        p.name = "server";
+        p.exit = ExitStatus{true, 0, SIGSEGV};
+        p.crashed = true;
+        t.processes.push_back(p);
+      },
+      "server crashed: signal 11");
+  fails_with(
+      [](TrialResult& t) {
+        ProcessRecord p;
+        p.name = "edge";
+        p.memory.growing = true;
+        p.memory.growth_kib = 9000;
+        t.processes.push_back(p);
+      },
+      "memory keeps growing: +9000 KiB");
+  fails_with(
+      [](TrialResult& t) {
+        ProcessRecord p;
+        p.name = "console";
+        p.report_expected = true;
+        t.processes.push_back(p);
+      },
+      "console wrote no report");
+  fails_with([](TrialResult& t) { absorb_edge_report(t, json{{"stops", json::object()}}, "edge#3"); },
+             "lacks \"fell\"");
+}
+
+TEST(Evaluate, EdgeRestartsAccumulate) {
+  // Two edge reports: falls OR-ed, lean maxed, stops and false stops summed.
+  TrialResult t;
+  absorb_edge_report(t, edge_report(false, 0.10, false, {30}), "edge");
+  absorb_edge_report(t, edge_report(false, 0.25, true, {50, 60}), "edge#2");
+  EXPECT_DOUBLE_EQ(t.peak_lean_rad, 0.25);
+  EXPECT_EQ(t.stops_ms["explicit"].size(), 3u);
+  EXPECT_EQ(t.false_stops, 2u);
+  EXPECT_EQ(t.rejected["edge"]["bad_magic"], 8u);  // both instances grouped under "edge"
+  EXPECT_TRUE(t.pickup_succeeded);
+}
+
+TEST(Evaluate, ReadsFogbotEdgeStopObjectsAndCountedAttempts) {
+  // fogbot-edge writes "stops": {"explicit": {"samples_ms": [...], "to_ramp_ms": {...}}} and
+  // "attempted" as a count.
+  TrialResult t;
+  absorb_edge_report(t,
+                     json{{"fell", false},
+                          {"peak_lean_rad", 0.17},
+                          {"pickup", {{"attempted", 2}, {"succeeded", false}, {"time_s", 0.0}}},
+                          {"stops", {{"explicit", {{"samples_ms", {1.4, 14.4}}, {"to_ramp_ms", {{"count", 2}}}}}}}},
+                     "edge");
+  EXPECT_TRUE(t.pickup_attempted);
+  EXPECT_FALSE(t.pickup_succeeded);
+  ASSERT_EQ(t.stops_ms["explicit"].size(), 2u);
+  EXPECT_DOUBLE_EQ(t.stops_ms["explicit"][1], 14.4);
+  EXPECT_TRUE(t.failures.empty());
+}
+
+TEST(RunReport, SummaryAndTable) {
+  auto a = passing_trial();
+  a.index = 0;
+  evaluate(a, {});
+  auto b = passing_trial();
+  b.index = 1;
+  b.fell = true;
+  b.hops["edge_to_server"] = HopCounters{.sent = 100, .delivered = 90, .lost = 10};
+  evaluate(b, {});
+  RunInfo info{.scenario = "static", .profile = "lte", .seed = 3, .trials = 2, .jobs = 2};
+  auto r = run_report(info, {a, b});
+  EXPECT_FALSE(r["passed"].get<bool>());
+  EXPECT_EQ(r["summary"]["passed"].get<int>(), 1);
+  EXPECT_DOUBLE_EQ(r["summary"]["success_rate"].get<double>(), 0.5);
+  EXPECT_EQ(r["summary"]["falls"].get<int>(), 1);
+  // Stop latencies pooled over both trials: 30, 45, 30, 45 -> median (rank 2) 30, max 45.
+  EXPECT_DOUBLE_EQ(r["summary"]["stop_latency_ms"]["explicit"]["median"].get<double>(), 30);
+  EXPECT_DOUBLE_EQ(r["summary"]["stop_latency_ms"]["explicit"]["max"].get<double>(), 45);
+  EXPECT_EQ(r["summary"]["hops"]["edge_to_server"]["lost"].get<uint64_t>(), 10u);
+  EXPECT_EQ(r["trials"].size(), 2u);
+  std::string table = run_table(info, {a, b});
+  EXPECT_NE(table.find("1/2 passed"), std::string::npos);
+  EXPECT_NE(table.find("FAIL"), std::string::npos);
+  EXPECT_NE(table.find("edge_to_server"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace fogbot::scenario

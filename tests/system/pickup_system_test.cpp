@@ -1,0 +1,38 @@
+// The automatic pickup judged through the real programs: fogbot-server (detection + IBVS) and
+// fogbot-edge with the simulated robot, a static box 2 m ahead, started by an in-test operator.
+#include <gtest/gtest.h>
+
+#include "tests/system/system_support.hpp"
+
+namespace fogbot::systest {
+namespace {
+
+constexpr std::uint8_t kPhaseDone = 4;    // ibvs::Phase::done
+constexpr std::uint8_t kPhaseFailed = 5;  // ibvs::Phase::failed
+
+TEST(PickupSystem, StaticBoxTwoMetresAheadIsPickedUp) {
+  System sys("pickup");
+  sys.start_server();
+  sys.start_edge("static");
+  TestOperator op(sys.keys.op, sys.server_addr, 100);
+  ASSERT_TRUE(op.run_until([&] { return op.accepted() && op.synced() && op.detections() > 3; }, 15s))
+      << "no detections reached the operator\n" << sys.logs();
+  op.send(protocol::Mode{protocol::ModeKind::start_pickup, -1, 1});
+  // The paper needs 46 s for this; we expect well under 60 s even on a loaded machine.
+  const bool ended = op.run_until(
+      [&] { return op.pickup() && (op.pickup()->phase == kPhaseDone || op.pickup()->phase == kPhaseFailed); }, 60s);
+  op.run_for(3s);  // the box must stay held clear for 2 s
+  const auto edge = sys.stop_edge();
+  const auto server = sys.stop_server();
+  ASSERT_TRUE(ended) << "pickup did not end; last reason: " << (op.pickup() ? op.pickup()->reason : "none") << "\n"
+                     << sys.logs();
+  EXPECT_EQ(op.pickup()->phase, kPhaseDone) << op.pickup()->reason << "\n" << sys.logs();
+  ASSERT_TRUE(edge.is_object()) << sys.logs();
+  EXPECT_FALSE(edge["fell"].get<bool>());
+  EXPECT_TRUE(edge["pickup"]["succeeded"].get<bool>()) << edge.dump(2);
+  EXPECT_GE(edge["truth"]["box_clear_max_s"].get<double>(), 2.0) << edge["truth"].dump(2);
+  EXPECT_EQ(server["pickups"]["done"].get<int>(), 1) << server.dump(2);
+}
+
+}  // namespace
+}  // namespace fogbot::systest
