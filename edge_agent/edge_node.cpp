@@ -67,6 +67,7 @@ EdgeNode::EdgeNode(transport::asio::io_context& io, const EdgeNodeConfig& config
 }
 
 void EdgeNode::shutdown() {
+  if (!stopping_) check_pickup(now());  // a pickup that completed since the last check still counts
   stopping_ = true;
   timer_.cancel();
   endpoint_->close();
@@ -222,7 +223,9 @@ void EdgeNode::raise_events(const TickOutput& out) {
 
 void EdgeNode::check_pickup(std::int64_t t) {
   const nlohmann::json truth = balancer_.truth();
-  if (pickup_active_ && !pickup_.succeeded && truth.contains("box_clear_max_s") &&
+  // Judged on the simulation's truth once a pickup was started, whatever became of the pickup source
+  // afterwards (the server stops it when the grasp is done, the operator may stop it too).
+  if (pickup_.attempts > 0 && !pickup_.succeeded && truth.contains("box_clear_max_s") &&
       truth["box_clear_max_s"].get<double>() >= config_.pickup_hold_s) {
     pickup_.succeeded = true;
     pickup_.time_s = static_cast<double>(t - pickup_started_us_) * 1e-6;

@@ -12,7 +12,7 @@ namespace fogbot::edge {
 
 struct SimBalancerConfig {
   sim::SceneConfig scene;
-  int jpeg_quality = 80;
+  int jpeg_quality = 60;  // 640x480 at q60 is about 10 fragments: fewer to lose on a lossy link
   double max_step_s = 0.05;  // a stalled process never makes the physics jump further than this
 };
 

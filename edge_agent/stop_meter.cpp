@@ -24,7 +24,11 @@ void StopMeter::on_tick(const TickOutput& out, std::int64_t now_us) {
     const auto& e = out.events[i];
     switch (e.kind) {
       case EdgeEvent::stop_received: begin("explicit", stop_sent_us_, e.at_us, was_moving_); break;
-      case EdgeEvent::window_expired: begin("window", last_command_sent_us_, e.at_us, was_moving_); break;
+      case EdgeEvent::window_expired:
+        // The cloud controller's 4 Hz source has a window of a different scale: report it apart.
+        begin(e.source && *e.source == Source::pickup ? "window_pickup" : "window", last_command_sent_us_, e.at_us,
+              was_moving_);
+        break;
       case EdgeEvent::estop_latched: begin("estop", stop_sent_us_, e.at_us, was_moving_); break;
       case EdgeEvent::link_lost: begin("link_lost", last_command_sent_us_, e.at_us, was_moving_); break;
       case EdgeEvent::deadman_released: begin("deadman", last_command_sent_us_, e.at_us, was_moving_); break;

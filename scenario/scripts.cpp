@@ -14,6 +14,8 @@ std::string pickup_script(int timeout_s) {
          "pickup start\n"
          "wait until pickup done within " + t + "\n"
          "expect pickup succeeded\n"
+         "# the box must stay held clear of its support for 2 s (judged by the edge's report)\n"
+         "wait 3s\n"
          "expect not fell\n";
 }
 

@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
 # Installs what is missing, then configures and builds fogbot (Release, warnings as errors) in build/.
+#   scripts/build.sh               everything: programs, tests, benchmarks
+#   scripts/build.sh TARGET...     only those targets (the quick start builds just the programs)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/deps.sh
@@ -7,4 +9,6 @@ cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DFOGBOT_WERROR=ON >build-configu
   cat build-configure.log
   exit 1
 }
-cmake --build build -j"$(nproc)"
+targets=()
+for t in "$@"; do targets+=(--target "$t"); done
+cmake --build build -j"$(nproc)" "${targets[@]}"

@@ -4,7 +4,11 @@
 # Keys are made on the first run in keys/; logs go to out/. Extra arguments go to the console.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/build.sh >out-build.log 2>&1 || { tail -40 out-build.log; exit 1; }
+echo "run: installing what is missing and building the programs (the first time takes several minutes)" >&2
+bash scripts/build.sh fogbot-keygen fogbot-server fogbot-edge fogbot-console fogbot-sim >out-build.log 2>&1 || {
+  tail -40 out-build.log
+  exit 1
+}
 bin=build/bin
 mkdir -p keys out
 [[ -f keys/robot.key ]] || "$bin/fogbot-keygen" --id 100 --role robot --out keys/robot.key
@@ -17,24 +21,12 @@ cleanup() {
 }
 trap cleanup EXIT
 
-missing=()
-for p in fogbot-server fogbot-edge fogbot-console; do [[ -x "$bin/$p" ]] || missing+=("$p"); done
-if ((${#missing[@]})); then
-  echo "run: not built yet: ${missing[*]} (see the open issues); starting what exists." >&2
-fi
 server=127.0.0.1:47100
-if [[ -x $bin/fogbot-server ]]; then
-  "$bin/fogbot-server" --listen "$server" --keys keys --report out/server-report.json >out/server.log 2>&1 &
-  pids+=($!)
-fi
-if [[ -x $bin/fogbot-edge ]]; then
-  "$bin/fogbot-edge" --server "$server" --key keys/robot.key --scene static --report out/edge-report.json \
-    >out/edge.log 2>&1 &
-  pids+=($!)
-fi
-if [[ -x $bin/fogbot-console ]]; then
-  "$bin/fogbot-console" --server "$server" --key keys/operator.key --robot 100 "$@"
-else
-  echo "run: no console yet; server and edge run until Ctrl-C. Logs: out/*.log" >&2
-  wait
-fi
+"$bin/fogbot-server" --listen "$server" --keys keys --report out/server-report.json >out/server.log 2>&1 &
+pids+=($!)
+"$bin/fogbot-edge" --server "$server" --key keys/robot.key --scene static --report out/edge-report.json \
+  >out/edge.log 2>&1 &
+pids+=($!)
+echo "run: server and edge started (logs in out/); the console takes this terminal: h for help, q to quit" >&2
+sleep 1
+"$bin/fogbot-console" --server "$server" --key keys/operator.key --robot 100 "$@"

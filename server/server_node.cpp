@@ -36,9 +36,11 @@ ibvs::PickupConfig default_pickup() {
   c.target_size_px = 600.0 * 0.16 / 0.45;
   c.tolerance_size_px = 0.04 * c.target_size_px;
   // While the arms reach and close, the balancing robot shifts by a few centimetres to carry their
-  // weight (docs/sim.md: within 4 cm), which changes the tag's size by up to 19 px at 0.45 m. A box
-  // moved by a person moves much further: judge "box moved" at 4 tolerances, not 2.
-  c.box_moved_factor = 4;
+  // weight (docs/sim.md: within 4 cm), which changes the tag's size by up to 19 px at 0.45 m, and
+  // commands still in flight over a delayed link move it a little further. A box moved by a person
+  // moves much further (a 0.5 m dodge takes the tag out of the image, and the grasp then closes on
+  // nothing, which the arms report as a failed grasp): judge "box moved" at 6 tolerances, not 2.
+  c.box_moved_factor = 6;
   return c;
 }
 
