@@ -100,7 +100,12 @@ void EdgeNode::on_packet(const protocol::Packet& packet, const transport::udp::e
           c.height_rate_mps = m.height_rate_mps;
           c.deadman = m.deadman;
           c.ttl_ms = m.ttl_ms;
-          if (unit_.on_drive(c, t) == DriveVerdict::accepted) stops_.on_command_sent(c.sent_us);
+          if (unit_.on_drive(c, t) == DriveVerdict::accepted) {
+            stops_.on_command_sent(c.sent_us);
+            // The cloud controller's first command starts the pickup for the report as well, should
+            // every copy of the relayed mode message have been lost.
+            if (c.source == Source::pickup && !pickup_active_) start_pickup(t);
+          }
         } else if constexpr (std::is_same_v<M, protocol::Stop>) {
           ++counters_.stops;
           if (clock_.valid()) stops_.on_stop_sent(clock_.to_local(m.origin_time_us));
@@ -123,10 +128,7 @@ void EdgeNode::on_packet(const protocol::Packet& packet, const transport::udp::e
           }
         } else if constexpr (std::is_same_v<M, protocol::Mode>) {
           if (m.mode == protocol::ModeKind::start_pickup && !pickup_active_) {
-            pickup_active_ = true;
-            pickup_started_us_ = t;
-            ++pickup_.attempts;
-            log("pickup started");
+            start_pickup(t);
           } else if (m.mode == protocol::ModeKind::cancel_pickup || m.mode == protocol::ModeKind::teleop) {
             if (pickup_active_) log("pickup cancelled");
             pickup_active_ = false;
@@ -219,6 +221,13 @@ void EdgeNode::raise_events(const TickOutput& out) {
       send(protocol::Event{*code, std::string(to_string(kind)) + (source[0] ? std::string(" ") + source : "")});
     }
   }
+}
+
+void EdgeNode::start_pickup(std::int64_t t) {
+  pickup_active_ = true;
+  pickup_started_us_ = t;
+  ++pickup_.attempts;
+  log("pickup started");
 }
 
 void EdgeNode::check_pickup(std::int64_t t) {

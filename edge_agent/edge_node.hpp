@@ -48,6 +48,7 @@ class EdgeNode {
   void send_frame(const CameraImage& image);
   void raise_events(const TickOutput& out);
   void check_pickup(std::int64_t now_us);
+  void start_pickup(std::int64_t now_us);
 
   transport::asio::io_context& io_;
   EdgeNodeConfig config_;
