@@ -6,3 +6,6 @@ target_compile_definitions(system_test PRIVATE FOGBOT_BIN_DIR="${PROJECT_BINARY_
 set_target_properties(system_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 add_dependencies(system_test fogbot-server fogbot-edge fogbot-sim)
 gtest_discover_tests(system_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS system RUN_SERIAL TRUE TIMEOUT 120)
+
+add_test(NAME programs_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${PROJECT_BINARY_DIR}/bin)
+set_tests_properties(programs_cli PROPERTIES LABELS system TIMEOUT 60)

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Every program: --help exits 0 and documents its flags; an unknown flag exits 2 with a clear error.
+set -u
+bin=$1
+status=0
+for p in fogbot-keygen fogbot-server fogbot-edge fogbot-console fogbot-sim fogbot-scenario fogbot-netem; do
+  help=$("$bin/$p" --help 2>&1)
+  rc=$?
+  if [[ $rc -ne 0 ]] || ! grep -q -- '--' <<<"$help"; then
+    echo "FAIL $p --help: exit $rc"; status=1; continue
+  fi
+  err=$("$bin/$p" --no-such-flag 2>&1 >/dev/null)
+  rc=$?
+  if [[ $rc -ne 2 ]] || ! grep -qi 'no-such-flag' <<<"$err"; then
+    echo "FAIL $p --no-such-flag: exit $rc, said: $err"; status=1; continue
+  fi
+  echo "ok   $p"
+done
+# A bad value names the flag, and a key file readable by others is refused.
+err=$("$bin/fogbot-server" --keys /nonexistent 2>&1); rc=$?
+[[ $rc -eq 2 ]] && grep -q 'not found' <<<"$err" || { echo "FAIL server with a missing key dir: $rc $err"; status=1; }
+tmp=$(mktemp -d)
+"$bin/fogbot-keygen" --id 100 --role robot --out "$tmp/r.key" 2>/dev/null
+chmod 644 "$tmp/r.key"
+err=$("$bin/fogbot-edge" --key "$tmp/r.key" --duration-s 1 2>&1); rc=$?
+[[ $rc -ne 0 ]] && grep -q 'chmod 600' <<<"$err" || { echo "FAIL edge accepted a world-readable key: $rc $err"; status=1; }
+rm -rf "$tmp"
+exit $status
