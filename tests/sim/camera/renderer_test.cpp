@@ -45,8 +45,16 @@ SceneView scene_with(const BoxView& box) {
   return scene;
 }
 
+/// The grey level at a projected point; -1 (never a grey level) when the point is outside the image,
+/// so that a comparison on it fails loudly instead of reading out of bounds.
 int pixel(const cv::Mat& image, const Eigen::Vector2d& point) {
-  return image.at<uint8_t>(static_cast<int>(std::lround(point.y())), static_cast<int>(std::lround(point.x())));
+  const int row = static_cast<int>(std::lround(point.y()));
+  const int col = static_cast<int>(std::lround(point.x()));
+  if (!(row >= 0 && row < image.rows && col >= 0 && col < image.cols)) {
+    ADD_FAILURE() << "point (" << point.x() << ", " << point.y() << ") is outside the image";
+    return -1;
+  }
+  return image.at<uint8_t>(row, col);
 }
 
 TEST(Renderer, GreyFrameOfConfiguredSize) {
@@ -286,9 +294,14 @@ TEST(Renderer, BoxOnTableSeenFromBelowIsHiddenByTheTop) {
   table_only.table = table;
   const Eigen::Vector2d hidden = project(CameraIntrinsics{}, camera.inverse().transform(Eigen::Vector3d(1.75, 0.0, 0.77)));
   EXPECT_EQ(pixel(renderer.render(camera, both), hidden), pixel(renderer.render(camera, table_only), hidden));
-  // Higher up, the box shows above the table.
-  const Eigen::Vector2d shown = project(CameraIntrinsics{}, camera.inverse().transform(Eigen::Vector3d(1.75, 0.0, 1.0)));
-  EXPECT_NE(pixel(renderer.render(camera, both), shown), pixel(renderer.render(camera, table_only), shown));
+  // From this low camera no part of the box is in view at all: a ray over the slab's front edge
+  // (z = 0.75 at x = 1.1) climbs 0.41 m a metre, so at the box face (x = 1.75) it is above z = 1.02,
+  // beyond the image's top edge there (z = 0.3 + 1.75 * 239.5 / 600 = 1.0). From 1.2 m up, looking
+  // down at the same face point beside the tag (y = 0.13 m, z = 0.95 m), the box shows: row
+  // 239.5 + (1.2 - 0.95) / 1.75 * 600 = 325.
+  const Pose3 high = camera_at(0, 0, 1.2);
+  const Eigen::Vector2d shown = project(CameraIntrinsics{}, high.inverse().transform(Eigen::Vector3d(1.75, 0.13, 0.95)));
+  EXPECT_NE(pixel(renderer.render(high, both), shown), pixel(renderer.render(high, table_only), shown));
 }
 
 TEST(Renderer, PersonCarryingTheBoxIsBehindIt) {
