@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "console/console_app.hpp"
+#include "protocol/transport/run_loop.hpp"
 #include "protocol/flags.hpp"
 
 namespace {
@@ -103,12 +104,7 @@ int run(int argc, char** argv) {
 
   transport::asio::io_context io;
   console::ConsoleApp app(io, std::move(config));
-  transport::asio::signal_set signals(io, SIGINT, SIGTERM);
-  signals.async_wait([&](boost::system::error_code ec, int) {
-    if (!ec) app.shutdown();
-  });
-  while (!app.stopped()) io.run_for(std::chrono::milliseconds(100));
-  signals.cancel();
+  transport::run_until_stopped(io, app);
   app.close();
   const auto report = app.report();
   if (!report_path.empty()) std::ofstream(report_path) << report.dump(2) << "\n";

@@ -6,6 +6,7 @@
 #include "edge_agent/sim_balancer.hpp"
 #include "edge_agent/udp_balancer.hpp"
 #include "protocol/flags.hpp"
+#include "protocol/transport/run_loop.hpp"
 
 namespace {
 
@@ -78,10 +79,7 @@ int run(int argc, char** argv) {
     return 2;
   }
   edge::EdgeNode node(io, config, *balancer);
-  transport::asio::signal_set signals(io, SIGINT, SIGTERM);
-  signals.async_wait([&](boost::system::error_code, int) { node.shutdown(); });
-  while (!node.stopped()) io.run_for(std::chrono::milliseconds(100));
-  signals.cancel();
+  transport::run_until_stopped(io, node);
   if (!report_path.empty()) {
     std::ofstream(report_path) << node.report().dump(2) << "\n";
   }

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "protocol/flags.hpp"
+#include "protocol/transport/run_loop.hpp"
 #include "server/server_node.hpp"
 
 namespace {
@@ -79,10 +80,7 @@ int run(int argc, char** argv) {
   }
   transport::asio::io_context io;
   server::ServerNode node(io, config, keys, std::move(acl));
-  transport::asio::signal_set signals(io, SIGINT, SIGTERM);
-  signals.async_wait([&](boost::system::error_code, int) { node.shutdown(); });
-  while (!node.stopped()) io.run_for(std::chrono::milliseconds(100));
-  signals.cancel();
+  transport::run_until_stopped(io, node);
   if (!report_path.empty()) std::ofstream(report_path) << node.report().dump(2) << "\n";
   std::cerr << "fogbot-server: stopped\n";
   return 0;

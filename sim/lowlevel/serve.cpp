@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "protocol/frame_assembly.hpp"
+#include "protocol/transport/run_loop.hpp"
 #include "sim/lowlevel/scenes.hpp"
 
 namespace fogbot::sim {
@@ -149,10 +150,7 @@ int run_serve(const std::string& listen, const std::string& key_path, const std:
   config.duration_s = duration_s;
   transport::asio::io_context io;
   LowLevelServer server(io, config);
-  transport::asio::signal_set signals(io, SIGINT, SIGTERM);
-  signals.async_wait([&](boost::system::error_code, int) { server.shutdown(); });
-  while (!server.stopped()) io.run_for(std::chrono::milliseconds(100));
-  signals.cancel();
+  transport::run_until_stopped(io, server);
   const auto report = server.report();
   if (!report_path.empty()) std::ofstream(report_path) << report.dump(2) << "\n";
   log("stopped");
