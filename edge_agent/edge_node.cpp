@@ -42,8 +42,7 @@ nlohmann::json summary(std::vector<double> v) {
 }  // namespace
 
 EdgeNode::EdgeNode(transport::asio::io_context& io, const EdgeNodeConfig& config, Balancer& balancer)
-    : io_(io),
-      config_(config),
+    : config_(config),
       balancer_(balancer),
       unit_([&] {
         EdgeConfig core = config.core;

@@ -50,7 +50,6 @@ class EdgeNode {
   void check_pickup(std::int64_t now_us);
   void start_pickup(std::int64_t now_us);
 
-  transport::asio::io_context& io_;
   EdgeNodeConfig config_;
   Balancer& balancer_;
   protocol::Keyring keys_;

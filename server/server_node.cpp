@@ -57,8 +57,7 @@ ServerNode::Robot::Robot(const ServerConfig& config)
 
 ServerNode::ServerNode(transport::asio::io_context& io, const ServerConfig& config, const protocol::Keyring& keys,
                        AccessList acl)
-    : io_(io),
-      config_(config),
+    : config_(config),
       keys_(keys),
       sessions_(keys, std::move(acl), config.max_sessions, config.session_timeout_us),
       service_timer_(io),
@@ -67,8 +66,8 @@ ServerNode::ServerNode(transport::asio::io_context& io, const ServerConfig& conf
   if (config.view) views_ = std::make_unique<ViewEncoder>(config.view_width_px, 60);
   endpoint_ = std::make_unique<transport::Endpoint>(
       io, config.listen, keys, config.server_id,
-      [this](const protocol::Packet& p, const transport::udp::endpoint& from) { on_packet(p, from); },
-      [this](protocol::Reject r, const transport::udp::endpoint& from) { on_reject(r, from); });
+      // A rejected datagram is counted by the endpoint's receiver and never reaches a session.
+      [this](const protocol::Packet& p, const transport::udp::endpoint& from) { on_packet(p, from); });
   start_us_ = now();
   log("listening on " + transport::to_string(endpoint_->local_endpoint()) + " with " + std::to_string(keys.size()) +
       " peer keys; IBVS at " + std::to_string(config.pickup.rate_hz) + " Hz");
@@ -93,10 +92,6 @@ void ServerNode::schedule(transport::asio::steady_timer& timer, std::int64_t per
     (this->*fn)();
     schedule(timer, period_us, fn);
   });
-}
-
-void ServerNode::on_reject(protocol::Reject, const transport::udp::endpoint&) {
-  // Counted by the endpoint's receiver; nothing else to do: a bad datagram never reaches a session.
 }
 
 void ServerNode::send_to(const Session& peer, const protocol::Message& message) {

@@ -72,7 +72,6 @@ class ServerNode {
   };
 
   void on_packet(const protocol::Packet& packet, const transport::udp::endpoint& from);
-  void on_reject(protocol::Reject reason, const transport::udp::endpoint& from);
   void from_operator(Session& op, const protocol::Packet& packet);
   void from_robot(Session& robot, const protocol::Packet& packet);
   void send_to(const Session& peer, const protocol::Message& message);
@@ -84,7 +83,6 @@ class ServerNode {
   void ibvs_tick();    // the cloud controller's rate
   void schedule(transport::asio::steady_timer& timer, std::int64_t period_us, void (ServerNode::*fn)());
 
-  transport::asio::io_context& io_;
   ServerConfig config_;
   const protocol::Keyring& keys_;
   SessionTable sessions_;

@@ -12,7 +12,6 @@ namespace {
 
 constexpr std::uint8_t kStopped = 0;  // edge::LivenessState::stopped
 constexpr std::uint8_t kEstopped = 4;
-constexpr std::uint8_t kLinkLost = 5;
 
 class EdgeSystem : public ::testing::Test {
  protected:
@@ -108,7 +107,6 @@ TEST_F(EdgeSystem, ServerKilledWhileDrivingThenRestarted) {
   const auto report = sys.stop_edge();
   EXPECT_FALSE(report["fell"].get<bool>());
   EXPECT_TRUE(report["stops"].contains("window") || report["stops"].contains("link_lost")) << report.dump(2);
-  (void)kLinkLost;
 }
 
 TEST_F(EdgeSystem, GarbageAndWrongKeysAreCountedNotObeyed) {
