@@ -10,7 +10,9 @@
 // Stop latency: from the release to the first tick whose set-point is lower than the tick before
 // (ramp start), and to the first tick at zero. False stop: a window expiring while the operator
 // still holds. Also: the edge's own reaction (ramp start minus arrival of the first surviving stop
-// copy) and loss detection (ramp start minus arrival of the last drive packet). JSON on stdout.
+// copy) and loss detection (ramp start minus arrival of the last drive packet). The no-stop runs also
+// report an oracle: from the gaps between arrivals while held, the shortest window that any detector
+// (however it estimates) could use within the 0.1 % false-stop budget on the same fates. JSON on stdout.
 //
 // Usage: fogbot-bench-stop-latency [holds_per_run (default 1500)] [seed (default 1)]
 //        [profiles separated by '|' (default "lan|wifi|lte|lte-bad"; netsim specs such as
@@ -80,6 +82,10 @@ struct RunResult {
   double held_s = 0.0;
   uint64_t all_stop_copies_lost = 0;
   uint64_t holds_measured = 0;
+  // Oracle: every gap between consecutive drive arrivals while held (the last one ends at the
+  // release). A detector that stops W after the latest arrival false-stops once per gap longer than
+  // W, whatever its estimator, so these gaps bound what any receiver-side window can achieve.
+  std::vector<double> held_gaps_ms;
   fogbot::edge::SourceStatus status{};
 };
 
@@ -101,6 +107,39 @@ json summary(const std::vector<double>& values) {
               {"p99", percentile(values, 99)},
               {"max", *std::max_element(values.begin(), values.end())},
               {"min", *std::min_element(values.begin(), values.end())}};
+}
+
+// Gaps between consecutive arrivals in [first arrival, release), the last one ending at the release.
+void record_held_gaps(std::vector<int64_t> arrivals, int64_t release_us, std::vector<double>& gaps_ms) {
+  std::sort(arrivals.begin(), arrivals.end());
+  int64_t previous = INT64_MIN;
+  for (const int64_t a : arrivals) {
+    if (a >= release_us) break;
+    if (previous != INT64_MIN) gaps_ms.push_back(static_cast<double>(a - previous) * 1e-3);
+    previous = a;
+  }
+  if (previous != INT64_MIN) gaps_ms.push_back(static_cast<double>(release_us - previous) * 1e-3);
+}
+
+// What the best possible receiver-side detector could do on these packet fates: the false-stop rate
+// of a window of `window_ms` after the latest arrival, and the shortest window whose false stops stay
+// within `budget_per_s` of held time.
+json oracle(const RunResult& r, double fixed_window_ms, double budget_per_s) {
+  std::vector<double> gaps = r.held_gaps_ms;
+  std::sort(gaps.begin(), gaps.end(), std::greater<>());
+  const auto allowed = static_cast<std::size_t>(std::floor(budget_per_s * r.held_s));
+  const double min_window = allowed < gaps.size() ? gaps[allowed] : 0.0;
+  json at = json::array();
+  for (const double divisor : {4.0, 3.0, 2.0}) {
+    const double w = fixed_window_ms / divisor;
+    const auto over = static_cast<double>(std::count_if(gaps.begin(), gaps.end(), [&](double g) { return g > w; }));
+    at.push_back(json{{"window_ms", w}, {"false_stops_pct_of_held_s", r.held_s > 0 ? 100.0 * over / r.held_s : 0.0}});
+  }
+  return json{{"held_s", r.held_s},
+              {"budget_pct_of_held_s", 100.0 * budget_per_s},
+              {"min_window_ms_within_budget", min_window},
+              {"best_possible_ratio_fixed_over_window", min_window > 0 ? fixed_window_ms / min_window : std::nan("")},
+              {"windows", at}};
 }
 
 RunResult run(const RunSpec& spec) {
@@ -158,6 +197,7 @@ RunResult run(const RunSpec& spec) {
     const int64_t release = hold_start + hold_us;
     int64_t last_drive_arrival = INT64_MIN;
     int64_t first_drive_arrival = INT64_MAX;
+    std::vector<int64_t> hold_arrivals;
     // Sends interleaved with ticks in time order.
     for (int64_t nominal = hold_start; nominal < release; nominal += spec.period_us) {
       const int64_t sent = std::max(clock, nominal + send_jitter(rng));
@@ -178,8 +218,12 @@ RunResult run(const RunSpec& spec) {
       command.deadman = true;
       command.ttl_ms = 500;
       const int64_t arrival = send(sent, false, command);
-      if (arrival != INT64_MAX) first_drive_arrival = std::min(first_drive_arrival, arrival);
+      if (arrival != INT64_MAX) {
+        first_drive_arrival = std::min(first_drive_arrival, arrival);
+        hold_arrivals.push_back(arrival);
+      }
     }
+    record_held_gaps(hold_arrivals, release, result.held_gaps_ms);
     clock = release;
     int64_t first_stop_arrival = INT64_MAX;
     tick_until(release - 1, [&](int64_t t, const TickOutput& out) {
@@ -329,6 +373,7 @@ int main(int argc, char** argv) {
              median_of(fixed.ramp_start_ms) / median_of(adaptive.ramp_start_ms)},
             {"release_to_zero_median", median_of(fixed.zero_ms) / median_of(adaptive.zero_ms)},
             {"loss_detection_median", median_of(fixed.detect_ms) / median_of(adaptive.detect_ms)}};
+        if (!explicit_stop) entry["oracle_any_detector"] = oracle(adaptive, 250.0, 1e-3);
         per_profile[explicit_stop ? "explicit_stop" : "no_stop"] = entry;
       }
       report["teleop"][profile] = per_profile;
@@ -363,6 +408,19 @@ int main(int argc, char** argv) {
                {"release_to_ramp_start_ms", summary(r.ramp_start_ms)},
                {"false_stops", r.false_stops},
                {"false_stops_pct_of_held_s", 100.0 * per_s}});
+    }
+    // What it would take under lte: the same 50 Hz commands sent as more packets (each command
+    // repeated at a shorter period). The oracle shows the shortest window any detector could use.
+    report["lte_packet_rate_no_stop"] = json::array();
+    for (const int64_t period_us : {20000, 10000, 5000}) {
+      RunSpec spec{"lte", LivenessMode::adaptive, false, Source::teleop, period_us, 0, 0.3, 4.0, holds, seed};
+      const RunResult r = run(spec);
+      const double per_s = r.held_s > 0 ? static_cast<double>(r.false_stops) / r.held_s : 0.0;
+      report["lte_packet_rate_no_stop"].push_back(
+          json{{"packets_per_s", 1e6 / static_cast<double>(period_us)},
+               {"adaptive_loss_detection_after_last_arrival_ms", summary(r.detect_ms)},
+               {"adaptive_false_stops_pct_of_held_s", 100.0 * per_s},
+               {"oracle_any_detector", oracle(r, 250.0, 1e-3)}});
     }
     report["cost"] = tick_cost();
     std::cout << report.dump(2) << std::endl;

@@ -19,7 +19,7 @@ std::string read_text(const std::string& path) {
 
 int run(int argc, char** argv) {
   using namespace fogbot;
-  std::string listen = "127.0.0.1:47100", keys_dir, acl_path, report_path;
+  std::string listen = "127.0.0.1:47100", keys_dir, acl_path, report_path, worker_priority = "idle";
   std::uint32_t server_id = 1, max_sessions = 1024, detector_threads = 1;
   double session_timeout_ms = 3000, ibvs_rate_hz = 5, decimate = 2, view_rate_hz = 5, target_size_px = 0,
          lambda = 0;
@@ -45,6 +45,9 @@ int run(int argc, char** argv) {
   flags.add("no-roi", &no_roi, "search every frame in full instead of around the tracked tag");
   flags.add("view-rate-hz", &view_rate_hz, "camera view frames a second to operators");
   flags.add("no-view", &no_view, "send operators no camera view");
+  flags.add("worker-priority", &worker_priority,
+            "detection and camera-view threads: idle (SCHED_IDLE, spare CPU only, never delays the relay), "
+            "low (SCHED_BATCH at nice 19) or normal");
   flags.add("report", &report_path, "write a JSON summary here at exit");
   const auto outcome = flags.parse(argc, argv, std::cout, std::cerr);
   if (outcome != protocol::Flags::Outcome::run) return protocol::Flags::exit_status(outcome);
@@ -73,6 +76,9 @@ int run(int argc, char** argv) {
     config.detector.use_roi = !no_roi;
     config.view = !no_view;
     config.view_rate_hz = view_rate_hz;
+    const auto priority = server::vision::parse_thread_priority(worker_priority);
+    if (!priority) throw std::invalid_argument("--worker-priority must be idle, low or normal");
+    config.worker_priority = *priority;
     server::validate(config);
   } catch (const std::exception& e) {
     std::cerr << "fogbot-server: " << e.what() << "\n";

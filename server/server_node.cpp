@@ -63,14 +63,16 @@ ServerNode::ServerNode(transport::asio::io_context& io, const ServerConfig& conf
       service_timer_(io),
       ibvs_timer_(io) {
   ibvs::validate(config.pickup, config.camera);
-  if (config.view) views_ = std::make_unique<ViewEncoder>(config.view_width_px, 60);
+  if (config.view) views_ = std::make_unique<ViewEncoder>(config.view_width_px, 60, config.worker_priority);
   endpoint_ = std::make_unique<transport::Endpoint>(
       io, config.listen, keys, config.server_id,
       // A rejected datagram is counted by the endpoint's receiver and never reaches a session.
       [this](const protocol::Packet& p, const transport::udp::endpoint& from) { on_packet(p, from); });
   start_us_ = now();
+  last_service_us_ = start_us_;
   log("listening on " + transport::to_string(endpoint_->local_endpoint()) + " with " + std::to_string(keys.size()) +
-      " peer keys; IBVS at " + std::to_string(config.pickup.rate_hz) + " Hz");
+      " peer keys; IBVS at " + std::to_string(config.pickup.rate_hz) + " Hz; workers at " +
+      vision::to_string(config.worker_priority) + " priority");
   schedule(service_timer_, 5'000, &ServerNode::service);
   schedule(ibvs_timer_, static_cast<std::int64_t>(1e6 / config.pickup.rate_hz), &ServerNode::ibvs_tick);
 }
@@ -117,9 +119,9 @@ ServerNode::Robot& ServerNode::robot_state(std::uint32_t robot_id) {
 void ServerNode::on_packet(const protocol::Packet& packet, const transport::udp::endpoint& from) {
   const std::int64_t t = now();
   const std::uint32_t id = packet.header.sender_id;
-  const PeerAddress address{transport::to_string(from)};
   if (const auto* hello = std::get_if<protocol::Hello>(&packet.message)) {
     ++counters_.hellos;
+    const PeerAddress address{transport::to_string(from)};
     const bool known = sessions_.find(id) != nullptr;
     const auto result = sessions_.hello(id, *hello, address, t);
     addresses_[id] = from;
@@ -138,12 +140,15 @@ void ServerNode::on_packet(const protocol::Packet& packet, const transport::udp:
     if (key) endpoint_->send(from, *key, ack);
     return;
   }
-  Session* session = sessions_.heard(id, address, t);
+  // The address text is formatted only when a peer's address changes (NAT rebinding), not per datagram.
+  const auto known_address = addresses_.find(id);
+  const bool moved = known_address == addresses_.end() || known_address->second != from;
+  Session* session = moved ? sessions_.heard(id, PeerAddress{transport::to_string(from)}, t) : sessions_.heard(id, t);
   if (session == nullptr) {
     ++counters_.unregistered;  // authenticated, but no hello yet: ask for one by ignoring it
     return;
   }
-  addresses_[id] = from;
+  if (moved) addresses_[id] = from;
   if (const auto* ping = std::get_if<protocol::Ping>(&packet.message)) {
     send_to(*session, protocol::Pong{ping->ping_id, packet.header.send_time_us, t});
     return;
@@ -274,14 +279,17 @@ void ServerNode::from_robot(Session& robot, const protocol::Packet& packet) {
       if (!r.detector && !r.detector_coming.valid()) {
         // Building a detector (libapriltag's decode tables) takes tens of milliseconds: never on the
         // network thread, where it would delay every other peer's commands.
-        r.detector_coming = std::async(std::launch::async, [detector = config_.detector] {
-          return std::make_unique<vision::DetectionWorker>(detector);
+        r.detector_coming = std::async(std::launch::async, [detector = config_.detector, priority = config_.worker_priority] {
+          vision::name_this_thread("fogbot-det-init");
+          vision::apply_to_this_thread(priority);
+          return std::make_unique<vision::DetectionWorker>(detector, priority);
         });
       }
       if (!r.detector) {
         ++r.frames_before_detector;
         return;
       }
+      // One copy of the frame, handed over by move: the decode happens on the worker, never here.
       std::vector<std::uint8_t> jpeg(frame.bytes.begin(), frame.bytes.end());
       if (views_ && t - r.last_view_us >= static_cast<std::int64_t>(1e6 / config_.view_rate_hz) &&
           !sessions_.operators_of(robot.id).empty()) {
@@ -289,6 +297,7 @@ void ServerNode::from_robot(Session& robot, const protocol::Packet& packet) {
         views_->submit(robot.id, frame.info.frame_id, frame.info.capture_time_us, jpeg);
       }
       r.detector->submit(frame.info.frame_id, frame.info.capture_time_us, std::move(jpeg));
+      keep(frame_us_, static_cast<double>(now() - t));
     }
   } else if (const auto* ev = std::get_if<protocol::Event>(&packet.message)) {
     if (ev->code == EventCode::pickup_cancelled_by_operator && r.pickup_active) {
@@ -362,10 +371,20 @@ void ServerNode::service() {
       ++counters_.views_sent;
     }
   }
-  if (t >= next_ping_us_) {
-    next_ping_us_ = t + config_.ping_period_us;
-    ++ping_id_;
-    for (auto& [id, s] : sessions_.all()) send_to(s, protocol::Ping{ping_id_});
+  // Every session is pinged once a ping period, spread over the ticks of that period.
+  auto& all = sessions_.all();
+  ping_credit_ = std::min(ping_credit_ + static_cast<double>(all.size()) * static_cast<double>(t - last_service_us_) /
+                                             static_cast<double>(config_.ping_period_us),
+                          static_cast<double>(all.size()));
+  last_service_us_ = t;
+  for (; ping_credit_ >= 1 && !all.empty(); ping_credit_ -= 1) {
+    auto it = all.upper_bound(ping_cursor_);
+    if (it == all.end()) {
+      it = all.begin();
+      ++ping_id_;
+    }
+    ping_cursor_ = it->first;
+    send_to(it->second, protocol::Ping{ping_id_});
   }
   if (t >= next_expire_us_) {
     next_expire_us_ = t + 100'000;
@@ -386,6 +405,7 @@ void ServerNode::service() {
       addresses_.erase(gone.id);
     }
   }
+  keep(service_us_, static_cast<double>(now() - t));
 }
 
 void ServerNode::ibvs_tick() {
@@ -464,7 +484,8 @@ nlohmann::json ServerNode::report() const {
     detectors[std::to_string(id)] = {{"frames", r->frames},     {"submitted", s.submitted},
                                      {"before_detector_ready", r->frames_before_detector},
                                      {"dropped", s.dropped},    {"processed", s.processed},
-                                     {"decode_errors", s.decode_errors}};
+                                     {"decode_errors", s.decode_errors},
+                                     {"priority_applied", r->detector->priority_applied()}};
   }
   const auto& c = counters_;
   return {{"program", "fogbot-server"},
@@ -481,11 +502,14 @@ nlohmann::json ServerNode::report() const {
             {"to_operator", c.relayed_to_operator},
             {"unsynced_drives_dropped", c.unsynced_drives},
             {"no_robot", c.no_robot},
-            {"handling_us", summary(relay_us_)}}},
+            {"handling_us", summary(relay_us_)},
+            {"frame_handoff_us", summary(frame_us_)},
+            {"service_tick_us", summary(service_us_)}}},
           {"vision",
            {{"frames_completed", c.frames_completed},
             {"detections_sent", c.detections_sent},
             {"views_sent", c.views_sent},
+            {"worker_priority", vision::to_string(config_.worker_priority)},
             {"detect_ms", summary(detect_ms_)},
             {"total_ms", summary(total_ms_)},
             {"queue_ms", summary(queue_ms_)},

@@ -37,6 +37,9 @@ struct ServerConfig {
   double view_rate_hz = 5;
   int view_width_px = 160;
   int stop_copies = 3;
+  // Detection workers and the view encoder run below the network thread, so that a JPEG decode or
+  // an AprilTag search never holds the core a relayed command is waiting for (docs/design.md, Threads).
+  vision::ThreadPriority worker_priority = vision::ThreadPriority::idle;
 };
 
 /// Validates a configuration (throws std::invalid_argument naming the bad field).
@@ -92,7 +95,11 @@ class ServerNode {
   transport::asio::steady_timer service_timer_, ibvs_timer_;
   std::map<std::uint32_t, transport::udp::endpoint> addresses_;
   std::map<std::uint32_t, std::uint64_t> last_mode_seq_;  // per operator: copies of one mode request
-  std::int64_t next_ping_us_ = 0, next_expire_us_ = 0;
+  std::int64_t next_expire_us_ = 0, last_service_us_ = 0;
+  // Pings go out a few per service tick, round robin by id, instead of to every session in one
+  // burst: 400 sessions signed and sent at once held the network thread for over a millisecond.
+  double ping_credit_ = 0;
+  std::uint32_t ping_cursor_ = 0;
   std::uint32_t ping_id_ = 0;
   bool stopping_ = false;
   std::int64_t start_us_ = 0;
@@ -106,6 +113,8 @@ class ServerNode {
   std::vector<double> detect_ms_, total_ms_, queue_ms_;
   std::vector<double> pickup_times_s_;
   std::vector<double> relay_us_;  // time spent from datagram handling to forward, per relayed command
+  std::vector<double> frame_us_;  // network-thread time for a frame's last fragment (copy, hand-over)
+  std::vector<double> service_us_;  // network-thread time of one service tick
 };
 
 }  // namespace fogbot::server

@@ -100,6 +100,14 @@ Session* SessionTable::heard(std::uint32_t id, const PeerAddress& from, std::int
   return &it->second;
 }
 
+Session* SessionTable::heard(std::uint32_t id, std::int64_t now_us) {
+  auto it = sessions_.find(id);
+  if (it == sessions_.end()) return nullptr;
+  it->second.last_heard_us = now_us;
+  ++it->second.datagrams;
+  return &it->second;
+}
+
 Session* SessionTable::find(std::uint32_t id) {
   auto it = sessions_.find(id);
   return it == sessions_.end() ? nullptr : &it->second;

@@ -58,6 +58,9 @@ class SessionTable {
   /// Any other verified datagram of a registered peer: refreshes it (and its address, which may change
   /// behind NAT). Returns the session, or nullptr when the peer has not said hello.
   Session* heard(std::uint32_t id, const PeerAddress& from, std::int64_t now_us);
+  /// The same for a datagram from the address the session already has: nothing to format or copy,
+  /// which keeps the relay's per-datagram path free of string work.
+  Session* heard(std::uint32_t id, std::int64_t now_us);
   [[nodiscard]] Session* find(std::uint32_t id);
   /// The operators currently bound to a robot.
   [[nodiscard]] std::vector<Session*> operators_of(std::uint32_t robot_id);

@@ -7,10 +7,11 @@
 
 namespace fogbot::server {
 
-ViewEncoder::ViewEncoder(int width_px, int quality) : width_px_(width_px), quality_(quality) {
+ViewEncoder::ViewEncoder(int width_px, int quality, vision::ThreadPriority priority)
+    : width_px_(width_px), quality_(quality) {
   if (width_px < 16 || width_px > 640) throw std::invalid_argument("view width must be 16..640 px");
   if (quality < 10 || quality > 100) throw std::invalid_argument("view JPEG quality must be 10..100");
-  thread_ = std::thread([this] { run(); });
+  thread_ = std::thread([this, priority] { run(priority); });
 }
 
 ViewEncoder::~ViewEncoder() {
@@ -44,7 +45,9 @@ std::uint64_t ViewEncoder::encoded() const {
   return encoded_;
 }
 
-void ViewEncoder::run() {
+void ViewEncoder::run(vision::ThreadPriority priority) {
+  vision::name_this_thread("fogbot-view");
+  vision::apply_to_this_thread(priority);  // refused: runs at normal priority, which is only slower for others
   std::unique_lock lock(mutex_);
   while (true) {
     ready_.wait(lock, [&] { return stop_ || !pending_.empty(); });

@@ -9,6 +9,8 @@
 #include <thread>
 #include <vector>
 
+#include "server/vision/thread_priority.hpp"
+
 namespace fogbot::server {
 
 struct ViewFrame {
@@ -21,7 +23,8 @@ struct ViewFrame {
 
 class ViewEncoder {
  public:
-  ViewEncoder(int width_px, int quality);
+  /// Starts the thread ("fogbot-view") at `priority`. Throws std::invalid_argument on a bad size or quality.
+  ViewEncoder(int width_px, int quality, vision::ThreadPriority priority = vision::ThreadPriority::normal);
   ~ViewEncoder();
   ViewEncoder(const ViewEncoder&) = delete;
   ViewEncoder& operator=(const ViewEncoder&) = delete;
@@ -32,7 +35,7 @@ class ViewEncoder {
   [[nodiscard]] std::uint64_t encoded() const;
 
  private:
-  void run();
+  void run(vision::ThreadPriority priority);
   const int width_px_;
   const int quality_;
   mutable std::mutex mutex_;

@@ -5,7 +5,8 @@ add_library(fogbot_vision
   roi_tracker.cpp
   jpeg_probe.cpp
   frame_pipeline.cpp
-  detection_worker.cpp)
+  detection_worker.cpp
+  thread_priority.cpp)
 add_library(fogbot::vision ALIAS fogbot_vision)
 target_link_libraries(fogbot_vision
   PUBLIC fogbot::opencv fogbot::root_include Threads::Threads

@@ -4,8 +4,8 @@
 
 namespace fogbot::server::vision {
 
-DetectionWorker::DetectionWorker(const DetectorConfig& config)
-    : pipeline_(config), max_jpeg_bytes_(config.max_jpeg_bytes), thread_([this] { run(); }) {}
+DetectionWorker::DetectionWorker(const DetectorConfig& config, ThreadPriority priority)
+    : pipeline_(config), max_jpeg_bytes_(config.max_jpeg_bytes), thread_([this, priority] { run(priority); }) {}
 
 DetectionWorker::~DetectionWorker() {
   {
@@ -52,7 +52,18 @@ DetectionWorker::Stats DetectionWorker::stats() const {
   return stats_;
 }
 
-void DetectionWorker::run() {
+bool DetectionWorker::priority_applied() const {
+  const std::lock_guard lock(mutex_);
+  return priority_applied_;
+}
+
+void DetectionWorker::run(ThreadPriority priority) {
+  name_this_thread("fogbot-detect");
+  const bool applied = apply_to_this_thread(priority);
+  {
+    const std::lock_guard lock(mutex_);
+    priority_applied_ = applied;
+  }
   for (;;) {
     std::optional<Job> job;
     {

@@ -15,6 +15,7 @@
 #include "server/vision/detector_config.hpp"
 #include "server/vision/frame_pipeline.hpp"
 #include "server/vision/latest_slot.hpp"
+#include "server/vision/thread_priority.hpp"
 
 namespace fogbot::server::vision {
 
@@ -29,8 +30,9 @@ class DetectionWorker {
     uint64_t results_overwritten = 0;  // results replaced before take_result() fetched them
   };
 
-  /// Validates config (std::invalid_argument) and starts the thread.
-  explicit DetectionWorker(const DetectorConfig& config);
+  /// Validates config (std::invalid_argument) and starts the thread, named "fogbot-detect" and run
+  /// at `priority` (the server runs it below its network thread: docs/design.md, Threads).
+  explicit DetectionWorker(const DetectorConfig& config, ThreadPriority priority = ThreadPriority::normal);
   /// Stops and joins the thread; a pending frame is discarded.
   ~DetectionWorker();
   DetectionWorker(const DetectionWorker&) = delete;
@@ -49,6 +51,8 @@ class DetectionWorker {
   bool wait_idle(std::chrono::milliseconds timeout);
 
   Stats stats() const;
+  /// False when the kernel refused `priority` (the thread then runs at normal priority).
+  bool priority_applied() const;
 
  private:
   struct Job {
@@ -58,7 +62,7 @@ class DetectionWorker {
     std::chrono::steady_clock::time_point submitted_at;
   };
 
-  void run();
+  void run(ThreadPriority priority);
 
   FramePipeline pipeline_;  // used only by the worker thread after construction
   const std::size_t max_jpeg_bytes_;
@@ -69,6 +73,7 @@ class DetectionWorker {
   LatestSlot<DetectionResult> results_;
   Stats stats_;
   bool busy_ = false;
+  bool priority_applied_ = false;
   bool stop_ = false;
   std::thread thread_;  // last: started after everything it uses exists
 };
