@@ -1,19 +1,33 @@
 // fogbot-bench-relay: the relay's added forwarding latency under load, against a raw loopback UDP round
 // trip measured in the same run (ANCHORS.md: 11 to 32 us median on these machines).
 //
-// One process, three threads: the real ServerNode on its own io_context; a raw UDP echo thread (the
-// baseline: two hops through a user-space process that does nothing); and the load thread with N
-// operator and N robot endpoints. Operators send drive commands at 50 Hz; the relayed command's arrival
-// at its robot gives the relay path's latency (two hops plus verify, re-time, re-sign). K robots also
-// stream camera frames at 15 Hz, so detection workers load the same two cores.
+// One process, three threads of its own: the real ServerNode on its own io_context ("relay-net"); a
+// raw UDP echo thread ("bench-echo", the baseline: two hops through a user-space process that does
+// nothing); and the load thread ("bench-load") with N operator and N robot endpoints. Operators send
+// drive commands at 50 Hz; the relayed command's arrival at its robot gives the relay path's latency
+// (two hops plus verify, re-time, re-sign). K robots also stream camera frames at 15 Hz, so the
+// server's detection workers (and, with view=1, its camera-view encoder) load the same cores.
 //
-//   fogbot-bench-relay [pairs=200] [camera_streams=10] [seconds=10]
-// Prints JSON: relay one-way latency (operator send to robot receive), the raw round trip, and the
-// difference of their percentiles: the relay's added latency.
+// The load thread sleeps until its next send is due (a timer with 1 ns slack) and takes every
+// receive time the moment a datagram wakes it; it must not spin, or it would take the core the
+// relay needs and the bench would measure itself. The echo probe runs on the same load thread, so
+// both paths carry the same measurement error.
+//
+//   fogbot-bench-relay [pairs=200] [camera_streams=10] [seconds=10] [worker_priority=idle] [view=0]
+// Prints JSON: relay one-way latency (operator send to robot receive), the raw round trip, the
+// difference of their percentiles (the relay's added latency), and CPU time and run-queue wait per
+// thread name during the load (/proc/self/task/*/schedstat).
+#include <pthread.h>
+#include <sys/prctl.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <map>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -57,6 +71,63 @@ std::vector<std::uint8_t> camera_jpeg() {
   return jpeg;
 }
 
+// CPU time and time spent runnable but waiting for a core, in seconds, per thread id.
+struct ThreadTimes {
+  std::string name;
+  double cpu_s = 0, wait_s = 0;
+};
+std::map<int, ThreadTimes> thread_times() {
+  std::map<int, ThreadTimes> out;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc/self/task")) {
+    std::ifstream comm(entry.path() / "comm"), sched(entry.path() / "schedstat");
+    ThreadTimes t;
+    double cpu_ns = 0, wait_ns = 0;
+    if (!std::getline(comm, t.name) || !(sched >> cpu_ns >> wait_ns)) continue;  // the thread just ended
+    t.cpu_s = cpu_ns * 1e-9;
+    t.wait_s = wait_ns * 1e-9;
+    out[std::stoi(entry.path().filename().string())] = t;
+  }
+  return out;
+}
+
+// The difference of two snapshots, summed per thread name, as fractions of the window.
+nlohmann::json thread_load(const std::map<int, ThreadTimes>& before, const std::map<int, ThreadTimes>& after,
+                           double window_s) {
+  struct Sum {
+    int threads = 0;
+    double cpu_s = 0, wait_s = 0;
+  };
+  std::map<std::string, Sum> by_name;
+  for (const auto& [tid, t] : after) {
+    const auto it = before.find(tid);
+    Sum& s = by_name[t.name];
+    ++s.threads;
+    s.cpu_s += t.cpu_s - (it == before.end() ? 0 : it->second.cpu_s);
+    s.wait_s += t.wait_s - (it == before.end() ? 0 : it->second.wait_s);
+  }
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& [name, s] : by_name) {
+    out[name] = {{"threads", s.threads}, {"cpu_fraction", s.cpu_s / window_s}, {"runqueue_wait_fraction", s.wait_s / window_s}};
+  }
+  return out;
+}
+
+// Busy CPU time of the whole machine (every process, every core), in seconds, from /proc/stat: the
+// other tenants of a shared machine are part of every figure, so the report says how busy they were.
+double machine_busy_s() {
+  std::ifstream stat("/proc/stat");
+  std::string cpu;
+  double user = 0, nice = 0, system = 0, idle = 0, iowait = 0, irq = 0, softirq = 0, steal = 0;
+  stat >> cpu >> user >> nice >> system >> idle >> iowait >> irq >> softirq >> steal;
+  return (user + nice + system + irq + softirq + steal) / static_cast<double>(sysconf(_SC_CLK_TCK));
+}
+
+double process_cpu_s(const std::map<int, ThreadTimes>& threads) {
+  double sum = 0;
+  for (const auto& [tid, t] : threads) sum += t.cpu_s;
+  return sum;
+}
+
 struct Peer {
   protocol::KeyFile key;
   std::unique_ptr<transport::Endpoint> endpoint;
@@ -71,10 +142,16 @@ int main(int argc, char** argv) {
   const int pairs = argc > 1 ? std::atoi(argv[1]) : 200;
   const int cameras = argc > 2 ? std::atoi(argv[2]) : 10;
   const double seconds = argc > 3 ? std::atof(argv[3]) : 10.0;
-  if (pairs < 1 || pairs > 1000 || cameras < 0 || cameras > pairs || seconds <= 0) {
-    std::cerr << "usage: fogbot-bench-relay [pairs 1..1000] [camera_streams 0..pairs] [seconds > 0]\n";
+  const auto priority = argc > 4 ? server::vision::parse_thread_priority(argv[4]) : server::ServerConfig{}.worker_priority;
+  const bool view = argc > 5 && std::string(argv[5]) == "1";
+  if (pairs < 1 || pairs > 1000 || cameras < 0 || cameras > pairs || seconds <= 0 || !priority ||
+      (argc > 5 && !view && std::string(argv[5]) != "0")) {
+    std::cerr << "usage: fogbot-bench-relay [pairs 1..1000] [camera_streams 0..pairs] [seconds > 0]"
+                 " [worker_priority idle|low|normal] [view 0|1]\n";
     return 2;
   }
+  pthread_setname_np(pthread_self(), "bench-load");
+  prctl(PR_SET_TIMERSLACK, 1UL);  // the load's timer wakes on time, not up to 50 us late
   const auto server_addr = transport::parse_endpoint("127.0.0.1:0");
   protocol::Keyring keys;
   std::vector<Peer> ops(static_cast<std::size_t>(pairs)), robots(static_cast<std::size_t>(pairs));
@@ -88,16 +165,21 @@ int main(int argc, char** argv) {
   io_context server_io;
   server::ServerConfig config;
   config.listen = server_addr;
-  config.view = false;
+  config.view = view;
+  config.worker_priority = *priority;
   server::ServerNode node(server_io, config, keys, server::AccessList{});
   const udp::endpoint server = node.local_endpoint();
-  std::thread server_thread([&] { server_io.run(); });
+  std::thread server_thread([&] {
+    pthread_setname_np(pthread_self(), "relay-net");
+    server_io.run();
+  });
 
   // The baseline: a raw UDP echo on its own thread (no decoding, no authentication).
   io_context echo_io;
   udp::socket echo(echo_io, transport::parse_endpoint("127.0.0.1:0"));
   std::atomic<bool> stop_echo{false};
   std::thread echo_thread([&] {
+    pthread_setname_np(pthread_self(), "bench-echo");
     std::array<std::uint8_t, 64> buf{};
     udp::endpoint from;
     echo.non_blocking(false);
@@ -170,12 +252,20 @@ int main(int argc, char** argv) {
   // probe every millisecond, interleaved with the relay traffic.
   const std::int64_t start = transport::now_us();
   const std::int64_t end = start + static_cast<std::int64_t>(seconds * 1e6);
-  std::int64_t next_raw = start, next_ping = start;
-  std::vector<std::int64_t> next_drive(ops.size()), next_frame(static_cast<std::size_t>(cameras));
-  for (std::size_t i = 0; i < ops.size(); ++i) next_drive[i] = start + static_cast<std::int64_t>(i) * 20'000 / pairs;
+  // Each operator pings at 4 Hz at its own phase, as independent consoles do: 200 pings in one burst
+  // would queue every command behind 200 pongs at the relay, an artefact of the bench.
+  std::int64_t next_raw = start;
+  std::vector<std::int64_t> next_drive(ops.size()), next_ping(ops.size()), next_frame(static_cast<std::size_t>(cameras));
+  for (std::size_t i = 0; i < ops.size(); ++i) {
+    next_drive[i] = start + static_cast<std::int64_t>(i) * 20'000 / pairs;
+    next_ping[i] = start + static_cast<std::int64_t>(i) * 250'000 / pairs;
+  }
   for (std::size_t k = 0; k < next_frame.size(); ++k) next_frame[k] = start + static_cast<std::int64_t>(k) * 66'666 / std::max(cameras, 1);
   std::uint32_t frame_id = 0;
   std::uint64_t drives = 0, fragments = 0;
+  transport::asio::steady_timer wake(io);
+  const auto threads_before = thread_times();
+  const double busy_before = machine_busy_s();
   while (transport::now_us() < end) {
     const std::int64_t t = transport::now_us();
     for (std::size_t i = 0; i < ops.size(); ++i) {
@@ -202,13 +292,23 @@ int main(int argc, char** argv) {
       boost::system::error_code ec;
       raw.send_to(transport::asio::buffer(&t0, sizeof t0), echo_at, 0, ec);
     }
-    if (t >= next_ping) {  // keep the operators' clocks fresh, as a console does
-      next_ping += 250'000;
-      for (auto& op : ops) op.endpoint->send(server, op.key.key, protocol::Ping{2});
+    for (std::size_t i = 0; i < ops.size(); ++i) {  // keep the operators' clocks fresh, as a console does
+      if (t < next_ping[i]) continue;
+      next_ping[i] += 250'000;
+      ops[i].endpoint->send(server, ops[i].key.key, protocol::Ping{2});
     }
-    io.poll();
-    io.restart();
+    // Sleep until the next send is due, handling (and time-stamping) arrivals meanwhile.
+    std::int64_t next = std::min(end, next_raw);
+    for (const std::int64_t d : next_drive) next = std::min(next, d);
+    for (const std::int64_t p : next_ping) next = std::min(next, p);
+    for (const std::int64_t f : next_frame) next = std::min(next, f);
+    bool woke = false;
+    wake.expires_at(transport::asio::steady_timer::time_point(std::chrono::microseconds(next)));
+    wake.async_wait([&](boost::system::error_code) { woke = true; });
+    while (!woke) io.run_one();
   }
+  const auto threads_after = thread_times();
+  const double busy_after = machine_busy_s();
   io.run_for(std::chrono::milliseconds(100));
   stop_echo = true;
   boost::system::error_code ec;
@@ -222,6 +322,8 @@ int main(int argc, char** argv) {
       {"pairs", pairs},
       {"camera_streams", cameras},
       {"seconds", seconds},
+      {"worker_priority", server::vision::to_string(*priority)},
+      {"view", view},
       {"drives_sent", drives},
       {"drives_relayed", relay_us.size()},
       {"fragments_sent", fragments},
@@ -230,6 +332,13 @@ int main(int argc, char** argv) {
       {"added_latency_us",
        {{"median", pct(relay_us, 0.5) - pct(raw_us, 0.5)},
         {"p99", pct(relay_us, 0.99) - pct(raw_us, 0.99)}}},
+      {"threads", thread_load(threads_before, threads_after, seconds)},
+      {"machine",
+       {{"cores", std::thread::hardware_concurrency()},
+        {"busy_cores", (busy_after - busy_before) / seconds},
+        {"this_process_cores", (process_cpu_s(threads_after) - process_cpu_s(threads_before)) / seconds},
+        {"other_processes_cores",
+         (busy_after - busy_before - process_cpu_s(threads_after) + process_cpu_s(threads_before)) / seconds}}},
       {"server", node.report()},
   };
   std::cout << out.dump(2) << "\n";

@@ -77,6 +77,9 @@ TEST(PickupConfig, BadConfigThrowsWithTheFieldName) {
   expect_bad([](PickupConfig& c) { c.backoff_speed_mps = 1.0; }, "backoff_speed_mps");
   expect_bad([](PickupConfig& c) { c.box_moved_factor = 0.5; }, "box_moved_factor");
   expect_bad([](PickupConfig& c) { c.target_tag_id = -2; }, "target_tag_id");
+  expect_bad([](PickupConfig& c) { c.search_yaw_rate_radps = -1.0; }, "search_yaw_rate_radps");
+  expect_bad([](PickupConfig& c) { c.search_too_close_factor = 1.0; }, "search_too_close_factor");
+  expect_bad([](PickupConfig& c) { c.search_reverse_speed_mps = 0; }, "search_reverse_speed_mps");
   CameraModel camera;
   camera.fx_px = -1;
   EXPECT_THROW(PickupController(PickupConfig{}, camera), std::invalid_argument);
@@ -313,6 +316,95 @@ TEST(PickupController, LostTagCoastsThenStopsThenResumes) {
   EXPECT_EQ(coasting_steps, 3);  // frames 200, 400, 600 ms after the sighting
   EXPECT_GT(rig.tick(319.5, 239.5, 96).linear_mps, 0.0f);
   EXPECT_EQ(rig.controller.status().phase, Phase::approach);
+}
+
+// Loses a tag last seen at (u, size) after a few sightings: returns the first step after the coast.
+PickupCommand lose_tag(Rig& rig, double u, double size) {
+  for (int k = 0; k < 5; ++k) rig.tick(u, 239.5, size);
+  PickupCommand cmd;
+  for (int k = 0; k < 6 && rig.controller.status().phase != Phase::lost; ++k) {
+    rig.frame(0, 0, 0, 100'000, false);
+    cmd = rig.step();
+  }
+  EXPECT_EQ(rig.controller.status().phase, Phase::lost);
+  return cmd;
+}
+
+TEST(PickupController, TagOutByASideIsSearchedForThatWay) {
+  // Last estimate's box within edge_margin (40 px) of the right edge: turn right at the search rate
+  // without moving forward, until the tag reappears; then phase 1 resumes.
+  PickupConfig c = plain_config();
+  Rig rig(c);
+  rig.start();
+  const PickupCommand first = lose_tag(rig, 600, 96);  // box 552..648: over the right margin
+  EXPECT_EQ(rig.controller.status().reason_code, Reason::searching);
+  EXPECT_FLOAT_EQ(first.yaw_rate_radps, static_cast<float>(-c.search_yaw_rate_radps));
+  EXPECT_EQ(first.linear_mps, 0.0f);
+  rig.frame(0, 0, 0, 100'000, false);
+  EXPECT_FLOAT_EQ(rig.step().yaw_rate_radps, static_cast<float>(-c.search_yaw_rate_radps));
+  EXPECT_LT(rig.tick(560, 239.5, 96).yaw_rate_radps, 0.0f);  // the law again: tag right, turn right
+  EXPECT_EQ(rig.controller.status().phase, Phase::approach);
+
+  Rig left(c);
+  left.start();
+  EXPECT_FLOAT_EQ(lose_tag(left, 30, 40).yaw_rate_radps, static_cast<float>(c.search_yaw_rate_radps));
+}
+
+TEST(PickupController, TooCloseTagReversesThenWaits) {
+  // Last seen centred but 1.5 times the target size (over search_too_close_factor 1.3): reverse at
+  // search_reverse_speed without turning, up to search_reverse_m by odometry, then lost, waiting.
+  PickupConfig c = plain_config();
+  Rig rig(c);
+  rig.start();
+  const PickupCommand first = lose_tag(rig, 319.5, 288);
+  EXPECT_EQ(rig.controller.status().reason_code, Reason::searching);
+  EXPECT_FLOAT_EQ(first.linear_mps, static_cast<float>(-c.search_reverse_speed_mps));
+  EXPECT_EQ(first.yaw_rate_radps, 0.0f);
+  rig.odom_x = -c.search_reverse_m - 0.01;  // odometry: reversed far enough
+  rig.frame(0, 0, 0, 100'000, false);
+  rig.step();  // this step's odometry sample arrives with the step
+  rig.frame(0, 0, 0, 100'000, false);
+  EXPECT_TRUE(is_zero(rig.step()));
+  EXPECT_EQ(rig.controller.status().reason_code, Reason::lost_waiting);
+}
+
+TEST(PickupController, SearchIsBoundedInTimeAndOffForOcclusions) {
+  PickupConfig c = plain_config();
+  c.search_timeout_us = 1'000'000;
+  Rig rig(c);
+  rig.start();
+  lose_tag(rig, 620, 60);
+  EXPECT_EQ(rig.controller.status().reason_code, Reason::searching);
+  for (int k = 0; k < 6; ++k) {
+    rig.frame(0, 0, 0, 100'000, false);
+    rig.step();
+  }
+  EXPECT_EQ(rig.controller.status().reason_code, Reason::lost_waiting);
+  rig.frame(0, 0, 0, 100'000, false);
+  EXPECT_TRUE(is_zero(rig.step()));
+
+  // Vanished mid-image at a normal size: an occlusion, waited for in place (the issue's "stop and
+  // wait"), not searched.
+  Rig occluded(plain_config());
+  occluded.start();
+  EXPECT_TRUE(is_zero(lose_tag(occluded, 319.5, 120)));
+  EXPECT_EQ(occluded.controller.status().reason_code, Reason::lost_waiting);
+
+  // search_timeout_us = 0 turns the search off.
+  PickupConfig off = plain_config();
+  off.search_timeout_us = 0;
+  Rig never(off);
+  never.start();
+  EXPECT_TRUE(is_zero(lose_tag(never, 620, 60)));
+  EXPECT_EQ(never.controller.status().reason_code, Reason::lost_waiting);
+
+  // Frames stopping during a search stop it.
+  Rig blind(plain_config());
+  blind.start();
+  lose_tag(blind, 620, 60);
+  for (int k = 0; k < 9; ++k) blind.step();  // 1.8 s without frames
+  EXPECT_EQ(blind.controller.status().reason_code, Reason::no_frames);
+  EXPECT_TRUE(is_zero(blind.step()));
 }
 
 TEST(PickupController, NoFramesAtAllStops) {

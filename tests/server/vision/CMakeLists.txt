@@ -2,6 +2,7 @@
 # dependency on fogbot::sim_camera), so that every area measures against the same renderer.
 fogbot_add_test(fogbot_vision_unit_tests
   SOURCES detector_config_test.cpp roi_tracker_test.cpp jpeg_probe_test.cpp latest_slot_test.cpp
+          thread_priority_test.cpp
   LIBS fogbot::vision)
 
 if(TARGET fogbot::sim_camera)

@@ -18,6 +18,21 @@ using testing::TagPlacement;
 // Generous: the worker needs a few ms a frame; this only bounds a hang.
 constexpr auto kTimeout = 10s;
 
+TEST(DetectionWorker, RunsAtTheRequestedPriorityAndStillDetects) {
+  // The server runs its workers at SCHED_IDLE: the frame is still processed (this machine has spare
+  // time between frames), and the worker says the kernel took the class.
+  Scene scene;
+  TagPlacement placement;
+  const auto jpeg = testing::encode_jpeg(scene.render(placement).gray);
+  DetectionWorker worker(DetectorConfig{}, ThreadPriority::idle);
+  worker.submit(7, 0, jpeg);
+  const auto result = worker.wait_result(kTimeout);
+  ASSERT_TRUE(result.has_value());
+  ASSERT_EQ(result->tags.size(), 1u);
+  EXPECT_EQ(result->tags[0].id, placement.tag_id);
+  EXPECT_TRUE(worker.priority_applied());
+}
+
 TEST(DetectionWorker, ProcessesASubmittedFrame) {
   Scene scene;
   TagPlacement placement;
