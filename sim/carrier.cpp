@@ -39,6 +39,7 @@ void CarrierConfig::validate() const {
   require(in_range(dodge_delay_s, 0.0, 10.0), "dodge_delay_s must be in [0, 10]");
   require(dodge_offset_m.allFinite() && dodge_offset_m.norm() <= 5.0, "dodge_offset_m must be <= 5 m");
   require(in_range(release_after_attach_s, 0.0, 10.0), "release_after_attach_s must be in [0, 10]");
+  require(in_range(face_robot_radps, 0.0, 6.0), "face_robot_radps must be in [0, 6]");
 }
 
 Carrier::Carrier(const CarrierConfig& config, uint64_t seed) : config_(config) {

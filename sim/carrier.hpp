@@ -31,6 +31,9 @@ struct CarrierConfig {
   Eigen::Vector2d dodge_offset_m{0.0, 0.5};
   /// The carrier lets go this long after the robot's hands attached to the box.
   double release_after_attach_s = 0.5;
+  /// A person handing the box over turns its tag face toward the robot at up to this yaw rate
+  /// (rad/s, [0, 6]); 0 keeps the box's yaw fixed in the world (the tag looks along -x).
+  double face_robot_radps = 1.0;
 
   /// Throws std::invalid_argument naming the first bad field.
   void validate() const;

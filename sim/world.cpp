@@ -331,6 +331,7 @@ World::World(const SceneConfig& config) : config_(config), controller_(config.co
       box_centre = carrier_->box_position(0);
       dBodySetKinematic(o.box);
       carrier_holding_ = true;
+      carrier_yaw_rad_ = config_.box_yaw_rad;
     }
     set_body_pose(o.box, box_centre, rb);
   }
@@ -526,8 +527,19 @@ void World::physics_step() {
     const Eigen::Vector3d velocity = (next - now) / kPhysicsStepS;
     dBodySetPosition(o.box, now.x(), now.y(), now.z());
     dBodySetLinearVel(o.box, velocity.x(), velocity.y(), velocity.z());
-    dBodySetAngularVel(o.box, 0.0, 0.0, 0.0);
-    set_body_rotation(o.box, rot_z(config_.box_yaw_rad));
+    // The person turns the tag face (the box's -x face) toward the robot, rate-limited.
+    double yaw_rate = 0.0;
+    if (config_.carrier.face_robot_radps > 0.0) {
+      const dReal* robot = dBodyGetPosition(o.chassis);
+      const double wanted = std::atan2(now.y() - robot[1], now.x() - robot[0]);
+      const double error = std::remainder(wanted - carrier_yaw_rad_, 2.0 * std::numbers::pi);
+      const double limit = config_.carrier.face_robot_radps * kPhysicsStepS;
+      const double turn = std::clamp(error, -limit, limit);
+      carrier_yaw_rad_ = std::remainder(carrier_yaw_rad_ + turn, 2.0 * std::numbers::pi);
+      yaw_rate = turn / kPhysicsStepS;
+    }
+    dBodySetAngularVel(o.box, 0.0, 0.0, yaw_rate);
+    set_body_rotation(o.box, rot_z(carrier_yaw_rad_));
     if (attach_time_us_ >= 0 &&
         physics_time_us_ - attach_time_us_ >=
             static_cast<int64_t>(config_.carrier.release_after_attach_s * 1e6)) {
@@ -698,10 +710,10 @@ SceneView World::scene_view() const {
     // The person stands behind the box (on its +x side), facing the robot.
     PersonView person;
     const Eigen::Vector3d target = carrier_->box_position(physics_time_us_);
-    const Eigen::Matrix3d rb = rot_z(config_.box_yaw_rad);
+    const Eigen::Matrix3d rb = rot_z(carrier_yaw_rad_);
     Eigen::Vector3d feet = target + rb * Eigen::Vector3d(0.40, 0.0, 0.0);
     feet.z() = 0.0;
-    person.world_from_person.rotation = rot_z(config_.box_yaw_rad + std::numbers::pi);
+    person.world_from_person.rotation = rot_z(carrier_yaw_rad_ + std::numbers::pi);
     person.world_from_person.translation_m = feet;
     view.person = person;
   }

@@ -193,6 +193,7 @@ class World {
   bool box_on_support_ = true;
   bool chassis_touched_floor_ = false;
   bool carrier_holding_ = false;
+  double carrier_yaw_rad_ = 0.0;  // the held box's yaw (config box_yaw_rad, turned toward the robot)
 };
 
 }  // namespace fogbot::sim

@@ -36,6 +36,7 @@ const char* to_string(Reason reason) {
     case Reason::target_moving: return "in tolerance, target still moving";
     case Reason::coasting: return "tag not seen, coasting on the prediction";
     case Reason::lost_waiting: return "lost, waiting";
+    case Reason::searching: return "tag left the view, searching";
     case Reason::no_frames: return "no camera frames, waiting";
     case Reason::grasp_requested: return "phase 3: grasp requested";
     case Reason::grasp_succeeded: return "grasp succeeded";
@@ -82,6 +83,12 @@ void validate(const PickupConfig& c, const CameraModel& camera) {
           "lambda_per_s / rate_hz must be < 2 (unstable even without delay)");
   require(c.coast_us >= 0, "coast_us must be >= 0");
   require(c.frame_timeout_us > 0, "frame_timeout_us must be > 0");
+  require(positive_finite(c.search_yaw_rate_radps), "search_yaw_rate_radps must be finite and > 0");
+  require(c.search_timeout_us >= 0, "search_timeout_us must be >= 0");
+  require(c.search_too_close_factor > 1 && std::isfinite(c.search_too_close_factor),
+          "search_too_close_factor must be finite and > 1");
+  require(c.search_reverse_m >= 0 && std::isfinite(c.search_reverse_m), "search_reverse_m must be >= 0");
+  require(positive_finite(c.search_reverse_speed_mps), "search_reverse_speed_mps must be finite and > 0");
   require(positive_finite(c.max_linear_mps) && positive_finite(c.max_yaw_rate_radps) &&
               positive_finite(c.max_height_rate_mps),
           "speed limits must be finite and > 0");
@@ -356,6 +363,44 @@ PickupCommand PickupController::back_off(int64_t now_us) {
   return command;
 }
 
+void PickupController::begin_search(int64_t now_us) {
+  // Where the tag went, from the last estimate the law used (status_), which includes the prediction.
+  const double half = 0.5 * status_.size_px;
+  const bool known = status_.size_px > 0 && std::isfinite(status_.size_px) && std::isfinite(status_.centre_x_px);
+  const bool out_left = known && status_.centre_x_px - half < config_.edge_margin_px;
+  const bool out_right = known && status_.centre_x_px + half > camera_.width_px - 1 - config_.edge_margin_px;
+  search_reverse_ = known && status_.size_px > config_.search_too_close_factor * config_.target_size_px;
+  search_yaw_sign_ = 0;
+  if (out_left != out_right) search_yaw_sign_ = out_left ? 1.0 : -1.0;
+  search_since_us_ = now_us;
+  search_start_pose_ = history_.newest_pose();
+  const bool search = config_.search_timeout_us > 0 && (search_yaw_sign_ != 0 || search_reverse_);
+  set_phase(Phase::lost, search ? Reason::searching : Reason::lost_waiting);
+}
+
+PickupCommand PickupController::search(int64_t now_us) {
+  PickupCommand command;
+  if (status_.reason_code != Reason::searching) return command;
+  if (now_us - search_since_us_ > config_.search_timeout_us) {
+    set_reason(Reason::lost_waiting);
+    return command;
+  }
+  if (search_reverse_) {
+    const double reversed_m = -motion_between(search_start_pose_, history_.newest_pose()).forward_m;
+    const int64_t limit_us =
+        static_cast<int64_t>(2e6 * config_.search_reverse_m / config_.search_reverse_speed_mps) + rtt_us_;
+    if (reversed_m >= config_.search_reverse_m || now_us - search_since_us_ >= limit_us) {
+      search_reverse_ = false;
+    } else {
+      command.linear_mps = static_cast<float>(-std::min(config_.search_reverse_speed_mps, config_.max_linear_mps));
+    }
+  }
+  command.yaw_rate_radps =
+      static_cast<float>(search_yaw_sign_ * std::min(config_.search_yaw_rate_radps, config_.max_yaw_rate_radps));
+  if (!search_reverse_ && search_yaw_sign_ == 0) set_reason(Reason::lost_waiting);  // reversed, still nothing
+  return command;
+}
+
 PickupCommand PickupController::servo(int64_t now_us, const Estimate& est) {
   PickupCommand command;
   const Features& f = est.features;
@@ -495,7 +540,11 @@ PickupCommand PickupController::step(int64_t now_us) {
         set_phase(Phase::approach, Reason::centring);
         break;  // servo below
       }
-      return command;
+      if (now_us - newest_frame_capture_us_ > config_.frame_timeout_us) {
+        set_reason(Reason::no_frames);  // blind: a search cannot see what it finds
+        return command;
+      }
+      return search(now_us);
     default:
       break;
   }
@@ -516,8 +565,12 @@ PickupCommand PickupController::step(int64_t now_us) {
     lost_since_us_ = last_visible_.capture_us;
     tracker_.reset();
     dwell_count_ = 0;
-    set_phase(Phase::lost, frames_gone ? Reason::no_frames : Reason::lost_waiting);
-    return command;
+    if (frames_gone) {
+      set_phase(Phase::lost, Reason::no_frames);
+      return command;
+    }
+    begin_search(now_us);
+    return search(now_us);
   }
   const Estimate est = estimate(now_us);
   if (!est.valid) {

@@ -40,6 +40,7 @@ enum class Reason : uint8_t {
   target_moving,     // within tolerance but the target is not slow enough to commit
   coasting,          // tag not seen, servoing on the prediction
   lost_waiting,      // tag lost beyond coast_us: stopped
+  searching,         // tag left the image by a side or came too close: turning / reversing to find it
   no_frames,         // no frame at all for too long: stopped
   grasp_requested,
   grasp_succeeded,
@@ -66,6 +67,15 @@ struct PickupConfig {
   double rate_hz = 5;
   int64_t coast_us = 600'000;             // servo on the prediction this long after the last sighting
   int64_t frame_timeout_us = 1'500'000;   // no frame at all (visible or not) this long: lost
+  // Search after the coast, when the last estimate says where the tag went: out by the left or right
+  // edge (its box within edge_margin_px of it) -> turn that way; bigger than search_too_close_factor
+  // times the target size -> reverse up to search_reverse_m. A tag that vanished mid-image (an
+  // occlusion) is waited for in place, as is any tag after search_timeout_us (0: never search).
+  double search_yaw_rate_radps = 0.5;
+  int64_t search_timeout_us = 15'000'000;
+  double search_too_close_factor = 1.3;
+  double search_reverse_m = 1.0;
+  double search_reverse_speed_mps = 0.35;
   double max_linear_mps = 0.4;
   double max_yaw_rate_radps = 0.8;
   double max_height_rate_mps = 0.1;
@@ -179,6 +189,8 @@ class PickupController {
   Estimate estimate(int64_t now_us) const;
   PickupCommand servo(int64_t now_us, const Estimate& estimate);
   PickupCommand back_off(int64_t now_us);
+  void begin_search(int64_t now_us);
+  PickupCommand search(int64_t now_us);
   void grasp_checks(int64_t now_us);
   void fail_or_retry(int64_t now_us, Reason why);
   void set_phase(Phase phase, Reason reason);
@@ -214,6 +226,10 @@ class PickupController {
   int64_t backoff_since_us_ = 0;
   RobotPose backoff_start_pose_{};
   bool abort_once_ = false;
+  int64_t search_since_us_ = 0;
+  double search_yaw_sign_ = 0;   // +1 left, -1 right, 0 no turn
+  bool search_reverse_ = false;
+  RobotPose search_start_pose_{};
 };
 
 }  // namespace fogbot::server::ibvs
