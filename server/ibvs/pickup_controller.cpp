@@ -85,6 +85,7 @@ void validate(const PickupConfig& c, const CameraModel& camera) {
   require(c.frame_timeout_us > 0, "frame_timeout_us must be > 0");
   require(positive_finite(c.search_yaw_rate_radps), "search_yaw_rate_radps must be finite and > 0");
   require(c.search_timeout_us >= 0, "search_timeout_us must be >= 0");
+  require(c.occlusion_wait_us >= 0, "occlusion_wait_us must be >= 0");
   require(c.search_too_close_factor > 1 && std::isfinite(c.search_too_close_factor),
           "search_too_close_factor must be finite and > 1");
   require(c.search_reverse_m >= 0 && std::isfinite(c.search_reverse_m), "search_reverse_m must be >= 0");
@@ -145,6 +146,7 @@ void PickupController::start(int64_t now_us) {
   seen_ = false;
   newest_frame_capture_us_ = now_us;
   lost_since_us_ = INT64_MIN;
+  occlusion_pending_ = false;
   dwell_count_ = 0;
   retries_ = 0;
   box_moved_count_ = 0;
@@ -363,23 +365,37 @@ PickupCommand PickupController::back_off(int64_t now_us) {
   return command;
 }
 
-void PickupController::begin_search(int64_t now_us) {
+void PickupController::begin_search(int64_t now_us, bool after_occlusion) {
   // Where the tag went, from the last estimate the law used (status_), which includes the prediction.
   const double half = 0.5 * status_.size_px;
   const bool known = status_.size_px > 0 && std::isfinite(status_.size_px) && std::isfinite(status_.centre_x_px);
-  const bool out_left = known && status_.centre_x_px - half < config_.edge_margin_px;
-  const bool out_right = known && status_.centre_x_px + half > camera_.width_px - 1 - config_.edge_margin_px;
-  search_reverse_ = known && status_.size_px > config_.search_too_close_factor * config_.target_size_px;
+  const double offset_px = status_.centre_x_px - config_.target_x_px;
   search_yaw_sign_ = 0;
-  if (out_left != out_right) search_yaw_sign_ = out_left ? 1.0 : -1.0;
+  if (after_occlusion) {
+    search_reverse_ = known && status_.size_px > 0.5 * config_.target_size_px;
+    if (known && std::abs(offset_px) > config_.tolerance_x_px) search_yaw_sign_ = offset_px < 0 ? 1.0 : -1.0;
+  } else {
+    const bool out_left = known && status_.centre_x_px - half < config_.edge_margin_px;
+    const bool out_right = known && status_.centre_x_px + half > camera_.width_px - 1 - config_.edge_margin_px;
+    search_reverse_ = known && status_.size_px > config_.search_too_close_factor * config_.target_size_px;
+    if (out_left != out_right) search_yaw_sign_ = out_left ? 1.0 : -1.0;
+  }
   search_since_us_ = now_us;
   search_start_pose_ = history_.newest_pose();
-  const bool search = config_.search_timeout_us > 0 && (search_yaw_sign_ != 0 || search_reverse_);
+  const bool enabled = config_.search_timeout_us > 0;
+  const bool search = enabled && (search_yaw_sign_ != 0 || search_reverse_);
+  // Vanished mid-image: wait in place first (an occlusion), search once after occlusion_wait_us.
+  occlusion_pending_ = enabled && !search && !after_occlusion;
+  lost_wait_since_us_ = now_us;
   set_phase(Phase::lost, search ? Reason::searching : Reason::lost_waiting);
 }
 
 PickupCommand PickupController::search(int64_t now_us) {
   PickupCommand command;
+  if (status_.reason_code == Reason::lost_waiting && occlusion_pending_ &&
+      now_us - lost_wait_since_us_ > config_.occlusion_wait_us) {
+    begin_search(now_us, true);
+  }
   if (status_.reason_code != Reason::searching) return command;
   if (now_us - search_since_us_ > config_.search_timeout_us) {
     set_reason(Reason::lost_waiting);
@@ -544,6 +560,7 @@ PickupCommand PickupController::step(int64_t now_us) {
         set_reason(Reason::no_frames);  // blind: a search cannot see what it finds
         return command;
       }
+      if (status_.reason_code == Reason::no_frames && seen_) begin_search(now_us, false);  // frames are back
       return search(now_us);
     default:
       break;
@@ -569,7 +586,7 @@ PickupCommand PickupController::step(int64_t now_us) {
       set_phase(Phase::lost, Reason::no_frames);
       return command;
     }
-    begin_search(now_us);
+    begin_search(now_us, false);
     return search(now_us);
   }
   const Estimate est = estimate(now_us);

@@ -70,7 +70,10 @@ struct PickupConfig {
   // Search after the coast, when the last estimate says where the tag went: out by the left or right
   // edge (its box within edge_margin_px of it) -> turn that way; bigger than search_too_close_factor
   // times the target size -> reverse up to search_reverse_m. A tag that vanished mid-image (an
-  // occlusion) is waited for in place, as is any tag after search_timeout_us (0: never search).
+  // occlusion) is waited for in place for occlusion_wait_us, then searched once: reversing if it was
+  // over half the target size (to widen the view), turning toward its last side if it was more than
+  // a tolerance off centre. A search ends after search_timeout_us in "lost, waiting" (0: no search).
+  int64_t occlusion_wait_us = 3'000'000;
   double search_yaw_rate_radps = 0.5;
   int64_t search_timeout_us = 15'000'000;
   double search_too_close_factor = 1.3;
@@ -189,7 +192,7 @@ class PickupController {
   Estimate estimate(int64_t now_us) const;
   PickupCommand servo(int64_t now_us, const Estimate& estimate);
   PickupCommand back_off(int64_t now_us);
-  void begin_search(int64_t now_us);
+  void begin_search(int64_t now_us, bool after_occlusion);
   PickupCommand search(int64_t now_us);
   void grasp_checks(int64_t now_us);
   void fail_or_retry(int64_t now_us, Reason why);
@@ -229,6 +232,8 @@ class PickupController {
   int64_t search_since_us_ = 0;
   double search_yaw_sign_ = 0;   // +1 left, -1 right, 0 no turn
   bool search_reverse_ = false;
+  bool occlusion_pending_ = false;  // waiting in place; searched once occlusion_wait_us has passed
+  int64_t lost_wait_since_us_ = 0;
   RobotPose search_start_pose_{};
 };
 

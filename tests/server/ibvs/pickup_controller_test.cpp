@@ -383,12 +383,27 @@ TEST(PickupController, SearchIsBoundedInTimeAndOffForOcclusions) {
   rig.frame(0, 0, 0, 100'000, false);
   EXPECT_TRUE(is_zero(rig.step()));
 
-  // Vanished mid-image at a normal size: an occlusion, waited for in place (the issue's "stop and
-  // wait"), not searched.
+  // Vanished mid-image: an occlusion, waited for in place (the issue's "stop and wait") for
+  // occlusion_wait_us (3 s); then searched once: 120 px is over half the target, so reverse; 30 px
+  // left of the target (over the 10 px tolerance), so turn left as well.
   Rig occluded(plain_config());
   occluded.start();
-  EXPECT_TRUE(is_zero(lose_tag(occluded, 319.5, 120)));
+  EXPECT_TRUE(is_zero(lose_tag(occluded, 289.5, 120)));
   EXPECT_EQ(occluded.controller.status().reason_code, Reason::lost_waiting);
+  int waited = 0;
+  PickupCommand after;
+  for (; waited < 30 && occluded.controller.status().reason_code == Reason::lost_waiting; ++waited) {
+    occluded.frame(0, 0, 0, 100'000, false);
+    after = occluded.step();
+    if (occluded.controller.status().reason_code == Reason::lost_waiting) {
+      EXPECT_TRUE(is_zero(after));
+    }
+  }
+  EXPECT_GE(waited, 14);  // 3 s at 5 Hz, from the step that declared it lost
+  EXPECT_LE(waited, 16);
+  EXPECT_EQ(occluded.controller.status().reason_code, Reason::searching);
+  EXPECT_LT(after.linear_mps, 0.0f);
+  EXPECT_GT(after.yaw_rate_radps, 0.0f);
 
   // search_timeout_us = 0 turns the search off.
   PickupConfig off = plain_config();
