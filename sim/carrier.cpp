@@ -40,6 +40,7 @@ void CarrierConfig::validate() const {
   require(dodge_offset_m.allFinite() && dodge_offset_m.norm() <= 5.0, "dodge_offset_m must be <= 5 m");
   require(in_range(release_after_attach_s, 0.0, 10.0), "release_after_attach_s must be in [0, 10]");
   require(in_range(face_robot_radps, 0.0, 6.0), "face_robot_radps must be in [0, 6]");
+  require(in_range(keep_clear_m, 0.0, 2.0), "keep_clear_m must be in [0, 2]");
 }
 
 Carrier::Carrier(const CarrierConfig& config, uint64_t seed) : config_(config) {

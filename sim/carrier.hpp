@@ -34,6 +34,10 @@ struct CarrierConfig {
   /// A person handing the box over turns its tag face toward the robot at up to this yaw rate
   /// (rad/s, [0, 6]); 0 keeps the box's yaw fixed in the world (the tag looks along -x).
   double face_robot_radps = 1.0;
+  /// A person does not walk into the robot: the walk pauses while its next step would bring the box
+  /// centre closer than this to the robot's axle midpoint (horizontal metres, [0, 2]; 0: walks
+  /// through). 0.55 m puts the tag 0.3 m from the camera, closer than the 0.45 m grasp spot.
+  double keep_clear_m = 0.55;
 
   /// Throws std::invalid_argument naming the first bad field.
   void validate() const;

@@ -448,7 +448,7 @@ void World::control_tick() {
     const ArmPhase phase = controller_.state().arm;
     if (!grasp_committed_ && (phase == ArmPhase::moving || phase == ArmPhase::closing)) {
       grasp_committed_ = true;
-      if (carrier_) carrier_->on_grasp_committed(physics_time_us_);
+      if (carrier_) carrier_->on_grasp_committed(carrier_time_us_);
     }
     if (phase == ArmPhase::idle) grasp_committed_ = false;
   }
@@ -522,8 +522,20 @@ void World::physics_step() {
   }
   // Carrier: the box follows the carrier's hands kinematically.
   if (carrier_holding_ && o.box != nullptr) {
-    const Eigen::Vector3d now = carrier_->box_position(physics_time_us_);
-    const Eigen::Vector3d next = carrier_->box_position(physics_time_us_ + kPhysicsStepUs);
+    const Eigen::Vector3d now = carrier_->box_position(carrier_time_us_);
+    Eigen::Vector3d next = carrier_->box_position(carrier_time_us_ + kPhysicsStepUs);
+    bool blocked = false;
+    if (config_.carrier.keep_clear_m > 0.0) {
+      const Eigen::Vector3d axle = 0.5 * (body_position(o.wheel[0]) + body_position(o.wheel[1]));
+      const double d_now = (now - axle).head<2>().norm();
+      const double d_next = (next - axle).head<2>().norm();
+      blocked = d_next < config_.carrier.keep_clear_m && d_next < d_now;
+    }
+    if (blocked) {
+      next = now;  // stands and waits for the robot to make room
+    } else {
+      carrier_time_us_ += kPhysicsStepUs;
+    }
     const Eigen::Vector3d velocity = (next - now) / kPhysicsStepS;
     dBodySetPosition(o.box, now.x(), now.y(), now.z());
     dBodySetLinearVel(o.box, velocity.x(), velocity.y(), velocity.z());
@@ -667,7 +679,7 @@ GroundTruth World::truth() const {
     t.box_clear_of_support_s = box_clear_s_;
     t.box_clear_max_s = box_clear_max_s_;
     t.carrier_holding = carrier_holding_;
-    if (carrier_) t.carrier_box_target_m = carrier_->box_position(physics_time_us_);
+    if (carrier_) t.carrier_box_target_m = carrier_->box_position(carrier_time_us_);
   }
   t.fallen = t.tilt_rad > 1.0 || chassis_touched_floor_;
   t.pushes = counters_.pushes;
@@ -709,7 +721,7 @@ SceneView World::scene_view() const {
   if (carrier_) {
     // The person stands behind the box (on its +x side), facing the robot.
     PersonView person;
-    const Eigen::Vector3d target = carrier_->box_position(physics_time_us_);
+    const Eigen::Vector3d target = carrier_->box_position(carrier_time_us_);
     const Eigen::Matrix3d rb = rot_z(carrier_yaw_rad_);
     Eigen::Vector3d feet = target + rb * Eigen::Vector3d(0.40, 0.0, 0.0);
     feet.z() = 0.0;

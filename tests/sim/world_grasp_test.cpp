@@ -140,6 +140,63 @@ TEST(WorldGrasp, FailsWhenTheCarrierMovesTheBoxAfterTheCommit) {
   EXPECT_FALSE(t.fallen);
 }
 
+SceneConfig walking_carrier(Eigen::Vector2d from, Eigen::Vector2d to) {
+  SceneConfig config;
+  config.camera = false;
+  config.box = BoxPlacement::carrier;
+  config.carrier.waypoint_count = 2;
+  config.carrier.waypoints[0] = from;
+  config.carrier.waypoints[1] = to;
+  config.carrier.dwell_s = 0.0;
+  config.carrier.speed_mps = 0.5;
+  config.carrier.hold_height_m = scene::kBoxCentreHeightM;
+  return config;
+}
+
+void stand(World& world, double seconds) {
+  BalancerCommand command;
+  command.height_m = world.config().start_height_m;
+  world.set_command(command);
+  for (int i = 0; i < static_cast<int>(seconds / 0.005); ++i) world.step(5000);
+}
+
+TEST(WorldCarrier, PersonStopsShortOfTheRobotInsteadOfWalkingThroughIt) {
+  // The path ends at the robot itself (the origin); the person stops where the box centre is
+  // keep_clear_m (0.55 m) from the axle midpoint, and the robot keeps balancing.
+  World world(walking_carrier({2.0, 0.0}, {0.0, 0.0}));
+  stand(world, 8.0);
+  const GroundTruth t = world.truth();
+  const double clear = t.box_position_m.head<2>().norm();
+  EXPECT_GT(clear, world.config().carrier.keep_clear_m - 0.02);
+  EXPECT_LT(clear, world.config().carrier.keep_clear_m + 0.05);
+  EXPECT_TRUE(t.carrier_holding);
+  EXPECT_FALSE(t.fallen);
+
+  SceneConfig through = walking_carrier({2.0, 0.0}, {1.0, 0.0});
+  through.carrier.keep_clear_m = 0.0;  // the old model: the path is walked whatever is in the way
+  World old(through);
+  stand(old, 4.0);
+  EXPECT_NEAR(old.truth().box_position_m.x(), 1.0, 0.01);
+}
+
+TEST(WorldCarrier, PersonTurnsTheTagTowardTheRobot) {
+  // The person stands at (2, 1), off the robot's axis: the tag face (the box's -x face) turns to
+  // point at the robot at 1 rad/s; with face_robot_radps = 0 it keeps looking along -x.
+  const Eigen::Vector2d spot{2.0, 1.0};
+  World world(walking_carrier(spot, spot));
+  stand(world, 2.0);
+  const Eigen::Vector3d normal = -(world.scene_view().box->world_from_box.rotation * Eigen::Vector3d::UnitX());
+  const Eigen::Vector2d to_robot = (-world.truth().box_position_m.head<2>()).normalized();
+  EXPECT_GT(normal.head<2>().normalized().dot(to_robot), std::cos(0.05));
+
+  SceneConfig fixed = walking_carrier(spot, spot);
+  fixed.carrier.face_robot_radps = 0.0;
+  World still(fixed);
+  stand(still, 2.0);
+  const Eigen::Vector3d n = -(still.scene_view().box->world_from_box.rotation * Eigen::Vector3d::UnitX());
+  EXPECT_NEAR(n.x(), -1.0, 1e-6);
+}
+
 TEST(WorldGrasp, TagIsCentredAtTheGraspSpot) {
   // At the spot, balancing at mid knee range, the tag's centre projects within 10 px of the image
   // centre and its side is fx * 0.16 / 0.45 = 213 px within 5 %.
