@@ -17,8 +17,8 @@ function(fogbot_soak name)
   set_tests_properties(soak_${name} PROPERTIES LABELS soak RUN_SERIAL TRUE TIMEOUT 900)
 endfunction()
 fogbot_soak(static_lte --scenario static --profile lte --trials 8 --jobs 2 --seed 11 --base-port 48200)
-# The walking carrier is not in CI yet: its pickups do not succeed (the tag leaves the view and the
-# controller waits instead of searching); see the open issue 7.
+# A person carrying the box, walking a seeded path from up to 6 m away (about 45 s a trial).
+fogbot_soak(carrier_lte_bad --scenario carrier --profile lte-bad --trials 3 --jobs 3 --seed 16 --base-port 48600)
 fogbot_soak(static_lte_bad --scenario static --profile lte-bad --trials 4 --jobs 2 --seed 15 --base-port 48300)
 fogbot_soak(teleop_lte_bad --scenario teleop --profile lte-bad --trials 2 --jobs 2 --seed 13 --base-port 48400)
 fogbot_soak(faults_lte --scenario faults --profile lte --trials 1 --jobs 1 --seed 14 --base-port 48500)
