@@ -13,6 +13,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "common/percentiles.hpp"
 #include "sim/camera/renderer.hpp"
 
 namespace {
@@ -32,10 +33,9 @@ struct Stats {
 };
 
 Stats stats_of(std::vector<double> samples_ms) {
+  // Nearest-rank percentiles (fogbot::stats).
   std::sort(samples_ms.begin(), samples_ms.end());
-  const auto at = [&](double q) {
-    return samples_ms[static_cast<std::size_t>(q * static_cast<double>(samples_ms.size() - 1))];
-  };
+  const auto at = [&](double q) { return fogbot::stats::percentile_of_sorted(samples_ms, q); };
   return {at(0.5), at(0.1), at(0.9)};
 }
 

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/percentiles.hpp"
 #include "console/core/half_block.hpp"
 #include "console/core/link_stats.hpp"
 #include "console/core/mcap_writer.hpp"
@@ -36,8 +37,9 @@ Stats measure(F&& body, int runs, int calls_per_run) {
     const auto t1 = Clock::now();
     per_call.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count() / calls_per_run);
   }
+  // Nearest-rank percentiles (fogbot::stats).
   std::sort(per_call.begin(), per_call.end());
-  const auto at = [&](double q) { return per_call[static_cast<std::size_t>(q * static_cast<double>(per_call.size() - 1))]; };
+  const auto at = [&](double q) { return fogbot::stats::percentile_of_sorted(per_call, q); };
   return {at(0.5), at(0.1), at(0.9)};
 }
 

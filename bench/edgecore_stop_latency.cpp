@@ -32,6 +32,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/percentiles.hpp"
 #include "edge_agent/core/command_unit.hpp"
 #include "sim/network/impairment.hpp"
 
@@ -89,24 +90,11 @@ struct RunResult {
   fogbot::edge::SourceStatus status{};
 };
 
-double percentile(std::vector<double> values, double p) {
-  if (values.empty()) return std::nan("");
-  std::sort(values.begin(), values.end());
-  const double rank = p / 100.0 * static_cast<double>(values.size() - 1);
-  const auto low = static_cast<std::size_t>(std::floor(rank));
-  const auto high = static_cast<std::size_t>(std::ceil(rank));
-  const double fraction = rank - static_cast<double>(low);
-  return values[low] + (values[high] - values[low]) * fraction;
-}
-
+// Nearest-rank percentiles (fogbot::stats).
 json summary(const std::vector<double>& values) {
-  if (values.empty()) return json{{"n", 0}};
-  return json{{"n", values.size()},
-              {"median", percentile(values, 50)},
-              {"p95", percentile(values, 95)},
-              {"p99", percentile(values, 99)},
-              {"max", *std::max_element(values.begin(), values.end())},
-              {"min", *std::min_element(values.begin(), values.end())}};
+  const fogbot::stats::Percentiles p = fogbot::stats::summarize(values);
+  if (p.count == 0) return json{{"n", 0}};
+  return json{{"n", p.count}, {"median", p.median}, {"p95", p.p95}, {"p99", p.p99}, {"max", p.max}, {"min", p.min}};
 }
 
 // Gaps between consecutive arrivals in [first arrival, release), the last one ending at the release.
@@ -304,7 +292,7 @@ json to_json(const RunSpec& spec, const RunResult& r) {
                 {"fenced", r.status.fenced}}}};
 }
 
-double median_of(const std::vector<double>& v) { return percentile(v, 50); }
+double median_of(const std::vector<double>& v) { return v.empty() ? std::nan("") : fogbot::stats::percentile(v, 0.5); }
 
 // CPU cost of tick() with a 50 Hz source, in nanoseconds per tick, median and p99 over batches.
 json tick_cost() {

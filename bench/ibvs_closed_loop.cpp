@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/percentiles.hpp"
 #include "server/ibvs/pickup_controller.hpp"
 #include "tests/server/ibvs/kinematic_loop.hpp"
 
@@ -24,11 +25,11 @@ using fogbot::server::ibvs::PickupConfig;
 using fogbot::server::ibvs::PickupController;
 namespace loop = fogbot::server::ibvs::testing;
 
-double percentile(std::vector<double> values, double p) {
-  if (values.empty()) return -1;
-  std::sort(values.begin(), values.end());
-  const size_t index = std::min(values.size() - 1, static_cast<size_t>(p * static_cast<double>(values.size())));
-  return values[index];
+// Nearest-rank percentiles (fogbot::stats); -1 when no trial gave a time.
+nlohmann::json median_p90(const std::vector<double>& values) {
+  if (values.empty()) return {{"median", -1}, {"p90", -1}};
+  const fogbot::stats::Percentiles p = fogbot::stats::summarize(values);
+  return {{"median", p.median}, {"p90", p.p90}};
 }
 
 struct Variant {
@@ -68,8 +69,8 @@ nlohmann::json run_cell(const Variant& variant, double delay_s, double max_speed
   cell["success_rate"] = static_cast<double>(done) / trials;
   cell["first_grasp_in_tolerance_rate"] = static_cast<double>(first) / trials;
   cell["lost_rate"] = static_cast<double>(lost) / trials;
-  cell["time_to_commit_s"] = {{"median", percentile(commit_s, 0.5)}, {"p90", percentile(commit_s, 0.9)}};
-  cell["time_to_done_s"] = {{"median", percentile(done_s, 0.5)}, {"p90", percentile(done_s, 0.9)}};
+  cell["time_to_commit_s"] = median_p90(commit_s);
+  cell["time_to_done_s"] = median_p90(done_s);
   cell["worst_overshoot_m"] = worst_overshoot;
   cell["size_swings"] = swings;
   return cell;
@@ -94,9 +95,8 @@ nlohmann::json step_cost() {
     ns.push_back(static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count()));
     if (k % 500 == 499) controller.start(now);  // stay in the servo phases
   }
-  return {{"median_us", percentile(ns, 0.5) / 1000.0},
-          {"p99_us", percentile(ns, 0.99) / 1000.0},
-          {"max_us", percentile(ns, 1.0) / 1000.0}};
+  const fogbot::stats::Percentiles p = fogbot::stats::summarize(ns);
+  return {{"median_us", p.median / 1000.0}, {"p99_us", p.p99 / 1000.0}, {"max_us", p.max / 1000.0}};
 }
 
 }  // namespace

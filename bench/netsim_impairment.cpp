@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/percentiles.hpp"
 #include "sim/network/impairment.hpp"
 
 namespace {
@@ -17,10 +18,7 @@ namespace {
 constexpr int kPackets = 200'000;
 constexpr int kRepeats = 9;
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+double median(const std::vector<double>& v) { return fogbot::stats::percentile(v, 0.5); }  // nearest rank
 
 template <typename Body>
 std::vector<double> time_ns_per_packet(Body body) {

@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/percentiles.hpp"
 #include "sim/network/udp_proxy.hpp"
 
 namespace {
@@ -66,11 +67,11 @@ std::vector<double> ping(boost::asio::io_context& io, const udp::endpoint& to) {
   return rtt_us;
 }
 
-nlohmann::json stats(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  auto at = [&](double q) { return v.empty() ? 0.0 : v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))]; };
-  return {{"count", v.size()}, {"median_us", at(0.5)}, {"p90_us", at(0.9)}, {"p99_us", at(0.99)},
-          {"max_us", v.empty() ? 0.0 : v.back()}, {"min_us", v.empty() ? 0.0 : v.front()}};
+// Nearest-rank percentiles (fogbot::stats); all zero when no ping came back.
+nlohmann::json stats(const std::vector<double>& v) {
+  const fogbot::stats::Percentiles p = fogbot::stats::summarize(v);
+  return {{"count", p.count}, {"median_us", p.median}, {"p90_us", p.p90}, {"p99_us", p.p99},
+          {"max_us", p.max},  {"min_us", p.min}};
 }
 
 }  // namespace

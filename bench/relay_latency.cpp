@@ -33,6 +33,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "common/percentiles_json.hpp"
 #include "protocol/frame_assembly.hpp"
 #include "server/server_node.hpp"
 #include "sim/camera/renderer.hpp"
@@ -43,16 +44,9 @@ using namespace fogbot;
 using transport::asio::io_context;
 using transport::udp;
 
-nlohmann::json percentiles(std::vector<double> v) {
-  if (v.empty()) return {{"count", 0}};
-  std::sort(v.begin(), v.end());
-  auto q = [&](double p) { return v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())))]; };
-  return {{"count", v.size()}, {"median_us", q(0.5)}, {"p90_us", q(0.9)}, {"p99_us", q(0.99)}, {"max_us", v.back()}};
-}
-
-double pct(std::vector<double> v, double p) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0 : v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())))];
+nlohmann::json percentiles_us(const stats::Percentiles& p) {
+  using stats::Stat;
+  return stats::to_json(p, {Stat::median, Stat::p90, Stat::p99, Stat::max}, "_us");
 }
 
 std::vector<std::uint8_t> camera_jpeg() {
@@ -317,6 +311,8 @@ int main(int argc, char** argv) {
   transport::asio::post(server_io, [&] { node.shutdown(); });
   server_thread.join();
 
+  const stats::Percentiles relay_summary = stats::summarize(relay_us);
+  const stats::Percentiles raw_summary = stats::summarize(raw_us);
   nlohmann::json out = {
       {"benchmark", "relay_latency"},
       {"pairs", pairs},
@@ -327,11 +323,10 @@ int main(int argc, char** argv) {
       {"drives_sent", drives},
       {"drives_relayed", relay_us.size()},
       {"fragments_sent", fragments},
-      {"relay_one_way", percentiles(relay_us)},
-      {"raw_round_trip", percentiles(raw_us)},
+      {"relay_one_way", percentiles_us(relay_summary)},
+      {"raw_round_trip", percentiles_us(raw_summary)},
       {"added_latency_us",
-       {{"median", pct(relay_us, 0.5) - pct(raw_us, 0.5)},
-        {"p99", pct(relay_us, 0.99) - pct(raw_us, 0.99)}}},
+       {{"median", relay_summary.median - raw_summary.median}, {"p99", relay_summary.p99 - raw_summary.p99}}},
       {"threads", thread_load(threads_before, threads_after, seconds)},
       {"machine",
        {{"cores", std::thread::hardware_concurrency()},

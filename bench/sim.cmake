@@ -1,3 +1,3 @@
 # Benchmarks of the simulated robot (sim/). Included by bench/CMakeLists.txt.
 add_executable(fogbot-bench-sim-rtf ${CMAKE_CURRENT_LIST_DIR}/sim_realtime_factor.cpp)
-target_link_libraries(fogbot-bench-sim-rtf PRIVATE fogbot_sim fogbot::ode fogbot::json fogbot::warnings)
+target_link_libraries(fogbot-bench-sim-rtf PRIVATE fogbot_sim fogbot::stats fogbot::ode fogbot::json fogbot::warnings)

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <ode/ode.h>
 
+#include "common/percentiles.hpp"
 #include "sim/world.hpp"
 
 namespace {
@@ -23,9 +24,9 @@ struct Stats {
   double median = 0.0, min = 0.0, max = 0.0;
 };
 
-Stats stats(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return {v[v.size() / 2], v.front(), v.back()};
+Stats stats(const std::vector<double>& v) {
+  const fogbot::stats::Percentiles p = fogbot::stats::summarize(v);  // nearest-rank median
+  return {p.median, p.min, p.max};
 }
 
 struct Rtf {

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "common/percentiles.hpp"
 #include "server/vision/frame_pipeline.hpp"
 #include "server/vision/tag_detector.hpp"
 #include "tests/server/vision/vision_scene.hpp"
@@ -62,14 +63,8 @@ Options parse(int argc, char** argv) {
   return options;
 }
 
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(pos));
-  const auto hi = static_cast<std::size_t>(std::ceil(pos));
-  return v[lo] + (v[hi] - v[lo]) * (pos - static_cast<double>(lo));
-}
+// Nearest-rank percentiles (fogbot::stats); 0 for an empty sample.
+double quantile(const std::vector<double>& v, double q) { return fogbot::stats::percentile(v, q); }
 
 struct Method {
   std::string name;

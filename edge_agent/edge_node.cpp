@@ -4,6 +4,7 @@
 #include <cmath>
 #include <iostream>
 
+#include "common/percentiles_json.hpp"
 #include "protocol/frame_assembly.hpp"
 
 namespace fogbot::edge {
@@ -32,11 +33,9 @@ std::optional<EventCode> code_of(EdgeEvent e) {
   }
 }
 
-nlohmann::json summary(std::vector<double> v) {
-  if (v.empty()) return {{"count", 0}};
-  std::sort(v.begin(), v.end());
-  auto q = [&](double p) { return v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())))]; };
-  return {{"count", v.size()}, {"median", q(0.5)}, {"p95", q(0.95)}, {"p99", q(0.99)}, {"max", v.back()}};
+nlohmann::json summary(const std::vector<double>& v) {
+  using stats::Stat;
+  return stats::to_json(stats::summarize(v), {Stat::median, Stat::p95, Stat::p99, Stat::max});
 }
 
 }  // namespace

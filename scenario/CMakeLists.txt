@@ -2,7 +2,8 @@
 # fogbot_scenario adds processes, proxies and the trial runner.
 add_library(fogbot_scenario_report stats.cpp report.cpp process.cpp scripts.cpp)
 add_library(fogbot::scenario_report ALIAS fogbot_scenario_report)
-target_link_libraries(fogbot_scenario_report PUBLIC fogbot::root_include fogbot::json PRIVATE fogbot::warnings)
+target_link_libraries(fogbot_scenario_report PUBLIC fogbot::root_include fogbot::json fogbot::stats
+                      PRIVATE fogbot::warnings)
 
 add_library(fogbot_scenario harness.cpp cli.cpp)
 add_library(fogbot::scenario ALIAS fogbot_scenario)

@@ -7,31 +7,12 @@
 namespace fogbot::scenario {
 namespace {
 
-double rank(const std::vector<double>& sorted, double q) {
-  auto n = static_cast<double>(sorted.size());
-  auto index = static_cast<std::size_t>(std::max(1.0, std::ceil(q * n))) - 1;
-  return sorted[std::min(index, sorted.size() - 1)];
-}
-
 int64_t median_of(std::vector<int64_t> values) {
   std::sort(values.begin(), values.end());
   return values[values.size() / 2];
 }
 
 }  // namespace
-
-Percentiles summarize(std::vector<double> values) {
-  std::erase_if(values, [](double v) { return std::isnan(v); });
-  Percentiles p;
-  p.count = values.size();
-  if (values.empty()) return p;
-  std::sort(values.begin(), values.end());
-  p.median = rank(values, 0.50);
-  p.p95 = rank(values, 0.95);
-  p.p99 = rank(values, 0.99);
-  p.max = values.back();
-  return p;
-}
 
 MemoryTrend analyze_memory(const std::vector<MemorySample>& samples, const MemoryTrendConfig& config) {
   MemoryTrend trend;

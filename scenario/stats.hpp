@@ -1,24 +1,17 @@
 #pragma once
-// Small statistics for the scenario reports: percentiles of latencies and the trend of a process's
-// resident memory. Pure.
+// Small statistics for the scenario reports: percentiles of latencies (fogbot::stats, nearest rank,
+// NaN ignored) and the trend of a process's resident memory. Pure.
 
 #include <cstddef>
 #include <cstdint>
 #include <vector>
 
+#include "common/percentiles.hpp"
+
 namespace fogbot::scenario {
 
-/// Order statistics of a sample; all zero when count is 0.
-struct Percentiles {
-  std::size_t count = 0;
-  double median = 0;
-  double p95 = 0;
-  double p99 = 0;
-  double max = 0;
-};
-
-/// Nearest-rank percentiles (the value at rank ceil(q n)); NaN values are ignored.
-Percentiles summarize(std::vector<double> values);
+using stats::Percentiles;
+using stats::summarize;
 
 /// One reading of /proc/PID/status.
 struct MemorySample {

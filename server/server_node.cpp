@@ -4,6 +4,8 @@
 #include <cmath>
 #include <iostream>
 
+#include "common/percentiles_json.hpp"
+
 namespace fogbot::server {
 namespace {
 
@@ -17,11 +19,9 @@ void keep(std::vector<double>& v, double x) {
   if (v.size() < kMaxSamples) v.push_back(x);
 }
 
-nlohmann::json summary(std::vector<double> v) {
-  if (v.empty()) return {{"count", 0}};
-  std::sort(v.begin(), v.end());
-  auto q = [&](double p) { return v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())))]; };
-  return {{"count", v.size()}, {"median", q(0.5)}, {"p90", q(0.9)}, {"p99", q(0.99)}, {"max", v.back()}};
+nlohmann::json summary(const std::vector<double>& v) {
+  using stats::Stat;
+  return stats::to_json(stats::summarize(v), {Stat::median, Stat::p90, Stat::p99, Stat::max});
 }
 
 // The simulated arms' phases (sim::ArmPhase), as telemetry reports them.

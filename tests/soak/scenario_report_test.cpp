@@ -30,7 +30,7 @@ TEST(Summarize, NearestRankPercentiles) {
 TEST(Summarize, EmptySingleAndNan) {
   EXPECT_EQ(summarize({}).count, 0u);
   EXPECT_DOUBLE_EQ(summarize({}).max, 0);
-  auto one = summarize({7.5, std::nan("")});  // NaN ignored: one value is every percentile
+  auto one = summarize(std::vector<double>{7.5, std::nan("")});  // NaN ignored: one value is every percentile
   EXPECT_EQ(one.count, 1u);
   EXPECT_DOUBLE_EQ(one.median, 7.5);
   EXPECT_DOUBLE_EQ(one.p99, 7.5);

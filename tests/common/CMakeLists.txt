@@ -1,0 +1,2 @@
+# Tests of the small shared helpers in common/.
+fogbot_add_test(stats_test SOURCES percentiles_test.cpp percentiles_json_test.cpp LIBS fogbot::stats_json)
