@@ -125,8 +125,14 @@ void EdgeNode::on_packet(const protocol::Packet& packet, const transport::udp::e
             log(std::string("arm action ") + std::to_string(static_cast<int>(m.action)));
           }
         } else if constexpr (std::is_same_v<M, protocol::Mode>) {
-          if (m.mode == protocol::ModeKind::start_pickup && !pickup_active_) {
-            start_pickup(t);
+          if (m.mode == protocol::ModeKind::start_pickup) {
+            // Copies of one request share origin_seq: the first lifts a cancel and fences the IBVS
+            // commands sent before the request (the server's time, mapped to ours).
+            if (m.origin_seq != last_start_origin_seq_) {
+              last_start_origin_seq_ = m.origin_seq;
+              unit_.start_pickup(clock_.valid() ? clock_.to_local(packet.header.send_time_us) : t, t);
+            }
+            if (!pickup_active_) start_pickup(t);
           } else if (m.mode == protocol::ModeKind::cancel_pickup || m.mode == protocol::ModeKind::teleop) {
             if (pickup_active_) log("pickup cancelled");
             pickup_active_ = false;

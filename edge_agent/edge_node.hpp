@@ -70,6 +70,7 @@ class EdgeNode {
   ArmRequest arm_request_ = ArmRequest::none;
   std::uint32_t arm_seq_ = 0;
   std::uint64_t last_arm_origin_seq_ = 0;
+  std::uint64_t last_start_origin_seq_ = 0;  // the latest start_pickup request
   bool pickup_active_ = false;
   std::int64_t pickup_started_us_ = 0;
   TickOutput last_out_{};

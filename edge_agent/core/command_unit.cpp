@@ -92,6 +92,11 @@ void CommandUnit::cancel_pickup(int64_t now_us) {
   channel(Source::pickup).force_off();
 }
 
+void CommandUnit::start_pickup(int64_t started_us, int64_t now_us) {
+  channel(Source::pickup).fence(std::min(started_us, now_us));
+  pickup_cancelled_ = false;
+}
+
 TickOutput CommandUnit::tick(int64_t now_us) {
   int64_t dt_us = has_ticked_ ? now_us - last_tick_us_ : config_.tick_us;
   dt_us = std::clamp<int64_t>(dt_us, 0, kMaxTicksPerStep * config_.tick_us);

@@ -41,6 +41,10 @@ class CommandUnit {
   void on_link_state(bool up, int64_t now_us);
   /// Operator cancel of the automatic pickup (mode message).
   void cancel_pickup(int64_t now_us);
+  /// The operator asked for a new pickup (mode message, first copy): a cancel no longer holds, and
+  /// pickup commands sent before started_us (the cancelled pickup's, still in flight) are fenced, so
+  /// a restart needs no silence of the server's stream but old commands still cannot move the robot.
+  void start_pickup(int64_t started_us, int64_t now_us);
 
   /// Advances the unit to now_us; call every tick_us. Does not allocate.
   TickOutput tick(int64_t now_us);

@@ -34,5 +34,45 @@ TEST(PickupSystem, StaticBoxTwoMetresAheadIsPickedUp) {
   EXPECT_EQ(server["pickups"]["done"].get<int>(), 1) << server.dump(2);
 }
 
+TEST(PickupSystem, OperatorTakesOverThenRestartsAtOnce) {
+  // The operator drives during a pickup (the human takes back control), stops, and asks for a new
+  // pickup right away: the server streams again without a pause, and the new pickup must still
+  // move the robot and succeed (the edge lifts the cancel on the new request, fencing only the IBVS
+  // commands sent before it).
+  System sys("pickup-restart");
+  sys.start_server();
+  sys.start_edge("static");
+  TestOperator op(sys.keys.op, sys.server_addr, 100);
+  ASSERT_TRUE(op.run_until([&] { return op.accepted() && op.synced() && op.detections() > 3; }, 15s)) << sys.logs();
+  op.send(protocol::Mode{protocol::ModeKind::start_pickup, -1, 1});
+  auto speed = [&] { return op.telemetry() ? op.telemetry()->linear_mps : 0.0F; };
+  ASSERT_TRUE(op.run_until([&] { return speed() > 0.15F; }, 15s)) << "the pickup never moved the robot\n" << sys.logs();
+  auto cancelled = [&] {
+    for (const auto& e : op.events()) {
+      if (e.code == protocol::EventCode::pickup_cancelled_by_operator) return true;
+    }
+    return false;
+  };
+  op.hold(-0.2F, 0.0F);
+  ASSERT_TRUE(op.run_until(cancelled, 3s)) << "driving did not cancel the pickup\n" << sys.logs();
+  op.run_for(500ms);
+  op.explicit_stop();
+  op.run_for(100ms);
+  op.send(protocol::Mode{protocol::ModeKind::start_pickup, -1, 2});
+  const bool ended = op.run_until(
+      [&] { return op.pickup() && (op.pickup()->phase == kPhaseDone || op.pickup()->phase == kPhaseFailed); }, 60s);
+  op.run_for(3s);
+  const auto edge = sys.stop_edge();
+  const auto server = sys.stop_server();
+  ASSERT_TRUE(ended) << "the restarted pickup did not end; last reason: "
+                     << (op.pickup() ? op.pickup()->reason : "none") << "\n" << sys.logs();
+  EXPECT_EQ(op.pickup()->phase, kPhaseDone) << op.pickup()->reason << "\n" << sys.logs();
+  ASSERT_TRUE(edge.is_object()) << sys.logs();
+  EXPECT_FALSE(edge["fell"].get<bool>());
+  EXPECT_TRUE(edge["pickup"]["succeeded"].get<bool>()) << edge.dump(2);
+  EXPECT_EQ(server["pickups"]["started"].get<int>(), 2) << server.dump(2);
+  EXPECT_EQ(server["pickups"]["done"].get<int>(), 1) << server.dump(2);
+}
+
 }  // namespace
 }  // namespace fogbot::systest

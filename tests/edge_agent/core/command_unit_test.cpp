@@ -245,6 +245,44 @@ TEST(CommandUnit, OperatorInputCancelsPickupUntilStreamStops) {
   EXPECT_EQ(cancels, 1);
 }
 
+TEST(CommandUnit, NewPickupRequestRestartsWithoutSilenceButFencesTheOldStream) {
+  // The operator cancels by driving, then asks for a new pickup while the server's stream never
+  // paused (as when the console restarts at once): without start_pickup the cancel would hold.
+  Rig rig;
+  uint64_t pickup_seq = 0;
+  uint64_t teleop_seq = 0;
+  std::optional<Source> active;
+  auto step = [&](bool teleop, float pickup_linear, int64_t pickup_sent_lag_us) {
+    if (rig.now % 250000 == 0) {
+      rig.unit.on_drive(drive(Source::pickup, ++pickup_seq, rig.now - pickup_sent_lag_us, pickup_linear), rig.now);
+    }
+    if (teleop && rig.now % 20000 == 0) {
+      rig.unit.on_drive(drive(Source::teleop, ++teleop_seq, rig.now, -0.3F), rig.now);
+    }
+    rig.out = rig.unit.tick(rig.now);
+    active = rig.out.active_source;
+    rig.now += kTick;
+  };
+  while (rig.now < 2000000) step(false, 0.2F, 0);
+  EXPECT_EQ(active, Source::pickup);
+  while (rig.now < 3000000) step(true, 0.2F, 0);  // the operator takes over: cancelled
+  EXPECT_TRUE(rig.unit.pickup_cancelled());
+  while (rig.now < 4000000) step(false, 0.2F, 0);  // stream goes on, operator idle: still cancelled
+  EXPECT_TRUE(rig.unit.pickup_cancelled());
+  EXPECT_FALSE(active.has_value());
+  // New pickup asked at 4 s. Commands sent before it (here: sent 100 ms before their arrival, so
+  // the one arriving at 4.0 s was sent at 3.9 s) are fenced; later ones drive.
+  const int64_t started = rig.now;
+  rig.unit.start_pickup(started, rig.now);
+  EXPECT_FALSE(rig.unit.pickup_cancelled());
+  const uint64_t fenced_before = rig.unit.source_status(Source::pickup).fenced;
+  step(false, 0.3F, 100000);  // arrives at 4.0 s, sent at 3.9 s: the cancelled pickup's
+  EXPECT_EQ(rig.unit.source_status(Source::pickup).fenced, fenced_before + 1);
+  while (rig.now < 5000000) step(false, 0.3F, 100000);
+  EXPECT_EQ(active, Source::pickup);
+  EXPECT_GT(rig.out.setpoint.linear_mps, 0.0F);
+}
+
 TEST(CommandUnit, CancelPickupMessageStopsPickup) {
   Rig rig;
   rig.run(2000000, true, 0.2F, Source::pickup, 250000);
