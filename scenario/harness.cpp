@@ -188,7 +188,12 @@ class Trial {
           true, main_console);
   }
 
-  double timeout_s() const { return config_.timeout_s > 0 ? config_.timeout_s : default_timeout_s(config_.kind); }
+  double timeout_s() const {
+    if (config_.timeout_s > 0) return config_.timeout_s;
+    // The fault timeline and its drive loop stretch with --time-scale (a long soak), so does its limit.
+    const double scale = config_.kind == Kind::faults ? std::max(1.0, config_.time_scale) : 1.0;
+    return default_timeout_s(config_.kind) * scale;
+  }
 
   std::unique_ptr<netsim::UdpProxy> make_proxy(uint16_t listen, const netsim::Profile& profile, uint64_t seed) {
     netsim::ProxyConfig pc;
