@@ -164,6 +164,7 @@ void ConsoleApp::on_packet(const protocol::Packet& packet) {
           if (recorder_) recorder_->record(RecordChannel::telemetry, wall_ns(), telemetry_json(m));
         } else if constexpr (std::is_same_v<M, protocol::PickupStatus>) {
           apply_pickup_status(m, view_.robot.status, view_.pickup);
+          if (view_.pickup.active) sender_.acknowledge(CommandKind::pickup_start);  // it runs
           if (recorder_) {
             recorder_->record(RecordChannel::pickup, wall_ns(),
                               {{"phase", pickup_phase_name(m.phase)}, {"tag_id", m.tag_id},
@@ -178,6 +179,7 @@ void ConsoleApp::on_packet(const protocol::Packet& packet) {
         } else if constexpr (std::is_same_v<M, protocol::FrameFragment>) {
           on_frame(m, t);
         } else if constexpr (std::is_same_v<M, protocol::Event>) {
+          if (m.code == protocol::EventCode::pickup_started) sender_.acknowledge(CommandKind::pickup_start);
           const std::string line = apply_event(m, view_.robot.status);
           if (recorder_) {
             recorder_->record(RecordChannel::event, wall_ns(),

@@ -110,8 +110,10 @@ struct Criteria {
   bool require_console_success = true;   ///< the main script's expectations held (exit 0)
   double default_stop_bound_ms = 1000;   ///< for causes not in stop_bound_ms
   /// The pickup source (the 3 to 5 Hz cloud controller) has a window of up to 1.5 s by design
-  /// (docs/edge_core.md), so its expiry is bounded separately from the 50 Hz operator's.
-  std::map<std::string, double> stop_bound_ms{{"window_pickup", 2000}};
+  /// (docs/edge_core.md), so its expiry is bounded separately from the 50 Hz operator's. The edge
+  /// declares the link lost after 1 s without a datagram from the server (--link-timeout-ms), so
+  /// a link-loss stop comes 1 s plus the one-way delay after the last command: bounded at 1.5 s.
+  std::map<std::string, double> stop_bound_ms{{"window_pickup", 2000}, {"link_lost", 1500}};
 };
 
 /// Fills trial.unexplained and trial.failures: any fall, crash, unclean exit, missing report, stop

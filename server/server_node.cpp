@@ -9,6 +9,8 @@
 namespace fogbot::server {
 namespace {
 
+constexpr std::int64_t kFinalStatusRepeatUs = 2'000'000;
+
 using protocol::EventCode;
 constexpr std::size_t kMaxSamples = 200'000;  // bounds on the report's sample vectors
 
@@ -25,6 +27,7 @@ nlohmann::json summary(const std::vector<double>& v) {
 }
 
 // The simulated arms' phases (sim::ArmPhase), as telemetry reports them.
+constexpr std::uint8_t kArmIdle = 0;
 constexpr std::uint8_t kArmClosing = 2;
 constexpr std::uint8_t kArmHolding = 4;
 constexpr std::uint8_t kArmFailed = 6;
@@ -203,6 +206,11 @@ void ServerNode::from_operator(Session& op, const protocol::Packet& packet) {
             if (m.origin_seq != last) {
               last = m.origin_seq;
               start_pickup(op.bound_robot, t);
+              // The robot must learn of the new pickup even if only one operator copy got here: the
+              // first is forwarded as several copies (the edge acts on one).
+              if (robot != nullptr) {
+                for (int i = 1; i < config_.stop_copies; ++i) send_to(*robot, m);
+              }
             }
           } else if (auto it = robots_.find(op.bound_robot); it != robots_.end() && it->second->pickup_active) {
             last_mode_seq_[op.id] = m.origin_seq;
@@ -224,6 +232,7 @@ void ServerNode::from_operator(Session& op, const protocol::Packet& packet) {
 
 void ServerNode::start_pickup(std::uint32_t robot_id, std::int64_t now_us) {
   Robot& r = robot_state(robot_id);
+  r.final_status.reset();  // an earlier run's outcome must not be repeated into this one
   r.pickup.start(now_us);
   r.pickup_active = true;
   r.pickup_started_us = now_us;
@@ -262,6 +271,7 @@ void ServerNode::from_robot(Session& robot, const protocol::Packet& packet) {
                                                  tel->odom_heading_rad, tel->height_m});
     }
     if (r.pickup_active && r.grasp_sent) {
+      if (tel->arm_phase != kArmIdle) r.grasp_acted = true;
       if (tel->arm_phase >= kArmClosing && tel->arm_phase <= kArmHolding) r.pickup.on_hands_closed();
       if (tel->box_grasped && tel->arm_phase == kArmHolding) {
         r.pickup.on_grasp_result(true, t);
@@ -411,7 +421,10 @@ void ServerNode::service() {
 void ServerNode::ibvs_tick() {
   const std::int64_t t = now();
   for (auto& [id, r] : robots_) {
-    if (!r->pickup_active) continue;
+    if (!r->pickup_active) {
+      if (r->final_status && t < r->final_status_until_us) to_operators(id, *r->final_status);
+      continue;
+    }
     Session* robot = sessions_.find(id);
     if (robot == nullptr) continue;
     const ibvs::PickupCommand cmd = r->pickup.step(t);
@@ -423,11 +436,16 @@ void ServerNode::ibvs_tick() {
                                       cmd.yaw_rate_radps, cmd.height_rate_mps, r->pickup_seq, t});
       if (cmd.grasp && !r->grasp_sent) {
         r->grasp_sent = true;
+        r->grasp_acted = false;
         ++r->arm_seq;
         for (int i = 0; i < config_.stop_copies; ++i) {
           send_to(*robot, protocol::Arm{protocol::ArmActionKind::grasp, (std::uint64_t{id} << 32) | r->arm_seq});
         }
         log("robot " + std::to_string(id) + ": grasp");
+      } else if (cmd.grasp && !r->grasp_acted) {
+        // Until telemetry shows the arms moving, the request is repeated every step (same id: the
+        // edge acts once), so a burst that took every copy does not stall the grasp until its time-out.
+        send_to(*robot, protocol::Arm{protocol::ArmActionKind::grasp, (std::uint64_t{id} << 32) | r->arm_seq});
       }
       if (cmd.abort_grasp && r->grasp_sent) {
         r->grasp_sent = false;
@@ -451,6 +469,10 @@ void ServerNode::ibvs_tick() {
     ps.reason = st.reason;
     if (!std::isfinite(ps.size_px)) ps.size_px = 0;
     to_operators(id, ps);
+    if (st.phase == ibvs::Phase::done || st.phase == ibvs::Phase::failed) {
+      r->final_status = ps;
+      r->final_status_until_us = t + kFinalStatusRepeatUs;
+    }
     if (st.phase != r->last_phase) {
       log("robot " + std::to_string(id) + ": pickup phase " + ibvs::to_string(st.phase) + " (" + st.reason + ")");
       r->last_phase = st.phase;

@@ -7,6 +7,7 @@
 #include <map>
 #include <future>
 #include <memory>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
@@ -68,6 +69,11 @@ class ServerNode {
     std::uint64_t pickup_seq = 0;
     std::uint64_t arm_seq = 0;
     bool grasp_sent = false;
+    bool grasp_acted = false;  // telemetry shows the arms left idle after the grasp was sent
+    // The pickup's last status (done or failed) is repeated at the cloud loop's rate for
+    // kFinalStatusRepeatUs after the end, so one lost datagram cannot hide the outcome.
+    std::optional<protocol::PickupStatus> final_status;
+    std::int64_t final_status_until_us = 0;
     std::int64_t last_view_us = 0;
     protocol::Telemetry telemetry;
     bool have_telemetry = false;

@@ -41,6 +41,9 @@ void SenderConfig::validate() const {
     throw std::invalid_argument("SenderConfig: discrete_copies must be at least 1");
   }
   if (max_pending == 0) throw std::invalid_argument("SenderConfig: max_pending must be at least 1");
+  if (start_resends > 0 && start_resend_ticks == 0) {
+    throw std::invalid_argument("SenderConfig: start_resend_ticks must be at least 1");
+  }
 }
 
 CommandSender::CommandSender(SenderConfig config) : config_(config) { config_.validate(); }
@@ -62,7 +65,18 @@ void CommandSender::enqueue(Command command, std::uint8_t copies) {
     return;
   }
   command.command_id = next_id_++;
-  pending_.push_back(Pending{command, copies});
+  Pending pending{command, copies};
+  if (command.kind == CommandKind::pickup_start) pending.resends = config_.start_resends;
+  pending_.push_back(pending);
+}
+
+void CommandSender::acknowledge(CommandKind kind) {
+  // The server has it; the quick copies still go out (the server relays each to the robot, whose
+  // hop may lose some), only the resends end.
+  for (Pending& p : pending_) {
+    if (p.command.kind == kind) p.resends = 0;
+  }
+  std::erase_if(pending_, [](const Pending& p) { return p.remaining == 0 && p.resends == 0; });
 }
 
 void CommandSender::push(CommandKind kind, ArmAction arm, std::int32_t tag_id) {
@@ -86,9 +100,16 @@ void CommandSender::push(CommandKind kind, ArmAction arm, std::int32_t tag_id) {
       estop_latched_ = false;
       enqueue(command, config_.discrete_copies);
       return;
-    case CommandKind::arm:
     case CommandKind::pickup_start:
     case CommandKind::pickup_cancel:
+      // The latest intent wins: a start still being repeated must not outlive a cancel, nor the
+      // reverse.
+      std::erase_if(pending_, [other = kind == CommandKind::pickup_start ? CommandKind::pickup_cancel
+                                                                       : CommandKind::pickup_start](
+                                  const Pending& p) { return p.command.kind == other; });
+      enqueue(command, config_.discrete_copies);
+      return;
+    case CommandKind::arm:
       enqueue(command, config_.discrete_copies);
       return;
   }
@@ -115,14 +136,26 @@ std::vector<Command> CommandSender::tick() {
     enqueue(stop, config_.stop_copies);
   }
   was_driving_ = driving;
-  // One copy of each pending action per tick.
+  // One copy of each pending action per tick, then the spaced resends of a pickup start.
   for (auto it = pending_.begin(); it != pending_.end();) {
-    Command copy = it->command;
-    const auto total = it->command.kind == CommandKind::stop ? config_.stop_copies
-                                                              : config_.discrete_copies;
-    copy.copy = static_cast<std::uint8_t>(total - it->remaining);
-    out.push_back(copy);
-    if (--it->remaining == 0) {
+    bool send = false;
+    if (it->remaining > 0) {
+      send = true;
+      if (--it->remaining == 0) it->wait_ticks = config_.start_resend_ticks;
+    } else if (it->wait_ticks > 1) {
+      --it->wait_ticks;
+    } else {
+      send = true;
+      --it->resends;
+      it->wait_ticks = config_.start_resend_ticks;
+    }
+    if (send) {
+      Command copy = it->command;
+      copy.copy = it->sent_copies;
+      it->sent_copies = static_cast<std::uint8_t>(it->sent_copies + 1);
+      out.push_back(copy);
+    }
+    if (it->remaining == 0 && it->resends == 0) {
       it = pending_.erase(it);
     } else {
       ++it;

@@ -52,6 +52,11 @@ struct SenderConfig {
   std::int64_t tick_us = 20'000;        // 50 Hz, DESIGN.md's console tick
   std::uint8_t stop_copies = 3;         // teleop_twist_joy users found single stops lost over Wi-Fi
   std::uint8_t discrete_copies = 3;     // arm / pickup / release copies (same command_id)
+  // A pickup start has no backstop on the robot's side (a lost stop has the liveness window; a lost
+  // start has nothing), so after its quick copies it is repeated every start_resend_ticks ticks,
+  // start_resends times, until acknowledge(pickup_start) (the server's "pickup started").
+  std::uint8_t start_resends = 10;
+  std::uint16_t start_resend_ticks = 10;  // 200 ms at 50 Hz: 2 s of resends in all
   std::size_t max_pending = 32;         // queued discrete commands; more are dropped and counted
   void validate() const;                // throws std::invalid_argument
 };
@@ -71,6 +76,8 @@ class CommandSender {
   void push(CommandKind kind, ArmAction arm = ArmAction::grasp, std::int32_t tag_id = -1);
   /// What to send this tick.
   std::vector<Command> tick();
+  /// The far end confirmed an action of this kind: its resends stop (its quick copies still go out).
+  void acknowledge(CommandKind kind);
 
   [[nodiscard]] bool estop_latched() const { return estop_latched_; }
   [[nodiscard]] std::optional<DriveSetpoint> held_drive() const { return drive_; }
@@ -81,7 +88,10 @@ class CommandSender {
  private:
   struct Pending {
     Command command;
-    std::uint8_t remaining = 0;
+    std::uint8_t remaining = 0;       // quick copies, one per tick
+    std::uint8_t resends = 0;         // then this many, every start_resend_ticks ticks
+    std::uint16_t wait_ticks = 0;     // ticks until the next resend
+    std::uint8_t sent_copies = 0;
   };
   void enqueue(Command command, std::uint8_t copies);
 

@@ -79,7 +79,7 @@ start_fake replay --pickup-s 0.5
   --report replay.json >/dev/null 2>replay.err; rc=$?
 stop_fake
 if [ $rc -eq 0 ] && grep -q "^drive 0.30 0.00 for" pick.log.fbs && grep -q "^pickup start" pick.log.fbs &&
-   [ "$(json replay.fake.json 'r.received.drive >= 20 && r.received.mode == 3 && r.received.arm == 3')" = true ]; then
+   [ "$(json replay.fake.json 'r.received.drive >= 20 && r.received.mode >= 3 && r.received.arm == 3')" = true ]; then
   pass "command log replayed"
 else
   fail "command log replay: rc $rc"; cat pick.log.fbs; cat replay.err

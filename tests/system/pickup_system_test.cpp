@@ -22,6 +22,8 @@ TEST(PickupSystem, StaticBoxTwoMetresAheadIsPickedUp) {
   const bool ended = op.run_until(
       [&] { return op.pickup() && (op.pickup()->phase == kPhaseDone || op.pickup()->phase == kPhaseFailed); }, 60s);
   op.run_for(3s);  // the box must stay held clear for 2 s
+  // The outcome is repeated for 2 s at the 5 Hz cloud rate, so one lost datagram cannot hide it.
+  EXPECT_GE(op.final_pickup_statuses(), 8u);
   const auto edge = sys.stop_edge();
   const auto server = sys.stop_server();
   ASSERT_TRUE(ended) << "pickup did not end; last reason: " << (op.pickup() ? op.pickup()->reason : "none") << "\n"

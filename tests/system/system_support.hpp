@@ -129,6 +129,8 @@ class TestOperator {
   [[nodiscard]] const std::vector<protocol::Event>& events() const { return events_; }
   [[nodiscard]] const std::optional<protocol::PickupStatus>& pickup() const { return pickup_; }
   [[nodiscard]] std::uint64_t detections() const { return detections_; }
+  /// Pickup statuses received with a final phase (done or failed).
+  [[nodiscard]] std::uint64_t final_pickup_statuses() const { return final_pickup_statuses_; }
 
  private:
   void on_packet(const protocol::Packet& p) {
@@ -142,7 +144,10 @@ class TestOperator {
       ++telemetry_count_;
     }
     if (const auto* e = std::get_if<protocol::Event>(&p.message)) events_.push_back(*e);
-    if (const auto* s = std::get_if<protocol::PickupStatus>(&p.message)) pickup_ = *s;
+    if (const auto* s = std::get_if<protocol::PickupStatus>(&p.message)) {
+      pickup_ = *s;
+      if (s->phase == 4 || s->phase == 5) ++final_pickup_statuses_;
+    }
     if (std::holds_alternative<protocol::Detections>(p.message)) ++detections_;
   }
 
@@ -163,6 +168,7 @@ class TestOperator {
   std::vector<protocol::Event> events_;
   std::optional<protocol::PickupStatus> pickup_;
   std::uint64_t detections_ = 0;
+  std::uint64_t final_pickup_statuses_ = 0;
 };
 
 /// fogbot-server and fogbot-edge (simulated robot) on fresh ports.

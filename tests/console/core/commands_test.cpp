@@ -84,6 +84,63 @@ TEST(CommandSender, DiscreteActionsKeepTheirIdAcrossCopies) {
   EXPECT_EQ(second[0].copy, 1);
 }
 
+TEST(CommandSender, PickupStartIsRepeatedUntilAcknowledged) {
+  // 3 quick copies (ticks 0, 1, 2), then one every 10 ticks (12, 22, ...) 10 times, all with one
+  // command_id; acknowledge() ends it. Without an acknowledgement it stops after the 10th resend.
+  auto start_ticks = [](CommandSender& sender, int ticks, int ack_at) {
+    std::vector<int> at;
+    std::uint64_t id = 0;
+    for (int k = 0; k < ticks; ++k) {
+      if (k == ack_at) sender.acknowledge(CommandKind::pickup_start);
+      for (const Command& c : sender.tick()) {
+        if (c.kind != CommandKind::pickup_start) continue;
+        if (id == 0) id = c.command_id;
+        EXPECT_EQ(c.command_id, id);
+        EXPECT_EQ(c.copy, at.size());
+        at.push_back(k);
+      }
+    }
+    return at;
+  };
+  CommandSender never_acked;
+  never_acked.push(CommandKind::pickup_start);
+  const std::vector<int> all = start_ticks(never_acked, 200, -1);
+  EXPECT_EQ(all, (std::vector<int>{0, 1, 2, 12, 22, 32, 42, 52, 62, 72, 82, 92, 102}));
+
+  CommandSender acked;
+  acked.push(CommandKind::pickup_start);
+  EXPECT_EQ(start_ticks(acked, 200, 15), (std::vector<int>{0, 1, 2, 12}));
+  // Acknowledged at once: the 3 quick copies still go out (the robot's hop may lose some).
+  CommandSender early;
+  early.push(CommandKind::pickup_start);
+  EXPECT_EQ(start_ticks(early, 200, 1), (std::vector<int>{0, 1, 2}));
+
+  // Other actions are not repeated beyond their copies.
+  CommandSender arm;
+  arm.push(CommandKind::arm);
+  int copies = 0;
+  for (int k = 0; k < 100; ++k) copies += static_cast<int>(arm.tick().size());
+  EXPECT_EQ(copies, 3);
+}
+
+TEST(CommandSender, LatestPickupIntentWins) {
+  // A cancel ends the repeats of a start still pending, and a new start those of a cancel.
+  CommandSender sender;
+  sender.push(CommandKind::pickup_start);
+  for (int k = 0; k < 5; ++k) sender.tick();
+  sender.push(CommandKind::pickup_cancel);
+  int starts = 0;
+  int cancels = 0;
+  for (int k = 0; k < 100; ++k) {
+    for (const Command& c : sender.tick()) {
+      starts += c.kind == CommandKind::pickup_start ? 1 : 0;
+      cancels += c.kind == CommandKind::pickup_cancel ? 1 : 0;
+    }
+  }
+  EXPECT_EQ(starts, 0);
+  EXPECT_EQ(cancels, 3);
+}
+
 TEST(CommandSender, QueueIsBoundedAndOverflowCounted) {
   SenderConfig config;
   config.max_pending = 2;
@@ -107,6 +164,9 @@ TEST(CommandSender, RejectsBadConfig) {
   EXPECT_THROW(CommandSender{config}, std::invalid_argument);
   config = SenderConfig{};
   config.discrete_copies = 0;
+  EXPECT_THROW(CommandSender{config}, std::invalid_argument);
+  config = SenderConfig{};
+  config.start_resend_ticks = 0;
   EXPECT_THROW(CommandSender{config}, std::invalid_argument);
 }
 
