@@ -268,8 +268,12 @@ RunResult run(const RunSpec& spec) {
   return result;
 }
 
+double false_stops_per_held_s(const RunResult& r) {
+  return r.held_s > 0 ? static_cast<double>(r.false_stops) / r.held_s : 0.0;
+}
+
 json to_json(const RunSpec& spec, const RunResult& r) {
-  const double per_held_s = r.held_s > 0 ? static_cast<double>(r.false_stops) / r.held_s : 0.0;
+  const double per_held_s = false_stops_per_held_s(r);
   return json{{"mode", fogbot::edge::to_string(spec.mode)},
               {"holds", spec.holds},
               {"holds_measured", r.holds_measured},
@@ -389,7 +393,7 @@ int main(int argc, char** argv) {
       RunSpec spec{"lte", LivenessMode::adaptive, false, Source::teleop, 20000, 0, 0.3, 4.0, holds, seed};
       spec.false_stop_budget_per_s = budget;
       const RunResult r = run(spec);
-      const double per_s = r.held_s > 0 ? static_cast<double>(r.false_stops) / r.held_s : 0.0;
+      const double per_s = false_stops_per_held_s(r);
       report["lte_budget_sweep_no_stop"].push_back(
           json{{"false_stop_budget_per_s", budget},
                {"loss_detection_after_last_arrival_ms", summary(r.detect_ms)},
@@ -403,7 +407,7 @@ int main(int argc, char** argv) {
     for (const int64_t period_us : {20000, 10000, 5000}) {
       RunSpec spec{"lte", LivenessMode::adaptive, false, Source::teleop, period_us, 0, 0.3, 4.0, holds, seed};
       const RunResult r = run(spec);
-      const double per_s = r.held_s > 0 ? static_cast<double>(r.false_stops) / r.held_s : 0.0;
+      const double per_s = false_stops_per_held_s(r);
       report["lte_packet_rate_no_stop"].push_back(
           json{{"packets_per_s", 1e6 / static_cast<double>(period_us)},
                {"adaptive_loss_detection_after_last_arrival_ms", summary(r.detect_ms)},

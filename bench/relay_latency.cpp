@@ -17,7 +17,6 @@
 // Prints JSON: relay one-way latency (operator send to robot receive), the raw round trip, the
 // difference of their percentiles (the relay's added latency), and CPU time and run-queue wait per
 // thread name during the load (/proc/self/task/*/schedstat).
-#include <pthread.h>
 #include <sys/prctl.h>
 #include <unistd.h>
 
@@ -36,6 +35,7 @@
 #include "common/percentiles_json.hpp"
 #include "protocol/frame_assembly.hpp"
 #include "server/server_node.hpp"
+#include "server/vision/thread_priority.hpp"
 #include "sim/camera/renderer.hpp"
 
 namespace {
@@ -144,7 +144,7 @@ int main(int argc, char** argv) {
                  " [worker_priority idle|low|normal] [view 0|1]\n";
     return 2;
   }
-  pthread_setname_np(pthread_self(), "bench-load");
+  server::vision::name_this_thread("bench-load");
   prctl(PR_SET_TIMERSLACK, 1UL);  // the load's timer wakes on time, not up to 50 us late
   const auto server_addr = transport::parse_endpoint("127.0.0.1:0");
   protocol::Keyring keys;
@@ -164,7 +164,7 @@ int main(int argc, char** argv) {
   server::ServerNode node(server_io, config, keys, server::AccessList{});
   const udp::endpoint server = node.local_endpoint();
   std::thread server_thread([&] {
-    pthread_setname_np(pthread_self(), "relay-net");
+    server::vision::name_this_thread("relay-net");
     server_io.run();
   });
 
@@ -173,7 +173,7 @@ int main(int argc, char** argv) {
   udp::socket echo(echo_io, transport::parse_endpoint("127.0.0.1:0"));
   std::atomic<bool> stop_echo{false};
   std::thread echo_thread([&] {
-    pthread_setname_np(pthread_self(), "bench-echo");
+    server::vision::name_this_thread("bench-echo");
     std::array<std::uint8_t, 64> buf{};
     udp::endpoint from;
     echo.non_blocking(false);

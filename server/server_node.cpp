@@ -208,9 +208,7 @@ void ServerNode::from_operator(Session& op, const protocol::Packet& packet) {
               start_pickup(op.bound_robot, t);
               // The robot must learn of the new pickup even if only one operator copy got here: the
               // first is forwarded as several copies (the edge acts on one).
-              if (robot != nullptr) {
-                for (int i = 1; i < config_.stop_copies; ++i) send_to(*robot, m);
-              }
+              for (int i = 1; i < config_.stop_copies; ++i) send_to(*robot, m);
             }
           } else if (auto it = robots_.find(op.bound_robot); it != robots_.end() && it->second->pickup_active) {
             last_mode_seq_[op.id] = m.origin_seq;

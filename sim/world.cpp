@@ -524,9 +524,10 @@ void World::physics_step() {
   if (carrier_holding_ && o.box != nullptr) {
     const Eigen::Vector3d now = carrier_->box_position(carrier_time_us_);
     Eigen::Vector3d next = carrier_->box_position(carrier_time_us_ + kPhysicsStepUs);
+    // Where the person sees the robot: its axle midpoint (SceneConfig::robot_start's point).
+    const Eigen::Vector3d axle = 0.5 * (body_position(o.wheel[0]) + body_position(o.wheel[1]));
     bool blocked = false;
     if (config_.carrier.keep_clear_m > 0.0) {
-      const Eigen::Vector3d axle = 0.5 * (body_position(o.wheel[0]) + body_position(o.wheel[1]));
       const double d_now = (now - axle).head<2>().norm();
       const double d_next = (next - axle).head<2>().norm();
       blocked = d_next < config_.carrier.keep_clear_m && d_next < d_now;
@@ -542,8 +543,7 @@ void World::physics_step() {
     // The person turns the tag face (the box's -x face) toward the robot, rate-limited.
     double yaw_rate = 0.0;
     if (config_.carrier.face_robot_radps > 0.0) {
-      const dReal* robot = dBodyGetPosition(o.chassis);
-      const double wanted = std::atan2(now.y() - robot[1], now.x() - robot[0]);
+      const double wanted = std::atan2(now.y() - axle.y(), now.x() - axle.x());
       const double error = std::remainder(wanted - carrier_yaw_rad_, 2.0 * std::numbers::pi);
       const double limit = config_.carrier.face_robot_radps * kPhysicsStepS;
       const double turn = std::clamp(error, -limit, limit);

@@ -193,8 +193,8 @@ class World {
   bool box_on_support_ = true;
   bool chassis_touched_floor_ = false;
   bool carrier_holding_ = false;
-  double carrier_yaw_rad_ = 0.0;
-  int64_t carrier_time_us_ = 0;  // the carrier's own timeline: it stands still while kept clear  // the held box's yaw (config box_yaw_rad, turned toward the robot)
+  double carrier_yaw_rad_ = 0.0;  // the held box's yaw (config box_yaw_rad, turned toward the robot)
+  int64_t carrier_time_us_ = 0;   // the carrier's own timeline: it stands still while kept clear
 };
 
 }  // namespace fogbot::sim

@@ -345,14 +345,18 @@ void PickupController::grasp_checks(int64_t now_us) {
   }
 }
 
+bool PickupController::reversed_enough(const RobotPose& start, int64_t since_us, double distance_m,
+                                       double speed_mps, int64_t now_us, int64_t slack_us) const {
+  const double reversed_m = -motion_between(start, history_.newest_pose()).forward_m;
+  // Bounded by time too, in case odometry does not arrive: twice the nominal time, plus the round trip.
+  const int64_t limit_us = static_cast<int64_t>(2e6 * distance_m / speed_mps) + rtt_us_ + slack_us;
+  return reversed_m >= distance_m || now_us - since_us >= limit_us;
+}
+
 PickupCommand PickupController::back_off(int64_t now_us) {
   PickupCommand command;
-  const double travelled_m = -motion_between(backoff_start_pose_, history_.newest_pose()).forward_m;
-  // Bounded by time too, in case odometry does not arrive.
-  const int64_t limit_us =
-      static_cast<int64_t>(2e6 * config_.backoff_distance_m / config_.backoff_speed_mps) + rtt_us_ +
-      1'000'000;
-  if (travelled_m >= config_.backoff_distance_m || now_us - backoff_since_us_ >= limit_us) {
+  if (reversed_enough(backoff_start_pose_, backoff_since_us_, config_.backoff_distance_m,
+                      config_.backoff_speed_mps, now_us, 1'000'000)) {
     dwell_count_ = 0;
     box_moved_count_ = 0;
     set_phase(Phase::approach, Reason::centring);
@@ -402,10 +406,8 @@ PickupCommand PickupController::search(int64_t now_us) {
     return command;
   }
   if (search_reverse_) {
-    const double reversed_m = -motion_between(search_start_pose_, history_.newest_pose()).forward_m;
-    const int64_t limit_us =
-        static_cast<int64_t>(2e6 * config_.search_reverse_m / config_.search_reverse_speed_mps) + rtt_us_;
-    if (reversed_m >= config_.search_reverse_m || now_us - search_since_us_ >= limit_us) {
+    if (reversed_enough(search_start_pose_, search_since_us_, config_.search_reverse_m,
+                        config_.search_reverse_speed_mps, now_us, 0)) {
       search_reverse_ = false;
     } else {
       command.linear_mps = static_cast<float>(-std::min(config_.search_reverse_speed_mps, config_.max_linear_mps));

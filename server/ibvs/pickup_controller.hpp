@@ -192,6 +192,10 @@ class PickupController {
   Estimate estimate(int64_t now_us) const;
   PickupCommand servo(int64_t now_us, const Estimate& estimate);
   PickupCommand back_off(int64_t now_us);
+  /// Reversing from `start` (since since_us) has covered distance_m by odometry, or has run out of
+  /// time: 2 distance / speed + the round trip + slack_us.
+  bool reversed_enough(const RobotPose& start, int64_t since_us, double distance_m, double speed_mps,
+                       int64_t now_us, int64_t slack_us) const;
   void begin_search(int64_t now_us, bool after_occlusion);
   PickupCommand search(int64_t now_us);
   void grasp_checks(int64_t now_us);
