@@ -65,6 +65,21 @@ TEST(FrameAssembler, BoundedSlotsEvictOldest) {
   EXPECT_EQ(a.add(make_fragment(info(2), f, 1), 0), FrameAssembler::Result::complete);
 }
 
+TEST(FrameAssembler, DefaultSlotsHoldSixInterleavedFrames) {
+  // Jitter wider than the frame period interleaves the fragments of consecutive frames: the first
+  // halves of frames 1..6 arrive, then the second halves in order. Each frame completes in turn.
+  FrameAssembler a(AssemblerConfig{});
+  const auto f = pattern(2000, 1);
+  for (std::uint32_t id = 1; id <= 6; ++id) {
+    ASSERT_EQ(a.add(make_fragment(info(id), f, 0), 0), FrameAssembler::Result::incomplete);
+  }
+  for (std::uint32_t id = 1; id <= 6; ++id) {
+    EXPECT_EQ(a.add(make_fragment(info(id), f, 1), 0), FrameAssembler::Result::complete) << "frame " << id;
+  }
+  EXPECT_EQ(a.stats().completed, 6u);
+  EXPECT_EQ(a.stats().evicted_incomplete, 0u);
+}
+
 TEST(FrameAssembler, IncompleteFramesAgeOut) {
   AssemblerConfig c;
   c.max_age_us = 100'000;
