@@ -354,7 +354,17 @@ World::World(const SceneConfig& config) : config_(config), controller_(config.co
 
 World::~World() = default;
 
-void World::set_command(const BalancerCommand& command) { command_ = command; }
+void World::set_command(const BalancerCommand& command) {
+  // An arm action starts on a change of `arm` at a controller tick (200 Hz). A caller that sends an
+  // action for one call and `none` on the next (fogbot-edge ticks at 200 Hz too, and a late tick is
+  // followed by a quick one) could change it back before any controller tick saw it: the action
+  // would be lost. So a new action is held until a controller tick has run with it.
+  const bool hold = arm_unseen_ && command.arm == ArmAction::none;
+  const ArmAction held = command_.arm;
+  if (command.arm != ArmAction::none && command.arm != command_.arm) arm_unseen_ = true;
+  command_ = command;
+  if (hold) command_.arm = held;
+}
 
 void World::set_actuators(const ActuatorCommand& command) { actuators_ = command; }
 
@@ -445,6 +455,7 @@ void World::control_tick() {
   ++counters_.control_ticks;
   if (config_.internal_controller) {
     actuators_ = controller_.update(reading, command_);
+    arm_unseen_ = false;
     const ArmPhase phase = controller_.state().arm;
     if (!grasp_committed_ && (phase == ArmPhase::moving || phase == ArmPhase::closing)) {
       grasp_committed_ = true;

@@ -176,6 +176,7 @@ class World {
   std::optional<Carrier> carrier_;
   std::unique_ptr<CameraRenderer> renderer_;
   BalancerCommand command_{};
+  bool arm_unseen_ = false;  // command_.arm is a new action no controller tick has seen yet
   ActuatorCommand actuators_{};
   SensorReading last_reading_{};
   WorldCounters counters_{};

@@ -53,6 +53,30 @@ TEST(WorldGrasp, LiftsTheBoxAtTheGraspSpot) {
   EXPECT_EQ(world.counters().attachments, 1u);
 }
 
+TEST(WorldGrasp, AnActionSentForLessThanAControllerTickStillStarts) {
+  // fogbot-edge sends an arm action for one of its ticks and `none` on the next; after a late tick
+  // the next comes at once, before the world's 200 Hz controller has run: the action must not be lost.
+  World world(at_spot());
+  BalancerCommand command;
+  command.height_m = world.config().start_height_m;
+  world.set_command(command);
+  world.step(1'000'000);
+  // Right after a controller tick, so that the next 2 ms hold none.
+  const auto ticks = world.counters().control_ticks;
+  while (world.counters().control_ticks == ticks) world.step(1000);
+  command.arm = ArmAction::grasp;
+  world.set_command(command);
+  world.step(1000);  // 1 ms: no controller tick yet
+  ASSERT_EQ(world.counters().control_ticks, ticks + 1);
+  command.arm = ArmAction::none;
+  world.set_command(command);
+  world.step(1000);
+  world.set_command(command);
+  for (int i = 0; i < 1000; ++i) world.step(5000);  // 5 s, as the edge does
+  EXPECT_TRUE(world.state().box_grasped);
+  EXPECT_NE(world.state().arm, ArmPhase::idle);
+}
+
 TEST(WorldGrasp, SucceedsWithinTheStatedTolerances) {
   const double f = scene::kGraspToleranceForwardM, l = scene::kGraspToleranceLateralM;
   const double h = scene::kGraspToleranceHeightM, y = scene::kGraspToleranceYawRad;
