@@ -85,9 +85,10 @@ void validate(const PickupConfig& c, const CameraModel& camera) {
   require(c.frame_timeout_us > 0, "frame_timeout_us must be > 0");
   require(positive_finite(c.search_yaw_rate_radps), "search_yaw_rate_radps must be finite and > 0");
   require(c.search_timeout_us >= 0, "search_timeout_us must be >= 0");
+  require(positive_finite(c.search_sweep_rad) && c.search_sweep_rad <= 3.2, "search_sweep_rad must be in (0, 3.2]");
   require(c.occlusion_wait_us >= 0, "occlusion_wait_us must be >= 0");
-  require(c.search_too_close_factor > 1 && std::isfinite(c.search_too_close_factor),
-          "search_too_close_factor must be finite and > 1");
+  require(c.search_too_close_factor > 0 && std::isfinite(c.search_too_close_factor),
+          "search_too_close_factor must be finite and > 0");
   require(c.search_reverse_m >= 0 && std::isfinite(c.search_reverse_m), "search_reverse_m must be >= 0");
   require(positive_finite(c.search_reverse_speed_mps), "search_reverse_speed_mps must be finite and > 0");
   require(positive_finite(c.max_linear_mps) && positive_finite(c.max_yaw_rate_radps) &&
@@ -369,29 +370,63 @@ PickupCommand PickupController::back_off(int64_t now_us) {
   return command;
 }
 
+double PickupController::predicted_side(int64_t now_us) const {
+  if (!config_.predict || !tracker_.initialised() || tracker_.updates() < 3 || history_.empty()) return 0;
+  if (!(tracker_.velocity_mps().norm() > config_.max_target_speed_mps)) return 0;
+  // Constant velocity for at most the coast plus the frame time-out: a person does not walk straight on.
+  const int64_t horizon_us = config_.coast_us + config_.frame_timeout_us;
+  const int64_t to_us = std::min(now_us, tracker_.last_update_us() + horizon_us);
+  const Eigen::Vector3d seen = camera_from_world(history_.newest_pose(), tracker_.position_at(to_us));
+  if (seen.z() > 0.05) {
+    const double u_px = camera_.cx_px + camera_.fx_px * seen.x() / seen.z();
+    if (std::abs(u_px - config_.target_x_px) <= config_.tolerance_x_px) return 0;  // straight ahead
+    return u_px > config_.target_x_px ? -1.0 : 1.0;  // image right: turn right (negative yaw rate)
+  }
+  return seen.x() > 0 ? -1.0 : 1.0;  // behind the camera plane: camera x points right
+}
+
 void PickupController::begin_search(int64_t now_us, bool after_occlusion) {
-  // Where the tag went, from the last estimate the law used (status_), which includes the prediction.
+  // Where the tag went: the tracker's prediction for a moving tag, else the last estimate the law
+  // used (status_), which includes the prediction.
   const double half = 0.5 * status_.size_px;
   const bool known = status_.size_px > 0 && std::isfinite(status_.size_px) && std::isfinite(status_.centre_x_px);
   const double offset_px = status_.centre_x_px - config_.target_x_px;
-  search_yaw_sign_ = 0;
+  const double predicted = predicted_side(now_us);
+  search_yaw_sign_ = predicted;
+  bool side_known = predicted != 0;
   if (after_occlusion) {
     search_reverse_ = known && status_.size_px > 0.5 * config_.target_size_px;
-    if (known && std::abs(offset_px) > config_.tolerance_x_px) search_yaw_sign_ = offset_px < 0 ? 1.0 : -1.0;
+    if (!side_known && known && std::abs(offset_px) > config_.tolerance_x_px) {
+      search_yaw_sign_ = offset_px < 0 ? 1.0 : -1.0;
+      side_known = true;
+    }
   } else {
     const bool out_left = known && status_.centre_x_px - half < config_.edge_margin_px;
     const bool out_right = known && status_.centre_x_px + half > camera_.width_px - 1 - config_.edge_margin_px;
     search_reverse_ = known && status_.size_px > config_.search_too_close_factor * config_.target_size_px;
-    if (out_left != out_right) search_yaw_sign_ = out_left ? 1.0 : -1.0;
+    if (!side_known && out_left != out_right) {
+      search_yaw_sign_ = out_left ? 1.0 : -1.0;
+      side_known = true;
+    }
   }
+  if (search_yaw_sign_ == 0) search_yaw_sign_ = 1.0;
   search_since_us_ = now_us;
   search_start_pose_ = history_.newest_pose();
   const bool enabled = config_.search_timeout_us > 0;
-  const bool search = enabled && (search_yaw_sign_ != 0 || search_reverse_);
-  // Vanished mid-image: wait in place first (an occlusion), search once after occlusion_wait_us.
-  occlusion_pending_ = enabled && !search && !after_occlusion;
+  // Vanished mid-image and not predicted elsewhere (an occlusion): wait in place first, then search.
+  const bool occluded = !after_occlusion && !side_known && !search_reverse_;
+  occlusion_pending_ = enabled && occluded;
   lost_wait_since_us_ = now_us;
+  const bool search = enabled && !occluded;
+  // Reversing first when the side is unknown: the wider view may show the tag without a turn.
+  if (search) begin_turn(now_us, search_reverse_ && !side_known ? 0 : 1);
   set_phase(Phase::lost, search ? Reason::searching : Reason::lost_waiting);
+}
+
+void PickupController::begin_turn(int64_t now_us, int stage) {
+  search_stage_ = stage;
+  search_stage_since_us_ = now_us;
+  search_heading_rad_ = stage == 1 ? history_.newest_pose().heading_rad : search_heading_rad_;
 }
 
 PickupCommand PickupController::search(int64_t now_us) {
@@ -413,9 +448,25 @@ PickupCommand PickupController::search(int64_t now_us) {
       command.linear_mps = static_cast<float>(-std::min(config_.search_reverse_speed_mps, config_.max_linear_mps));
     }
   }
-  command.yaw_rate_radps =
-      static_cast<float>(search_yaw_sign_ * std::min(config_.search_yaw_rate_radps, config_.max_yaw_rate_radps));
-  if (!search_reverse_ && search_yaw_sign_ == 0) set_reason(Reason::lost_waiting);  // reversed, still nothing
+  if (search_stage_ == 0) {
+    if (search_reverse_) return command;  // reversing only
+    begin_turn(now_us, 1);
+  }
+  // The sweep, by odometry heading, bounded in time in case odometry does not arrive.
+  const double rate = std::min(config_.search_yaw_rate_radps, config_.max_yaw_rate_radps);
+  const double turned = search_yaw_sign_ * wrap_angle(history_.newest_pose().heading_rad - search_heading_rad_);
+  const auto limit_us = [&](double angle) { return static_cast<int64_t>(2e6 * angle / rate) + rtt_us_; };
+  if (search_stage_ == 1 && (turned >= config_.search_sweep_rad ||
+                             now_us - search_stage_since_us_ >= limit_us(config_.search_sweep_rad))) {
+    search_stage_ = 2;
+    search_stage_since_us_ = now_us;
+  } else if (search_stage_ == 2 && (-turned >= config_.search_sweep_rad ||
+                                    now_us - search_stage_since_us_ >= limit_us(2 * config_.search_sweep_rad))) {
+    search_stage_ = 3;
+    search_stage_since_us_ = now_us;
+  }
+  const double sign = search_stage_ == 1 ? search_yaw_sign_ : -search_yaw_sign_;
+  command.yaw_rate_radps = static_cast<float>(sign * rate);
   return command;
 }
 
@@ -582,13 +633,14 @@ PickupCommand PickupController::step(int64_t now_us) {
   const bool frames_gone = now_us - newest_frame_capture_us_ > config_.frame_timeout_us;
   if (tag_gone || frames_gone) {
     lost_since_us_ = last_visible_.capture_us;
-    tracker_.reset();
     dwell_count_ = 0;
     if (frames_gone) {
+      tracker_.reset();
       set_phase(Phase::lost, Reason::no_frames);
       return command;
     }
-    begin_search(now_us, false);
+    begin_search(now_us, false);  // before the reset: the tracker predicts where the tag went
+    tracker_.reset();
     return search(now_us);
   }
   const Estimate est = estimate(now_us);

@@ -67,16 +67,23 @@ struct PickupConfig {
   double rate_hz = 5;
   int64_t coast_us = 600'000;             // servo on the prediction this long after the last sighting
   int64_t frame_timeout_us = 1'500'000;   // no frame at all (visible or not) this long: lost
-  // Search after the coast, when the last estimate says where the tag went: out by the left or right
-  // edge (its box within edge_margin_px of it) -> turn that way; bigger than search_too_close_factor
-  // times the target size -> reverse up to search_reverse_m. A tag that vanished mid-image (an
-  // occlusion) is waited for in place for occlusion_wait_us, then searched once: reversing if it was
-  // over half the target size (to widen the view), turning toward its last side if it was more than
-  // a tolerance off centre. A search ends after search_timeout_us in "lost, waiting" (0: no search).
-  int64_t occlusion_wait_us = 3'000'000;
+  // Search after the coast. Which side first: the side the tracker predicts a moving tag on now,
+  // else where the last estimate left (its box within edge_margin_px of the left or right edge),
+  // else, after an occlusion, the side it was more than a tolerance off centre, else left. Bigger
+  // than search_too_close_factor times the target size -> reverse up to search_reverse_m, first when
+  // the side is unknown, else while turning. A slow tag that vanished mid-image (an occlusion) is
+  // waited for in place for occlusion_wait_us, then searched, reversing if it was over half the
+  // target size (to widen the view). The turn sweeps: search_sweep_rad toward the first side, back
+  // across the start heading to search_sweep_rad on the other side, then on round that way. A search
+  // ends after search_timeout_us in "lost, waiting" (0: no search).
+  int64_t occlusion_wait_us = 1'500'000;
   double search_yaw_rate_radps = 0.5;
-  int64_t search_timeout_us = 15'000'000;
-  double search_too_close_factor = 1.3;
+  double search_sweep_rad = 1.0;
+  int64_t search_timeout_us = 20'000'000;
+  // 0.75: the tag nearer than 0.6 m (213 px target at 0.45 m), where the view is only +-0.34 m wide.
+  // At 1.3 a robot that coasted up to a person standing 0.3 m from the camera turned in place there,
+  // and passed the tag, too close to detect, twice (a traced carrier trial).
+  double search_too_close_factor = 0.75;
   double search_reverse_m = 1.0;
   double search_reverse_speed_mps = 0.35;
   double max_linear_mps = 0.4;
@@ -197,6 +204,10 @@ class PickupController {
   bool reversed_enough(const RobotPose& start, int64_t since_us, double distance_m, double speed_mps,
                        int64_t now_us, int64_t slack_us) const;
   void begin_search(int64_t now_us, bool after_occlusion);
+  /// For a moving target, the side the tracker predicts it on now: +1 (left) or -1 (right); 0 for a
+  /// slow one, one predicted straight ahead, or without a prediction.
+  double predicted_side(int64_t now_us) const;
+  void begin_turn(int64_t now_us, int stage);
   PickupCommand search(int64_t now_us);
   void grasp_checks(int64_t now_us);
   void fail_or_retry(int64_t now_us, Reason why);
@@ -234,7 +245,10 @@ class PickupController {
   RobotPose backoff_start_pose_{};
   bool abort_once_ = false;
   int64_t search_since_us_ = 0;
-  double search_yaw_sign_ = 0;   // +1 left, -1 right, 0 no turn
+  double search_yaw_sign_ = 0;   // the side turned to first: +1 left, -1 right
+  int search_stage_ = 0;         // 0: reversing only, 1: toward the first side, 2: back across, 3: round
+  int64_t search_stage_since_us_ = 0;
+  double search_heading_rad_ = 0;  // odometry heading where the turn began
   bool search_reverse_ = false;
   bool occlusion_pending_ = false;  // waiting in place; searched once occlusion_wait_us has passed
   int64_t lost_wait_since_us_ = 0;

@@ -23,7 +23,7 @@ struct Rig {
     controller.on_features(Features{visible, u, v, size, id, now - latency_us});
   }
   PickupCommand step() {
-    controller.on_robot_motion(RobotMotion{now, odom_x, 0, 0, 0.5});
+    controller.on_robot_motion(RobotMotion{now, odom_x, 0, odom_heading, 0.5});
     const PickupCommand c = controller.step(now);
     now += kPeriodUs;
     return c;
@@ -36,6 +36,7 @@ struct Rig {
   PickupController controller;
   int64_t now = 1'000'000;
   double odom_x = 0;
+  double odom_heading = 0;
 };
 
 PickupConfig plain_config() {
@@ -78,7 +79,7 @@ TEST(PickupConfig, BadConfigThrowsWithTheFieldName) {
   expect_bad([](PickupConfig& c) { c.box_moved_factor = 0.5; }, "box_moved_factor");
   expect_bad([](PickupConfig& c) { c.target_tag_id = -2; }, "target_tag_id");
   expect_bad([](PickupConfig& c) { c.search_yaw_rate_radps = -1.0; }, "search_yaw_rate_radps");
-  expect_bad([](PickupConfig& c) { c.search_too_close_factor = 1.0; }, "search_too_close_factor");
+  expect_bad([](PickupConfig& c) { c.search_too_close_factor = 0.0; }, "search_too_close_factor");
   expect_bad([](PickupConfig& c) { c.search_reverse_speed_mps = 0; }, "search_reverse_speed_mps");
   CameraModel camera;
   camera.fx_px = -1;
@@ -350,9 +351,11 @@ TEST(PickupController, TagOutByASideIsSearchedForThatWay) {
   EXPECT_FLOAT_EQ(lose_tag(left, 30, 40).yaw_rate_radps, static_cast<float>(c.search_yaw_rate_radps));
 }
 
-TEST(PickupController, TooCloseTagReversesThenWaits) {
-  // Last seen centred but 1.5 times the target size (over search_too_close_factor 1.3): reverse at
-  // search_reverse_speed without turning, up to search_reverse_m by odometry, then lost, waiting.
+TEST(PickupController, TooCloseTagReversesThenSweeps) {
+  // Last seen centred at 1.5 times the target size (over search_too_close_factor 0.75): reverse at
+  // search_reverse_speed without turning, up to search_reverse_m by odometry; then the sweep: left
+  // (no side known) to search_sweep_rad by odometry heading, back right across the start heading to
+  // search_sweep_rad on the other side, then on round to the right.
   PickupConfig c = plain_config();
   Rig rig(c);
   rig.start();
@@ -363,9 +366,75 @@ TEST(PickupController, TooCloseTagReversesThenWaits) {
   rig.odom_x = -c.search_reverse_m - 0.01;  // odometry: reversed far enough
   rig.frame(0, 0, 0, 100'000, false);
   rig.step();  // this step's odometry sample arrives with the step
-  rig.frame(0, 0, 0, 100'000, false);
-  EXPECT_TRUE(is_zero(rig.step()));
-  EXPECT_EQ(rig.controller.status().reason_code, Reason::lost_waiting);
+  const float rate = static_cast<float>(c.search_yaw_rate_radps);
+  auto search_step = [&] {
+    rig.frame(0, 0, 0, 100'000, false);
+    const PickupCommand cmd = rig.step();
+    EXPECT_EQ(rig.controller.status().reason_code, Reason::searching);
+    EXPECT_EQ(cmd.linear_mps, 0.0f);
+    return cmd.yaw_rate_radps;
+  };
+  EXPECT_FLOAT_EQ(search_step(), rate);  // left first
+  rig.odom_heading = c.search_sweep_rad - 0.05;
+  EXPECT_FLOAT_EQ(search_step(), rate);  // not there yet
+  rig.odom_heading = c.search_sweep_rad + 0.01;
+  search_step();  // the sample arrives with this step
+  EXPECT_FLOAT_EQ(search_step(), -rate);  // back across
+  rig.odom_heading = 0.0;
+  EXPECT_FLOAT_EQ(search_step(), -rate);
+  rig.odom_heading = -c.search_sweep_rad - 0.01;
+  search_step();
+  EXPECT_FLOAT_EQ(search_step(), -rate);  // and on round to the right
+  rig.odom_heading = -3.0;
+  EXPECT_FLOAT_EQ(search_step(), -rate);
+}
+
+TEST(PickupController, SweepFallsBackOnTimeWithoutOdometryHeading) {
+  // Heading odometry stuck at 0: each sweep leg still ends, after twice its nominal time (angle /
+  // rate) plus the round trip, so the search never turns one way only.
+  PickupConfig c = plain_config();
+  Rig rig(c);
+  rig.start();
+  lose_tag(rig, 600, 96);  // out by the right edge: right first
+  const float rate = static_cast<float>(c.search_yaw_rate_radps);
+  std::vector<float> yaw;
+  for (int k = 0; k < 40; ++k) {
+    rig.frame(0, 0, 0, 100'000, false);
+    yaw.push_back(rig.step().yaw_rate_radps);
+  }
+  // Leg 1: 2 * 1 rad / 0.5 rad/s = 4 s = 20 steps to the right (lose_tag's step and yaw[0..18]),
+  // then left for up to 8 s.
+  EXPECT_FLOAT_EQ(yaw[0], -rate);
+  EXPECT_FLOAT_EQ(yaw[18], -rate);
+  EXPECT_FLOAT_EQ(yaw[19], rate);
+  EXPECT_FLOAT_EQ(yaw[39], rate);
+}
+
+TEST(PickupController, MovingTagIsSearchedWhereThePredictionSaysAtOnce) {
+  // With prediction: a tag moving right across the image at 200 px/s (1 m away, about 0.33 m/s)
+  // vanishes mid-image. The tracker predicts it right of centre: the search turns right at once,
+  // without the occlusion wait. Without prediction the same sightings are an occlusion: wait.
+  for (const bool predict : {true, false}) {
+    PickupConfig c;
+    c.predict = predict;
+    c.feed_forward = predict;
+    Rig rig(c);
+    rig.start();
+    for (int k = 0; k < 6; ++k) rig.tick(239.5 + 40.0 * k, 239.5, 96);
+    PickupCommand cmd;
+    for (int k = 0; k < 8 && rig.controller.status().phase != Phase::lost; ++k) {
+      rig.frame(0, 0, 0, 100'000, false);
+      cmd = rig.step();
+    }
+    ASSERT_EQ(rig.controller.status().phase, Phase::lost) << predict;
+    if (predict) {
+      EXPECT_EQ(rig.controller.status().reason_code, Reason::searching);
+      EXPECT_LT(cmd.yaw_rate_radps, 0.0f);
+    } else {
+      EXPECT_EQ(rig.controller.status().reason_code, Reason::lost_waiting);
+      EXPECT_TRUE(is_zero(cmd));
+    }
+  }
 }
 
 TEST(PickupController, SearchIsBoundedInTimeAndOffForOcclusions) {
@@ -384,7 +453,7 @@ TEST(PickupController, SearchIsBoundedInTimeAndOffForOcclusions) {
   EXPECT_TRUE(is_zero(rig.step()));
 
   // Vanished mid-image: an occlusion, waited for in place (the "stop and wait") for
-  // occlusion_wait_us (3 s); then searched once: 120 px is over half the target, so reverse; 30 px
+  // occlusion_wait_us (1.5 s); then searched: 120 px is over half the target, so reverse; 30 px
   // left of the target (over the 10 px tolerance), so turn left as well.
   Rig occluded(plain_config());
   occluded.start();
@@ -399,8 +468,8 @@ TEST(PickupController, SearchIsBoundedInTimeAndOffForOcclusions) {
       EXPECT_TRUE(is_zero(after));
     }
   }
-  EXPECT_GE(waited, 14);  // 3 s at 5 Hz, from the step that declared it lost
-  EXPECT_LE(waited, 16);
+  EXPECT_GE(waited, 7);  // 1.5 s at 5 Hz, from the step that declared it lost
+  EXPECT_LE(waited, 9);
   EXPECT_EQ(occluded.controller.status().reason_code, Reason::searching);
   EXPECT_LT(after.linear_mps, 0.0f);
   EXPECT_GT(after.yaw_rate_radps, 0.0f);
