@@ -200,6 +200,7 @@ void EdgeNode::tick() {
   if (t >= next_truth_us_) {
     next_truth_us_ = t + 100'000;
     check_pickup(t);
+    if (config_.trace) write_trace(out, t);
   }
   if (config_.duration_s > 0 && static_cast<double>(t - start_us_) * 1e-6 >= config_.duration_s) {
     log("duration reached");
@@ -246,6 +247,23 @@ void EdgeNode::check_pickup(std::int64_t t) {
         std::to_string(pickup_.time_s) + " s after the start");
     send(protocol::Event{EventCode::pickup_succeeded, "box held clear"});
   }
+}
+
+void EdgeNode::write_trace(const TickOutput& out, std::int64_t t) {
+  nlohmann::json record = {{"t_s", static_cast<double>(t - start_us_) * 1e-6},
+                           {"mono_s", static_cast<double>(t) * 1e-6},
+                           {"link_up", link_up_},
+                           {"liveness", to_string(out.state)},
+                           {"source", out.active_source ? to_string(*out.active_source) : "none"},
+                           {"linear_mps", out.setpoint.linear_mps},
+                           {"yaw_rate_radps", out.setpoint.yaw_rate_radps},
+                           {"height_m", out.setpoint.height_m},
+                           {"pickup_active", pickup_active_},
+                           {"frames_sent", counters_.frames_sent}};
+  if (auto r = balancer_.report()) record["arm_phase"] = r->arm_phase;
+  nlohmann::json truth = balancer_.truth();
+  if (!truth.empty()) record["truth"] = std::move(truth);
+  config_.trace(record);
 }
 
 void EdgeNode::send_telemetry(const TickOutput& out, std::int64_t t) {

@@ -3,6 +3,7 @@
 // the command unit and drives the balancer, telemetry, camera uplink, ping/pong clock sync and link
 // supervision. It adapts messages to the pure CommandUnit and holds no policy of its own.
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 
@@ -29,6 +30,8 @@ struct EdgeNodeConfig {
   std::int64_t link_timeout_us = 1'000'000;  // no datagram from the server for this long: link lost
   double duration_s = 0;                     // 0: run until signalled
   double pickup_hold_s = 2.0;                // box held clear this long: a pickup succeeded
+  /// Called every 100 ms with one trace record (docs/design.md, "Traces"); empty: no trace.
+  std::function<void(const nlohmann::json&)> trace;
 };
 
 class EdgeNode {
@@ -48,6 +51,7 @@ class EdgeNode {
   void send_frame(const CameraImage& image);
   void raise_events(const TickOutput& out);
   void check_pickup(std::int64_t now_us);
+  void write_trace(const TickOutput& out, std::int64_t now_us);
   void start_pickup(std::int64_t now_us);
 
   EdgeNodeConfig config_;

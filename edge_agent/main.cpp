@@ -13,7 +13,7 @@ namespace {
 int run(int argc, char** argv) {
   using namespace fogbot;
   std::string server = "127.0.0.1:47100", bind = "127.0.0.1:0", key_path, balancer_kind = "sim", scene = "static";
-  std::string lowlevel = "127.0.0.1:47300", lowlevel_key, liveness = "adaptive", report_path;
+  std::string lowlevel = "127.0.0.1:47300", lowlevel_key, liveness = "adaptive", report_path, trace_path;
   std::int64_t seed = 0;
   std::uint32_t server_id = 1;
   double window_ms = 250, duration_s = 0, link_timeout_ms = 1000;
@@ -36,6 +36,7 @@ int run(int argc, char** argv) {
   flags.add("link-timeout-ms", &link_timeout_ms, "silence from the server after which the link counts as lost");
   flags.add("duration-s", &duration_s, "exit after this long (0: run until SIGINT/SIGTERM)");
   flags.add("report", &report_path, "write a JSON summary here at exit");
+  flags.add("trace", &trace_path, "write a JSON line every 100 ms here: set-point, source, link, simulation truth");
   const auto outcome = flags.parse(argc, argv, std::cout, std::cerr);
   if (outcome != protocol::Flags::Outcome::run) return protocol::Flags::exit_status(outcome);
 
@@ -60,6 +61,16 @@ int run(int argc, char** argv) {
   } catch (const std::exception& e) {
     std::cerr << "fogbot-edge: " << e.what() << "\n";
     return 2;
+  }
+
+  std::ofstream trace;
+  if (!trace_path.empty()) {
+    trace.open(trace_path);
+    if (!trace) {
+      std::cerr << "fogbot-edge: cannot write --trace " << trace_path << "\n";
+      return 2;
+    }
+    config.trace = [&trace](const nlohmann::json& record) { trace << record.dump() << '\n'; };
   }
 
   transport::asio::io_context io;

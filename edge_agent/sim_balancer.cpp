@@ -79,6 +79,10 @@ nlohmann::json SimBalancer::truth() const {
           {"robot_x_m", t.chassis_position_m.x()},
           {"robot_y_m", t.chassis_position_m.y()},
           {"robot_yaw_rad", t.yaw_rad},
+          {"box_x_m", t.box_position_m.x()},
+          {"box_y_m", t.box_position_m.y()},
+          {"box_z_m", t.box_position_m.z()},
+          {"carrier_holding", t.carrier_holding},
           {"sim_time_s", static_cast<double>(t.time_us) * 1e-6}};
 }
 

@@ -67,7 +67,8 @@ std::string usage() {
          "  --seed S              run seed; trial seeds derive from it (default 1)\n"
          "  --bin-dir DIR         where the fogbot programs are (default build/bin)\n"
          "  --work-dir DIR        trial folders: keys, scripts, logs, reports (default a new /tmp dir)\n"
-         "  --base-port P         first port; trial slot k uses P+10k..P+10k+3 (default 47200)\n"
+         "  --base-port P         first port; trial slot k uses P+10k..P+10k+3 (default 24200;\n"
+         "                        must stay below the ephemeral range, net.ipv4.ip_local_port_range)\n"
          "  --timeout-s T         per trial (default static 120, carrier 180, teleop 90, faults 120\n"
          "                        times --time-scale when that is over 1)\n"
          "  --pickup-timeout-s T  the console's pickup expectation (default 60)\n"
@@ -79,6 +80,11 @@ std::string usage() {
          "  --report FILE         the JSON report\n"
          "  --table FILE          the table for people (also printed on stdout)\n"
          "  --quiet               no per-event log lines on stderr\n"
+         "  --first-trial F       run trial indices F..F+N-1 of the run seed (rerun one trial: F and\n"
+         "                        --trials 1 give the same trial seed as in the full run)\n"
+         "  --trace               server and edge write trace.jsonl files into each trial folder\n"
+         "  --server-worker-priority idle|low|normal  fogbot-server --worker-priority (default\n"
+         "                        normal: the trials share the cores with each other's simulators)\n"
          "  --help                this text\n"
          "Exit status: 0 all trials passed, 1 a trial failed, 2 bad command line.\n";
 }
@@ -128,6 +134,12 @@ CliOptions parse_cli(const std::vector<std::string>& args) {
         options.report_path = value();
       } else if (flag == "--table") {
         options.table_path = value();
+      } else if (flag == "--first-trial") {
+        h.first_trial = parse_number<int>(flag, value());
+      } else if (flag == "--server-worker-priority") {
+        h.server_worker_priority = value();
+      } else if (flag == "--trace") {
+        h.trace = true;
       } else if (flag == "--quiet") {
         h.verbose = false;
       } else {

@@ -148,6 +148,10 @@ class Trial {
       args.push_back("--report");
       args.push_back(*s.report_path);
     }
+    if (config_.trace && (role == "server" || role == "edge")) {
+      args.push_back("--trace");
+      args.push_back((dir_ / (stem + ".trace.jsonl")).string());
+    }
     s.process = std::make_unique<ChildProcess>(
         SpawnSpec{name, program(binary), std::move(args), (dir_ / (stem + ".log")).string()});
     log("started " + name + " (pid " + std::to_string(s.process->pid()) + ")");
@@ -163,7 +167,10 @@ class Trial {
   }
 
   void start_server() {
-    spawn("server", "fogbot-server", {"--listen", addr(server_port_), "--keys", (dir_ / "keys").string()}, true);
+    spawn("server", "fogbot-server",
+          {"--listen", addr(server_port_), "--keys", (dir_ / "keys").string(), "--worker-priority",
+           config_.server_worker_priority},
+          true);
   }
 
   void start_edge() {
@@ -599,6 +606,13 @@ double default_timeout_s(Kind kind) {
   return 120;
 }
 
+std::optional<std::pair<int, int>> ephemeral_port_range() {
+  std::ifstream in("/proc/sys/net/ipv4/ip_local_port_range");
+  int lo = 0, hi = 0;
+  if (!(in >> lo >> hi) || lo <= 0 || hi < lo) return std::nullopt;
+  return std::make_pair(lo, hi);
+}
+
 uint64_t trial_seed(uint64_t run_seed, int index) {
   uint64_t x = run_seed * 1'000'003ULL + static_cast<uint64_t>(index) + 0x9E3779B97F4A7C15ULL;
   x = (x ^ (x >> 30U)) * 0xBF58476D1CE4E5B9ULL;
@@ -611,10 +625,22 @@ void validate(const HarnessConfig& config, bool check_programs) {
     if (!ok) throw std::invalid_argument("fogbot-scenario: " + message);
   };
   require(config.trials >= 1 && config.trials <= 100'000, "--trials must be in 1..100000");
+  require(config.first_trial >= 0 && config.first_trial <= 1'000'000, "--first-trial must be in 0..1000000");
   require(config.jobs >= 1 && config.jobs <= 64, "--jobs must be in 1..64");
   require(config.base_port >= 1024, "--base-port must be >= 1024");
   require(static_cast<int>(config.base_port) + config.jobs * kPortsPerSlot <= 65535,
           "--base-port + 10 * --jobs must stay below 65536");
+  if (const auto range = ephemeral_port_range()) {
+    const int first = config.base_port, last = config.base_port + config.jobs * kPortsPerSlot - 1;
+    require(last < range->first || first > range->second,
+            "ports " + std::to_string(first) + ".." + std::to_string(last) + " overlap the ephemeral range " +
+                std::to_string(range->first) + ".." + std::to_string(range->second) +
+                " (net.ipv4.ip_local_port_range), where other processes' sockets can take them: choose a "
+                "--base-port below " + std::to_string(range->first - config.jobs * kPortsPerSlot + 1));
+  }
+  require(config.server_worker_priority == "idle" || config.server_worker_priority == "low" ||
+              config.server_worker_priority == "normal",
+          "--server-worker-priority must be idle, low or normal");
   require(config.time_scale > 0 && config.time_scale <= 100, "--time-scale must be in (0, 100]");
   require(config.sample_period_s >= 0.01, "sample period must be >= 0.01 s");
   require(config.grace_s >= 0.1 && config.grace_s <= 60, "--grace-s must be in 0.1..60");
@@ -645,8 +671,8 @@ std::vector<TrialResult> run_trials(const HarnessConfig& config) {
   int jobs = std::min(config.jobs, config.trials);
   for (int slot = 0; slot < jobs; ++slot) {
     workers.emplace_back([&, slot] {
-      for (int index = slot; index < config.trials && !stop_requested(); index += jobs) {
-        slots[static_cast<std::size_t>(index)] = run_trial(config, index, slot);
+      for (int i = slot; i < config.trials && !stop_requested(); i += jobs) {
+        slots[static_cast<std::size_t>(i)] = run_trial(config, config.first_trial + i, slot);
       }
     });
   }

@@ -5,7 +5,9 @@
 // exits and memory, and collects every report into a TrialResult. See docs/scenario.md.
 
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "scenario/report.hpp"
@@ -23,11 +25,13 @@ struct HarnessConfig {
   Kind kind = Kind::static_pickup;
   std::string profile_spec = "lan";  ///< netsim::parse_profile spec, both directions of both hops
   int trials = 1;
+  int first_trial = 0;                ///< trial indices first_trial .. first_trial + trials - 1 (a rerun)
   int jobs = 1;
   uint64_t seed = 1;
   std::string bin_dir = "build/bin";  ///< fogbot-keygen, -server, -edge, -console
   std::string work_dir;               ///< trial folders (keys, scripts, logs, reports); empty: a temp dir
-  uint16_t base_port = 47200;         ///< slot k uses base_port + 10 k .. + 10 k + 3
+  uint16_t base_port = 24200;         ///< slot k uses base_port + 10 k .. + 10 k + 3 (below the
+                                      ///< ephemeral range: see validate)
   double timeout_s = 0;               ///< per trial; 0: the scenario's default (see default_timeout_s)
   double time_scale = 1.0;            ///< multiplies the fault timeline and settle times (tests: < 1)
   double sample_period_s = 0.5;       ///< memory sampling
@@ -36,11 +40,22 @@ struct HarnessConfig {
   Criteria criteria;                  ///< require_pickup is set from kind
   MemoryTrendConfig memory;
   bool verbose = true;                ///< one line per trial event on stderr
+  bool trace = false;                 ///< server and edge write --trace files into the trial folder
+  /// fogbot-server --worker-priority. The trials share the machine's cores with each other's
+  /// simulators: idle-priority detection (the server's default, right for a machine of its own)
+  /// would get almost no CPU here.
+  std::string server_worker_priority = "normal";
 };
 
 /// Throws std::invalid_argument for bad values (trials/jobs < 1, a bad profile, ports that would
-/// pass 65535, non-positive scale or periods, a bin dir without the programs).
+/// pass 65535 or overlap the ephemeral port range, non-positive scale or periods, a bin dir without
+/// the programs). The trials' processes send from ephemeral ports (the kernel picks them from
+/// net.ipv4.ip_local_port_range, 32768..60999 by default); a fixed trial port inside that range can
+/// be taken by another trial's process, and the server then fails with "address already in use".
 void validate(const HarnessConfig& config, bool check_programs = true);
+
+/// The kernel's ephemeral port range (/proc/sys/net/ipv4/ip_local_port_range); nullopt if unreadable.
+std::optional<std::pair<int, int>> ephemeral_port_range();
 
 double default_timeout_s(Kind kind);
 

@@ -19,7 +19,7 @@ std::string read_text(const std::string& path) {
 
 int run(int argc, char** argv) {
   using namespace fogbot;
-  std::string listen = "127.0.0.1:47100", keys_dir, acl_path, report_path, worker_priority = "idle";
+  std::string listen = "127.0.0.1:47100", keys_dir, acl_path, report_path, trace_path, worker_priority = "idle";
   std::uint32_t server_id = 1, max_sessions = 1024, detector_threads = 1;
   double session_timeout_ms = 3000, ibvs_rate_hz = 5, decimate = 2, view_rate_hz = 5, target_size_px = 0,
          lambda = 0;
@@ -49,6 +49,7 @@ int run(int argc, char** argv) {
             "detection and camera-view threads: idle (SCHED_IDLE, spare CPU only, never delays the relay), "
             "low (SCHED_BATCH at nice 19) or normal");
   flags.add("report", &report_path, "write a JSON summary here at exit");
+  flags.add("trace", &trace_path, "write a JSON line here per detection and per controller step of a pickup");
   const auto outcome = flags.parse(argc, argv, std::cout, std::cerr);
   if (outcome != protocol::Flags::Outcome::run) return protocol::Flags::exit_status(outcome);
 
@@ -83,6 +84,15 @@ int run(int argc, char** argv) {
   } catch (const std::exception& e) {
     std::cerr << "fogbot-server: " << e.what() << "\n";
     return 2;
+  }
+  std::ofstream trace;
+  if (!trace_path.empty()) {
+    trace.open(trace_path);
+    if (!trace) {
+      std::cerr << "fogbot-server: cannot write --trace " << trace_path << "\n";
+      return 2;
+    }
+    config.trace = [&trace](const nlohmann::json& record) { trace << record.dump() << '\n'; };
   }
   transport::asio::io_context io;
   server::ServerNode node(io, config, keys, std::move(acl));

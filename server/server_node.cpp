@@ -119,6 +119,18 @@ ServerNode::Robot& ServerNode::robot_state(std::uint32_t robot_id) {
   return *it->second;
 }
 
+void ServerNode::prepare_detector(Robot& r) {
+  if (r.detector || r.detector_coming.valid()) return;
+  // Building a detector (libapriltag's decode tables) takes tens of milliseconds: never on the
+  // network thread, where it would delay every other peer's commands. It is a one-off at the robot's
+  // registration, so at normal priority: at the workers' idle priority it waited up to 6.7 s for the
+  // CPU in a soak of 8 trials on 2 cores, and the first seconds of frames went undetected.
+  r.detector_coming = std::async(std::launch::async, [detector = config_.detector, priority = config_.worker_priority] {
+    vision::name_this_thread("fogbot-det-init");
+    return std::make_unique<vision::DetectionWorker>(detector, priority);
+  });
+}
+
 void ServerNode::on_packet(const protocol::Packet& packet, const transport::udp::endpoint& from) {
   const std::int64_t t = now();
   const std::uint32_t id = packet.header.sender_id;
@@ -135,6 +147,7 @@ void ServerNode::on_packet(const protocol::Packet& packet, const transport::udp:
       if (!known) {
         log(std::string(protocol::to_string(s->role)) + " " + std::to_string(id) + " registered from " + address.text +
             (s->bound_robot ? " to drive robot " + std::to_string(s->bound_robot) : ""));
+        if (s->role == protocol::PeerRole::robot) prepare_detector(robot_state(id));
       }
     } else {
       ++counters_.not_allowed;
@@ -284,15 +297,7 @@ void ServerNode::from_robot(Session& robot, const protocol::Packet& packet) {
       const auto frame = r.assembler.frame();
       ++counters_.frames_completed;
       ++r.frames;
-      if (!r.detector && !r.detector_coming.valid()) {
-        // Building a detector (libapriltag's decode tables) takes tens of milliseconds: never on the
-        // network thread, where it would delay every other peer's commands.
-        r.detector_coming = std::async(std::launch::async, [detector = config_.detector, priority = config_.worker_priority] {
-          vision::name_this_thread("fogbot-det-init");
-          vision::apply_to_this_thread(priority);
-          return std::make_unique<vision::DetectionWorker>(detector, priority);
-        });
-      }
+      prepare_detector(r);  // normally started at the robot's registration already
       if (!r.detector) {
         ++r.frames_before_detector;
         return;
@@ -346,6 +351,13 @@ void ServerNode::service() {
         break;
       }
       if (r->pickup_active && synced) r->pickup.on_features(f);
+      if (config_.trace && r->pickup_active) {
+        config_.trace({{"t_s", static_cast<double>(t - start_us_) * 1e-6}, {"mono_s", static_cast<double>(t) * 1e-6},
+                       {"robot", id}, {"kind", "detection"},
+                       {"frame", result->frame_id}, {"age_ms", static_cast<double>(t - f.capture_us) / 1000.0},
+                       {"tags", result->tags.size()}, {"visible", f.visible}, {"x_px", f.centre_x_px},
+                       {"y_px", f.centre_y_px}, {"size_px", f.size_px}, {"total_ms", result->timings.total_ms}});
+      }
       protocol::Detections d;
       d.frame_id = result->frame_id;
       d.capture_time_us = result->capture_us;
@@ -470,6 +482,16 @@ void ServerNode::ibvs_tick() {
     if (st.phase == ibvs::Phase::done || st.phase == ibvs::Phase::failed) {
       r->final_status = ps;
       r->final_status_until_us = t + kFinalStatusRepeatUs;
+    }
+    if (config_.trace) {
+      config_.trace({{"t_s", static_cast<double>(t - start_us_) * 1e-6}, {"mono_s", static_cast<double>(t) * 1e-6},
+                     {"robot", id}, {"kind", "step"},
+                     {"phase", ibvs::to_string(st.phase)}, {"reason", st.reason}, {"size_px", st.size_px},
+                     {"x_px", st.centre_x_px}, {"y_px", st.centre_y_px}, {"linear_mps", cmd.linear_mps},
+                     {"yaw_rate_radps", cmd.yaw_rate_radps}, {"height_rate_mps", cmd.height_rate_mps},
+                     {"grasp", cmd.grasp}, {"lambda", st.lambda_used}, {"delay_s", st.delay_s},
+                     {"target_speed_mps", st.target_speed_mps}, {"frames", r->frames},
+                     {"frames_incomplete", r->assembler.stats().evicted_incomplete + r->assembler.stats().outdated}});
     }
     if (st.phase != r->last_phase) {
       log("robot " + std::to_string(id) + ": pickup phase " + ibvs::to_string(st.phase) + " (" + st.reason + ")");

@@ -4,6 +4,7 @@
 // telemetry and events back, ingests camera fragments into the detection worker of each robot, and
 // runs the IBVS pickup controller of each robot at its own fixed rate.
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <future>
 #include <memory>
@@ -41,6 +42,9 @@ struct ServerConfig {
   // Detection workers and the view encoder run below the network thread, so that a JPEG decode or
   // an AprilTag search never holds the core a relayed command is waiting for (docs/design.md, Threads).
   vision::ThreadPriority worker_priority = vision::ThreadPriority::idle;
+  /// Called with one record per detection result and per cloud-controller step of an active pickup
+  /// (docs/design.md, "Traces"); empty: no trace.
+  std::function<void(const nlohmann::json&)> trace;
 };
 
 /// Validates a configuration (throws std::invalid_argument naming the bad field).
@@ -86,6 +90,8 @@ class ServerNode {
   void send_to(const Session& peer, const protocol::Message& message);
   void to_operators(std::uint32_t robot_id, const protocol::Message& message);
   Robot& robot_state(std::uint32_t robot_id);
+  /// Starts building the robot's detection worker off the network thread, once.
+  void prepare_detector(Robot& robot);
   void start_pickup(std::uint32_t robot_id, std::int64_t now_us);
   void end_pickup(std::uint32_t robot_id, Robot& robot, const char* why, protocol::EventCode code);
   void service();      // 5 ms: detection results, views, pings, expiry

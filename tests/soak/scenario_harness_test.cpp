@@ -75,7 +75,7 @@ finish
     config_.grace_s = 2;
     config_.timeout_s = 20;
     config_.sample_period_s = 0.1;
-    config_.base_port = static_cast<uint16_t>(41000 + getpid() % 2000 * 10);
+    config_.base_port = static_cast<uint16_t>(20000 + getpid() % 1000 * 10);  // below the ephemeral range
     config_.verbose = false;
     unsetenv("FAKE_SERVER_CRASH");
     unsetenv("FAKE_EDGE_REJECTS");
@@ -206,6 +206,17 @@ TEST(HarnessConfig, RejectsBadValues) {
   rejects([](HarnessConfig& h) { h.jobs = 0; });
   rejects([](HarnessConfig& h) { h.jobs = 100; });
   rejects([](HarnessConfig& h) { h.base_port = 65530; });
+  rejects([](HarnessConfig& h) { h.server_worker_priority = "realtime"; });
+  if (const auto range = ephemeral_port_range()) {
+    // A trial port inside the kernel's ephemeral range could be taken by any process's socket.
+    rejects([&](HarnessConfig& h) { h.base_port = static_cast<uint16_t>(range->first + 5); });
+    HarnessConfig below = c;
+    below.jobs = 4;
+    below.base_port = static_cast<uint16_t>(range->first - 40);
+    EXPECT_NO_THROW(validate(below, false));
+    below.base_port = static_cast<uint16_t>(range->first - 39);  // its last port enters the range
+    EXPECT_THROW(validate(below, false), std::invalid_argument);
+  }
   rejects([](HarnessConfig& h) { h.time_scale = 0; });
   rejects([](HarnessConfig& h) { h.profile_spec = "lte-worst"; });
   rejects([](HarnessConfig& h) { h.work_dir.clear(); });

@@ -1,5 +1,9 @@
 // The automatic pickup judged through the real programs: fogbot-server (detection + IBVS) and
 // fogbot-edge with the simulated robot, a static box 2 m ahead, started by an in-test operator.
+#include <fstream>
+#include <string>
+#include <vector>
+
 #include <gtest/gtest.h>
 
 #include "tests/system/system_support.hpp"
@@ -12,8 +16,8 @@ constexpr std::uint8_t kPhaseFailed = 5;  // ibvs::Phase::failed
 
 TEST(PickupSystem, StaticBoxTwoMetresAheadIsPickedUp) {
   System sys("pickup");
-  sys.start_server();
-  sys.start_edge("static");
+  sys.start_server({"--trace", sys.keys.path("server.trace.jsonl")});
+  sys.start_edge("static", {"--trace", sys.keys.path("edge.trace.jsonl")});
   TestOperator op(sys.keys.op, sys.server_addr, 100);
   ASSERT_TRUE(op.run_until([&] { return op.accepted() && op.synced() && op.detections() > 3; }, 15s))
       << "no detections reached the operator\n" << sys.logs();
@@ -34,6 +38,41 @@ TEST(PickupSystem, StaticBoxTwoMetresAheadIsPickedUp) {
   EXPECT_TRUE(edge["pickup"]["succeeded"].get<bool>()) << edge.dump(2);
   EXPECT_GE(edge["truth"]["box_clear_max_s"].get<double>(), 2.0) << edge["truth"].dump(2);
   EXPECT_EQ(server["pickups"]["done"].get<int>(), 1) << server.dump(2);
+
+  // The traces (docs/design.md, "Traces") tell the same story on one clock.
+  const auto read_lines = [&](const char* name) {
+    std::vector<nlohmann::json> out;
+    std::ifstream in(sys.keys.path(name));
+    for (std::string line; std::getline(in, line);) out.push_back(nlohmann::json::parse(line));
+    return out;
+  };
+  const auto server_trace = read_lines("server.trace.jsonl");
+  const auto edge_trace = read_lines("edge.trace.jsonl");
+  ASSERT_FALSE(server_trace.empty());
+  ASSERT_GT(edge_trace.size(), 100u);  // 10 a second for well over 10 s
+  double first_step_s = -1, done_s = -1;
+  int visible = 0;
+  for (const auto& r : server_trace) {
+    if (r["kind"] == "detection" && r["visible"].get<bool>()) ++visible;
+    if (r["kind"] != "step") continue;
+    if (first_step_s < 0) first_step_s = r["mono_s"].get<double>();
+    if (r["phase"] == "done" && done_s < 0) done_s = r["mono_s"].get<double>();
+  }
+  EXPECT_GT(visible, 10);
+  ASSERT_GT(done_s, first_step_s);
+  double pickup_seen_s = -1, lifted_s = -1, last_mono = 0;
+  for (const auto& r : edge_trace) {
+    EXPECT_GT(r["mono_s"].get<double>(), last_mono);
+    last_mono = r["mono_s"].get<double>();
+    if (pickup_seen_s < 0 && r["pickup_active"].get<bool>()) pickup_seen_s = last_mono;
+    if (lifted_s < 0 && r["truth"]["box_attached"].get<bool>()) lifted_s = last_mono;
+  }
+  // The edge hears of the pickup within a cloud period (200 ms) of the server's first step, and the
+  // box is attached to the hands before the server calls the pickup done.
+  EXPECT_GE(pickup_seen_s, first_step_s - 0.25);
+  EXPECT_LT(pickup_seen_s, first_step_s + 1.0);
+  EXPECT_GT(lifted_s, first_step_s);
+  EXPECT_LT(lifted_s, done_s);
 }
 
 TEST(PickupSystem, OperatorTakesOverThenRestartsAtOnce) {
