@@ -14,6 +14,10 @@
 // both paths carry the same measurement error.
 //
 //   fogbot-bench-relay [pairs=200] [camera_streams=10] [seconds=10] [worker_priority=idle] [view=0]
+//                      [net_priority=normal]
+// net_priority realtime puts both the relay-net and the bench-echo thread at SCHED_FIFO at the same
+// priority (fogbot-server --net-priority realtime), so that the baseline and the relay path get the
+// same treatment; the JSON's net_priority says what was requested and what each thread got.
 // Prints JSON: relay one-way latency (operator send to robot receive), the raw round trip, the
 // difference of their percentiles (the relay's added latency), and CPU time and run-queue wait per
 // thread name during the load (/proc/self/task/*/schedstat).
@@ -138,10 +142,11 @@ int main(int argc, char** argv) {
   const double seconds = argc > 3 ? std::atof(argv[3]) : 10.0;
   const auto priority = argc > 4 ? server::vision::parse_thread_priority(argv[4]) : server::ServerConfig{}.worker_priority;
   const bool view = argc > 5 && std::string(argv[5]) == "1";
+  const auto net_priority = argc > 6 ? server::vision::parse_net_priority(argv[6]) : server::ServerConfig{}.net_priority;
   if (pairs < 1 || pairs > 1000 || cameras < 0 || cameras > pairs || seconds <= 0 || !priority ||
-      (argc > 5 && !view && std::string(argv[5]) != "0")) {
+      (argc > 5 && !view && std::string(argv[5]) != "0") || !net_priority) {
     std::cerr << "usage: fogbot-bench-relay [pairs 1..1000] [camera_streams 0..pairs] [seconds > 0]"
-                 " [worker_priority idle|low|normal] [view 0|1]\n";
+                 " [worker_priority idle|low|normal] [view 0|1] [net_priority normal|realtime]\n";
     return 2;
   }
   server::vision::name_this_thread("bench-load");
@@ -161,10 +166,15 @@ int main(int argc, char** argv) {
   config.listen = server_addr;
   config.view = view;
   config.worker_priority = *priority;
+  config.net_priority = *net_priority;
   server::ServerNode node(server_io, config, keys, server::AccessList{});
   const udp::endpoint server = node.local_endpoint();
+  // Each thread applies its priority first thing; registration and clock sync (over 0.7 s) come
+  // before the measured load. The flags are read after the threads are joined.
+  bool relay_net_applied = false, echo_applied = false;
   std::thread server_thread([&] {
     server::vision::name_this_thread("relay-net");
+    relay_net_applied = node.apply_net_priority();
     server_io.run();
   });
 
@@ -174,6 +184,8 @@ int main(int argc, char** argv) {
   std::atomic<bool> stop_echo{false};
   std::thread echo_thread([&] {
     server::vision::name_this_thread("bench-echo");
+    echo_applied = *net_priority == server::vision::NetPriority::normal ||
+                   server::vision::apply_realtime_to_this_thread(server::vision::kNetRealtimePriority);
     std::array<std::uint8_t, 64> buf{};
     udp::endpoint from;
     echo.non_blocking(false);
@@ -311,6 +323,10 @@ int main(int argc, char** argv) {
   transport::asio::post(server_io, [&] { node.shutdown(); });
   server_thread.join();
 
+  // What each thread got: the requested class, or "<requested> refused".
+  auto got = [&](bool applied) {
+    return std::string(server::vision::to_string(*net_priority)) + (applied ? "" : " refused");
+  };
   const stats::Percentiles relay_summary = stats::summarize(relay_us);
   const stats::Percentiles raw_summary = stats::summarize(raw_us);
   nlohmann::json out = {
@@ -320,6 +336,11 @@ int main(int argc, char** argv) {
       {"seconds", seconds},
       {"worker_priority", server::vision::to_string(*priority)},
       {"view", view},
+      {"net_priority",
+       {{"requested", server::vision::to_string(*net_priority)},
+        {"fifo_priority", *net_priority == server::vision::NetPriority::realtime ? server::vision::kNetRealtimePriority : 0},
+        {"relay-net", got(relay_net_applied)},
+        {"bench-echo", got(echo_applied)}}},
       {"drives_sent", drives},
       {"drives_relayed", relay_us.size()},
       {"fragments_sent", fragments},

@@ -19,7 +19,8 @@ std::string read_text(const std::string& path) {
 
 int run(int argc, char** argv) {
   using namespace fogbot;
-  std::string listen = "127.0.0.1:47100", keys_dir, acl_path, report_path, trace_path, worker_priority = "idle";
+  std::string listen = "127.0.0.1:47100", keys_dir, acl_path, report_path, trace_path, worker_priority = "idle",
+              net_priority = "normal";
   std::uint32_t server_id = 1, max_sessions = 1024, detector_threads = 1;
   double session_timeout_ms = 3000, ibvs_rate_hz = 5, decimate = 2, view_rate_hz = 5, target_size_px = 0,
          lambda = 0;
@@ -48,6 +49,10 @@ int run(int argc, char** argv) {
   flags.add("worker-priority", &worker_priority,
             "detection and camera-view threads: idle (SCHED_IDLE, spare CPU only, never delays the relay), "
             "low (SCHED_BATCH at nice 19) or normal");
+  flags.add("net-priority", &net_priority,
+            "the network (relay) thread: normal, or realtime (SCHED_FIFO priority " +
+                std::to_string(server::vision::kNetRealtimePriority) +
+                " where root, CAP_SYS_NICE or RLIMIT_RTPRIO permit it; refused: logged, runs at normal)");
   flags.add("report", &report_path, "write a JSON summary here at exit");
   flags.add("trace", &trace_path, "write a JSON line here per detection and per controller step of a pickup");
   const auto outcome = flags.parse(argc, argv, std::cout, std::cerr);
@@ -80,6 +85,9 @@ int run(int argc, char** argv) {
     const auto priority = server::vision::parse_thread_priority(worker_priority);
     if (!priority) throw std::invalid_argument("--worker-priority must be idle, low or normal");
     config.worker_priority = *priority;
+    const auto net = server::vision::parse_net_priority(net_priority);
+    if (!net) throw std::invalid_argument("--net-priority must be normal or realtime");
+    config.net_priority = *net;
     server::validate(config);
   } catch (const std::exception& e) {
     std::cerr << "fogbot-server: " << e.what() << "\n";
@@ -96,6 +104,7 @@ int run(int argc, char** argv) {
   }
   transport::asio::io_context io;
   server::ServerNode node(io, config, keys, std::move(acl));
+  node.apply_net_priority();  // this thread runs the io_context: it is the network thread
   transport::run_until_stopped(io, node);
   if (!report_path.empty()) std::ofstream(report_path) << node.report().dump(2) << "\n";
   std::cerr << "fogbot-server: stopped\n";

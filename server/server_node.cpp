@@ -1,7 +1,9 @@
 #include "server/server_node.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <iostream>
 
 #include "common/percentiles_json.hpp"
@@ -81,6 +83,24 @@ ServerNode::ServerNode(transport::asio::io_context& io, const ServerConfig& conf
 }
 
 ServerNode::~ServerNode() = default;
+
+bool ServerNode::apply_net_priority() {
+  if (config_.net_priority == vision::NetPriority::normal) {
+    net_priority_applied_ = true;
+    return true;
+  }
+  const bool applied = vision::apply_realtime_to_this_thread(vision::kNetRealtimePriority);
+  const int error = errno;
+  net_priority_applied_ = applied;
+  if (applied) {
+    log("network thread at SCHED_FIFO priority " + std::to_string(vision::kNetRealtimePriority) + " (--net-priority realtime)");
+  } else {
+    log(std::string("--net-priority realtime refused (") + std::strerror(error) +
+        "; needs CAP_SYS_NICE, which root normally has, or RLIMIT_RTPRIO >= " + std::to_string(vision::kNetRealtimePriority) +
+        "): the network thread stays at normal priority");
+  }
+  return applied;
+}
 
 void ServerNode::shutdown() {
   stopping_ = true;
@@ -529,6 +549,11 @@ nlohmann::json ServerNode::report() const {
                                      {"decode_errors", s.decode_errors},
                                      {"priority_applied", r->detector->priority_applied()}};
   }
+  const char* net_priority_text = "normal";
+  if (config_.net_priority == vision::NetPriority::realtime) {
+    net_priority_text = !net_priority_applied_ ? "realtime not applied"
+                        : *net_priority_applied_ ? "realtime" : "realtime refused";
+  }
   const auto& c = counters_;
   return {{"program", "fogbot-server"},
           {"run_s", static_cast<double>(now() - start_us_) * 1e-6},
@@ -544,6 +569,7 @@ nlohmann::json ServerNode::report() const {
             {"to_operator", c.relayed_to_operator},
             {"unsynced_drives_dropped", c.unsynced_drives},
             {"no_robot", c.no_robot},
+            {"net_priority", net_priority_text},
             {"handling_us", summary(relay_us_)},
             {"frame_handoff_us", summary(frame_us_)},
             {"service_tick_us", summary(service_us_)}}},

@@ -42,6 +42,8 @@ struct ServerConfig {
   // Detection workers and the view encoder run below the network thread, so that a JPEG decode or
   // an AprilTag search never holds the core a relayed command is waiting for (docs/design.md, Threads).
   vision::ThreadPriority worker_priority = vision::ThreadPriority::idle;
+  // The network thread itself: realtime puts it at SCHED_FIFO (apply_net_priority) where permitted.
+  vision::NetPriority net_priority = vision::NetPriority::normal;
   /// Called with one record per detection result and per cloud-controller step of an active pickup
   /// (docs/design.md, "Traces"); empty: no trace.
   std::function<void(const nlohmann::json&)> trace;
@@ -57,6 +59,12 @@ class ServerNode {
   void shutdown();
   [[nodiscard]] bool stopped() const { return stopping_; }
   [[nodiscard]] nlohmann::json report() const;
+  /// Puts the calling thread at config.net_priority; call it on the thread that runs the io_context,
+  /// before it runs. Logs one line with realtime: applied, or refused (no root, CAP_SYS_NICE or
+  /// RLIMIT_RTPRIO), which is not an error. Returns whether the thread has the requested priority;
+  /// the report's relay.net_priority says "normal", "realtime", "realtime refused" or, if this was
+  /// never called, "realtime not applied".
+  bool apply_net_priority();
   [[nodiscard]] transport::udp::endpoint local_endpoint() const { return endpoint_->local_endpoint(); }
 
  private:
@@ -113,6 +121,7 @@ class ServerNode {
   double ping_credit_ = 0;
   std::uint32_t ping_cursor_ = 0;
   std::uint32_t ping_id_ = 0;
+  std::optional<bool> net_priority_applied_;  // set by apply_net_priority
   bool stopping_ = false;
   std::int64_t start_us_ = 0;
 

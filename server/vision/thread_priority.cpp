@@ -38,6 +38,29 @@ bool apply_to_this_thread(ThreadPriority priority) {
   return true;
 }
 
+const char* to_string(NetPriority priority) {
+  switch (priority) {
+    case NetPriority::normal: return "normal";
+    case NetPriority::realtime: return "realtime";
+  }
+  return "unknown";
+}
+
+std::optional<NetPriority> parse_net_priority(std::string_view text) {
+  for (const auto p : {NetPriority::normal, NetPriority::realtime}) {
+    if (text == to_string(p)) return p;
+  }
+  return std::nullopt;
+}
+
+bool apply_realtime_to_this_thread(int priority) {
+  // One call: the kernel either switches the thread or changes nothing. SCHED_RESET_ON_FORK keeps the
+  // class from spreading: the network thread starts fogbot-det-init threads (std::async), and a worker
+  // at --worker-priority normal keeps whatever class it inherited.
+  const sched_param param{priority};
+  return sched_setscheduler(0, SCHED_FIFO | SCHED_RESET_ON_FORK, &param) == 0;
+}
+
 void name_this_thread(const char* name) {
   char truncated[16] = {};
   std::strncpy(truncated, name, sizeof truncated - 1);
