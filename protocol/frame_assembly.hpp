@@ -29,8 +29,8 @@ FrameFragment make_fragment(const FrameInfo& info, std::span<const std::uint8_t>
 struct AssemblerConfig {
   // Frames in flight at once. A frame's fragments leave together but arrive spread by the path's
   // jitter: under lte-bad (60 ms normal jitter per datagram) over +-3 sigma, i.e. six 15 Hz frames
-  // overlap. With 3 slots, 72 % of the frames were evicted before their last fragment arrived against
-  // 38 % with 8 (fogbot-bench-frames: 27.7 % against 61.7 % whole). Memory: slots * the frame size.
+  // overlap. With 3 slots most frames were evicted before their last fragment arrived: 27.7 % arrived
+  // whole against 61.7 % with 8 (fogbot-bench-frames; the rest is loss). Memory: slots * frame size.
   std::size_t slots = 8;
   std::size_t max_frame_bytes = 256 * 1024;  // bigger frames are rejected
   std::uint16_t max_fragments = 256;

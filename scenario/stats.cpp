@@ -36,7 +36,7 @@ MemoryTrend analyze_memory(const std::vector<MemorySample>& samples, const Memor
   bool rising = quarter[1] > quarter[0] && quarter[2] > quarter[1] && quarter[3] > quarter[2];
   auto threshold = std::max(config.min_growth_kib,
                             static_cast<int64_t>(config.min_growth_fraction * static_cast<double>(quarter[0])));
-  trend.growing = rising && trend.growth_kib > threshold;
+  trend.growing = rising && trend.growth_kib > threshold && 2 * (quarter[3] - quarter[1]) > threshold;
   return trend;
 }
 

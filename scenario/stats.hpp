@@ -22,9 +22,13 @@ struct MemorySample {
 
 /// Whether resident memory keeps growing. Samples before warmup_s are ignored (start-up allocation).
 /// The rest is cut in four quarters; memory "keeps growing" when the median of each quarter exceeds
-/// the one before and the last quarter's median exceeds the first's by more than
-/// max(min_growth_kib, min_growth_fraction * first quarter's median). Fewer than 8 samples after the
-/// warm-up are not judged (evaluated = false).
+/// the one before, the last quarter's median exceeds the first's by more than the threshold
+/// max(min_growth_kib, min_growth_fraction * first quarter's median), and the last exceeds the
+/// second's by more than half the threshold: the growth goes on in the second half. A one-time step
+/// to the working set after the warm-up is not growth (a server whose detector came up late under
+/// load stepped from 48 to 97 MiB in its first quarter, then crept by a few hundred KiB); any steady
+/// rise over the threshold still is (its second half holds two thirds of it). Fewer than 8 samples
+/// after the warm-up are not judged (evaluated = false).
 struct MemoryTrend {
   bool evaluated = false;
   bool growing = false;

@@ -19,6 +19,9 @@ endfunction()
 fogbot_soak(static_lte --scenario static --profile lte --trials 8 --jobs 2 --seed 11 --base-port 24200)
 # A person carrying the box, walking a seeded path from up to 6 m away (about 45 s a trial).
 fogbot_soak(carrier_lte_bad --scenario carrier --profile lte-bad --trials 3 --jobs 3 --seed 16 --base-port 24600)
-fogbot_soak(static_lte_bad --scenario static --profile lte-bad --trials 4 --jobs 2 --seed 15 --base-port 24300)
-fogbot_soak(teleop_lte_bad --scenario teleop --profile lte-bad --trials 2 --jobs 2 --seed 13 --base-port 24400)
+fogbot_soak(static_lte_bad --scenario static --profile lte-bad --trials 8 --jobs 2 --seed 15 --base-port 24300)
+fogbot_soak(teleop_lte_bad --scenario teleop --profile lte-bad --trials 4 --jobs 2 --seed 13 --base-port 24400)
 fogbot_soak(faults_lte --scenario faults --profile lte --trials 1 --jobs 1 --seed 14 --base-port 24500)
+# The long drive under lte-bad with every fault injected, its timeline stretched twice (about 70 s).
+fogbot_soak(faults_lte_bad --scenario faults --profile lte-bad --trials 1 --jobs 1 --seed 17 --time-scale 2
+            --base-port 24700)

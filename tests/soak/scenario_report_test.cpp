@@ -74,6 +74,22 @@ TEST(AnalyzeMemory, StartupGrowthThenPlateauIsNot) {
   EXPECT_FALSE(t.growing);
 }
 
+TEST(AnalyzeMemory, LateStepToTheWorkingSetThenCreepIsNot) {
+  // Warm-up 5 s, then 48 MiB until 20 s, a step to 97 MiB, then a creep of 10 KiB a sample: the
+  // quarter medians rise every quarter and the last exceeds the first by far, but the second half
+  // adds only about 0.4 MiB. A leak of the same total, spread evenly, is growing.
+  std::vector<MemorySample> s;
+  for (int i = 0; i < 100; ++i) {
+    int64_t rss = i < 20 ? 48'000 : 97'000 + 10 * i;
+    s.push_back({static_cast<double>(i), rss, rss});
+  }
+  auto t = analyze_memory(s);
+  EXPECT_TRUE(t.evaluated);
+  EXPECT_GT(t.growth_kib, 40'000);
+  EXPECT_FALSE(t.growing);
+  EXPECT_TRUE(analyze_memory(ramp(100, 520, 48'000)).growing);
+}
+
 TEST(AnalyzeMemory, TooFewSamplesAreNotJudged) {
   auto t = analyze_memory(ramp(12, 10'000));  // 7 samples after the 5 s warm-up
   EXPECT_FALSE(t.evaluated);
