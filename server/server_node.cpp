@@ -142,11 +142,13 @@ ServerNode::Robot& ServerNode::robot_state(std::uint32_t robot_id) {
 void ServerNode::prepare_detector(Robot& r) {
   if (r.detector || r.detector_coming.valid()) return;
   // Building a detector (libapriltag's decode tables) takes tens of milliseconds: never on the
-  // network thread, where it would delay every other peer's commands. It is a one-off at the robot's
-  // registration, so at normal priority: at the workers' idle priority it waited up to 6.7 s for the
-  // CPU in a soak of 8 trials on 2 cores, and the first seconds of frames went undetected.
+  // network thread, where it would delay every other peer's commands. At the workers' priority: at
+  // idle it can wait seconds for the CPU on a saturated machine (6.7 s in a soak of 8 trials on 2
+  // cores, which therefore runs its servers with --worker-priority normal); built at normal priority
+  // instead, the relay bench's added p99 went from 1.2 ms to 92 ms.
   r.detector_coming = std::async(std::launch::async, [detector = config_.detector, priority = config_.worker_priority] {
     vision::name_this_thread("fogbot-det-init");
+    vision::apply_to_this_thread(priority);
     return std::make_unique<vision::DetectionWorker>(detector, priority);
   });
 }
@@ -167,7 +169,6 @@ void ServerNode::on_packet(const protocol::Packet& packet, const transport::udp:
       if (!known) {
         log(std::string(protocol::to_string(s->role)) + " " + std::to_string(id) + " registered from " + address.text +
             (s->bound_robot ? " to drive robot " + std::to_string(s->bound_robot) : ""));
-        if (s->role == protocol::PeerRole::robot) prepare_detector(robot_state(id));
       }
     } else {
       ++counters_.not_allowed;
@@ -317,7 +318,7 @@ void ServerNode::from_robot(Session& robot, const protocol::Packet& packet) {
       const auto frame = r.assembler.frame();
       ++counters_.frames_completed;
       ++r.frames;
-      prepare_detector(r);  // normally started at the robot's registration already
+      prepare_detector(r);  // at the first frame: robots that never stream get no detector
       if (!r.detector) {
         ++r.frames_before_detector;
         return;
