@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -35,80 +36,88 @@ struct Setting {
   int parity_groups = 0;  // > 0: modelled XOR parity, one per interleaved group (no assembler)
 };
 
+constexpr std::int64_t kFramePeriodUs = 66'667;  // 15 Hz
+constexpr std::size_t kFragmentBytes = 1000;
+constexpr std::int64_t kSampleUs = 10'000;      // the newest whole frame's age is sampled this often
+constexpr std::int64_t kSettleUs = 2'000'000;   // ages are sampled after this
+
 struct Arrival {
   std::int64_t at_us;
   std::uint32_t frame_id;
   std::uint16_t index;
 };
 
-// A frame with parity: fragment i (data 0..n-1, then parity 0..g-1) is in group i mod g (parity j in
-// group j); the frame is whole once every group misses at most one member. Newest wins, as in the
-// assembler; no slot limit (8 slots never filled up in the measured rows).
-nlohmann::json run_parity_model(const fogbot::netsim::Profile& profile, const Setting& setting, double seconds,
-                                std::uint64_t seed) {
-  constexpr std::int64_t kFramePeriodUs = 66'667;
-  fogbot::netsim::Impairment link(profile, seed);
-  const auto frames = static_cast<std::uint32_t>(seconds * 1e6 / kFramePeriodUs);
-  const int n = setting.fragments, g = setting.parity_groups;
-  std::vector<std::pair<std::int64_t, std::int64_t>> whole;  // (arrival, capture) of recoverable frames
-  for (std::uint32_t f = 0; f < frames; ++f) {
-    const std::int64_t t = static_cast<std::int64_t>(f) * kFramePeriodUs;
-    std::vector<std::int64_t> at;
-    std::vector<int> group;
-    for (int k = 0; k < n + g; ++k) {
-      const auto fate = link.on_send(t, 1000);
-      if (fate.copies > 0) {
-        at.push_back(fate.deliver_us[0]);
-        group.push_back(k < n ? k % g : k - n);
-      }
-    }
-    std::vector<int> members(static_cast<std::size_t>(g), 0), got(static_cast<std::size_t>(g), 0);
-    for (int k = 0; k < n + g; ++k) ++members[static_cast<std::size_t>(k < n ? k % g : k - n)];
-    std::vector<std::size_t> order(at.size());
-    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return at[a] < at[b]; });
-    for (std::size_t i : order) {
-      ++got[static_cast<std::size_t>(group[i])];
-      bool ok = true;
-      for (int j = 0; j < g; ++j) ok = ok && got[static_cast<std::size_t>(j)] >= members[static_cast<std::size_t>(j)] - 1;
-      if (ok) {
-        whole.emplace_back(at[i], t);
-        break;
-      }
-    }
-  }
-  std::sort(whole.begin(), whole.end());
+/// A frame made whole at arrival_us, captured at capture_us.
+struct Whole {
+  std::int64_t arrival_us;
+  std::int64_t capture_us;
+};
+
+/// What the controller would see: the frames used (a whole frame older than one already used is
+/// outdated, the newest wins), the newest used frame's age every 10 ms, the longest gap between uses.
+nlohmann::json freshness(std::vector<Whole> whole, std::uint32_t frames_sent) {
+  std::sort(whole.begin(), whole.end(), [](const Whole& a, const Whole& b) { return a.arrival_us < b.arrival_us; });
   std::vector<double> ages_ms;
   double longest_gap_ms = 0;
-  std::int64_t newest_capture_us = -1, last_complete_us = 0;
+  std::int64_t newest_capture_us = -1, last_use_us = 0;
   std::uint64_t used = 0;
   std::size_t next = 0;
-  const std::int64_t end_us = static_cast<std::int64_t>(frames) * kFramePeriodUs;
-  for (std::int64_t now = 0; now < end_us; now += 10'000) {
-    for (; next < whole.size() && whole[next].first <= now; ++next) {
-      if (whole[next].second <= newest_capture_us) continue;  // outdated: a newer frame won
-      newest_capture_us = whole[next].second;
+  const std::int64_t end_us = static_cast<std::int64_t>(frames_sent) * kFramePeriodUs;
+  for (std::int64_t now = 0; now < end_us; now += kSampleUs) {
+    for (; next < whole.size() && whole[next].arrival_us <= now; ++next) {
+      if (whole[next].capture_us <= newest_capture_us) continue;
+      newest_capture_us = whole[next].capture_us;
       ++used;
-      longest_gap_ms = std::max(longest_gap_ms, static_cast<double>(whole[next].first - last_complete_us) / 1000.0);
-      last_complete_us = whole[next].first;
+      longest_gap_ms = std::max(longest_gap_ms, static_cast<double>(whole[next].arrival_us - last_use_us) / 1000.0);
+      last_use_us = whole[next].arrival_us;
     }
-    if (newest_capture_us >= 0 && now > 2'000'000) ages_ms.push_back(static_cast<double>(now - newest_capture_us) / 1000.0);
+    if (newest_capture_us >= 0 && now > kSettleUs) ages_ms.push_back(static_cast<double>(now - newest_capture_us) / 1000.0);
   }
   const auto p = fogbot::stats::summarize(ages_ms);
-  return {{"setting", setting.name},
-          {"fragments_per_frame", n},
-          {"parity_groups", g},
-          {"frames_sent", frames},
+  return {{"frames_sent", frames_sent},
           {"frames_whole", used},
-          {"whole_rate", static_cast<double>(used) / frames},
+          {"whole_rate", static_cast<double>(used) / frames_sent},
           {"newest_frame_age_ms", {{"median", p.median}, {"p90", p.p90}, {"p99", p.p99}, {"max", p.max}}},
           {"longest_gap_ms", longest_gap_ms}};
 }
 
+// A frame with parity: fragment i (data 0..n-1, then parity 0..g-1) is in group i mod g (parity j in
+// group j); the frame is whole once every group misses at most one member. No slot limit (8 slots
+// never filled up in the measured rows).
+nlohmann::json run_parity_model(const fogbot::netsim::Profile& profile, const Setting& setting, double seconds,
+                                std::uint64_t seed) {
+  fogbot::netsim::Impairment link(profile, seed);
+  const auto frames = static_cast<std::uint32_t>(seconds * 1e6 / kFramePeriodUs);
+  const int n = setting.fragments, g = setting.parity_groups;
+  const auto group_of = [&](int k) { return static_cast<std::size_t>(k < n ? k % g : k - n); };
+  std::vector<Whole> whole;
+  for (std::uint32_t f = 0; f < frames; ++f) {
+    const std::int64_t t = static_cast<std::int64_t>(f) * kFramePeriodUs;
+    std::vector<std::pair<std::int64_t, std::size_t>> got;  // (arrival, group) of each surviving fragment
+    for (int k = 0; k < n + g; ++k) {
+      const auto fate = link.on_send(t, kFragmentBytes);
+      if (fate.copies > 0) got.emplace_back(fate.deliver_us[0], group_of(k));
+    }
+    std::vector<int> missing(static_cast<std::size_t>(g), 0);  // members not arrived yet, per group
+    for (int k = 0; k < n + g; ++k) ++missing[group_of(k)];
+    std::sort(got.begin(), got.end());
+    for (const auto& [at, group] : got) {
+      --missing[group];
+      if (std::all_of(missing.begin(), missing.end(), [](int m) { return m <= 1; })) {
+        whole.push_back({at, t});
+        break;
+      }
+    }
+  }
+  nlohmann::json out = freshness(std::move(whole), frames);
+  out["setting"] = setting.name;
+  out["fragments_per_frame"] = n;
+  out["parity_groups"] = g;
+  return out;
+}
+
 nlohmann::json run(const fogbot::netsim::Profile& profile, const Setting& setting, double seconds, std::uint64_t seed) {
   if (setting.parity_groups > 0) return run_parity_model(profile, setting, seconds, seed);
-  constexpr std::int64_t kFramePeriodUs = 66'667;  // 15 Hz
-  constexpr std::size_t kFragmentBytes = 1000;
   fogbot::netsim::Impairment link(profile, seed);
   const auto frames = static_cast<std::uint32_t>(seconds * 1e6 / kFramePeriodUs);
   std::vector<Arrival> arrivals;
@@ -125,36 +134,20 @@ nlohmann::json run(const fogbot::netsim::Profile& profile, const Setting& settin
   config.slots = setting.slots;
   FrameAssembler assembler(config);
   std::vector<std::uint8_t> jpeg(kFragmentBytes * static_cast<std::size_t>(setting.fragments), 0xAB);
-  std::vector<double> ages_ms;
-  double longest_gap_ms = 0;
-  std::int64_t newest_capture_us = -1, last_complete_us = 0;
-  std::size_t next = 0;
-  const std::int64_t end_us = static_cast<std::int64_t>(frames) * kFramePeriodUs;
-  for (std::int64_t now = 0; now < end_us; now += 10'000) {
-    for (; next < arrivals.size() && arrivals[next].at_us <= now; ++next) {
-      const Arrival& a = arrivals[next];
-      const fogbot::protocol::FrameInfo info{a.frame_id, static_cast<std::int64_t>(a.frame_id) * kFramePeriodUs, 640, 480};
-      const FrameFragment fragment = fogbot::protocol::make_fragment(info, jpeg, a.index, kFragmentBytes);
-      if (assembler.add(fragment, a.at_us) == FrameAssembler::Result::complete) {
-        newest_capture_us = info.capture_time_us;
-        longest_gap_ms = std::max(longest_gap_ms, static_cast<double>(a.at_us - last_complete_us) / 1000.0);
-        last_complete_us = a.at_us;
-      }
-    }
-    if (newest_capture_us >= 0 && now > 2'000'000) ages_ms.push_back(static_cast<double>(now - newest_capture_us) / 1000.0);
+  std::vector<Whole> whole;
+  for (const Arrival& a : arrivals) {
+    const fogbot::protocol::FrameInfo info{a.frame_id, static_cast<std::int64_t>(a.frame_id) * kFramePeriodUs, 640, 480};
+    const FrameFragment fragment = fogbot::protocol::make_fragment(info, jpeg, a.index, kFragmentBytes);
+    if (assembler.add(fragment, a.at_us) == FrameAssembler::Result::complete) whole.push_back({a.at_us, info.capture_time_us});
   }
-  const auto p = fogbot::stats::summarize(ages_ms);
+  nlohmann::json out = freshness(std::move(whole), frames);
   const auto& s = assembler.stats();
-  return {{"setting", setting.name},
-          {"slots", setting.slots},
-          {"fragments_per_frame", setting.fragments},
-          {"frames_sent", frames},
-          {"frames_whole", s.completed},
-          {"whole_rate", static_cast<double>(s.completed) / frames},
-          {"evicted_incomplete", s.evicted_incomplete},
-          {"outdated_fragments", s.outdated},
-          {"newest_frame_age_ms", {{"median", p.median}, {"p90", p.p90}, {"p99", p.p99}, {"max", p.max}}},
-          {"longest_gap_ms", longest_gap_ms}};
+  out["setting"] = setting.name;
+  out["slots"] = setting.slots;
+  out["fragments_per_frame"] = setting.fragments;
+  out["evicted_incomplete"] = s.evicted_incomplete;
+  out["outdated_fragments"] = s.outdated;
+  return out;
 }
 
 }  // namespace

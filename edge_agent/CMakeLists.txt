@@ -6,4 +6,4 @@ target_link_libraries(fogbot_edge_node
   PRIVATE fogbot::stats_json fogbot::opencv fogbot::warnings)
 
 add_executable(fogbot-edge main.cpp)
-target_link_libraries(fogbot-edge PRIVATE fogbot::edge_node fogbot::warnings)
+target_link_libraries(fogbot-edge PRIVATE fogbot::edge_node fogbot::json_lines fogbot::warnings)

@@ -65,7 +65,7 @@ EdgeNode::EdgeNode(transport::asio::io_context& io, const EdgeNodeConfig& config
 }
 
 void EdgeNode::shutdown() {
-  if (!stopping_) check_pickup(now());  // a pickup that completed since the last check still counts
+  if (!stopping_) check_pickup(now(), balancer_.truth());  // a pickup that completed since the last check still counts
   stopping_ = true;
   timer_.cancel();
   endpoint_->close();
@@ -199,8 +199,9 @@ void EdgeNode::tick() {
   }
   if (t >= next_truth_us_) {
     next_truth_us_ = t + 100'000;
-    check_pickup(t);
-    if (config_.trace) write_trace(out, t);
+    nlohmann::json truth = balancer_.truth();
+    check_pickup(t, truth);
+    if (config_.trace) write_trace(out, t, std::move(truth));
   }
   if (config_.duration_s > 0 && static_cast<double>(t - start_us_) * 1e-6 >= config_.duration_s) {
     log("duration reached");
@@ -235,8 +236,7 @@ void EdgeNode::start_pickup(std::int64_t t) {
   log("pickup started");
 }
 
-void EdgeNode::check_pickup(std::int64_t t) {
-  const nlohmann::json truth = balancer_.truth();
+void EdgeNode::check_pickup(std::int64_t t, const nlohmann::json& truth) {
   // Judged on the simulation's truth once a pickup was started, whatever became of the pickup source
   // afterwards (the server stops it when the grasp is done, the operator may stop it too).
   if (pickup_.attempts > 0 && !pickup_.succeeded && truth.contains("box_clear_max_s") &&
@@ -249,7 +249,7 @@ void EdgeNode::check_pickup(std::int64_t t) {
   }
 }
 
-void EdgeNode::write_trace(const TickOutput& out, std::int64_t t) {
+void EdgeNode::write_trace(const TickOutput& out, std::int64_t t, nlohmann::json truth) {
   nlohmann::json record = {{"t_s", static_cast<double>(t - start_us_) * 1e-6},
                            {"mono_s", static_cast<double>(t) * 1e-6},
                            {"link_up", link_up_},
@@ -261,7 +261,6 @@ void EdgeNode::write_trace(const TickOutput& out, std::int64_t t) {
                            {"pickup_active", pickup_active_},
                            {"frames_sent", counters_.frames_sent}};
   if (auto r = balancer_.report()) record["arm_phase"] = r->arm_phase;
-  nlohmann::json truth = balancer_.truth();
   if (!truth.empty()) record["truth"] = std::move(truth);
   config_.trace(record);
 }

@@ -50,8 +50,9 @@ class EdgeNode {
   void send_telemetry(const TickOutput& out, std::int64_t now_us);
   void send_frame(const CameraImage& image);
   void raise_events(const TickOutput& out);
-  void check_pickup(std::int64_t now_us);
-  void write_trace(const TickOutput& out, std::int64_t now_us);
+  /// `truth`: the balancer's, read once per 100 ms check.
+  void check_pickup(std::int64_t now_us, const nlohmann::json& truth);
+  void write_trace(const TickOutput& out, std::int64_t now_us, nlohmann::json truth);
   void start_pickup(std::int64_t now_us);
 
   EdgeNodeConfig config_;

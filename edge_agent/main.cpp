@@ -1,6 +1,9 @@
 // fogbot-edge: the robot's command unit. Builds its parts from flags and runs an io_context.
 #include <fstream>
 #include <iostream>
+#include <optional>
+
+#include "common/json_lines.hpp"
 
 #include "edge_agent/edge_node.hpp"
 #include "edge_agent/sim_balancer.hpp"
@@ -41,6 +44,7 @@ int run(int argc, char** argv) {
   if (outcome != protocol::Flags::Outcome::run) return protocol::Flags::exit_status(outcome);
 
   edge::EdgeNodeConfig config;
+  std::optional<JsonLinesFile> trace;
   try {
     if (key_path.empty()) throw std::invalid_argument("--key is required");
     config.server = transport::parse_endpoint(server);
@@ -58,19 +62,10 @@ int run(int argc, char** argv) {
     if (duration_s < 0) throw std::invalid_argument("--duration-s must be >= 0");
     config.duration_s = duration_s;
     config.core.validate();
+    if (!trace_path.empty()) config.trace = trace.emplace(trace_path).sink();
   } catch (const std::exception& e) {
     std::cerr << "fogbot-edge: " << e.what() << "\n";
     return 2;
-  }
-
-  std::ofstream trace;
-  if (!trace_path.empty()) {
-    trace.open(trace_path);
-    if (!trace) {
-      std::cerr << "fogbot-edge: cannot write --trace " << trace_path << "\n";
-      return 2;
-    }
-    config.trace = [&trace](const nlohmann::json& record) { trace << record.dump() << '\n'; };
   }
 
   transport::asio::io_context io;

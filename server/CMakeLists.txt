@@ -6,4 +6,4 @@ target_link_libraries(fogbot_server_node
   PRIVATE fogbot::stats_json fogbot::opencv fogbot::warnings)
 
 add_executable(fogbot-server main.cpp)
-target_link_libraries(fogbot-server PRIVATE fogbot::server_node fogbot::warnings)
+target_link_libraries(fogbot-server PRIVATE fogbot::server_node fogbot::json_lines fogbot::warnings)

@@ -1,7 +1,10 @@
 // fogbot-server: the cloud relay and controller. Builds its parts from flags and runs an io_context.
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
+
+#include "common/json_lines.hpp"
 
 #include "protocol/flags.hpp"
 #include "protocol/transport/run_loop.hpp"
@@ -26,6 +29,7 @@ int run(int argc, char** argv) {
          lambda = 0;
   bool no_view = false, no_predict = false, no_schedule = false, no_roi = false;
   server::ServerConfig config;
+  std::optional<JsonLinesFile> trace;
   protocol::Flags flags("fogbot-server",
                         "The cloud relay: authenticates robots and operators (pre-shared keys), forwards operator\n"
                         "commands to the robot and telemetry, detections and a small camera view back; ingests the\n"
@@ -89,18 +93,10 @@ int run(int argc, char** argv) {
     if (!net) throw std::invalid_argument("--net-priority must be normal or realtime");
     config.net_priority = *net;
     server::validate(config);
+    if (!trace_path.empty()) config.trace = trace.emplace(trace_path).sink();
   } catch (const std::exception& e) {
     std::cerr << "fogbot-server: " << e.what() << "\n";
     return 2;
-  }
-  std::ofstream trace;
-  if (!trace_path.empty()) {
-    trace.open(trace_path);
-    if (!trace) {
-      std::cerr << "fogbot-server: cannot write --trace " << trace_path << "\n";
-      return 2;
-    }
-    config.trace = [&trace](const nlohmann::json& record) { trace << record.dump() << '\n'; };
   }
   transport::asio::io_context io;
   server::ServerNode node(io, config, keys, std::move(acl));

@@ -512,7 +512,8 @@ void ServerNode::ibvs_tick() {
                      {"yaw_rate_radps", cmd.yaw_rate_radps}, {"height_rate_mps", cmd.height_rate_mps},
                      {"grasp", cmd.grasp}, {"lambda", st.lambda_used}, {"delay_s", st.delay_s},
                      {"target_speed_mps", st.target_speed_mps}, {"frames", r->frames},
-                     {"frames_incomplete", r->assembler.stats().evicted_incomplete + r->assembler.stats().outdated}});
+                     {"frames_evicted", r->assembler.stats().evicted_incomplete},
+                     {"fragments_outdated", r->assembler.stats().outdated}});
     }
     if (st.phase != r->last_phase) {
       log("robot " + std::to_string(id) + ": pickup phase " + ibvs::to_string(st.phase) + " (" + st.reason + ")");

@@ -284,6 +284,10 @@ double PickupController::delay_s(int64_t now_us, int64_t reference_us) const {
          1e-6;
 }
 
+bool PickupController::target_moving() const {
+  return tracker_.updates() >= 3 && tracker_.velocity_mps().norm() > config_.max_target_speed_mps;
+}
+
 PickupController::Estimate PickupController::estimate(int64_t now_us) const {
   Estimate out;
   if (!seen_) return out;
@@ -305,8 +309,7 @@ PickupController::Estimate PickupController::estimate(int64_t now_us) const {
   history_.pose_at(reference_us, pose);
   // A target slower than the commit threshold is taken as static: extrapolating a velocity that is
   // mostly noise over the delay would add more error than it removes (docs/ibvs.md, "Prediction").
-  const bool moving = tracker_.updates() >= 3 &&
-                      tracker_.velocity_mps().norm() > config_.max_target_speed_mps;
+  const bool moving = target_moving();
   const int64_t predict_to_us = moving ? reference_us : tracker_.last_update_us();
   const Eigen::Vector3d seen = camera_from_world(pose, tracker_.position_at(predict_to_us));
   if (!(seen.z() > 0.05)) return out;
@@ -371,8 +374,7 @@ PickupCommand PickupController::back_off(int64_t now_us) {
 }
 
 double PickupController::predicted_side(int64_t now_us) const {
-  if (!config_.predict || !tracker_.initialised() || tracker_.updates() < 3 || history_.empty()) return 0;
-  if (!(tracker_.velocity_mps().norm() > config_.max_target_speed_mps)) return 0;
+  if (!config_.predict || !tracker_.initialised() || history_.empty() || !target_moving()) return 0;
   // Constant velocity for at most the coast plus the frame time-out: a person does not walk straight on.
   const int64_t horizon_us = config_.coast_us + config_.frame_timeout_us;
   const int64_t to_us = std::min(now_us, tracker_.last_update_us() + horizon_us);
@@ -426,7 +428,7 @@ void PickupController::begin_search(int64_t now_us, bool after_occlusion) {
 void PickupController::begin_turn(int64_t now_us, int stage) {
   search_stage_ = stage;
   search_stage_since_us_ = now_us;
-  search_heading_rad_ = stage == 1 ? history_.newest_pose().heading_rad : search_heading_rad_;
+  search_heading_rad_ = history_.newest_pose().heading_rad;
 }
 
 PickupCommand PickupController::search(int64_t now_us) {

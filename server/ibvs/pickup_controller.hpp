@@ -197,6 +197,8 @@ class PickupController {
   void process_pending();
   void process_one(const Features& features);
   Estimate estimate(int64_t now_us) const;
+  /// The tracker has a velocity (3 updates) over max_target_speed_mps: the target is moving.
+  bool target_moving() const;
   PickupCommand servo(int64_t now_us, const Estimate& estimate);
   PickupCommand back_off(int64_t now_us);
   /// Reversing from `start` (since since_us) has covered distance_m by odometry, or has run out of
