@@ -8,23 +8,27 @@
 // (two hops plus verify, re-time, re-sign). K robots also stream camera frames at 15 Hz, so the
 // server's detection workers (and, with view=1, its camera-view encoder) load the same cores.
 //
-// The load thread sleeps until its next send is due (a timer with 1 ns slack) and takes every
-// receive time the moment a datagram wakes it; it must not spin, or it would take the core the
-// relay needs and the bench would measure itself. The echo probe runs on the same load thread, so
-// both paths carry the same measurement error.
+// The load thread sleeps until its next send is due (a timer with 1 ns slack); it must not spin, or it
+// would take the core the relay needs and the bench would measure itself. Arrival times are the
+// kernel's (SO_TIMESTAMPNS on the robots' and the probe's sockets): when the datagram reached the
+// socket, not when the busy load thread got round to it, so the load thread's own wake-ups and queue
+// are in neither path. The times at which the load thread handled them are reported too
+// ("as_handled"), and they are what this bench measured before it took kernel stamps.
 //
 //   fogbot-bench-relay [pairs=200] [camera_streams=10] [seconds=10] [worker_priority=idle] [view=0]
 //                      [net_priority=normal]
 // net_priority realtime puts both the relay-net and the bench-echo thread at SCHED_FIFO at the same
 // priority (fogbot-server --net-priority realtime), so that the baseline and the relay path get the
 // same treatment; the JSON's net_priority says what was requested and what each thread got.
-// Prints JSON: relay one-way latency (operator send to robot receive), the raw round trip, the
-// difference of their percentiles (the relay's added latency), and CPU time and run-queue wait per
+// Prints JSON: relay one-way latency (operator send to the kernel's arrival at the robot's socket), the
+// raw round trip (send to the kernel's arrival back), the difference of their percentiles (the relay's
+// added latency), the same three as handled by the load thread, and CPU time and run-queue wait per
 // thread name during the load (/proc/self/task/*/schedstat).
 #include <sys/prctl.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
@@ -197,9 +201,12 @@ int main(int argc, char** argv) {
   });
 
   io_context io;
-  std::vector<double> relay_us, raw_us;
+  std::vector<double> relay_us, raw_us;                   // to the kernel's arrival stamp
+  std::vector<double> relay_handled_us, raw_handled_us;   // to the load thread's handling
+  std::vector<std::int64_t> relay_sent_us;                 // the send time of each relay_us sample
   std::vector<std::int64_t> sent_at(1 << 20, 0);  // by op index * 4096 + seq % 4096
   auto slot = [](std::size_t op, std::uint64_t seq) { return (op << 12) | (seq & 4095); };
+  bool stamps_refused = false;  // checked when the threads are joined
   std::vector<std::unique_ptr<protocol::Keyring>> rings;  // one per peer, outliving its endpoint
   for (std::size_t i = 0; i < ops.size(); ++i) {
     for (Peer* p : {&ops[i], &robots[i]}) {
@@ -215,9 +222,14 @@ int main(int argc, char** argv) {
             if (const auto* pong = std::get_if<protocol::Pong>(&pk.message)) p->clock.add(pong->ping_send_time_us, pong->ping_recv_time_us, pk.header.send_time_us, t);
             if (const auto* d = std::get_if<protocol::Drive>(&pk.message); d && is_robot) {
               const std::int64_t at = sent_at[slot(i, d->origin_seq)];
-              if (at > 0 && relay_us.size() < 2'000'000) relay_us.push_back(static_cast<double>(t - at));
+              if (at > 0 && relay_us.size() < 2'000'000) {
+                relay_us.push_back(static_cast<double>(p->endpoint->receive_time_us() - at));
+                relay_sent_us.push_back(at);
+                relay_handled_us.push_back(static_cast<double>(t - at));
+              }
             }
           });
+      if (is_robot && !p->endpoint->use_kernel_receive_time()) stamps_refused = true;
     }
   }
   // Register everyone and synchronise clocks (the relay forwards no drive before that).
@@ -242,14 +254,18 @@ int main(int argc, char** argv) {
   const udp::endpoint echo_at = echo.local_endpoint();
   std::array<std::uint8_t, 64> raw_buf{};
   udp::endpoint raw_from;
+  if (!transport::enable_kernel_receive_time(raw)) stamps_refused = true;
   std::function<void()> raw_receive = [&] {
-    raw.async_receive_from(transport::asio::buffer(raw_buf), raw_from, [&](boost::system::error_code ec, std::size_t n) {
-      if (!ec && n == sizeof(std::int64_t)) {
+    raw.async_wait(udp::socket::wait_read, [&](boost::system::error_code ec) {
+      if (ec == transport::asio::error::operation_aborted) return;
+      while (const auto got = transport::receive_stamped(raw, raw_buf, raw_from)) {
+        if (got->bytes != sizeof(std::int64_t)) continue;
         std::int64_t t0 = 0;
         std::memcpy(&t0, raw_buf.data(), sizeof t0);
-        raw_us.push_back(static_cast<double>(transport::now_us() - t0));
+        raw_us.push_back(static_cast<double>(got->kernel_time_us - t0));
+        raw_handled_us.push_back(static_cast<double>(transport::now_us() - t0));
       }
-      if (ec != transport::asio::error::operation_aborted) raw_receive();
+      raw_receive();
     });
   };
   raw_receive();
@@ -329,6 +345,21 @@ int main(int argc, char** argv) {
   };
   const stats::Percentiles relay_summary = stats::summarize(relay_us);
   const stats::Percentiles raw_summary = stats::summarize(raw_us);
+  const stats::Percentiles relay_handled = stats::summarize(relay_handled_us);
+  const stats::Percentiles raw_handled = stats::summarize(raw_handled_us);
+  // The relay's p99 in each second of the load: a transient (robots' first frames, say) shows here
+  // instead of hiding in the whole run's p99.
+  nlohmann::json p99_by_second = nlohmann::json::array();
+  for (int second = 0; second < static_cast<int>(std::ceil(seconds)); ++second) {
+    std::vector<double> in_second;
+    for (std::size_t k = 0; k < relay_us.size(); ++k) {
+      if ((relay_sent_us[k] - start) / 1'000'000 == second) in_second.push_back(relay_us[k]);
+    }
+    p99_by_second.push_back(in_second.empty() ? 0.0 : stats::summarize(in_second).p99);
+  }
+  auto added = [](const stats::Percentiles& relayed, const stats::Percentiles& echoed) {
+    return nlohmann::json{{"median", relayed.median - echoed.median}, {"p99", relayed.p99 - echoed.p99}};
+  };
   nlohmann::json out = {
       {"benchmark", "relay_latency"},
       {"pairs", pairs},
@@ -345,9 +376,13 @@ int main(int argc, char** argv) {
       {"drives_relayed", relay_us.size()},
       {"fragments_sent", fragments},
       {"relay_one_way", percentiles_us(relay_summary)},
+      {"relay_one_way_p99_us_by_second", p99_by_second},
       {"raw_round_trip", percentiles_us(raw_summary)},
-      {"added_latency_us",
-       {{"median", relay_summary.median - raw_summary.median}, {"p99", relay_summary.p99 - raw_summary.p99}}},
+      {"added_latency_us", added(relay_summary, raw_summary)},
+      {"as_handled",
+       {{"relay_one_way", percentiles_us(relay_handled)},
+        {"raw_round_trip", percentiles_us(raw_handled)},
+        {"added_latency_us", added(relay_handled, raw_handled)}}},
       {"threads", thread_load(threads_before, threads_after, seconds)},
       {"machine",
        {{"cores", std::thread::hardware_concurrency()},
@@ -357,9 +392,13 @@ int main(int argc, char** argv) {
          (busy_after - busy_before - process_cpu_s(threads_after) + process_cpu_s(threads_before)) / seconds}}},
       {"server", node.report()},
   };
-  std::cout << out.dump(2) << "\n";
   for (auto* list : {&ops, &robots}) {
     for (auto& p : *list) p.endpoint.reset();  // sockets go before the io_context they use
   }
+  if (stamps_refused) {
+    std::cerr << "fogbot-bench-relay: the kernel refuses receive time stamps (SO_TIMESTAMPNS)\n";
+    return 1;
+  }
+  std::cout << out.dump(2) << "\n";
   return 0;
 }

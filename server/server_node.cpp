@@ -69,6 +69,9 @@ ServerNode::ServerNode(transport::asio::io_context& io, const ServerConfig& conf
       ibvs_timer_(io) {
   ibvs::validate(config.pickup, config.camera);
   if (config.view) views_ = std::make_unique<ViewEncoder>(config.view_width_px, 60, config.worker_priority);
+  const std::int64_t table_start = now();
+  decode_table_ = vision::hold_decode_table(config.detector);
+  const std::int64_t table_ms = (now() - table_start) / 1000;
   endpoint_ = std::make_unique<transport::Endpoint>(
       io, config.listen, keys, config.server_id,
       // A rejected datagram is counted by the endpoint's receiver and never reaches a session.
@@ -77,7 +80,8 @@ ServerNode::ServerNode(transport::asio::io_context& io, const ServerConfig& conf
   last_service_us_ = start_us_;
   log("listening on " + transport::to_string(endpoint_->local_endpoint()) + " with " + std::to_string(keys.size()) +
       " peer keys; IBVS at " + std::to_string(config.pickup.rate_hz) + " Hz; workers at " +
-      vision::to_string(config.worker_priority) + " priority");
+      vision::to_string(config.worker_priority) + " priority; " + config.detector.family + " decode table built in " +
+      std::to_string(table_ms) + " ms");
   schedule(service_timer_, 5'000, &ServerNode::service);
   schedule(ibvs_timer_, static_cast<std::int64_t>(1e6 / config.pickup.rate_hz), &ServerNode::ibvs_tick);
 }
@@ -141,11 +145,12 @@ ServerNode::Robot& ServerNode::robot_state(std::uint32_t robot_id) {
 
 void ServerNode::prepare_detector(Robot& r) {
   if (r.detector || r.detector_coming.valid()) return;
-  // Building a detector (libapriltag's decode tables) takes tens of milliseconds: never on the
-  // network thread, where it would delay every other peer's commands. At the workers' priority: at
-  // idle it can wait seconds for the CPU on a saturated machine (6.7 s in a soak of 8 trials on 2
-  // cores, which therefore runs its servers with --worker-priority normal); built at normal priority
-  // instead, the relay bench's added p99 went from 1.2 ms to 92 ms.
+  // Off the network thread and at the workers' priority: starting a worker's threads and its first
+  // allocations would otherwise delay every other peer's commands (built at normal priority, the
+  // relay bench's added p99 once went from 1.2 ms to 92 ms). The decode table, the costly part, is
+  // shared and was built at start-up (decode_table_). At idle priority the start can wait for the
+  // CPU on a saturated machine (6.7 s in a soak of 8 trials on 2 cores when each worker still built
+  // its own table), which is why that soak runs its servers with --worker-priority normal.
   r.detector_coming = std::async(std::launch::async, [detector = config_.detector, priority = config_.worker_priority] {
     vision::name_this_thread("fogbot-det-init");
     vision::apply_to_this_thread(priority);

@@ -112,6 +112,7 @@ class ServerNode {
   std::unique_ptr<transport::Endpoint> endpoint_;
   std::map<std::uint32_t, std::unique_ptr<Robot>> robots_;
   std::unique_ptr<ViewEncoder> views_;
+  std::shared_ptr<const void> decode_table_;  // vision::hold_decode_table: built once, at start-up
   transport::asio::steady_timer service_timer_, ibvs_timer_;
   std::map<std::uint32_t, transport::udp::endpoint> addresses_;
   std::map<std::uint32_t, std::uint64_t> last_mode_seq_;  // per operator: copies of one mode request

@@ -1,5 +1,9 @@
 #include "protocol/transport/endpoint.hpp"
 
+#include <sys/socket.h>
+
+#include <cstring>
+#include <ctime>
 #include <stdexcept>
 
 namespace fogbot::transport {
@@ -45,16 +49,75 @@ Endpoint::Endpoint(asio::io_context& io, const udp::endpoint& bind, const protoc
   do_receive();
 }
 
+bool enable_kernel_receive_time(udp::socket& socket) {
+  const int on = 1;
+  return setsockopt(socket.native_handle(), SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on) == 0;
+}
+
+std::optional<StampedDatagram> receive_stamped(udp::socket& socket, std::span<std::uint8_t> buffer,
+                                               udp::endpoint& from) {
+  iovec iov{buffer.data(), buffer.size()};
+  alignas(cmsghdr) std::array<char, CMSG_SPACE(sizeof(timespec))> control{};
+  msghdr msg{};
+  msg.msg_name = from.data();
+  msg.msg_namelen = static_cast<socklen_t>(from.capacity());
+  msg.msg_iov = &iov;
+  msg.msg_iovlen = 1;
+  msg.msg_control = control.data();
+  msg.msg_controllen = control.size();
+  const ssize_t n = recvmsg(socket.native_handle(), &msg, MSG_DONTWAIT);
+  if (n < 0) return std::nullopt;
+  from.resize(msg.msg_namelen);
+  StampedDatagram out{static_cast<std::size_t>(n), now_us()};
+  for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+    if (c->cmsg_level != SOL_SOCKET || c->cmsg_type != SCM_TIMESTAMPNS) continue;
+    timespec stamp{};
+    std::memcpy(&stamp, CMSG_DATA(c), sizeof stamp);
+    // The stamp is on the real-time clock: carried over to the monotonic one by their offset now.
+    timespec real_now{};
+    clock_gettime(CLOCK_REALTIME, &real_now);
+    const std::int64_t age_ns = (real_now.tv_sec - stamp.tv_sec) * 1'000'000'000LL + (real_now.tv_nsec - stamp.tv_nsec);
+    out.kernel_time_us = now_us() - age_ns / 1000;
+  }
+  return out;
+}
+
+bool Endpoint::use_kernel_receive_time() {
+  if (!enable_kernel_receive_time(socket_)) return false;
+  kernel_time_ = true;
+  return true;
+}
+
+void Endpoint::dispatch(std::size_t bytes) {
+  auto result = receiver_.accept(std::span<const std::uint8_t>(rx_buffer_.data(), bytes));
+  if (result.ok()) {
+    if (on_packet_) on_packet_(result.packet, from_);
+  } else if (on_reject_) {
+    on_reject_(result.reject, from_);
+  }
+}
+
 void Endpoint::do_receive() {
+  if (kernel_time_) {
+    // Wait until readable, then take what is queued with its stamps; a bounded batch, so that the
+    // io_context's other work is not held up by one busy socket.
+    socket_.async_wait(udp::socket::wait_read, [this](boost::system::error_code ec) {
+      if (ec == asio::error::operation_aborted) return;
+      for (int i = 0; i < 64 && socket_.is_open(); ++i) {
+        const auto got = receive_stamped(socket_, rx_buffer_, from_);
+        if (!got) break;
+        receive_time_us_ = got->kernel_time_us;
+        dispatch(got->bytes);
+      }
+      if (socket_.is_open()) do_receive();
+    });
+    return;
+  }
   socket_.async_receive_from(asio::buffer(rx_buffer_), from_, [this](boost::system::error_code ec, std::size_t n) {
     if (ec == asio::error::operation_aborted) return;
     if (!ec) {
-      auto result = receiver_.accept(std::span<const std::uint8_t>(rx_buffer_.data(), n));
-      if (result.ok()) {
-        if (on_packet_) on_packet_(result.packet, from_);
-      } else if (on_reject_) {
-        on_reject_(result.reject, from_);
-      }
+      receive_time_us_ = now_us();
+      dispatch(n);
     }
     // Errors such as ICMP port unreachable on a connected peer are not fatal for a UDP server.
     do_receive();

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <span>
 #include <string>
 
@@ -37,6 +38,21 @@ inline std::uint64_t wall_us() {
 udp::endpoint parse_endpoint(const std::string& text);
 std::string to_string(const udp::endpoint& endpoint);
 
+/// Asks the kernel to time-stamp each datagram as it is queued on `socket` (SO_TIMESTAMPNS). Returns
+/// false if the kernel refuses.
+bool enable_kernel_receive_time(udp::socket& socket);
+
+struct StampedDatagram {
+  std::size_t bytes = 0;
+  /// When the kernel queued the datagram, on the now_us() clock; the time of the call if the kernel
+  /// gave no stamp.
+  std::int64_t kernel_time_us = 0;
+};
+/// One non-blocking recvmsg on `socket`: the next queued datagram into `buffer` (truncated to it) with
+/// its sender and kernel stamp, or nothing when the queue is empty or the call fails.
+std::optional<StampedDatagram> receive_stamped(udp::socket& socket, std::span<std::uint8_t> buffer,
+                                               udp::endpoint& from);
+
 class Endpoint {
  public:
   /// Called for every accepted packet. `packet`'s frame fragment data views the receive buffer and is
@@ -62,8 +78,17 @@ class Endpoint {
   [[nodiscard]] std::uint32_t own_id() const { return sequencer_.sender_id(); }
   void close();
 
+  /// From now on, receive with the kernel's arrival stamps (enable_kernel_receive_time): during a
+  /// handler, receive_time_us() is when the datagram reached the socket, which excludes the time it
+  /// waited for this thread. Used by the benchmarks that measure forwarding latency.
+  bool use_kernel_receive_time();
+  /// During a handler: the kernel's arrival time of the packet being handled, or without kernel stamps
+  /// the time its handling began.
+  [[nodiscard]] std::int64_t receive_time_us() const { return receive_time_us_; }
+
  private:
   void do_receive();
+  void dispatch(std::size_t bytes);
 
   udp::socket socket_;
   udp::endpoint from_;
@@ -75,6 +100,8 @@ class Endpoint {
   RejectHandler on_reject_;
   std::uint64_t sent_ = 0;
   std::uint64_t send_errors_ = 0;
+  bool kernel_time_ = false;
+  std::int64_t receive_time_us_ = 0;
 };
 
 }  // namespace fogbot::transport

@@ -9,7 +9,11 @@
 
 #include <cassert>
 #include <cmath>
+#include <map>
+#include <mutex>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 namespace fogbot::server::vision {
 
@@ -46,33 +50,89 @@ float distance(const cv::Point2f& a, const cv::Point2f& b) {
   return static_cast<float>(std::hypot(a.x - b.x, a.y - b.y));
 }
 
+// The decode tables in use, by family and max_hamming. A table lives as long as a detector uses it;
+// the lock is held while one is built, so that detectors created at once build it once.
+struct DecodeTables {
+  std::mutex mutex;
+  std::map<std::pair<std::string, int>, std::weak_ptr<apriltag_family>> tables;
+};
+DecodeTables& decode_tables() {
+  static DecodeTables tables;
+  return tables;
+}
+
+// libapriltag hangs a family's decode table on the family (family->impl) and builds it only if
+// there is none yet (apriltag_detector_add_family_bits), so detectors can share one family. A
+// detector frees the table when it is destroyed with the family attached (clear_families): ours are
+// detached first (DetectorDeleter), and the table is freed here, with the family, by the last owner.
+std::shared_ptr<apriltag_family> shared_family(const FamilyEntry& entry, int max_hamming) {
+  DecodeTables& all = decode_tables();
+  const std::lock_guard lock(all.mutex);
+  auto& slot = all.tables[{entry.name, max_hamming}];
+  if (auto alive = slot.lock()) return alive;
+  apriltag_family_t* family = entry.create();
+  if (family == nullptr) throw std::runtime_error(std::string("TagDetector: cannot create family ") + entry.name);
+  const auto destroy = entry.destroy;
+  std::shared_ptr<apriltag_family> owned(family, [destroy](apriltag_family_t* f) {
+    apriltag_detector_t* scratch = apriltag_detector_create();
+    apriltag_detector_remove_family(scratch, f);  // frees f->impl, the decode table
+    apriltag_detector_destroy(scratch);
+    destroy(f);
+  });
+  apriltag_detector_t* builder = apriltag_detector_create();
+  if (builder == nullptr) throw std::runtime_error("TagDetector: apriltag_detector_create failed");
+  apriltag_detector_add_family_bits(builder, family, max_hamming);  // builds the table
+  zarray_clear(builder->tag_families);
+  apriltag_detector_destroy(builder);
+  slot = owned;
+  return owned;
+}
+
 }  // namespace
 
-void detail::FamilyDeleter::operator()(apriltag_family* family) const {
-  if (family != nullptr && destroy != nullptr) destroy(family);
+std::size_t live_decode_tables() {
+  DecodeTables& all = decode_tables();
+  const std::lock_guard lock(all.mutex);
+  std::size_t n = 0;
+  for (const auto& [key, table] : all.tables) n += table.expired() ? 0 : 1;
+  return n;
+}
+
+namespace {
+const FamilyEntry* find_family(const std::string& name) {
+  for (const auto& entry : kFamilies) {
+    if (name == entry.name) return &entry;
+  }
+  return nullptr;
+}
+}  // namespace
+
+std::shared_ptr<const void> hold_decode_table(const DetectorConfig& config) {
+  config.validate();
+  const FamilyEntry* entry = find_family(config.family);
+  if (entry == nullptr) throw std::invalid_argument("TagDetector: cannot create family " + config.family);
+  return shared_family(*entry, config.max_hamming);
 }
 
 void detail::DetectorDeleter::operator()(apriltag_detector* detector) const {
-  // Frees the detector and its worker pool, not the family (which family_ owns).
-  if (detector != nullptr) apriltag_detector_destroy(detector);
+  if (detector == nullptr) return;
+  // Detached first: destroying a detector with its families attached would free their decode tables,
+  // which other detectors share. Frees the detector and its worker pool.
+  zarray_clear(detector->tag_families);
+  apriltag_detector_destroy(detector);
 }
 
 TagDetector::TagDetector(const DetectorConfig& config) : config_(config) {
   config_.validate();
-  for (const auto& entry : kFamilies) {
-    if (config_.family == entry.name) {
-      // The caller owns the family: it is freed by family_'s deleter, after the detector.
-      family_ = std::unique_ptr<apriltag_family, detail::FamilyDeleter>(entry.create(), detail::FamilyDeleter{entry.destroy});
-      break;
-    }
-  }
-  if (!family_) throw std::invalid_argument("TagDetector: cannot create family " + config_.family);
+  const FamilyEntry* entry = find_family(config_.family);
+  if (entry == nullptr) throw std::invalid_argument("TagDetector: cannot create family " + config_.family);
+  family_ = shared_family(*entry, config_.max_hamming);
 
   // The caller owns the detector: freed by detector_'s deleter (apriltag_detector_destroy).
   detector_.reset(apriltag_detector_create());
   if (!detector_) throw std::runtime_error("TagDetector: apriltag_detector_create failed");
-  // The detector keeps a pointer to the family but does not own it. The table of codes it builds for
-  // max_hamming bits of correction is freed with the detector.
+  // The detector keeps a pointer to the family but does not own it; the family's table is built
+  // already, so adding it builds nothing.
   apriltag_detector_add_family_bits(detector_.get(), family_.get(), config_.max_hamming);
   detector_->quad_decimate = config_.quad_decimate;
   detector_->quad_sigma = config_.quad_sigma;

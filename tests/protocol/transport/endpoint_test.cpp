@@ -1,6 +1,8 @@
 // Two real endpoints on 127.0.0.1: authenticated delivery, rejects counted, never thrown.
 #include <gtest/gtest.h>
 
+#include <thread>
+
 #include "protocol/transport/endpoint.hpp"
 
 namespace fogbot::transport {
@@ -64,6 +66,77 @@ TEST(Endpoint, WrongKeyAndGarbageAreCountedAndDropped) {
   EXPECT_EQ(server.receiver().rejected(protocol::Reject::bad_tag), 1u);
   EXPECT_EQ(server.receiver().rejected(protocol::Reject::truncated), 1u);
   EXPECT_EQ(server.receiver().rejected(protocol::Reject::too_large), 1u);
+}
+
+// The kernel's stamp says when a datagram reached the socket; a busy receiver handles it later. Three
+// drives and a garbage datagram wait 50 ms in the socket before the io_context runs: their stamps
+// fall before the wait, their handling after it. The sender's address comes through recvmsg too:
+// a reply to it arrives. On 127.0.0.1 and on ::1.
+TEST(Endpoint, KernelReceiveTimeIsTheArrivalNotTheHandling) {
+  for (const char* host : {"127.0.0.1:0", "[::1]:0"}) {
+    SCOPED_TRACE(host);
+    asio::io_context io;
+    const auto key = key_of(7);
+    protocol::Keyring server_keys, robot_keys;
+    server_keys.add(100, protocol::PeerRole::robot, key);
+    robot_keys.add(1, protocol::PeerRole::server, key);
+    struct Got {
+      std::int64_t stamp_us, handled_us;
+    };
+    std::vector<Got> got;
+    int rejects = 0, replies = 0;
+    Endpoint* server_ptr = nullptr;
+    udp::endpoint bind;
+    try {
+      bind = parse_endpoint(host);
+    } catch (const std::exception&) {
+      continue;
+    }
+    boost::system::error_code probe_ec;
+    udp::socket probe(io);
+    probe.open(bind.protocol(), probe_ec);
+    if (!probe_ec) probe.bind(bind, probe_ec);
+    if (probe_ec) {
+      std::cout << "skipping " << host << ": " << probe_ec.message() << "\n";
+      continue;
+    }
+    probe.close();
+    Endpoint server(
+        io, bind, server_keys, 1,
+        [&](const protocol::Packet& p, const udp::endpoint& from) {
+          got.push_back({server_ptr->receive_time_us(), now_us()});
+          if (std::get_if<protocol::Drive>(&p.message)) server_ptr->send(from, key, protocol::Ping{1});
+        },
+        [&](protocol::Reject, const udp::endpoint&) { ++rejects; });
+    server_ptr = &server;
+    ASSERT_TRUE(server.use_kernel_receive_time());
+    Endpoint robot(io, bind, robot_keys, 100, [&](const protocol::Packet& p, const udp::endpoint&) {
+      replies += std::holds_alternative<protocol::Ping>(p.message) ? 1 : 0;
+    });
+    // The endpoint's first receive was armed before kernel stamps were asked for; one datagram
+    // handled in the old way re-arms it in the new.
+    robot.send(server.local_endpoint(), key, protocol::Ping{0});
+    run_until(io, [&] { return got.size() == 1; });
+    ASSERT_EQ(got.size(), 1u);
+    got.clear();
+    const std::int64_t before_send = now_us();
+    for (int i = 0; i < 3; ++i) {
+      ASSERT_TRUE(robot.send(server.local_endpoint(), key, protocol::Drive{protocol::CommandSource::teleop, true, 100, 0.1F, 0, 0, 0, 0}));
+    }
+    const std::uint8_t garbage[5] = {1, 2, 3, 4, 5};
+    robot.send_raw(server.local_endpoint(), garbage);
+    const std::int64_t wait_start = now_us();
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));  // the receiver is busy elsewhere
+    run_until(io, [&] { return got.size() == 3 && rejects == 1 && replies == 3; });
+    ASSERT_EQ(got.size(), 3u);
+    EXPECT_EQ(rejects, 1);
+    EXPECT_EQ(replies, 3) << "replies to the address recvmsg gave";
+    for (const Got& g : got) {
+      EXPECT_GE(g.stamp_us, before_send - 1);
+      EXPECT_LE(g.stamp_us, wait_start + 1);
+      EXPECT_GE(g.handled_us, wait_start + 50'000);
+    }
+  }
 }
 
 TEST(Endpoint, ParseEndpoint) {

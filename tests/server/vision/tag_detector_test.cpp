@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <memory>
+#include <thread>
 #include <vector>
 
 #include "server/vision/tag_detector.hpp"
@@ -124,6 +126,44 @@ TEST(TagDetector, WrongFamilyFindsNothing) {
   TagPlacement placement;
   placement.distance_m = 1.0;
   EXPECT_TRUE(detector.detect(scene.render(placement).gray).empty());
+}
+
+TEST(TagDetector, DetectorsOfOneKindShareOneDecodeTableThatOutlivesEachOfThem) {
+  Scene scene;
+  TagPlacement placement;
+  placement.distance_m = 1.5;
+  const RenderedTag frame = scene.render(placement);
+  const std::size_t before = live_decode_tables();
+  DetectorConfig one_bit;
+  one_bit.max_hamming = 1;
+  {
+    auto first = std::make_unique<TagDetector>(DetectorConfig{});
+    EXPECT_EQ(live_decode_tables(), before + 1);
+    TagDetector second{DetectorConfig{}};
+    EXPECT_EQ(live_decode_tables(), before + 1) << "the second detector of the same kind built its own table";
+    TagDetector other_bits{one_bit};
+    EXPECT_EQ(live_decode_tables(), before + 2) << "a table for other correction bits is a table of its own";
+    // The first detector goes; the table it built stays for the others, which still decode with it.
+    first.reset();
+    EXPECT_EQ(live_decode_tables(), before + 2);
+    // Used from two threads at once, each with its own detector: the table is only read.
+    std::vector<int> found(2, 0);
+    std::thread a([&] {
+      for (int i = 0; i < 10; ++i) found[0] += find_id(second.detect(frame.gray), placement.tag_id) != nullptr;
+    });
+    std::thread b([&] {
+      for (int i = 0; i < 10; ++i) found[1] += find_id(other_bits.detect(frame.gray), placement.tag_id) != nullptr;
+    });
+    a.join();
+    b.join();
+    EXPECT_EQ(found[0], 10);
+    EXPECT_EQ(found[1], 10);
+  }
+  EXPECT_EQ(live_decode_tables(), before) << "the last detector of a kind frees its table";
+  // Built again on demand, and it decodes.
+  TagDetector again{DetectorConfig{}};
+  EXPECT_EQ(live_decode_tables(), before + 1);
+  EXPECT_NE(find_id(again.detect(frame.gray), placement.tag_id), nullptr);
 }
 
 }  // namespace
