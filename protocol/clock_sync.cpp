@@ -1,5 +1,6 @@
 #include "protocol/clock_sync.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 
 namespace fogbot::protocol {
@@ -19,15 +20,22 @@ bool ClockSync::add(std::int64_t t0_us, std::int64_t t1_us, std::int64_t t2_us, 
     srtt_us_ = (7 * srtt_us_ + rtt) / 8;
   }
   last_rtt_us_ = rtt;
+  estimate();
   return true;
 }
 
-ClockSync::Sample ClockSync::best() const {
-  Sample best{};
-  for (std::size_t i = 0; i < count_; ++i) {
-    if (i == 0 || samples_[i].rtt_us < best.rtt_us) best = samples_[i];
-  }
-  return best;
+void ClockSync::estimate() {
+  std::array<Sample, kSamples> sorted{};
+  std::copy_n(samples_.begin(), count_, sorted.begin());
+  const auto end = sorted.begin() + static_cast<std::ptrdiff_t>(count_);
+  std::sort(sorted.begin(), end, [](const Sample& a, const Sample& b) { return a.rtt_us < b.rtt_us; });
+  min_rtt_us_ = sorted[0].rtt_us;
+  // The faster half (one sample of one, one of two, two of three or four, ...), by offset.
+  const std::size_t faster = (count_ + 1) / 2;
+  std::array<std::int64_t, kSamples> offsets{};
+  for (std::size_t i = 0; i < faster; ++i) offsets[i] = sorted[i].offset_us;
+  std::sort(offsets.begin(), offsets.begin() + static_cast<std::ptrdiff_t>(faster));
+  offset_us_ = faster % 2 == 1 ? offsets[faster / 2] : (offsets[faster / 2 - 1] + offsets[faster / 2]) / 2;
 }
 
 }  // namespace fogbot::protocol
