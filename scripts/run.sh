@@ -22,7 +22,9 @@ cleanup() {
 trap cleanup EXIT
 
 server=127.0.0.1:47100
-"$bin/fogbot-server" --listen "$server" --keys keys --report out/server-report.json >out/server.log 2>&1 &
+# The relay thread at SCHED_FIFO where permitted (README, "Relay"); refused, it says so and runs at normal.
+"$bin/fogbot-server" --listen "$server" --keys keys --net-priority realtime --report out/server-report.json \
+  >out/server.log 2>&1 &
 pids+=($!)
 "$bin/fogbot-edge" --server "$server" --key keys/robot.key --scene static --report out/edge-report.json \
   >out/edge.log 2>&1 &

@@ -518,7 +518,9 @@ void ServerNode::ibvs_tick() {
                      {"grasp", cmd.grasp}, {"lambda", st.lambda_used}, {"delay_s", st.delay_s},
                      {"target_speed_mps", st.target_speed_mps}, {"frames", r->frames},
                      {"frames_evicted", r->assembler.stats().evicted_incomplete},
-                     {"fragments_outdated", r->assembler.stats().outdated}});
+                     {"fragments_outdated", r->assembler.stats().outdated},
+                     {"clock_offset_ms", static_cast<double>(robot->clock.offset_us()) / 1000.0},
+                     {"min_rtt_ms", static_cast<double>(robot->clock.min_rtt_us()) / 1000.0}});
     }
     if (st.phase != r->last_phase) {
       log("robot " + std::to_string(id) + ": pickup phase " + ibvs::to_string(st.phase) + " (" + st.reason + ")");
