@@ -14,8 +14,9 @@ namespace fogbot::server::vision {
 enum class ThreadPriority : std::uint8_t {
   normal,  // unchanged: competes with the network thread as an equal
   low,     // SCHED_BATCH at nice 19: about 1.5 % of a core against a busy equal, never starved
-  idle,    // SCHED_IDLE: runs only on a core that nothing else wants; preempted at once by any
-           // normal thread that wakes (the kernel's wakeup check), so it never delays the relay
+  idle,    // SCHED_IDLE: runs only on a core that nothing else wants; preempted by a normal
+           // thread that wakes there, though on 6.18 (EEVDF) not always at once: the relay then
+           // waits up to a scheduler tick (README, "Relay"; NetPriority::realtime does not)
 };
 
 const char* to_string(ThreadPriority priority);
