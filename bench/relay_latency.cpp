@@ -203,7 +203,10 @@ int main(int argc, char** argv) {
   io_context io;
   std::vector<double> relay_us, raw_us;                   // to the kernel's arrival stamp
   std::vector<double> relay_handled_us, raw_handled_us;   // to the load thread's handling
-  std::vector<std::int64_t> relay_sent_us;                 // the send time of each relay_us sample
+  // relay_us by the second of the load its command was sent in: a transient (robots' first frames,
+  // say) shows there instead of hiding in the whole run's p99.
+  std::vector<std::vector<double>> relay_us_by_second(static_cast<std::size_t>(std::ceil(seconds)));
+  std::int64_t start = 0;  // of the load, set when it begins
   std::vector<std::int64_t> sent_at(1 << 20, 0);  // by op index * 4096 + seq % 4096
   auto slot = [](std::size_t op, std::uint64_t seq) { return (op << 12) | (seq & 4095); };
   bool stamps_refused = false;  // checked when the threads are joined
@@ -223,8 +226,10 @@ int main(int argc, char** argv) {
             if (const auto* d = std::get_if<protocol::Drive>(&pk.message); d && is_robot) {
               const std::int64_t at = sent_at[slot(i, d->origin_seq)];
               if (at > 0 && relay_us.size() < 2'000'000) {
-                relay_us.push_back(static_cast<double>(p->endpoint->receive_time_us() - at));
-                relay_sent_us.push_back(at);
+                const double us = static_cast<double>(p->endpoint->receive_time_us() - at);
+                relay_us.push_back(us);
+                const auto second = static_cast<std::size_t>(std::max<std::int64_t>(0, at - start) / 1'000'000);
+                if (second < relay_us_by_second.size()) relay_us_by_second[second].push_back(us);
                 relay_handled_us.push_back(static_cast<double>(t - at));
               }
             }
@@ -272,7 +277,7 @@ int main(int argc, char** argv) {
 
   // The load: every operator at 50 Hz, spread over the 20 ms period; camera streams at 15 Hz; a raw echo
   // probe every millisecond, interleaved with the relay traffic.
-  const std::int64_t start = transport::now_us();
+  start = transport::now_us();
   const std::int64_t end = start + static_cast<std::int64_t>(seconds * 1e6);
   // Each operator pings at 4 Hz at its own phase, as independent consoles do: 200 pings in one burst
   // would queue every command behind 200 pongs at the relay, an artefact of the bench.
@@ -347,14 +352,8 @@ int main(int argc, char** argv) {
   const stats::Percentiles raw_summary = stats::summarize(raw_us);
   const stats::Percentiles relay_handled = stats::summarize(relay_handled_us);
   const stats::Percentiles raw_handled = stats::summarize(raw_handled_us);
-  // The relay's p99 in each second of the load: a transient (robots' first frames, say) shows here
-  // instead of hiding in the whole run's p99.
   nlohmann::json p99_by_second = nlohmann::json::array();
-  for (int second = 0; second < static_cast<int>(std::ceil(seconds)); ++second) {
-    std::vector<double> in_second;
-    for (std::size_t k = 0; k < relay_us.size(); ++k) {
-      if ((relay_sent_us[k] - start) / 1'000'000 == second) in_second.push_back(relay_us[k]);
-    }
+  for (const auto& in_second : relay_us_by_second) {
     p99_by_second.push_back(in_second.empty() ? 0.0 : stats::summarize(in_second).p99);
   }
   auto added = [](const stats::Percentiles& relayed, const stats::Percentiles& echoed) {

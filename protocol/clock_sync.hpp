@@ -5,8 +5,9 @@
 // prefers low-delay samples); but the single fastest sample, which an estimate from the minimum round
 // trip alone takes, still carries the difference of the two directions' jitter, and its offset jumps
 // whenever another sample becomes the fastest. With 150 +- 60 ms each way (netsim lte-bad) that
-// estimate was off by 65 ms at p90 and jumped by up to 137 ms; the median of the faster half of 64
-// samples is off by 15 ms at p90 (ClockSync.JitterUnderLteBadMovesTheOffsetLittle). Pure: callers
+// estimate was off by 63 ms at p90 and jumped by up to 186 ms; the median of the faster half of 64
+// samples is off by 17 ms at p90 and moves by at most 18 ms at a time
+// (ClockSync.JitterUnderLteBadMovesTheOffsetLittle prints both). Pure: callers
 // pass every time in.
 #include <array>
 #include <cstddef>

@@ -85,6 +85,11 @@ std::optional<StampedDatagram> receive_stamped(udp::socket& socket, std::span<st
 bool Endpoint::use_kernel_receive_time() {
   if (!enable_kernel_receive_time(socket_)) return false;
   kernel_time_ = true;
+  // The receive armed in the constructor would take the next datagram without its stamp: cancel it
+  // (its handler sees operation_aborted and stops; no datagram is lost) and arm the stamped one.
+  boost::system::error_code ignored;
+  socket_.cancel(ignored);
+  do_receive();
   return true;
 }
 
@@ -115,10 +120,7 @@ void Endpoint::do_receive() {
   }
   socket_.async_receive_from(asio::buffer(rx_buffer_), from_, [this](boost::system::error_code ec, std::size_t n) {
     if (ec == asio::error::operation_aborted) return;
-    if (!ec) {
-      receive_time_us_ = now_us();
-      dispatch(n);
-    }
+    if (!ec) dispatch(n);
     // Errors such as ICMP port unreachable on a connected peer are not fatal for a UDP server.
     do_receive();
   });

@@ -82,8 +82,8 @@ class Endpoint {
   /// handler, receive_time_us() is when the datagram reached the socket, which excludes the time it
   /// waited for this thread. Used by the benchmarks that measure forwarding latency.
   bool use_kernel_receive_time();
-  /// During a handler: the kernel's arrival time of the packet being handled, or without kernel stamps
-  /// the time its handling began.
+  /// During a handler: the kernel's arrival time of the packet being handled (now_us() clock); 0
+  /// unless use_kernel_receive_time(), so that the other programs read no clock per datagram.
   [[nodiscard]] std::int64_t receive_time_us() const { return receive_time_us_; }
 
  private:

@@ -79,13 +79,20 @@ std::shared_ptr<apriltag_family> shared_family(const FamilyEntry& entry, int max
     apriltag_detector_destroy(scratch);
     destroy(f);
   });
-  apriltag_detector_t* builder = apriltag_detector_create();
-  if (builder == nullptr) throw std::runtime_error("TagDetector: apriltag_detector_create failed");
-  apriltag_detector_add_family_bits(builder, family, max_hamming);  // builds the table
-  zarray_clear(builder->tag_families);
-  apriltag_detector_destroy(builder);
+  const std::unique_ptr<apriltag_detector, detail::DetectorDeleter> builder(apriltag_detector_create());
+  if (!builder) throw std::runtime_error("TagDetector: apriltag_detector_create failed");
+  apriltag_detector_add_family_bits(builder.get(), family, max_hamming);  // builds the table
   slot = owned;
   return owned;
+}
+
+// The validated config's family, with its decode table.
+std::shared_ptr<apriltag_family> family_for(const DetectorConfig& config) {
+  config.validate();
+  for (const auto& entry : kFamilies) {
+    if (config.family == entry.name) return shared_family(entry, config.max_hamming);
+  }
+  throw std::invalid_argument("TagDetector: cannot create family " + config.family);
 }
 
 }  // namespace
@@ -98,21 +105,7 @@ std::size_t live_decode_tables() {
   return n;
 }
 
-namespace {
-const FamilyEntry* find_family(const std::string& name) {
-  for (const auto& entry : kFamilies) {
-    if (name == entry.name) return &entry;
-  }
-  return nullptr;
-}
-}  // namespace
-
-std::shared_ptr<const void> hold_decode_table(const DetectorConfig& config) {
-  config.validate();
-  const FamilyEntry* entry = find_family(config.family);
-  if (entry == nullptr) throw std::invalid_argument("TagDetector: cannot create family " + config.family);
-  return shared_family(*entry, config.max_hamming);
-}
+std::shared_ptr<const void> hold_decode_table(const DetectorConfig& config) { return family_for(config); }
 
 void detail::DetectorDeleter::operator()(apriltag_detector* detector) const {
   if (detector == nullptr) return;
@@ -122,12 +115,7 @@ void detail::DetectorDeleter::operator()(apriltag_detector* detector) const {
   apriltag_detector_destroy(detector);
 }
 
-TagDetector::TagDetector(const DetectorConfig& config) : config_(config) {
-  config_.validate();
-  const FamilyEntry* entry = find_family(config_.family);
-  if (entry == nullptr) throw std::invalid_argument("TagDetector: cannot create family " + config_.family);
-  family_ = shared_family(*entry, config_.max_hamming);
-
+TagDetector::TagDetector(const DetectorConfig& config) : config_(config), family_(family_for(config_)) {
   // The caller owns the detector: freed by detector_'s deleter (apriltag_detector_destroy).
   detector_.reset(apriltag_detector_create());
   if (!detector_) throw std::runtime_error("TagDetector: apriltag_detector_create failed");

@@ -113,11 +113,12 @@ TEST(Endpoint, KernelReceiveTimeIsTheArrivalNotTheHandling) {
     Endpoint robot(io, bind, robot_keys, 100, [&](const protocol::Packet& p, const udp::endpoint&) {
       replies += std::holds_alternative<protocol::Ping>(p.message) ? 1 : 0;
     });
-    // The endpoint's first receive was armed before kernel stamps were asked for; one datagram
-    // handled in the old way re-arms it in the new.
+    // One datagram first: the receive armed in the constructor was replaced by a stamped one, and
+    // the endpoint goes on receiving after it.
     robot.send(server.local_endpoint(), key, protocol::Ping{0});
     run_until(io, [&] { return got.size() == 1; });
     ASSERT_EQ(got.size(), 1u);
+    EXPECT_GT(got[0].stamp_us, 0) << "the first datagram already has its kernel stamp";
     got.clear();
     const std::int64_t before_send = now_us();
     for (int i = 0; i < 3; ++i) {
