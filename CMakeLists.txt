@@ -18,6 +18,13 @@ option(FOGBOT_TESTS "Build the tests" ON)
 # -DFOGBOT_AREAS="protocol;edge_agent/core". Test areas use the same names.
 set(FOGBOT_AREAS "all" CACHE STRING "Areas to build: all, or a list of area folders")
 
+# ccache, where installed, makes a rebuild in a fresh build folder (or a second checkout) fast.
+find_program(FOGBOT_CCACHE ccache)
+if(FOGBOT_CCACHE)
+  set(CMAKE_C_COMPILER_LAUNCHER ${FOGBOT_CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${FOGBOT_CCACHE})
+endif()
+
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(warnings)
 include(sanitizers)

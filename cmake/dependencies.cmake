@@ -48,5 +48,11 @@ add_library(fogbot_root_include INTERFACE)
 add_library(fogbot::root_include ALIAS fogbot_root_include)
 target_include_directories(fogbot_root_include INTERFACE ${PROJECT_SOURCE_DIR})
 
+# CLI11 (libcli11-dev) is header-only; fogbot::cli (common/) is the one target that includes it.
+find_path(FOGBOT_CLI11_INCLUDE CLI/CLI.hpp REQUIRED)
+add_library(fogbot_cli11 INTERFACE)
+add_library(fogbot::cli11 ALIAS fogbot_cli11)
+target_include_directories(fogbot_cli11 SYSTEM INTERFACE ${FOGBOT_CLI11_INCLUDE})
+
 find_package(nlohmann_json 3.10 REQUIRED)
 add_library(fogbot::json ALIAS nlohmann_json::nlohmann_json)

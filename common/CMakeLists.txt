@@ -13,3 +13,13 @@ target_link_libraries(fogbot_stats_json PUBLIC fogbot_stats fogbot::json PRIVATE
 add_library(fogbot_json_lines json_lines.cpp)
 add_library(fogbot::json_lines ALIAS fogbot_json_lines)
 target_link_libraries(fogbot_json_lines PUBLIC fogbot::root_include fogbot::json PRIVATE fogbot::warnings)
+
+# fogbot::cli: every program's command line (CLI11, header-only in Debian's libcli11-dev).
+add_library(fogbot_cli cli.cpp)
+add_library(fogbot::cli ALIAS fogbot_cli)
+target_link_libraries(fogbot_cli PUBLIC fogbot::root_include fogbot::cli11 PRIVATE fogbot::warnings)
+
+# fogbot::tick_schedule: the fixed-rate schedule every loop runs on (pure; transport::FixedTick runs it).
+add_library(fogbot_tick_schedule tick_schedule.cpp)
+add_library(fogbot::tick_schedule ALIAS fogbot_tick_schedule)
+target_link_libraries(fogbot_tick_schedule PUBLIC fogbot::root_include PRIVATE fogbot::warnings)

@@ -16,7 +16,7 @@ std::uint64_t wall_ns() {
 }
 
 nlohmann::json telemetry_json(const protocol::Telemetry& t) {
-  return {{"robot_time_us", t.robot_time_us}, {"liveness", liveness_name(t.liveness_state)},
+  return {{"robot_time_us", t.robot_time_us}, {"liveness", protocol::to_string(t.liveness_state)},
           {"estopped", t.estopped},           {"fell", t.fell},
           {"pickup_active", t.pickup_active}, {"box_grasped", t.box_grasped},
           {"linear_mps", t.linear_mps},       {"yaw_rate_radps", t.yaw_rate_radps},
@@ -167,7 +167,7 @@ void ConsoleApp::on_packet(const protocol::Packet& packet) {
           if (view_.pickup.active) sender_.acknowledge(CommandKind::pickup_start);  // it runs
           if (recorder_) {
             recorder_->record(RecordChannel::pickup, wall_ns(),
-                              {{"phase", pickup_phase_name(m.phase)}, {"tag_id", m.tag_id},
+                              {{"phase", protocol::to_string(m.phase)}, {"tag_id", m.tag_id},
                                {"size_px", m.size_px}, {"target_size_px", m.target_size_px},
                                {"error_x_px", m.error_x_px}, {"error_y_px", m.error_y_px},
                                {"elapsed_s", m.elapsed_s}, {"reason", m.reason}});

@@ -56,18 +56,6 @@ protocol::Message CommandEncoder::encode(const Command& command, std::int64_t no
   return protocol::Stop{};
 }
 
-const char* liveness_name(std::uint8_t state) {
-  static const char* const kNames[] = {"stopped", "active",   "holding",
-                                       "ramping_down", "estopped", "link_lost"};
-  return state < 6 ? kNames[state] : "unknown";
-}
-
-const char* pickup_phase_name(std::uint8_t phase) {
-  static const char* const kNames[] = {"idle", "approach", "align_height", "grasp",
-                                       "done", "failed",   "lost",         "back_off"};
-  return phase < 8 ? kNames[phase] : "unknown";
-}
-
 const char* event_name(protocol::EventCode code) {
   switch (code) {
     case protocol::EventCode::info: return "info";
@@ -89,7 +77,7 @@ const char* event_name(protocol::EventCode code) {
 
 void apply_telemetry(const protocol::Telemetry& t, RobotStatus& status, LinkView& link) {
   status.telemetry_seen = true;
-  status.liveness = liveness_name(t.liveness_state);
+  status.liveness = protocol::to_string(t.liveness_state);
   status.estopped = t.estopped;
   status.fell = t.fell;
   status.box_grasped = t.box_grasped;
@@ -107,7 +95,7 @@ void apply_telemetry(const protocol::Telemetry& t, RobotStatus& status, LinkView
 }
 
 void apply_pickup_status(const protocol::PickupStatus& p, RobotStatus& status, PickupView& view) {
-  view.phase = pickup_phase_name(p.phase);
+  view.phase = protocol::to_string(p.phase);
   view.tag_id = p.tag_id;
   view.size_px = p.size_px;
   view.target_size_px = p.target_size_px;
@@ -117,19 +105,23 @@ void apply_pickup_status(const protocol::PickupStatus& p, RobotStatus& status, P
   view.reason = p.reason;
   status.pickup_phase = view.phase;
   switch (p.phase) {
-    case 0:  // idle: an earlier run's result stays; a cancel is known from its event, since an
-             // idle status may still be in flight just after a start
+    case protocol::PickupPhase::idle:  // an earlier run's result stays; a cancel is known from its
+                                       // event, since an idle status may still be in flight just after a start
       view.active = false;
       break;
-    case 4:
+    case protocol::PickupPhase::done:
       view.active = false;
       status.pickup = PickupOutcome::succeeded;
       break;
-    case 5:
+    case protocol::PickupPhase::failed:
       view.active = false;
       status.pickup = PickupOutcome::failed;
       break;
-    default:
+    case protocol::PickupPhase::approach:
+    case protocol::PickupPhase::align_height:
+    case protocol::PickupPhase::grasp:
+    case protocol::PickupPhase::lost:
+    case protocol::PickupPhase::back_off:
       view.active = true;
       status.pickup = PickupOutcome::running;
       break;

@@ -29,10 +29,6 @@ class CommandEncoder {
   std::uint64_t stop_seq_ = 0;
 };
 
-/// The edge's LivenessState names (edge_agent/core/types.hpp), "unknown" beyond them.
-const char* liveness_name(std::uint8_t state);
-/// The cloud controller's pickup phase names (server/ibvs/pickup_controller.hpp).
-const char* pickup_phase_name(std::uint8_t phase);
 const char* event_name(protocol::EventCode code);
 
 void apply_telemetry(const protocol::Telemetry& telemetry, RobotStatus& status, LinkView& link);

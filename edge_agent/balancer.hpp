@@ -11,11 +11,35 @@
 #include <nlohmann/json.hpp>
 
 #include "edge_agent/core/types.hpp"
+#include "protocol/messages.hpp"
 
 namespace fogbot::edge {
 
 /// Arm requests, numbered as protocol::ArmActionKind (0: none).
 enum class ArmRequest : std::uint8_t { none = 0, grasp = 1, release = 2, clap = 3, disco = 4 };
+
+/// The request of an arm message (an edge::ArmRequest never has a value the wire cannot carry).
+constexpr ArmRequest arm_request_of(protocol::ArmActionKind action) {
+  switch (action) {
+    case protocol::ArmActionKind::grasp: return ArmRequest::grasp;
+    case protocol::ArmActionKind::release: return ArmRequest::release;
+    case protocol::ArmActionKind::clap: return ArmRequest::clap;
+    case protocol::ArmActionKind::disco: return ArmRequest::disco;
+  }
+  return ArmRequest::none;
+}
+
+/// The request as the balancer link carries it (none: no action).
+constexpr std::optional<protocol::ArmActionKind> to_wire(ArmRequest request) {
+  switch (request) {
+    case ArmRequest::none: return std::nullopt;
+    case ArmRequest::grasp: return protocol::ArmActionKind::grasp;
+    case ArmRequest::release: return protocol::ArmActionKind::release;
+    case ArmRequest::clap: return protocol::ArmActionKind::clap;
+    case ArmRequest::disco: return protocol::ArmActionKind::disco;
+  }
+  return std::nullopt;
+}
 
 struct BalancerSetpoint {
   Setpoint setpoint;
@@ -29,7 +53,7 @@ struct RobotReport {
   double linear_mps = 0, yaw_rate_radps = 0, height_m = 0, lean_rad = 0, pitch_rad = 0;
   double odom_x_m = 0, odom_y_m = 0, odom_heading_rad = 0;
   bool fell = false;
-  std::uint8_t arm_phase = 0;
+  protocol::ArmPhase arm_phase = protocol::ArmPhase::idle;
   bool box_grasped = false;
 };
 

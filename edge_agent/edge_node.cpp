@@ -33,6 +33,26 @@ std::optional<EventCode> code_of(EdgeEvent e) {
   }
 }
 
+protocol::LivenessState to_wire(LivenessState state) {
+  switch (state) {
+    case LivenessState::stopped: return protocol::LivenessState::stopped;
+    case LivenessState::active: return protocol::LivenessState::active;
+    case LivenessState::holding: return protocol::LivenessState::holding;
+    case LivenessState::ramping_down: return protocol::LivenessState::ramping_down;
+    case LivenessState::estopped: return protocol::LivenessState::estopped;
+    case LivenessState::link_lost: return protocol::LivenessState::link_lost;
+  }
+  return protocol::LivenessState::stopped;
+}
+
+protocol::CommandSource to_wire(Source source) {
+  switch (source) {
+    case Source::teleop: return protocol::CommandSource::teleop;
+    case Source::pickup: return protocol::CommandSource::pickup;
+  }
+  return protocol::CommandSource::teleop;
+}
+
 nlohmann::json summary(const std::vector<double>& v) {
   using stats::Stat;
   return stats::to_json(stats::summarize(v), {Stat::median, Stat::p95, Stat::p99, Stat::max});
@@ -119,7 +139,7 @@ void EdgeNode::on_packet(const protocol::Packet& packet, const transport::udp::e
           // Copies of one request share origin_seq; only a new one starts an action, never while e-stopped.
           if (m.origin_seq != last_arm_origin_seq_ && !unit_.estop_latched()) {
             last_arm_origin_seq_ = m.origin_seq;
-            arm_request_ = static_cast<ArmRequest>(m.action);
+            arm_request_ = arm_request_of(m.action);
             ++arm_seq_;
             ++counters_.arm_requests;
             log(std::string("arm action ") + std::to_string(static_cast<int>(m.action)));
@@ -260,7 +280,7 @@ void EdgeNode::write_trace(const TickOutput& out, std::int64_t t, nlohmann::json
                            {"height_m", out.setpoint.height_m},
                            {"pickup_active", pickup_active_},
                            {"frames_sent", counters_.frames_sent}};
-  if (auto r = balancer_.report()) record["arm_phase"] = r->arm_phase;
+  if (auto r = balancer_.report()) record["arm_phase"] = protocol::to_string(r->arm_phase);
   if (!truth.empty()) record["truth"] = std::move(truth);
   config_.trace(record);
 }
@@ -268,8 +288,8 @@ void EdgeNode::write_trace(const TickOutput& out, std::int64_t t, nlohmann::json
 void EdgeNode::send_telemetry(const TickOutput& out, std::int64_t t) {
   protocol::Telemetry m;
   m.robot_time_us = t;
-  m.liveness_state = static_cast<std::uint8_t>(out.state);
-  m.active_source = out.active_source ? static_cast<std::uint8_t>(*out.active_source) : 0xFF;
+  m.liveness_state = to_wire(out.state);
+  if (out.active_source) m.active_source = to_wire(*out.active_source);
   m.estopped = unit_.estop_latched();
   m.pickup_active = pickup_active_;
   if (auto r = balancer_.report()) {
@@ -302,11 +322,9 @@ void EdgeNode::send_telemetry(const TickOutput& out, std::int64_t t) {
 void EdgeNode::send_frame(const CameraImage& image) {
   const protocol::FrameInfo info{++frame_id_, image.capture_us, static_cast<std::uint16_t>(image.width_px),
                                  static_cast<std::uint16_t>(image.height_px)};
-  const std::size_t n = protocol::fragment_count(image.jpeg.size());
-  if (n == 0 || n > 256) return;  // a frame the server would refuse anyway
-  for (std::size_t i = 0; i < n; ++i) {
-    send(protocol::make_fragment(info, image.jpeg, static_cast<std::uint16_t>(i)));
-  }
+  const std::size_t n =
+      protocol::for_each_fragment(info, image.jpeg, [this](const protocol::FrameFragment& f) { send(f); });
+  if (n == 0) return;
   ++counters_.frames_sent;
   counters_.fragments_sent += n;
 }

@@ -1,6 +1,8 @@
 #include "edge_agent/sim_balancer.hpp"
 
 #include <cmath>
+
+#include "sim/lowlevel/arm_wire.hpp"
 #include <stdexcept>
 
 
@@ -61,7 +63,7 @@ std::optional<RobotReport> SimBalancer::report() const {
   r.odom_y_m = s.odom_y_m;
   r.odom_heading_rad = s.odom_heading_rad;
   r.fell = s.fallen;
-  r.arm_phase = static_cast<std::uint8_t>(s.arm);
+  r.arm_phase = sim::to_wire(s.arm);
   r.box_grasped = s.box_grasped;
   return r;
 }

@@ -44,7 +44,7 @@ UdpBalancer::UdpBalancer(transport::asio::io_context& io, const UdpBalancerConfi
 void UdpBalancer::command(const BalancerSetpoint& setpoint, std::int64_t now_us) {
   last_now_us_ = now_us;
   protocol::BalancerCommand m{setpoint.setpoint.linear_mps, setpoint.setpoint.yaw_rate_radps, setpoint.setpoint.height_m,
-                              static_cast<std::uint8_t>(setpoint.arm), setpoint.arm_seq};
+                              to_wire(setpoint.arm), setpoint.arm_seq};
   endpoint_->send(config_.peer, config_.key.key, m);
 }
 

@@ -1,11 +1,11 @@
 # fogbot::protocol: messages, codec, authentication, replay window, clock sync, frame assembly. Pure.
 add_library(fogbot_protocol
-  codec.cpp flags.cpp keys.cpp receiver.cpp replay_window.cpp clock_sync.cpp frame_assembly.cpp)
+  codec.cpp flags.cpp keys.cpp receiver.cpp replay_window.cpp clock_sync.cpp frame_assembly.cpp session_keeper.cpp)
 add_library(fogbot::protocol ALIAS fogbot_protocol)
 target_link_libraries(fogbot_protocol PUBLIC fogbot::root_include PRIVATE fogbot::sodium fogbot::warnings)
 
 add_executable(fogbot-keygen keygen/main.cpp)
-target_link_libraries(fogbot-keygen PRIVATE fogbot::protocol fogbot::warnings)
+target_link_libraries(fogbot-keygen PRIVATE fogbot::protocol fogbot::cli fogbot::warnings)
 
 if(FOGBOT_FUZZ)
   # Instrument the library too, so the fuzzer sees coverage inside the decoder.

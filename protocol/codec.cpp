@@ -18,6 +18,8 @@ static_assert(std::variant_size_v<Message> == static_cast<std::size_t>(MessageTy
 // libsodium must be initialised before use; sodium_init() is idempotent and thread-safe.
 [[maybe_unused]] const bool sodium_ready = sodium_init() >= 0;
 
+constexpr std::uint8_t kNoSource = 0xFF;  // Telemetry::active_source when no source drives
+
 // ---- payload encoding -------------------------------------------------------------------------
 
 void put_text(WireWriter& w, const std::string& text, std::size_t max) {
@@ -83,7 +85,7 @@ struct PayloadWriter {
   void operator()(const Telemetry& m) {
     w.put(m.robot_time_us);
     w.put(m.liveness_state);
-    w.put(m.active_source);
+    w.put(m.active_source ? static_cast<std::uint8_t>(*m.active_source) : kNoSource);
     std::uint8_t flags = static_cast<std::uint8_t>((m.estopped ? 1 : 0) | (m.fell ? 2 : 0) |
                                                    (m.pickup_active ? 4 : 0) | (m.box_grasped ? 8 : 0));
     w.put(flags);
@@ -149,7 +151,7 @@ struct PayloadWriter {
     w.put(m.linear_mps);
     w.put(m.yaw_rate_radps);
     w.put(m.height_m);
-    w.put(m.arm_action);
+    w.put(m.arm_action ? static_cast<std::uint8_t>(*m.arm_action) : std::uint8_t{0});
     w.put(m.arm_seq);
   }
   void operator()(const BalancerState& m) {
@@ -189,6 +191,11 @@ struct FieldReader {
     auto v = r.get<std::underlying_type_t<E>>();
     if (v < lo || v > hi) bad_value = true;
     return static_cast<E>(v);
+  }
+  /// An enumeration numbered from 0 up to `last`.
+  template <typename E>
+  E last_is(E last) {
+    return enumeration<E>(0, static_cast<std::underlying_type_t<E>>(last));
   }
   std::string text(std::size_t max) {
     auto n = r.get<std::uint8_t>();
@@ -268,7 +275,7 @@ Reject decode_payload(MessageType type, WireReader& r, Message& out) {
     }
     case MessageType::arm: {
       Arm m;
-      m.action = f.enumeration<ArmActionKind>(1, 4);
+      m.action = f.enumeration<ArmActionKind>(1, static_cast<std::uint8_t>(kLastArmActionKind));
       m.origin_seq = f.get<std::uint64_t>();
       out = m;
       break;
@@ -284,15 +291,18 @@ Reject decode_payload(MessageType type, WireReader& r, Message& out) {
     case MessageType::telemetry: {
       Telemetry m;
       m.robot_time_us = f.get<std::int64_t>();
-      m.liveness_state = f.get<std::uint8_t>();
-      m.active_source = f.get<std::uint8_t>();
+      m.liveness_state = f.last_is<LivenessState>(kLastLivenessState);
+      if (const auto source = f.get<std::uint8_t>(); source != kNoSource) {
+        if (source > static_cast<std::uint8_t>(CommandSource::pickup)) f.bad_value = true;
+        m.active_source = static_cast<CommandSource>(source);
+      }
       auto flags = f.get<std::uint8_t>();
       if (flags > 15) f.bad_value = true;
       m.estopped = flags & 1;
       m.fell = flags & 2;
       m.pickup_active = flags & 4;
       m.box_grasped = flags & 8;
-      m.arm_phase = f.get<std::uint8_t>();
+      m.arm_phase = f.last_is<ArmPhase>(kLastArmPhase);
       for (float* p : {&m.linear_mps, &m.yaw_rate_radps, &m.height_m, &m.lean_rad, &m.pitch_rad, &m.odom_x_m,
                        &m.odom_y_m, &m.odom_heading_rad, &m.setpoint_linear_mps, &m.setpoint_yaw_rate_radps}) {
         *p = f.finite();
@@ -357,7 +367,7 @@ Reject decode_payload(MessageType type, WireReader& r, Message& out) {
     }
     case MessageType::pickup_status: {
       PickupStatus m;
-      m.phase = f.get<std::uint8_t>();
+      m.phase = f.last_is<PickupPhase>(kLastPickupPhase);
       m.retries = f.get<std::uint8_t>();
       m.tag_id = f.get<std::int32_t>();
       for (float* p : {&m.size_px, &m.target_size_px, &m.error_x_px, &m.error_y_px, &m.lambda_per_s,
@@ -370,7 +380,7 @@ Reject decode_payload(MessageType type, WireReader& r, Message& out) {
     }
     case MessageType::event: {
       Event m;
-      m.code = f.enumeration<EventCode>(0, 12);
+      m.code = f.last_is<EventCode>(kLastEventCode);
       m.text = f.text(kMaxTextBytes);
       out = std::move(m);
       break;
@@ -380,8 +390,10 @@ Reject decode_payload(MessageType type, WireReader& r, Message& out) {
       m.linear_mps = f.finite();
       m.yaw_rate_radps = f.finite();
       m.height_m = f.finite();
-      m.arm_action = f.get<std::uint8_t>();
-      if (m.arm_action > 4) f.bad_value = true;
+      if (const auto action = f.get<std::uint8_t>(); action != 0) {
+        if (action > static_cast<std::uint8_t>(kLastArmActionKind)) f.bad_value = true;
+        m.arm_action = static_cast<ArmActionKind>(action);
+      }
       m.arm_seq = f.get<std::uint32_t>();
       out = m;
       break;
@@ -397,7 +409,7 @@ Reject decode_payload(MessageType type, WireReader& r, Message& out) {
       if (flags > 3) f.bad_value = true;
       m.fell = flags & 1;
       m.box_grasped = flags & 2;
-      m.arm_phase = f.get<std::uint8_t>();
+      m.arm_phase = f.last_is<ArmPhase>(kLastArmPhase);
       out = m;
       break;
     }
@@ -443,6 +455,56 @@ const char* to_string(MessageType type) {
                                           "balancer_command", "balancer_state"};
   auto i = static_cast<std::size_t>(type);
   return i < std::size(names) ? names[i] : "?";
+}
+
+const char* to_string(LivenessState state) {
+  switch (state) {
+    case LivenessState::stopped: return "stopped";
+    case LivenessState::active: return "active";
+    case LivenessState::holding: return "holding";
+    case LivenessState::ramping_down: return "ramping_down";
+    case LivenessState::estopped: return "estopped";
+    case LivenessState::link_lost: return "link_lost";
+  }
+  return "unknown";
+}
+
+const char* to_string(ArmPhase phase) {
+  switch (phase) {
+    case ArmPhase::idle: return "idle";
+    case ArmPhase::moving: return "moving";
+    case ArmPhase::closing: return "closing";
+    case ArmPhase::lifting: return "lifting";
+    case ArmPhase::holding: return "holding";
+    case ArmPhase::releasing: return "releasing";
+    case ArmPhase::failed: return "failed";
+    case ArmPhase::preset: return "preset";
+  }
+  return "unknown";
+}
+
+const char* to_string(PickupPhase phase) {
+  switch (phase) {
+    case PickupPhase::idle: return "idle";
+    case PickupPhase::approach: return "approach";
+    case PickupPhase::align_height: return "align_height";
+    case PickupPhase::grasp: return "grasp";
+    case PickupPhase::done: return "done";
+    case PickupPhase::failed: return "failed";
+    case PickupPhase::lost: return "lost";
+    case PickupPhase::back_off: return "back_off";
+  }
+  return "unknown";
+}
+
+const char* to_string(ArmActionKind action) {
+  switch (action) {
+    case ArmActionKind::grasp: return "grasp";
+    case ArmActionKind::release: return "release";
+    case ArmActionKind::clap: return "clap";
+    case ArmActionKind::disco: return "disco";
+  }
+  return "unknown";
 }
 
 MessageType type_of(const Message& message) {

@@ -13,6 +13,9 @@ namespace fogbot::protocol {
 /// The largest fragment payload that fits one datagram with its fragment fields.
 inline constexpr std::size_t kMaxFragmentDataBytes = kMaxPayloadBytes - 29;  // 29 bytes of fragment fields
 
+/// The most fragments one frame may have: senders do not send a larger frame, receivers refuse one.
+inline constexpr std::uint16_t kMaxFragmentsPerFrame = 256;
+
 struct FrameInfo {
   std::uint32_t frame_id = 0;
   std::int64_t capture_time_us = 0;
@@ -26,6 +29,18 @@ std::size_t fragment_count(std::size_t bytes, std::size_t max_data = kMaxFragmen
 FrameFragment make_fragment(const FrameInfo& info, std::span<const std::uint8_t> jpeg, std::uint16_t index,
                             std::size_t max_data = kMaxFragmentDataBytes);
 
+/// Hands every fragment of `jpeg` to `send` in index order (each one's data views `jpeg`), the one
+/// way every program sends a frame. Returns how many it handed over: 0 for an empty frame or one of
+/// more than kMaxFragmentsPerFrame fragments, which is not sent at all.
+template <typename Send>
+std::size_t for_each_fragment(const FrameInfo& info, std::span<const std::uint8_t> jpeg, Send&& send,
+                              std::size_t max_data = kMaxFragmentDataBytes) {
+  const std::size_t n = fragment_count(jpeg.size(), max_data);
+  if (n == 0 || n > kMaxFragmentsPerFrame) return 0;
+  for (std::size_t i = 0; i < n; ++i) send(make_fragment(info, jpeg, static_cast<std::uint16_t>(i), max_data));
+  return n;
+}
+
 struct AssemblerConfig {
   // Frames in flight at once. A frame's fragments leave together but arrive spread by the path's
   // jitter: under lte-bad (60 ms normal jitter per datagram) over +-3 sigma, i.e. six 15 Hz frames
@@ -33,7 +48,7 @@ struct AssemblerConfig {
   // whole against 61.7 % with 8 (fogbot-bench-frames; the rest is loss). Memory: slots * frame size.
   std::size_t slots = 8;
   std::size_t max_frame_bytes = 256 * 1024;  // bigger frames are rejected
-  std::uint16_t max_fragments = 256;
+  std::uint16_t max_fragments = kMaxFragmentsPerFrame;
   std::int64_t max_age_us = 1'000'000;       // an incomplete frame older than this is dropped
 };
 

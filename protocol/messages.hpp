@@ -3,6 +3,7 @@
 // vectors in tests/protocol/golden_test.cpp pin it so that a format change is deliberate.
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <variant>
@@ -97,6 +98,8 @@ struct EStopRelease {
 };
 
 enum class ArmActionKind : std::uint8_t { grasp = 1, release = 2, clap = 3, disco = 4 };
+inline constexpr ArmActionKind kLastArmActionKind = ArmActionKind::disco;
+const char* to_string(ArmActionKind action);
 struct Arm {
   ArmActionKind action = ArmActionKind::grasp;
   std::uint64_t origin_seq = 0;
@@ -110,6 +113,36 @@ struct Mode {
   std::uint64_t origin_seq = 0;
   bool operator==(const Mode&) const = default;
 };
+
+/// What the edge's command unit is doing (edge::LivenessState maps onto it, exhaustively).
+enum class LivenessState : std::uint8_t { stopped = 0, active = 1, holding = 2, ramping_down = 3, estopped = 4, link_lost = 5 };
+inline constexpr LivenessState kLastLivenessState = LivenessState::link_lost;
+const char* to_string(LivenessState state);
+
+/// Where the robot's arms are in an action, as the low-level controller reports it.
+enum class ArmPhase : std::uint8_t {
+  idle = 0,       // at the idle pose
+  moving = 1,     // grasp: reaching forward with open hands
+  closing = 2,    // grasp: closing the hands on the box
+  lifting = 3,    // grasp: lifting with the hands closed
+  holding = 4,    // the box is held
+  releasing = 5,  // lowering, opening, returning to idle
+  failed = 6,     // the last grasp closed on nothing or lost the box; returning to idle
+  preset = 7,     // clap or disco in progress
+};
+inline constexpr ArmPhase kLastArmPhase = ArmPhase::preset;
+const char* to_string(ArmPhase phase);
+/// The hands are on the box: closing, lifting or holding.
+constexpr bool hands_on_box(ArmPhase phase) {
+  return phase == ArmPhase::closing || phase == ArmPhase::lifting || phase == ArmPhase::holding;
+}
+
+/// The cloud pickup controller's phase (server::ibvs::Phase maps onto it, exhaustively).
+enum class PickupPhase : std::uint8_t {
+  idle = 0, approach = 1, align_height = 2, grasp = 3, done = 4, failed = 5, lost = 6, back_off = 7,
+};
+inline constexpr PickupPhase kLastPickupPhase = PickupPhase::back_off;
+const char* to_string(PickupPhase phase);
 
 /// Counters of one command source at the edge.
 struct SourceLink {
@@ -125,12 +158,12 @@ struct SourceLink {
 /// The robot's state, its liveness state and its link statistics; edge -> server -> operator, 20 Hz.
 struct Telemetry {
   std::int64_t robot_time_us = 0;
-  std::uint8_t liveness_state = 0;  // fogbot::edge::LivenessState
-  std::uint8_t active_source = 0xFF;  // CommandSource, 0xFF: none
+  LivenessState liveness_state = LivenessState::stopped;
+  std::optional<CommandSource> active_source;  // on the wire 0xFF: none
   bool estopped = false;
   bool fell = false;
   bool pickup_active = false;
-  std::uint8_t arm_phase = 0;
+  ArmPhase arm_phase = ArmPhase::idle;
   bool box_grasped = false;
   float linear_mps = 0;
   float yaw_rate_radps = 0;
@@ -203,7 +236,7 @@ struct Pong {
 
 /// The cloud controller's pickup state; server -> operator.
 struct PickupStatus {
-  std::uint8_t phase = 0;  // fogbot::server::ibvs::Phase
+  PickupPhase phase = PickupPhase::idle;
   std::uint8_t retries = 0;
   std::int32_t tag_id = -1;
   float size_px = 0;
@@ -232,6 +265,7 @@ enum class EventCode : std::uint16_t {
   robot_fell = 11,
   session_expired = 12,
 };
+inline constexpr EventCode kLastEventCode = EventCode::session_expired;
 struct Event {
   EventCode code = EventCode::info;
   std::string text;  // at most kMaxTextBytes
@@ -243,7 +277,7 @@ struct BalancerCommand {
   float linear_mps = 0;
   float yaw_rate_radps = 0;
   float height_m = 0;
-  std::uint8_t arm_action = 0;  // 0 none, else ArmActionKind
+  std::optional<ArmActionKind> arm_action;  // on the wire 0: none
   std::uint32_t arm_seq = 0;    // increments with each new arm request, so repeats are idempotent
   bool operator==(const BalancerCommand&) const = default;
 };
@@ -260,7 +294,7 @@ struct BalancerState {
   float odom_y_m = 0;
   float odom_heading_rad = 0;
   bool fell = false;
-  std::uint8_t arm_phase = 0;
+  ArmPhase arm_phase = ArmPhase::idle;
   bool box_grasped = false;
   bool operator==(const BalancerState&) const = default;
 };

@@ -14,9 +14,11 @@ packages=(
   libode-dev             # rigid-body simulation
   libsodium-dev          # HMAC-SHA-512/256 datagram authentication
   nlohmann-json3-dev     # JSON reports and recordings: a well-kept header-only library
+  libcli11-dev           # every program's command line (header-only)
   libgtest-dev libgmock-dev
   clang libclang-rt-14-dev  # libFuzzer for the decoder fuzz target
   tmux                   # the console's terminal test
+  ccache                 # fast rebuilds in a fresh build folder
 )
 
 missing=()

@@ -28,11 +28,19 @@ nlohmann::json summary(const std::vector<double>& v) {
   return stats::to_json(stats::summarize(v), {Stat::median, Stat::p90, Stat::p99, Stat::max});
 }
 
-// The simulated arms' phases (sim::ArmPhase), as telemetry reports them.
-constexpr std::uint8_t kArmIdle = 0;
-constexpr std::uint8_t kArmClosing = 2;
-constexpr std::uint8_t kArmHolding = 4;
-constexpr std::uint8_t kArmFailed = 6;
+protocol::PickupPhase to_wire(ibvs::Phase phase) {
+  switch (phase) {
+    case ibvs::Phase::idle: return protocol::PickupPhase::idle;
+    case ibvs::Phase::approach: return protocol::PickupPhase::approach;
+    case ibvs::Phase::align_height: return protocol::PickupPhase::align_height;
+    case ibvs::Phase::grasp: return protocol::PickupPhase::grasp;
+    case ibvs::Phase::done: return protocol::PickupPhase::done;
+    case ibvs::Phase::failed: return protocol::PickupPhase::failed;
+    case ibvs::Phase::lost: return protocol::PickupPhase::lost;
+    case ibvs::Phase::back_off: return protocol::PickupPhase::back_off;
+  }
+  return protocol::PickupPhase::idle;
+}
 
 }  // namespace
 
@@ -308,12 +316,12 @@ void ServerNode::from_robot(Session& robot, const protocol::Packet& packet) {
                                                  tel->odom_heading_rad, tel->height_m});
     }
     if (r.pickup_active && r.grasp_sent) {
-      if (tel->arm_phase != kArmIdle) r.grasp_acted = true;
-      if (tel->arm_phase >= kArmClosing && tel->arm_phase <= kArmHolding) r.pickup.on_hands_closed();
-      if (tel->box_grasped && tel->arm_phase == kArmHolding) {
+      if (tel->arm_phase != protocol::ArmPhase::idle) r.grasp_acted = true;
+      if (protocol::hands_on_box(tel->arm_phase)) r.pickup.on_hands_closed();
+      if (tel->box_grasped && tel->arm_phase == protocol::ArmPhase::holding) {
         r.pickup.on_grasp_result(true, t);
         r.grasp_sent = false;
-      } else if (tel->arm_phase == kArmFailed) {
+      } else if (tel->arm_phase == protocol::ArmPhase::failed) {
         r.pickup.on_grasp_result(false, t);
         r.grasp_sent = false;
       }
@@ -412,8 +420,8 @@ void ServerNode::service() {
     for (auto& view : views_->take()) {
       const protocol::FrameInfo info{view.frame_id, view.capture_us, static_cast<std::uint16_t>(view.width_px),
                                      static_cast<std::uint16_t>(view.height_px)};
-      const std::size_t n = protocol::fragment_count(view.jpeg.size());
-      for (std::size_t i = 0; i < n; ++i) to_operators(view.robot_id, protocol::make_fragment(info, view.jpeg, static_cast<std::uint16_t>(i)));
+      protocol::for_each_fragment(info, view.jpeg,
+                                  [&](const protocol::FrameFragment& f) { to_operators(view.robot_id, f); });
       ++counters_.views_sent;
     }
   }
@@ -492,7 +500,7 @@ void ServerNode::ibvs_tick() {
       }
     }
     protocol::PickupStatus ps;
-    ps.phase = static_cast<std::uint8_t>(st.phase);
+    ps.phase = to_wire(st.phase);
     ps.retries = static_cast<std::uint8_t>(std::min(st.retries, 255));
     ps.tag_id = st.tag_id;
     ps.size_px = static_cast<float>(st.size_px);

@@ -8,6 +8,7 @@
 
 #include "protocol/frame_assembly.hpp"
 #include "protocol/transport/run_loop.hpp"
+#include "sim/lowlevel/arm_wire.hpp"
 #include "sim/lowlevel/scenes.hpp"
 
 namespace fogbot::sim {
@@ -33,9 +34,9 @@ LowLevelServer::LowLevelServer(transport::asio::io_context& io, const ServeConfi
         command_.linear_mps = c->linear_mps;
         command_.yaw_rate_radps = c->yaw_rate_radps;
         command_.height_m = c->height_m;
-        if (c->arm_action != 0 && c->arm_seq != last_arm_seq_) {
+        if (c->arm_action && c->arm_seq != last_arm_seq_) {
           last_arm_seq_ = c->arm_seq;
-          pending_arm_ = static_cast<ArmAction>(c->arm_action);
+          pending_arm_ = from_wire(*c->arm_action);
         }
         last_command_us_ = transport::now_us();
         if (timed_out_) log("commands flowing");
@@ -102,7 +103,7 @@ void LowLevelServer::tick() {
     m.odom_y_m = static_cast<float>(s.odom_y_m);
     m.odom_heading_rad = static_cast<float>(s.odom_heading_rad);
     m.fell = s.fallen;
-    m.arm_phase = static_cast<std::uint8_t>(s.arm);
+    m.arm_phase = to_wire(s.arm);
     m.box_grasped = s.box_grasped;
     endpoint_->send(*edge_, config_.key.key, m);
     if (world_->camera_due()) {
@@ -111,11 +112,11 @@ void LowLevelServer::tick() {
       cv::imencode(".jpg", frame.image, jpeg, {cv::IMWRITE_JPEG_QUALITY, config_.jpeg_quality});
       const protocol::FrameInfo info{++frame_id_, t, static_cast<std::uint16_t>(frame.image.cols),
                                      static_cast<std::uint16_t>(frame.image.rows)};
-      const std::size_t n = protocol::fragment_count(jpeg.size());
-      for (std::size_t i = 0; i < n && n <= 256; ++i) {
-        endpoint_->send(*edge_, config_.key.key, protocol::make_fragment(info, jpeg, static_cast<std::uint16_t>(i)));
+      if (protocol::for_each_fragment(info, jpeg, [&](const protocol::FrameFragment& f) {
+            endpoint_->send(*edge_, config_.key.key, f);
+          }) > 0) {
+        ++frames_;
       }
-      ++frames_;
     }
   }
   if (config_.duration_s > 0 && static_cast<double>(t - start_us_) * 1e-6 >= config_.duration_s) shutdown();

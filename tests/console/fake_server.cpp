@@ -119,7 +119,9 @@ class FakeServer {
     const bool driving = t < drive_until_us_ && !estopped_;
     protocol::Telemetry telemetry;
     telemetry.robot_time_us = t;
-    telemetry.liveness_state = estopped_ ? 4 : driving ? 1 : 0;  // estopped, active, stopped
+    telemetry.liveness_state = estopped_ ? protocol::LivenessState::estopped
+                               : driving ? protocol::LivenessState::active
+                                         : protocol::LivenessState::stopped;
     telemetry.estopped = estopped_;
     telemetry.pickup_active = pickup_until_us_.has_value();
     telemetry.linear_mps = driving ? linear_ : 0.0f;
@@ -131,7 +133,7 @@ class FakeServer {
     if (pickup_until_us_) {
       protocol::PickupStatus status;
       const bool done = t >= *pickup_until_us_;
-      status.phase = done ? 4 : 1;  // done / approach
+      status.phase = done ? protocol::PickupPhase::done : protocol::PickupPhase::approach;
       status.tag_id = 0;
       status.size_px = 60;
       status.target_size_px = 80;
@@ -153,10 +155,7 @@ class FakeServer {
     std::vector<std::uint8_t> jpeg;
     cv::imencode(".jpg", image, jpeg, {cv::IMWRITE_JPEG_QUALITY, 80});
     const protocol::FrameInfo info{++frame_id_, t, 160, 120};
-    const auto count = protocol::fragment_count(jpeg.size());
-    for (std::size_t i = 0; i < count; ++i) {
-      send(protocol::make_fragment(info, jpeg, static_cast<std::uint16_t>(i)));
-    }
+    protocol::for_each_fragment(info, jpeg, [this](const protocol::FrameFragment& f) { send(f); });
     protocol::Detections d;
     d.frame_id = frame_id_;
     d.width_px = 160;

@@ -56,17 +56,9 @@ TEST(CommandEncoder, ActionsCarryTheirIdOffsetByTheStartSeq) {
       encoder.encode(make(CommandKind::estop_release), 0)));
 }
 
-TEST(Names, LivenessAndPhases) {
-  EXPECT_STREQ(liveness_name(1), "active");
-  EXPECT_STREQ(liveness_name(5), "link_lost");
-  EXPECT_STREQ(liveness_name(200), "unknown");
-  EXPECT_STREQ(pickup_phase_name(2), "align_height");
-  EXPECT_STREQ(pickup_phase_name(99), "unknown");
-}
-
 TEST(ApplyTelemetry, FillsStatusAndLink) {
   protocol::Telemetry t;
-  t.liveness_state = 3;
+  t.liveness_state = protocol::LivenessState::ramping_down;
   t.estopped = true;
   t.linear_mps = 0.2f;
   t.teleop.window_ms = 180;
@@ -90,14 +82,14 @@ TEST(ApplyPickup, OutcomeFollowsPhaseAndEvents) {
   RobotStatus status;
   PickupView view;
   protocol::PickupStatus p;
-  p.phase = 1;  // approach
+  p.phase = protocol::PickupPhase::approach;
   apply_pickup_status(p, status, view);
   EXPECT_EQ(status.pickup, PickupOutcome::running);
   EXPECT_TRUE(view.active);
-  p.phase = 0;  // idle right after a start: not a cancel
+  p.phase = protocol::PickupPhase::idle;  // right after a start: not a cancel
   apply_pickup_status(p, status, view);
   EXPECT_EQ(status.pickup, PickupOutcome::running);
-  p.phase = 4;  // done
+  p.phase = protocol::PickupPhase::done;
   apply_pickup_status(p, status, view);
   EXPECT_EQ(status.pickup, PickupOutcome::succeeded);
   const auto line = apply_event({protocol::EventCode::pickup_cancelled_by_operator, "space"}, status);

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <limits>
+#include <tuple>
 
 #include "protocol/codec.hpp"
 #include "protocol/frame_assembly.hpp"
@@ -23,8 +24,8 @@ Header header(std::uint64_t seq = 7) { return Header{MessageType::hello, kSender
 std::vector<Message> one_of_each() {
   Telemetry t;
   t.robot_time_us = 5'000'000;
-  t.liveness_state = 1;
-  t.active_source = 0;
+  t.liveness_state = protocol::LivenessState::active;
+  t.active_source = protocol::CommandSource::teleop;
   t.estopped = true;
   t.box_grasped = true;
   t.linear_mps = 0.25f;
@@ -54,7 +55,7 @@ std::vector<Message> one_of_each() {
   f.total_bytes = 900;
   f.data = jpeg;
   PickupStatus p;
-  p.phase = 2;
+  p.phase = protocol::PickupPhase::align_height;
   p.tag_id = 0;
   p.size_px = 150;
   p.target_size_px = 192;
@@ -74,8 +75,8 @@ std::vector<Message> one_of_each() {
           Pong{17, 100, 250},
           p,
           Event{EventCode::pickup_cancelled_by_operator, "operator drove"},
-          BalancerCommand{0.1f, 0.2f, 0.45f, 1, 3},
-          BalancerState{10, 0.1f, 0.0f, 0.45f, 0.02f, 0.01f, 1.0f, 2.0f, 0.5f, false, 2, true}};
+          BalancerCommand{0.1f, 0.2f, 0.45f, ArmActionKind::grasp, 3},
+          BalancerState{10, 0.1f, 0.0f, 0.45f, 0.02f, 0.01f, 1.0f, 2.0f, 0.5f, false, ArmPhase::closing, true}};
 }
 
 TEST(Codec, EveryMessageRoundTrips) {
@@ -230,6 +231,39 @@ TEST_F(Rejects, BadValues) {
   auto det = encode_vec(header(), d, key);
   det[kHeaderBytes + 4 + 8 + 2 + 2 + 4] = 9;  // count field after frame id, time, size, detect_ms
   EXPECT_EQ(verdict(resign(det)), Reject::bad_value);
+}
+
+TEST_F(Rejects, TypedValuesBeyondTheirLastName) {
+  // Telemetry payload: robot time (8 bytes), liveness (1), active source (1), flags (1), arm phase (1).
+  const auto tel = encode_vec(header(), Telemetry{}, key);
+  for (const auto& [offset, value, field] : {std::tuple{8, 6, "liveness state"}, std::tuple{9, 2, "active source"},
+                                             std::tuple{11, 8, "arm phase"}}) {
+    auto b = tel;
+    b[kHeaderBytes + offset] = static_cast<std::uint8_t>(value);
+    EXPECT_EQ(verdict(resign(b)), Reject::bad_value) << field;
+    b[kHeaderBytes + offset] = static_cast<std::uint8_t>(value - 1);  // the last name is accepted
+    EXPECT_EQ(verdict(resign(b)), Reject::none) << field;
+  }
+  auto none_source = tel;
+  none_source[kHeaderBytes + 9] = 0xFF;  // no active source
+  const auto decoded = decode(resign(none_source), ring);
+  ASSERT_TRUE(decoded.ok());
+  EXPECT_FALSE(std::get<Telemetry>(decoded.packet.message).active_source.has_value());
+
+  auto status = encode_vec(header(), PickupStatus{}, key);
+  status[kHeaderBytes] = 8;  // one past back_off
+  EXPECT_EQ(verdict(resign(status)), Reject::bad_value);
+  auto event = encode_vec(header(), Event{}, key);
+  event[kHeaderBytes] = 13;  // one past session_expired (u16, little-endian low byte first)
+  EXPECT_EQ(verdict(resign(event)), Reject::bad_value);
+  // Balancer command: three floats, then the arm action (0: none, 1..4: an ArmActionKind).
+  auto command = encode_vec(header(), BalancerCommand{}, key);
+  command[kHeaderBytes + 12] = 5;
+  EXPECT_EQ(verdict(resign(command)), Reject::bad_value);
+  command[kHeaderBytes + 12] = 4;
+  const auto disco = decode(resign(command), ring);
+  ASSERT_TRUE(disco.ok());
+  EXPECT_EQ(std::get<BalancerCommand>(disco.packet.message).arm_action, ArmActionKind::disco);
 }
 
 TEST_F(Rejects, FragmentOutsideItsFrame) {

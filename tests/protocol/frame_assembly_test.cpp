@@ -29,6 +29,22 @@ TEST(FrameFragments, CountAndOffsets) {
   EXPECT_EQ(last.count, 3u);
 }
 
+TEST(FrameFragments, EveryFragmentInOrderAndNothingOfAFrameTooLarge) {
+  const auto jpeg = pattern(2500, 3);
+  std::vector<FrameFragment> sent;
+  EXPECT_EQ(for_each_fragment(info(4), jpeg, [&](const FrameFragment& f) { sent.push_back(f); }), 3u);
+  ASSERT_EQ(sent.size(), 3u);
+  for (std::uint16_t i = 0; i < 3; ++i) EXPECT_EQ(sent[i], make_fragment(info(4), jpeg, i));
+  // 256 fragments of 1113 bytes is the largest frame; one byte more would need 257.
+  sent.clear();
+  const std::vector<std::uint8_t> largest(256 * kMaxFragmentDataBytes, 1);
+  EXPECT_EQ(for_each_fragment(info(5), largest, [&](const FrameFragment& f) { sent.push_back(f); }), 256u);
+  const std::vector<std::uint8_t> too_large(largest.size() + 1, 1);
+  EXPECT_EQ(for_each_fragment(info(6), too_large, [&](const FrameFragment& f) { sent.push_back(f); }), 0u);
+  EXPECT_EQ(sent.size(), 256u);  // none of the refused frame
+  EXPECT_EQ(for_each_fragment(info(7), {}, [&](const FrameFragment& f) { sent.push_back(f); }), 0u);
+}
+
 TEST(FrameAssembler, ReassemblesOutOfOrder) {
   FrameAssembler a(AssemblerConfig{});
   const auto jpeg = pattern(3000, 3);

@@ -10,8 +10,8 @@
 namespace fogbot::systest {
 namespace {
 
-constexpr std::uint8_t kStopped = 0;  // edge::LivenessState::stopped
-constexpr std::uint8_t kEstopped = 4;
+constexpr auto kStopped = protocol::LivenessState::stopped;
+constexpr auto kEstopped = protocol::LivenessState::estopped;
 
 class EdgeSystem : public ::testing::Test {
  protected:

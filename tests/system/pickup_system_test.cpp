@@ -11,8 +11,8 @@
 namespace fogbot::systest {
 namespace {
 
-constexpr std::uint8_t kPhaseDone = 4;    // ibvs::Phase::done
-constexpr std::uint8_t kPhaseFailed = 5;  // ibvs::Phase::failed
+constexpr auto kPhaseDone = protocol::PickupPhase::done;
+constexpr auto kPhaseFailed = protocol::PickupPhase::failed;
 
 TEST(PickupSystem, StaticBoxTwoMetresAheadIsPickedUp) {
   System sys("pickup");

@@ -146,7 +146,7 @@ class TestOperator {
     if (const auto* e = std::get_if<protocol::Event>(&p.message)) events_.push_back(*e);
     if (const auto* s = std::get_if<protocol::PickupStatus>(&p.message)) {
       pickup_ = *s;
-      if (s->phase == 4 || s->phase == 5) ++final_pickup_statuses_;
+      if (s->phase == protocol::PickupPhase::done || s->phase == protocol::PickupPhase::failed) ++final_pickup_statuses_;
     }
     if (std::holds_alternative<protocol::Detections>(p.message)) ++detections_;
   }
