@@ -1,0 +1,133 @@
+#include "server/ibvs/tag_search.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "server/ibvs/reverse_by_odometry.hpp"
+
+namespace fogbot::server::ibvs {
+
+TagSearch::TagSearch(const PickupConfig& config, const CameraModel& camera)
+    : config_(config), camera_(camera) {}
+
+void TagSearch::wait() { state_ = Waiting{}; }
+
+void TagSearch::blind() { state_ = Blind{}; }
+
+void TagSearch::begin(int64_t now_us, const SearchClue& clue, bool after_occlusion,
+                      const RobotPose& pose) {
+  // Where the tag went: the tracker's prediction for a moving tag, else the last estimate the law used
+  // (which includes the prediction).
+  const double half = 0.5 * clue.size_px;
+  const bool known = clue.size_px > 0 && std::isfinite(clue.size_px) && std::isfinite(clue.centre_x_px);
+  const double offset_px = clue.centre_x_px - config_.target_x_px;
+  double first_side = clue.predicted_side;
+  bool side_known = clue.predicted_side != 0;
+  bool reverse = false;
+  if (after_occlusion) {
+    // Over half the target size: the view is narrow enough that reversing may show the tag.
+    reverse = known && clue.size_px > 0.5 * config_.target_size_px;
+    if (!side_known && known && std::abs(offset_px) > config_.tolerance_x_px) {
+      first_side = offset_px < 0 ? 1.0 : -1.0;
+      side_known = true;
+    }
+  } else {
+    const bool out_left = known && clue.centre_x_px - half < config_.edge_margin_px;
+    const bool out_right = known && clue.centre_x_px + half > camera_.width_px - 1 - config_.edge_margin_px;
+    reverse = known && clue.size_px > config_.search_too_close_factor * config_.target_size_px;
+    if (!side_known && out_left != out_right) {
+      first_side = out_left ? 1.0 : -1.0;
+      side_known = true;
+    }
+  }
+  if (first_side == 0) first_side = 1.0;
+  const bool enabled = config_.search_timeout_us > 0;
+  // Vanished mid-image and not predicted elsewhere (an occlusion): wait in place first, then search.
+  const bool occluded = !after_occlusion && !side_known && !reverse;
+  if (!enabled) {
+    state_ = Waiting{};
+  } else if (occluded) {
+    state_ = OcclusionWait{now_us};
+  } else if (reverse && !side_known) {
+    // Reversing first when the side is not known: the wider view may show the tag without a turn.
+    state_ = Reversing{Search{now_us, first_side}, pose};
+  } else {
+    state_ = Sweeping{Search{now_us, first_side},
+                      reverse ? std::optional<RobotPose>(pose) : std::nullopt, Leg::toward_first_side,
+                      now_us, pose.heading_rad};
+  }
+}
+
+bool TagSearch::occlusion_wait_over(int64_t now_us) const {
+  const auto* wait = std::get_if<OcclusionWait>(&state_);
+  return wait != nullptr && now_us - wait->since_us > config_.occlusion_wait_us;
+}
+
+Reason TagSearch::reason() const {
+  if (std::holds_alternative<Blind>(state_)) return Reason::no_frames;
+  if (std::holds_alternative<Reversing>(state_) || std::holds_alternative<Sweeping>(state_)) {
+    return Reason::searching;
+  }
+  return Reason::lost_waiting;
+}
+
+PickupCommand TagSearch::step(int64_t now_us, const RobotPose& pose, int64_t round_trip_us) {
+  PickupCommand command;
+  const float reverse_mps =
+      static_cast<float>(-std::min(config_.search_reverse_speed_mps, config_.max_linear_mps));
+  const auto reversed = [&](const RobotPose& from, int64_t since_us) {
+    return reversed_enough(from, since_us, pose, now_us, config_.search_reverse_m,
+                           config_.search_reverse_speed_mps, round_trip_us, 0);
+  };
+  if (const auto* reversing = std::get_if<Reversing>(&state_)) {
+    const Search search = reversing->search;
+    if (now_us - search.since_us > config_.search_timeout_us) {
+      state_ = Waiting{};
+      return command;
+    }
+    if (!reversed(reversing->from, search.since_us)) {
+      command.linear_mps = reverse_mps;
+      return command;
+    }
+    state_ = Sweeping{search, std::nullopt, Leg::toward_first_side, now_us, pose.heading_rad};
+  } else if (auto* sweeping = std::get_if<Sweeping>(&state_)) {
+    if (now_us - sweeping->search.since_us > config_.search_timeout_us) {
+      state_ = Waiting{};
+      return command;
+    }
+    if (sweeping->reversing_from) {
+      if (reversed(*sweeping->reversing_from, sweeping->search.since_us)) {
+        sweeping->reversing_from.reset();
+      } else {
+        command.linear_mps = reverse_mps;
+      }
+    }
+  } else {
+    return command;  // waiting or blind
+  }
+  // The sweep, by odometry heading; each leg is bounded in time too (twice its nominal time plus the
+  // round trip) in case odometry does not arrive.
+  Sweeping& sweep = std::get<Sweeping>(state_);
+  const double first_side = sweep.search.first_side;
+  const double rate = std::min(config_.search_yaw_rate_radps, config_.max_yaw_rate_radps);
+  const double turned = first_side * wrap_angle(pose.heading_rad - sweep.start_heading_rad);
+  const auto limit_us = [&](double angle) {
+    return static_cast<int64_t>(2e6 * angle / rate) + round_trip_us;
+  };
+  if (sweep.leg == Leg::toward_first_side &&
+      (turned >= config_.search_sweep_rad ||
+       now_us - sweep.leg_since_us >= limit_us(config_.search_sweep_rad))) {
+    sweep.leg = Leg::back_across;
+    sweep.leg_since_us = now_us;
+  } else if (sweep.leg == Leg::back_across &&
+             (-turned >= config_.search_sweep_rad ||
+              now_us - sweep.leg_since_us >= limit_us(2 * config_.search_sweep_rad))) {
+    sweep.leg = Leg::round;
+    sweep.leg_since_us = now_us;
+  }
+  const double sign = sweep.leg == Leg::toward_first_side ? first_side : -first_side;
+  command.yaw_rate_radps = static_cast<float>(sign * rate);
+  return command;
+}
+
+}  // namespace fogbot::server::ibvs

@@ -1,0 +1,95 @@
+#pragma once
+// What the pickup controller does while the tag is lost (Phase::lost): wait, or search for it by
+// reversing and sweeping the yaw, chosen from where the tag was last estimated. docs/ibvs.md, "Losing
+// the tag", gives the rules and the traces behind them.
+//
+// Pure: times are arguments, the robot's pose comes from odometry. A copyable value.
+#include <cstdint>
+#include <optional>
+#include <variant>
+
+#include "server/ibvs/geometry.hpp"
+#include "server/ibvs/pickup_command.hpp"
+#include "server/ibvs/pickup_config.hpp"
+#include "server/ibvs/pickup_phase.hpp"
+
+namespace fogbot::server::ibvs {
+
+/// Where the lost tag was, to choose how to search for it.
+struct SearchClue {
+  double size_px = 0;         // the last estimate the law used (0 or not finite: none)
+  double centre_x_px = 0;
+  double predicted_side = 0;  // TargetEstimator::predicted_side: +1 left, -1 right, 0 not known
+};
+
+/// The lost-tag state machine. Which side first: the predicted side of a moving tag, else the edge the
+/// last estimate left by (its box within edge_margin_px of it), else, after an occlusion, the side it
+/// was more than a tolerance off centre, else left. A tag bigger than search_too_close_factor times the
+/// target size is reversed from (before turning when no side is known, else while turning). A tag that
+/// vanished mid-image at a normal size is an occlusion: waited for, then searched as after_occlusion.
+class TagSearch {
+ public:
+  /// Lost and waiting with nothing pending: never seen, searching off, or the search timed out.
+  struct Waiting {};
+  /// No camera frames: stopped, since a search could not see what it finds.
+  struct Blind {};
+  /// The tag vanished mid-image (an occlusion): waiting in place until occlusion_wait_us has passed.
+  struct OcclusionWait {
+    int64_t since_us = 0;
+  };
+  /// What every searching state keeps: when the search began (its time-out and its reverse's time
+  /// bound count from there) and the side it turns to first.
+  struct Search {
+    int64_t since_us = 0;
+    double first_side = 1;  // +1 left (counter-clockwise), -1 right
+  };
+  /// Reversing straight back before any turn: the tag was too close and its side is not known, and the
+  /// wider view may show it without a turn.
+  struct Reversing {
+    Search search;
+    RobotPose from;  // where the reverse (and the search) began
+  };
+  /// The legs of the yaw sweep: search_sweep_rad toward the first side, back across the start heading
+  /// to search_sweep_rad on the other side, then on round that way.
+  enum class Leg : uint8_t { toward_first_side, back_across, round };
+  /// Turning through the sweep by odometry heading; reversing as well while reversing_from is set.
+  struct Sweeping {
+    Search search;
+    std::optional<RobotPose> reversing_from;
+    Leg leg = Leg::toward_first_side;
+    int64_t leg_since_us = 0;      // each leg also ends on time, in case odometry stops
+    double start_heading_rad = 0;  // odometry heading where the turn began
+  };
+  using State = std::variant<Waiting, Blind, OcclusionWait, Reversing, Sweeping>;
+
+  /// Requires a validated config (validate(config, camera)).
+  TagSearch(const PickupConfig& config, const CameraModel& camera);
+
+  /// Lost with nothing to search from (the tag was never seen): Waiting.
+  void wait();
+  /// No camera frames: Blind, whatever the search was doing.
+  void blind();
+  /// The tag was just lost (or, with after_occlusion, an occlusion wait is over): chooses the first
+  /// side and whether to reverse, then searches, or waits (an occlusion, or search_timeout_us == 0).
+  /// `pose` is the robot's newest odometry pose.
+  void begin(int64_t now_us, const SearchClue& clue, bool after_occlusion, const RobotPose& pose);
+
+  /// In OcclusionWait for more than occlusion_wait_us: the caller begins the search (after_occlusion).
+  bool occlusion_wait_over(int64_t now_us) const;
+  /// One control period: the reverse and the sweep, by odometry `pose`, bounded in time (the bounds
+  /// allow for round_trip_us). The whole search ends in Waiting after search_timeout_us. Zero command
+  /// unless searching.
+  PickupCommand step(int64_t now_us, const RobotPose& pose, int64_t round_trip_us);
+
+  bool blind_now() const { return std::holds_alternative<Blind>(state_); }
+  /// The operator's reason for the state: lost_waiting, no_frames or searching.
+  Reason reason() const;
+  const State& state() const { return state_; }
+
+ private:
+  PickupConfig config_;
+  CameraModel camera_;
+  State state_ = Waiting{};
+};
+
+}  // namespace fogbot::server::ibvs

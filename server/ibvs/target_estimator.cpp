@@ -1,0 +1,115 @@
+#include "server/ibvs/target_estimator.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace fogbot::server::ibvs {
+
+TargetEstimator::TargetEstimator(const PickupConfig& config, const CameraModel& camera)
+    : config_(config), camera_(camera), tracker_(config.target_accel_noise_mps2, 0.5) {}
+
+bool TargetEstimator::add_motion(const RobotMotion& motion) {
+  return history_.add(motion) == MotionHistory::AddResult::added;
+}
+
+PoseLookup TargetEstimator::add_sighting(const Features& features, RobotPose& capture_pose) {
+  const PoseLookup lookup = history_.pose_at(features.capture_us, capture_pose);
+  // Measurement variance: lateral sigma_px Z / f, depth sigma_px Z^2 / (f s), rotated into the
+  // odometry frame (diagonal kept; the cross terms are dropped).
+  const Eigen::Vector3d point = camera_point_from_features(features, camera_, config_.tag_size_m);
+  const double z = point.z();
+  const double lateral = config_.pixel_noise_px * z / camera_.fx_px;
+  const double depth = config_.pixel_noise_px * z * z / (camera_.fx_px * config_.tag_size_m);
+  const double c = std::cos(capture_pose.heading_rad);
+  const double s = std::sin(capture_pose.heading_rad);
+  const Eigen::Vector3d variance{c * c * depth * depth + s * s * lateral * lateral,
+                                 s * s * depth * depth + c * c * lateral * lateral,
+                                 lateral * lateral};
+  if (tracker_.initialised() && features.capture_us - tracker_.last_update_us() > 2 * config_.coast_us) {
+    tracker_.reset();  // too old to extrapolate from
+  }
+  tracker_.update(features.capture_us, world_from_camera(capture_pose, point), variance);
+  last_sighting_ = features;
+  has_sighting_ = true;
+  return lookup;
+}
+
+void TargetEstimator::reset_tracker() { tracker_.reset(); }
+
+void TargetEstimator::forget_target() {
+  tracker_.reset();
+  has_sighting_ = false;
+}
+
+double TargetEstimator::delay_s(int64_t now_us, int64_t reference_us, int64_t round_trip_us) const {
+  return static_cast<double>(std::max<int64_t>(0, now_us - reference_us) + round_trip_us / 2 +
+                             config_.robot_response_us) *
+         1e-6;
+}
+
+bool TargetEstimator::target_moving() const {
+  return tracker_.updates() >= 3 && tracker_.velocity_mps().norm() > config_.max_target_speed_mps;
+}
+
+bool TargetEstimator::target_slow() const {
+  return tracker_.updates() >= 3 && tracker_.horizontal_speed_mps() <= config_.max_target_speed_mps;
+}
+
+double TargetEstimator::target_speed_mps() const {
+  return tracker_.initialised() ? tracker_.horizontal_speed_mps() : 0.0;
+}
+
+TargetEstimate TargetEstimator::estimate(int64_t now_us) const {
+  TargetEstimate out;
+  if (!has_sighting_) return out;
+  // Without fresh odometry the robot's own motion cannot be told from the target's: the tracker would
+  // take the first for the second and feed it forward, so fall back to the raw detection.
+  const bool odometry_fresh =
+      !history_.empty() && now_us - history_.newest().time_us <= config_.frame_timeout_us;
+  if (!config_.predict || !tracker_.initialised() || !odometry_fresh) {
+    out.valid = true;
+    out.features = last_sighting_;
+    out.reference_us = last_sighting_.capture_us;
+    return out;
+  }
+  // Bring the target to the newest odometry instant: the robot's own motion since capture is removed
+  // by the odometry, the target's by the constant-velocity prediction.
+  int64_t reference_us = last_sighting_.capture_us;
+  if (!history_.empty()) reference_us = std::max(reference_us, history_.newest().time_us);
+  RobotPose pose;
+  history_.pose_at(reference_us, pose);
+  // A target slower than the commit threshold is taken as static: extrapolating a velocity that is
+  // mostly noise over the delay would add more error than it removes (docs/ibvs.md, "Delay").
+  const bool moving = target_moving();
+  const int64_t predict_to_us = moving ? reference_us : tracker_.last_update_us();
+  const Eigen::Vector3d seen = camera_from_world(pose, tracker_.position_at(predict_to_us));
+  if (!(seen.z() > 0.05)) return out;
+  out.valid = true;
+  out.features = features_from_camera_point(seen, camera_, config_.tag_size_m, last_sighting_);
+  out.reference_us = reference_us;
+  if (config_.feed_forward && moving) {
+    Eigen::Vector3d velocity = tracker_.velocity_mps();
+    const double speed = velocity.norm();
+    if (speed > config_.max_target_speed_estimate_mps) {
+      velocity *= config_.max_target_speed_estimate_mps / speed;
+    }
+    out.target_velocity_camera = camera_vector_from_world(pose, velocity);
+  }
+  return out;
+}
+
+double TargetEstimator::predicted_side(int64_t now_us) const {
+  if (!config_.predict || !tracker_.initialised() || history_.empty() || !target_moving()) return 0;
+  // Constant velocity for at most the coast plus the frame time-out: a person does not walk straight on.
+  const int64_t horizon_us = config_.coast_us + config_.frame_timeout_us;
+  const int64_t to_us = std::min(now_us, tracker_.last_update_us() + horizon_us);
+  const Eigen::Vector3d seen = camera_from_world(history_.newest_pose(), tracker_.position_at(to_us));
+  if (seen.z() > 0.05) {
+    const double u_px = camera_.cx_px + camera_.fx_px * seen.x() / seen.z();
+    if (std::abs(u_px - config_.target_x_px) <= config_.tolerance_x_px) return 0;  // straight ahead
+    return u_px > config_.target_x_px ? -1.0 : 1.0;  // image right: turn right (negative yaw rate)
+  }
+  return seen.x() > 0 ? -1.0 : 1.0;  // behind the camera plane: camera x points right
+}
+
+}  // namespace fogbot::server::ibvs
