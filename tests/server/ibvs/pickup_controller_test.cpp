@@ -1,91 +1,21 @@
+// PickupController through its public API: inputs, phases 1 and 2 with the estimate, cancel, time-outs.
 #include "server/ibvs/pickup_controller.hpp"
 
 #include <cmath>
-#include <stdexcept>
-#include <string>
 
 #include <gtest/gtest.h>
+
+#include "tests/server/ibvs/pickup_rig.hpp"
 
 namespace fogbot::server::ibvs {
 namespace {
 
-constexpr int64_t kPeriodUs = 200'000;  // 5 Hz
-
-// A controller with a static robot: telemetry says "at the origin" at every step, frames come with a
-// fixed latency. Pixel coordinates are given directly.
-struct Rig {
-  explicit Rig(PickupConfig config = PickupConfig{}) : controller(config, CameraModel{}) {
-    controller.set_round_trip_us(0);
-  }
-  void start() { controller.start(now); }
-  void frame(double u, double v, double size, int64_t latency_us = 100'000, bool visible = true,
-             int id = 7) {
-    controller.on_features(Features{visible, u, v, size, id, now - latency_us});
-  }
-  PickupCommand step() {
-    controller.on_robot_motion(RobotMotion{now, odom_x, 0, odom_heading, 0.5});
-    const PickupCommand c = controller.step(now);
-    now += kPeriodUs;
-    return c;
-  }
-  // One period: a frame at (u, v, size) captured 100 ms ago, then a step.
-  PickupCommand tick(double u, double v, double size) {
-    frame(u, v, size);
-    return step();
-  }
-  PickupController controller;
-  int64_t now = 1'000'000;
-  double odom_x = 0;
-  double odom_heading = 0;
-};
-
-PickupConfig plain_config() {
-  // The law alone: no prediction, no scheduling, no robot lag, lambda 1 per second.
-  PickupConfig c;
-  c.predict = false;
-  c.schedule_gain = false;
-  c.robot_response_us = 0;
-  c.lambda_per_s = 1.0;
-  return c;
-}
-
-bool is_zero(const PickupCommand& c) {
-  return c.linear_mps == 0 && c.yaw_rate_radps == 0 && c.height_rate_mps == 0;
-}
-
-TEST(PickupConfig, BadConfigThrowsWithTheFieldName) {
-  auto expect_bad = [](auto mutate, const std::string& field) {
-    PickupConfig c;
-    mutate(c);
-    try {
-      PickupController controller(c, CameraModel{});
-      ADD_FAILURE() << "accepted bad " << field;
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
-    }
-  };
-  expect_bad([](PickupConfig& c) { c.tag_size_m = 0; }, "tag_size_m");
-  expect_bad([](PickupConfig& c) { c.target_size_px = 500; }, "target_size_px");
-  expect_bad([](PickupConfig& c) { c.target_x_px = 640; }, "target_x_px");
-  expect_bad([](PickupConfig& c) { c.tolerance_y_px = -1; }, "tolerances");
-  expect_bad([](PickupConfig& c) { c.lambda_per_s = std::nan(""); }, "lambda_per_s");
-  expect_bad([](PickupConfig& c) { c.lambda_per_s = 11; }, "lambda_per_s / rate_hz");  // 11/5 > 2
-  expect_bad([](PickupConfig& c) { c.rate_hz = 0; }, "rate_hz");
-  expect_bad([](PickupConfig& c) { c.coast_us = -1; }, "coast_us");
-  expect_bad([](PickupConfig& c) { c.max_linear_mps = 0; }, "speed limits");
-  expect_bad([](PickupConfig& c) { c.dwell_steps = 0; }, "dwell_steps");
-  expect_bad([](PickupConfig& c) { c.max_retries = -1; }, "max_retries");
-  expect_bad([](PickupConfig& c) { c.backoff_speed_mps = 1.0; }, "backoff_speed_mps");
-  expect_bad([](PickupConfig& c) { c.box_moved_factor = 0.5; }, "box_moved_factor");
-  expect_bad([](PickupConfig& c) { c.target_tag_id = -2; }, "target_tag_id");
-  expect_bad([](PickupConfig& c) { c.search_yaw_rate_radps = -1.0; }, "search_yaw_rate_radps");
-  expect_bad([](PickupConfig& c) { c.search_too_close_factor = 0.0; }, "search_too_close_factor");
-  expect_bad([](PickupConfig& c) { c.search_reverse_speed_mps = 0; }, "search_reverse_speed_mps");
-  CameraModel camera;
-  camera.fx_px = -1;
-  EXPECT_THROW(PickupController(PickupConfig{}, camera), std::invalid_argument);
-  EXPECT_NO_THROW(PickupController(PickupConfig{}, CameraModel{}));
-}
+using testing::is_zero;
+using testing::kPeriodUs;
+using testing::lose_tag;
+using testing::plain_config;
+using testing::reach_grasp;
+using testing::Rig;
 
 TEST(PickupController, IdleUntilStartedAndZeroWhileWaiting) {
   Rig rig;
@@ -289,354 +219,19 @@ TEST(PickupController, WithoutOdometryTheRawDetectionIsUsed) {
   EXPECT_NEAR(controller.status().delay_s, 0.1 + 0.1 + 0.15, 1e-9);  // raw age + rtt/2 + response
 }
 
-TEST(PickupController, LostTagCoastsThenStopsThenResumes) {
-  // coast 600 ms: after the last sighting, frames without the tag keep the servo going on the
-  // prediction ("coasting") until a frame more than 600 ms newer than the sighting; then zero command,
-  // "lost, waiting". The tag reappearing resumes phase 1.
-  PickupConfig c;
-  c.coast_us = 600'000;
-  Rig rig(c);
-  rig.start();
-  for (int k = 0; k < 5; ++k) rig.tick(319.5, 239.5, 96);
-  const int64_t last_seen_capture = rig.now - kPeriodUs - 100'000;
-  int coasting_steps = 0;
-  for (int k = 0; k < 6; ++k) {
-    rig.frame(0, 0, 0, 100'000, false);
-    const PickupCommand cmd = rig.step();
-    const int64_t newest_capture = rig.now - kPeriodUs - 100'000;
-    if (newest_capture - last_seen_capture <= 600'000) {
-      EXPECT_EQ(rig.controller.status().reason_code, Reason::coasting) << k;
-      EXPECT_GT(cmd.linear_mps, 0.0f);
-      ++coasting_steps;
-    } else {
-      EXPECT_EQ(rig.controller.status().phase, Phase::lost) << k;
-      EXPECT_STREQ(rig.controller.status().reason, "lost, waiting");
-      EXPECT_TRUE(is_zero(cmd));
-    }
-  }
-  EXPECT_EQ(coasting_steps, 3);  // frames 200, 400, 600 ms after the sighting
-  EXPECT_GT(rig.tick(319.5, 239.5, 96).linear_mps, 0.0f);
-  EXPECT_EQ(rig.controller.status().phase, Phase::approach);
-}
-
-// Loses a tag last seen at (u, size) after a few sightings: returns the first step after the coast.
-PickupCommand lose_tag(Rig& rig, double u, double size) {
-  for (int k = 0; k < 5; ++k) rig.tick(u, 239.5, size);
-  PickupCommand cmd;
-  for (int k = 0; k < 6 && rig.controller.status().phase != Phase::lost; ++k) {
-    rig.frame(0, 0, 0, 100'000, false);
-    cmd = rig.step();
-  }
-  EXPECT_EQ(rig.controller.status().phase, Phase::lost);
-  return cmd;
-}
-
-TEST(PickupController, TagOutByASideIsSearchedForThatWay) {
-  // Last estimate's box within edge_margin (40 px) of the right edge: turn right at the search rate
-  // without moving forward, until the tag reappears; then phase 1 resumes.
-  PickupConfig c = plain_config();
-  Rig rig(c);
-  rig.start();
-  const PickupCommand first = lose_tag(rig, 600, 96);  // box 552..648: over the right margin
-  EXPECT_EQ(rig.controller.status().reason_code, Reason::searching);
-  EXPECT_FLOAT_EQ(first.yaw_rate_radps, static_cast<float>(-c.search_yaw_rate_radps));
-  EXPECT_EQ(first.linear_mps, 0.0f);
-  rig.frame(0, 0, 0, 100'000, false);
-  EXPECT_FLOAT_EQ(rig.step().yaw_rate_radps, static_cast<float>(-c.search_yaw_rate_radps));
-  EXPECT_LT(rig.tick(560, 239.5, 96).yaw_rate_radps, 0.0f);  // the law again: tag right, turn right
-  EXPECT_EQ(rig.controller.status().phase, Phase::approach);
-
-  Rig left(c);
-  left.start();
-  EXPECT_FLOAT_EQ(lose_tag(left, 30, 40).yaw_rate_radps, static_cast<float>(c.search_yaw_rate_radps));
-}
-
-TEST(PickupController, TooCloseTagReversesThenSweeps) {
-  // Last seen centred at 1.5 times the target size (over search_too_close_factor 0.75): reverse at
-  // search_reverse_speed without turning, up to search_reverse_m by odometry; then the sweep: left
-  // (no side known) to search_sweep_rad by odometry heading, back right across the start heading to
-  // search_sweep_rad on the other side, then on round to the right.
-  PickupConfig c = plain_config();
-  Rig rig(c);
-  rig.start();
-  const PickupCommand first = lose_tag(rig, 319.5, 288);
-  EXPECT_EQ(rig.controller.status().reason_code, Reason::searching);
-  EXPECT_FLOAT_EQ(first.linear_mps, static_cast<float>(-c.search_reverse_speed_mps));
-  EXPECT_EQ(first.yaw_rate_radps, 0.0f);
-  rig.odom_x = -c.search_reverse_m - 0.01;  // odometry: reversed far enough
-  rig.frame(0, 0, 0, 100'000, false);
-  rig.step();  // this step's odometry sample arrives with the step
-  const float rate = static_cast<float>(c.search_yaw_rate_radps);
-  auto search_step = [&] {
-    rig.frame(0, 0, 0, 100'000, false);
-    const PickupCommand cmd = rig.step();
-    EXPECT_EQ(rig.controller.status().reason_code, Reason::searching);
-    EXPECT_EQ(cmd.linear_mps, 0.0f);
-    return cmd.yaw_rate_radps;
-  };
-  EXPECT_FLOAT_EQ(search_step(), rate);  // left first
-  rig.odom_heading = c.search_sweep_rad - 0.05;
-  EXPECT_FLOAT_EQ(search_step(), rate);  // not there yet
-  rig.odom_heading = c.search_sweep_rad + 0.01;
-  search_step();  // the sample arrives with this step
-  EXPECT_FLOAT_EQ(search_step(), -rate);  // back across
-  rig.odom_heading = 0.0;
-  EXPECT_FLOAT_EQ(search_step(), -rate);
-  rig.odom_heading = -c.search_sweep_rad - 0.01;
-  search_step();
-  EXPECT_FLOAT_EQ(search_step(), -rate);  // and on round to the right
-  rig.odom_heading = -3.0;
-  EXPECT_FLOAT_EQ(search_step(), -rate);
-}
-
-TEST(PickupController, SweepFallsBackOnTimeWithoutOdometryHeading) {
-  // Heading odometry stuck at 0: each sweep leg still ends, after twice its nominal time (angle /
-  // rate) plus the round trip, so the search never turns one way only.
-  PickupConfig c = plain_config();
-  Rig rig(c);
-  rig.start();
-  lose_tag(rig, 600, 96);  // out by the right edge: right first
-  const float rate = static_cast<float>(c.search_yaw_rate_radps);
-  std::vector<float> yaw;
-  for (int k = 0; k < 40; ++k) {
-    rig.frame(0, 0, 0, 100'000, false);
-    yaw.push_back(rig.step().yaw_rate_radps);
-  }
-  // Leg 1: 2 * 1 rad / 0.5 rad/s = 4 s = 20 steps to the right (lose_tag's step and yaw[0..18]),
-  // then left for up to 8 s.
-  EXPECT_FLOAT_EQ(yaw[0], -rate);
-  EXPECT_FLOAT_EQ(yaw[18], -rate);
-  EXPECT_FLOAT_EQ(yaw[19], rate);
-  EXPECT_FLOAT_EQ(yaw[39], rate);
-}
-
-TEST(PickupController, MovingTagIsSearchedWhereThePredictionSaysAtOnce) {
-  // With prediction: a tag moving right across the image at 200 px/s (1 m away, about 0.33 m/s)
-  // vanishes mid-image. The tracker predicts it right of centre: the search turns right at once,
-  // without the occlusion wait. Without prediction the same sightings are an occlusion: wait.
-  for (const bool predict : {true, false}) {
-    PickupConfig c;
-    c.predict = predict;
-    c.feed_forward = predict;
-    Rig rig(c);
-    rig.start();
-    for (int k = 0; k < 6; ++k) rig.tick(239.5 + 40.0 * k, 239.5, 96);
-    PickupCommand cmd;
-    for (int k = 0; k < 8 && rig.controller.status().phase != Phase::lost; ++k) {
-      rig.frame(0, 0, 0, 100'000, false);
-      cmd = rig.step();
-    }
-    ASSERT_EQ(rig.controller.status().phase, Phase::lost) << predict;
-    if (predict) {
-      EXPECT_EQ(rig.controller.status().reason_code, Reason::searching);
-      EXPECT_LT(cmd.yaw_rate_radps, 0.0f);
-    } else {
-      EXPECT_EQ(rig.controller.status().reason_code, Reason::lost_waiting);
-      EXPECT_TRUE(is_zero(cmd));
-    }
-  }
-}
-
-TEST(PickupController, SearchIsBoundedInTimeAndOffForOcclusions) {
-  PickupConfig c = plain_config();
-  c.search_timeout_us = 1'000'000;
-  Rig rig(c);
-  rig.start();
-  lose_tag(rig, 620, 60);
-  EXPECT_EQ(rig.controller.status().reason_code, Reason::searching);
-  for (int k = 0; k < 6; ++k) {
-    rig.frame(0, 0, 0, 100'000, false);
-    rig.step();
-  }
-  EXPECT_EQ(rig.controller.status().reason_code, Reason::lost_waiting);
-  rig.frame(0, 0, 0, 100'000, false);
-  EXPECT_TRUE(is_zero(rig.step()));
-
-  // Vanished mid-image: an occlusion, waited for in place (the "stop and wait") for
-  // occlusion_wait_us (1.5 s); then searched: 120 px is over half the target, so reverse; 30 px
-  // left of the target (over the 10 px tolerance), so turn left as well.
-  Rig occluded(plain_config());
-  occluded.start();
-  EXPECT_TRUE(is_zero(lose_tag(occluded, 289.5, 120)));
-  EXPECT_EQ(occluded.controller.status().reason_code, Reason::lost_waiting);
-  int waited = 0;
-  PickupCommand after;
-  for (; waited < 30 && occluded.controller.status().reason_code == Reason::lost_waiting; ++waited) {
-    occluded.frame(0, 0, 0, 100'000, false);
-    after = occluded.step();
-    if (occluded.controller.status().reason_code == Reason::lost_waiting) {
-      EXPECT_TRUE(is_zero(after));
-    }
-  }
-  EXPECT_GE(waited, 7);  // 1.5 s at 5 Hz, from the step that declared it lost
-  EXPECT_LE(waited, 9);
-  EXPECT_EQ(occluded.controller.status().reason_code, Reason::searching);
-  EXPECT_LT(after.linear_mps, 0.0f);
-  EXPECT_GT(after.yaw_rate_radps, 0.0f);
-
-  // search_timeout_us = 0 turns the search off.
-  PickupConfig off = plain_config();
-  off.search_timeout_us = 0;
-  Rig never(off);
-  never.start();
-  EXPECT_TRUE(is_zero(lose_tag(never, 620, 60)));
-  EXPECT_EQ(never.controller.status().reason_code, Reason::lost_waiting);
-
-  // Frames stopping during a search stop it.
-  Rig blind(plain_config());
-  blind.start();
-  lose_tag(blind, 620, 60);
-  for (int k = 0; k < 9; ++k) blind.step();  // 1.8 s without frames
-  EXPECT_EQ(blind.controller.status().reason_code, Reason::no_frames);
-  EXPECT_TRUE(is_zero(blind.step()));
-}
-
-TEST(PickupController, NoFramesAtAllStops) {
-  // frame_timeout 1.5 s: with frames stopping entirely, the controller stops with "no camera frames".
+TEST(PickupController, MovingTargetIsNotCommittedTo) {
+  // The tag stays at the grasp spot in the image while the robot's odometry says it advances 0.04 m
+  // per step (0.2 m/s): the target moves at 0.2 m/s in the odometry frame, faster than 0.05 m/s, so the
+  // controller keeps servoing ("target still moving") instead of committing.
   Rig rig;
   rig.start();
-  rig.tick(319.5, 239.5, 96);
-  for (int k = 0; k < 9; ++k) rig.step();  // 1.8 s without frames
-  EXPECT_EQ(rig.controller.status().phase, Phase::lost);
-  EXPECT_EQ(rig.controller.status().reason_code, Reason::no_frames);
-  EXPECT_TRUE(is_zero(rig.step()));
-}
-
-TEST(PickupController, NeverSeenTagEndsInLostWaiting) {
-  // Nothing visible after start: waiting, then lost after coast + frame timeout (2.1 s = 11 steps).
-  Rig rig;
-  rig.start();
-  for (int k = 0; k < 12; ++k) {
-    rig.frame(0, 0, 0, 100'000, false);
-    EXPECT_TRUE(is_zero(rig.step()));
-  }
-  EXPECT_EQ(rig.controller.status().phase, Phase::lost);
-}
-
-// Drives a rig to the grasp phase at the exact grasp spot.
-void reach_grasp(Rig& rig) {
-  for (int k = 0; k < 10 && rig.controller.status().phase != Phase::grasp; ++k) {
+  for (int k = 0; k < 10; ++k) {
+    rig.odom_x += 0.04;
     rig.tick(319.5, 239.5, 192);
   }
-  ASSERT_EQ(rig.controller.status().phase, Phase::grasp);
-}
-
-TEST(PickupController, BoxMovedDuringGraspBacksOffAndRetries) {
-  Rig rig;
-  rig.start();
-  reach_grasp(rig);
-  // The carrier pulls the box 40 px sideways (> 2 * 10 px) for two frames captured after the commit.
-  rig.now += 200'000;  // let the frames be newer than the commit
-  rig.tick(359.5, 239.5, 192);
-  EXPECT_EQ(rig.controller.status().phase, Phase::grasp);  // one frame is not enough
-  const PickupCommand cmd = rig.tick(359.5, 239.5, 192);
-  EXPECT_EQ(rig.controller.status().phase, Phase::back_off);
-  EXPECT_STREQ(rig.controller.status().last_failure, "box moved during the grasp");
-  EXPECT_EQ(rig.controller.status().retries, 1);
-  EXPECT_TRUE(cmd.abort_grasp);
-  EXPECT_FALSE(cmd.grasp);
-  EXPECT_FLOAT_EQ(cmd.linear_mps, -0.15f);
-  // Odometry shows 0.25 m of reversing: back to phase 1.
-  rig.odom_x = -0.26;
-  rig.tick(359.5, 239.5, 192);
-  EXPECT_EQ(rig.controller.status().phase, Phase::approach);
-  // The box is at the grasp spot again: a second commit and a success.
-  rig.odom_x = 0;
-  reach_grasp(rig);
-  rig.controller.on_grasp_result(true, rig.now);
-  EXPECT_EQ(rig.controller.status().phase, Phase::done);
-  EXPECT_EQ(rig.controller.status().retries, 1);
-}
-
-TEST(PickupController, BoxLiftedByClosedHandsIsNotABoxMoved) {
-  // Once the robot reports its hands closed on the box, the box rises with them: a 40 px jump of the
-  // tag in the image (> 2 * 10 px, which would count as "box moved") no longer aborts the grasp.
-  Rig rig;
-  rig.start();
-  reach_grasp(rig);
-  rig.now += 200'000;
-  rig.controller.on_hands_closed();
-  rig.tick(319.5, 199.5, 192);
-  rig.tick(319.5, 199.5, 192);
-  rig.tick(319.5, 199.5, 192);
-  EXPECT_EQ(rig.controller.status().phase, Phase::grasp);
-  rig.controller.on_grasp_result(true, rig.now);
-  EXPECT_EQ(rig.controller.status().phase, Phase::done);
-}
-
-TEST(PickupController, HandsClosedOutsideAGraspIsIgnored) {
-  // A report of closed hands while approaching must not disarm the check of a later grasp.
-  Rig rig;
-  rig.start();
-  rig.controller.on_hands_closed();
-  reach_grasp(rig);
-  rig.now += 200'000;
-  rig.tick(359.5, 239.5, 192);
-  rig.tick(359.5, 239.5, 192);
-  EXPECT_EQ(rig.controller.status().phase, Phase::back_off);
-}
-
-TEST(PickupController, PitchDuringTheReachIsNotABoxMoved) {
-  // The tag 40 px lower in the image (the robot pitching as its arms reach) keeps the grasp going;
-  // 40 px sideways (above) does not.
-  Rig rig;
-  rig.start();
-  reach_grasp(rig);
-  rig.now += 200'000;
-  rig.tick(319.5, 279.5, 192);
-  rig.tick(319.5, 279.5, 192);
-  rig.tick(319.5, 279.5, 192);
-  EXPECT_EQ(rig.controller.status().phase, Phase::grasp);
-}
-
-TEST(PickupController, RetriesAreBounded) {
-  // max_retries 1: the first failure backs off, the second ends in failed.
-  PickupConfig c;
-  c.max_retries = 1;
-  Rig rig(c);
-  rig.start();
-  reach_grasp(rig);
-  rig.controller.on_grasp_result(false, rig.now);
-  EXPECT_EQ(rig.controller.status().phase, Phase::back_off);
-  EXPECT_STREQ(rig.controller.status().last_failure, "grasp failed");
-  rig.odom_x = -0.3;
-  rig.step();
-  EXPECT_EQ(rig.controller.status().phase, Phase::approach);
-  reach_grasp(rig);
-  rig.controller.on_grasp_result(false, rig.now);
-  EXPECT_EQ(rig.controller.status().phase, Phase::failed);
-  EXPECT_EQ(rig.controller.status().reason_code, Reason::retries_exhausted);
-  EXPECT_TRUE(rig.step().abort_grasp);
-  EXPECT_TRUE(is_zero(rig.step()));
-}
-
-TEST(PickupController, GraspTimeoutAndUnexpectedReports) {
-  PickupConfig c;
-  c.max_retries = 0;
-  c.grasp_timeout_us = 1'000'000;
-  Rig rig(c);
-  rig.controller.on_grasp_result(true, rig.now);  // not grasping: counted, ignored
-  EXPECT_EQ(rig.controller.counters().grasp_results_unexpected, 1u);
-  rig.start();
-  reach_grasp(rig);
-  for (int k = 0; k < 6; ++k) rig.step();  // 1.2 s > 1 s
-  EXPECT_EQ(rig.controller.status().phase, Phase::failed);
-  EXPECT_STREQ(rig.controller.status().last_failure, "no grasp report in time");
-}
-
-TEST(PickupController, BackOffIsBoundedInTimeWithoutOdometry) {
-  // No odometry movement at all: the back-off ends after 2 * 0.25 / 0.15 + 0 + 1 s = 4.33 s.
-  Rig rig;
-  rig.start();
-  reach_grasp(rig);
-  rig.controller.on_grasp_result(false, rig.now);
-  int steps = 0;
-  while (rig.controller.status().phase == Phase::back_off && steps < 100) {
-    rig.step();
-    ++steps;
-  }
-  EXPECT_EQ(rig.controller.status().phase, Phase::approach);
-  EXPECT_EQ(steps, 23);  // 4.33 s / 0.2 s rounded up: 22 steps reversing, the 23rd switches
+  EXPECT_EQ(rig.controller.status().phase, Phase::align_height);
+  EXPECT_EQ(rig.controller.status().reason_code, Reason::target_moving);
+  EXPECT_NEAR(rig.controller.status().target_speed_mps, 0.2, 0.03);
 }
 
 TEST(PickupController, CancelStopsAndAbortsAGrasp) {
@@ -655,21 +250,6 @@ TEST(PickupController, CancelStopsAndAbortsAGrasp) {
   EXPECT_TRUE(abort.abort_grasp);
   EXPECT_FALSE(abort.grasp);
   EXPECT_FALSE(rig.step().abort_grasp);
-}
-
-TEST(PickupController, MovingTargetIsNotCommittedTo) {
-  // The tag stays at the grasp spot in the image while the robot's odometry says it advances 0.04 m
-  // per step (0.2 m/s): the target moves at 0.2 m/s in the odometry frame, faster than 0.05 m/s, so the
-  // controller keeps servoing ("target still moving") instead of committing.
-  Rig rig;
-  rig.start();
-  for (int k = 0; k < 10; ++k) {
-    rig.odom_x += 0.04;
-    rig.tick(319.5, 239.5, 192);
-  }
-  EXPECT_EQ(rig.controller.status().phase, Phase::align_height);
-  EXPECT_EQ(rig.controller.status().reason_code, Reason::target_moving);
-  EXPECT_NEAR(rig.controller.status().target_speed_mps, 0.2, 0.03);
 }
 
 TEST(PickupController, BadInputIsCountedNotUsed) {
@@ -704,6 +284,34 @@ TEST(PickupController, PickupTimeout) {
   for (int k = 0; k < 7; ++k) rig.tick(319.5, 239.5, 96);  // 1.2 s
   EXPECT_EQ(rig.controller.status().phase, Phase::failed);
   EXPECT_EQ(rig.controller.status().reason_code, Reason::pickup_timeout);
+}
+
+TEST(PickupController, ACopyContinuesExactlyAsTheOriginal) {
+  // The controller is a value (the server may hand a robot's state to another process): a copy taken
+  // mid-search, fed the same inputs as the original, gives the same commands and status, bit for bit.
+  Rig rig(plain_config());
+  rig.start();
+  lose_tag(rig, 600, 96);  // searching to the right
+  ASSERT_EQ(rig.controller.status().reason_code, Reason::searching);
+  Rig copy = rig;
+  for (int k = 0; k < 30; ++k) {
+    const bool visible = k >= 10;
+    for (Rig* r : {&rig, &copy}) {
+      r->odom_heading = -0.1 * k;
+      r->frame(560 - 5.0 * (k - 10), 239.5, 96 + 4.0 * (k - 10), 100'000, visible);
+    }
+    const PickupCommand a = rig.step();
+    const PickupCommand b = copy.step();
+    EXPECT_EQ(a.linear_mps, b.linear_mps) << k;
+    EXPECT_EQ(a.yaw_rate_radps, b.yaw_rate_radps) << k;
+    EXPECT_EQ(a.height_rate_mps, b.height_rate_mps) << k;
+    EXPECT_EQ(a.grasp, b.grasp) << k;
+    EXPECT_EQ(rig.controller.status().phase, copy.controller.status().phase) << k;
+    EXPECT_EQ(rig.controller.status().reason_code, copy.controller.status().reason_code) << k;
+    EXPECT_EQ(rig.controller.status().size_px, copy.controller.status().size_px) << k;
+  }
+  EXPECT_EQ(rig.controller.status().phase, Phase::approach);  // found again and servoing
+  EXPECT_EQ(rig.controller.counters().steps, copy.controller.counters().steps);
 }
 
 }  // namespace

@@ -1,0 +1,249 @@
+// TagSearch alone: the side chosen first, reversing when too close, the sweep legs by odometry heading
+// and by time, the occlusion wait, the time-out, and blindness. Default config: 640 px wide image,
+// edge margin 40 px, target size 192 px (too close: over 0.75 * 192 = 144 px), yaw rate 0.5 rad/s,
+// sweep 1 rad, reverse 1 m at 0.35 m/s, time-out 20 s, occlusion wait 1.5 s.
+#include "server/ibvs/tag_search.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <variant>
+
+#include <gtest/gtest.h>
+
+namespace fogbot::server::ibvs {
+namespace {
+
+using Leg = TagSearch::Leg;
+
+constexpr int64_t kT0 = 10'000'000;
+constexpr float kYaw = 0.5f;       // search_yaw_rate_radps (under max_yaw_rate_radps 0.8)
+constexpr float kReverse = -0.35f;  // search_reverse_speed_mps (under max_linear_mps 0.4)
+
+RobotPose heading(double heading_rad) { return RobotPose{0, 0, heading_rad, 0.5}; }
+RobotPose at_x(double x_m) { return RobotPose{x_m, 0, 0, 0.5}; }
+
+TagSearch begun(const SearchClue& clue, bool after_occlusion = false, PickupConfig config = {},
+                const RobotPose& pose = RobotPose{}) {
+  TagSearch search(config, CameraModel{});
+  search.begin(kT0, clue, after_occlusion, pose);
+  return search;
+}
+
+const TagSearch::Sweeping& sweeping(const TagSearch& search) {
+  return std::get<TagSearch::Sweeping>(search.state());
+}
+
+TEST(TagSearch, OutByTheRightEdgeTurnsRightFirst) {
+  // A 96 px box centred at 600 px ends at 648 > 639 - 40: out by the right edge, not too close
+  // (96 < 144): sweep right (-1) without reversing.
+  TagSearch search = begun({96, 600, 0});
+  ASSERT_TRUE(std::holds_alternative<TagSearch::Sweeping>(search.state()));
+  EXPECT_EQ(sweeping(search).search.first_side, -1.0);
+  EXPECT_FALSE(sweeping(search).reversing_from.has_value());
+  EXPECT_EQ(search.reason(), Reason::searching);
+  const PickupCommand command = search.step(kT0, RobotPose{}, 0);
+  EXPECT_FLOAT_EQ(command.yaw_rate_radps, -kYaw);
+  EXPECT_EQ(command.linear_mps, 0.0f);
+}
+
+TEST(TagSearch, OutByTheLeftEdgeTurnsLeftFirst) {
+  // 30 - 20 = 10 px < 40: out by the left edge.
+  TagSearch search = begun({40, 30, 0});
+  EXPECT_EQ(sweeping(search).search.first_side, 1.0);
+  EXPECT_FLOAT_EQ(search.step(kT0, RobotPose{}, 0).yaw_rate_radps, kYaw);
+}
+
+TEST(TagSearch, ThePredictedSideComesFirst) {
+  // Out by the right edge, but the tracker predicts the moving tag on the left now: left first.
+  TagSearch search = begun({96, 600, 1.0});
+  EXPECT_EQ(sweeping(search).search.first_side, 1.0);
+  // A predicted side also rules out the occlusion wait for a tag that vanished mid-image.
+  TagSearch mid = begun({96, 300, -1.0});
+  EXPECT_EQ(sweeping(mid).search.first_side, -1.0);
+}
+
+TEST(TagSearch, TooCloseWithTheSideUnknownReversesFirstThenSweepsLeft) {
+  // 288 px centred: over 144 px, by neither edge. Reverse straight back (no turn) up to 1 m by
+  // odometry; the step that finds 1 m reversed starts the sweep, left (the default) at once.
+  TagSearch search = begun({288, 319.5, 0});
+  ASSERT_TRUE(std::holds_alternative<TagSearch::Reversing>(search.state()));
+  EXPECT_EQ(search.reason(), Reason::searching);
+  PickupCommand command = search.step(kT0, at_x(0), 0);
+  EXPECT_FLOAT_EQ(command.linear_mps, kReverse);
+  EXPECT_EQ(command.yaw_rate_radps, 0.0f);
+  command = search.step(kT0 + 1'000'000, at_x(-0.99), 0);
+  EXPECT_FLOAT_EQ(command.linear_mps, kReverse);
+  command = search.step(kT0 + 2'000'000, at_x(-1.0), 0);
+  EXPECT_EQ(command.linear_mps, 0.0f);
+  EXPECT_FLOAT_EQ(command.yaw_rate_radps, kYaw);
+  ASSERT_TRUE(std::holds_alternative<TagSearch::Sweeping>(search.state()));
+  EXPECT_EQ(sweeping(search).leg, Leg::toward_first_side);
+  EXPECT_EQ(sweeping(search).leg_since_us, kT0 + 2'000'000);
+  // A box spanning both edges (600 px) gives no side either.
+  EXPECT_TRUE(std::holds_alternative<TagSearch::Reversing>(begun({600, 319.5, 0}).state()));
+}
+
+TEST(TagSearch, TooCloseWithAKnownSideReversesWhileTurning) {
+  // 200 px at 540: 640 > 599, out by the right edge, and over 144 px: turn right and reverse together
+  // until 1 m is reversed, then turn only.
+  TagSearch search = begun({200, 540, 0});
+  ASSERT_TRUE(sweeping(search).reversing_from.has_value());
+  PickupCommand command = search.step(kT0, at_x(0), 0);
+  EXPECT_FLOAT_EQ(command.linear_mps, kReverse);
+  EXPECT_FLOAT_EQ(command.yaw_rate_radps, -kYaw);
+  command = search.step(kT0 + 3'000'000, at_x(-1.0), 0);
+  EXPECT_EQ(command.linear_mps, 0.0f);
+  EXPECT_FLOAT_EQ(command.yaw_rate_radps, -kYaw);
+  EXPECT_FALSE(sweeping(search).reversing_from.has_value());
+}
+
+TEST(TagSearch, ReverseIsBoundedInTimeWithoutOdometry) {
+  // Odometry stuck at the start: the reverse ends after 2 * 1 m / 0.35 m/s = 5.714285 s (truncated to
+  // 5'714'285 us) plus the round trip (0 here).
+  TagSearch search = begun({288, 319.5, 0});
+  EXPECT_FLOAT_EQ(search.step(kT0 + 5'714'284, at_x(0), 0).linear_mps, kReverse);
+  EXPECT_TRUE(std::holds_alternative<TagSearch::Reversing>(search.state()));
+  const PickupCommand command = search.step(kT0 + 5'714'285, at_x(0), 0);
+  EXPECT_EQ(command.linear_mps, 0.0f);
+  EXPECT_FLOAT_EQ(command.yaw_rate_radps, kYaw);
+}
+
+TEST(TagSearch, SweepLegsFollowTheOdometryHeading) {
+  // Left first from heading 0: left until turned 1 rad, then right back across 0 to -1 rad, then on
+  // round to the right, whatever the heading does after that.
+  TagSearch search = begun({40, 30, 0}, false, {}, heading(0));
+  int64_t t = kT0;
+  const auto yaw_at = [&](double heading_rad) {
+    t += 200'000;
+    return search.step(t, heading(heading_rad), 0).yaw_rate_radps;
+  };
+  EXPECT_FLOAT_EQ(yaw_at(0.0), kYaw);
+  EXPECT_FLOAT_EQ(yaw_at(0.95), kYaw);
+  EXPECT_EQ(sweeping(search).leg, Leg::toward_first_side);
+  EXPECT_FLOAT_EQ(yaw_at(1.0), -kYaw);  // turned 1 rad: back across
+  EXPECT_EQ(sweeping(search).leg, Leg::back_across);
+  EXPECT_FLOAT_EQ(yaw_at(0.0), -kYaw);
+  EXPECT_FLOAT_EQ(yaw_at(-0.95), -kYaw);
+  EXPECT_EQ(sweeping(search).leg, Leg::back_across);
+  EXPECT_FLOAT_EQ(yaw_at(-1.0), -kYaw);  // 1 rad on the other side: on round
+  EXPECT_EQ(sweeping(search).leg, Leg::round);
+  EXPECT_FLOAT_EQ(yaw_at(-3.0), -kYaw);
+  EXPECT_FLOAT_EQ(yaw_at(1.5), -kYaw);
+  EXPECT_EQ(sweeping(search).leg, Leg::round);
+}
+
+TEST(TagSearch, SweepMeasuresTheTurnAcrossTheHeadingWrap) {
+  // Right first from heading -3.0 rad: 1.01 rad to the right is -4.01 rad, which odometry reports
+  // wrapped as -4.01 + 2 pi = 2.273 rad; the turn is wrap(2.273 - (-3.0)) = -1.01 rad, i.e. 1.01 rad
+  // right, past the 1 rad leg (0.9 rad, wrapped the same way, is not).
+  TagSearch search = begun({96, 600, 0}, false, {}, heading(-3.0));
+  EXPECT_FLOAT_EQ(search.step(kT0, heading(-3.0), 0).yaw_rate_radps, -kYaw);
+  EXPECT_FLOAT_EQ(search.step(kT0 + 200'000, heading(-3.9 + 2 * std::numbers::pi), 0).yaw_rate_radps,
+                  -kYaw);
+  EXPECT_FLOAT_EQ(search.step(kT0 + 400'000, heading(-4.01 + 2 * std::numbers::pi), 0).yaw_rate_radps,
+                  kYaw);
+  EXPECT_EQ(sweeping(search).leg, Leg::back_across);
+}
+
+TEST(TagSearch, SweepLegsEndOnTimeWithoutOdometry) {
+  // Heading stuck: leg 1 ends 2 * 1 rad / 0.5 rad/s + round trip (0.1 s) = 4.1 s after it began, leg
+  // 2 after 2 * 2 rad / 0.5 rad/s + 0.1 s = 8.1 s.
+  TagSearch search = begun({96, 600, 0});
+  const int64_t rtt = 100'000;
+  EXPECT_FLOAT_EQ(search.step(kT0 + 4'099'999, RobotPose{}, rtt).yaw_rate_radps, -kYaw);
+  EXPECT_FLOAT_EQ(search.step(kT0 + 4'100'000, RobotPose{}, rtt).yaw_rate_radps, kYaw);
+  const int64_t leg2 = kT0 + 4'100'000;
+  EXPECT_FLOAT_EQ(search.step(leg2 + 8'099'999, RobotPose{}, rtt).yaw_rate_radps, kYaw);
+  EXPECT_EQ(sweeping(search).leg, Leg::back_across);
+  EXPECT_FLOAT_EQ(search.step(leg2 + 8'100'000, RobotPose{}, rtt).yaw_rate_radps, kYaw);
+  EXPECT_EQ(sweeping(search).leg, Leg::round);
+}
+
+TEST(TagSearch, SearchTimesOutIntoWaiting) {
+  // search_timeout_us 20 s, counted from begin(): at 20 s it still searches, after it waits.
+  for (const SearchClue clue : {SearchClue{96, 600, 0}, SearchClue{288, 319.5, 0}}) {
+    TagSearch search = begun(clue);
+    EXPECT_EQ(search.reason(), Reason::searching);
+    search.step(kT0 + 20'000'000, RobotPose{}, 0);
+    EXPECT_EQ(search.reason(), Reason::searching);
+    const PickupCommand command = search.step(kT0 + 20'000'001, RobotPose{}, 0);
+    EXPECT_TRUE(std::holds_alternative<TagSearch::Waiting>(search.state()));
+    EXPECT_EQ(search.reason(), Reason::lost_waiting);
+    EXPECT_EQ(command.linear_mps, 0.0f);
+    EXPECT_EQ(command.yaw_rate_radps, 0.0f);
+  }
+}
+
+TEST(TagSearch, VanishedMidImageIsWaitedForThenSearched) {
+  // 96 px at 300 px: by neither edge, not too close, no prediction: an occlusion. Wait in place (zero
+  // command, "lost, waiting") for more than occlusion_wait_us (1.5 s); then the caller begins the
+  // search after the occlusion.
+  TagSearch search = begun({96, 300, 0});
+  ASSERT_TRUE(std::holds_alternative<TagSearch::OcclusionWait>(search.state()));
+  EXPECT_EQ(search.reason(), Reason::lost_waiting);
+  const PickupCommand command = search.step(kT0 + 1'000'000, RobotPose{}, 0);
+  EXPECT_EQ(command.linear_mps, 0.0f);
+  EXPECT_EQ(command.yaw_rate_radps, 0.0f);
+  EXPECT_FALSE(search.occlusion_wait_over(kT0 + 1'500'000));
+  EXPECT_TRUE(search.occlusion_wait_over(kT0 + 1'500'001));
+  // A clue without a size (nothing was estimated) is treated the same way.
+  EXPECT_TRUE(std::holds_alternative<TagSearch::OcclusionWait>(begun({0, 0, 0}).state()));
+  EXPECT_TRUE(std::holds_alternative<TagSearch::OcclusionWait>(begun({std::nan(""), 300, 0}).state()));
+}
+
+TEST(TagSearch, AfterAnOcclusionTheOffsetGivesTheSideAndTheSizeTheReverse) {
+  // 120 px is over half the target (96 px): reverse; 30 px left of the target (over the 10 px
+  // tolerance): turn left while reversing.
+  TagSearch both = begun({120, 289.5, 0}, true);
+  ASSERT_TRUE(sweeping(both).reversing_from.has_value());
+  EXPECT_EQ(sweeping(both).search.first_side, 1.0);
+  const PickupCommand command = both.step(kT0, RobotPose{}, 0);
+  EXPECT_FLOAT_EQ(command.linear_mps, kReverse);
+  EXPECT_FLOAT_EQ(command.yaw_rate_radps, kYaw);
+  // 5 px off: no side, so reverse first; 60 px centred: sweep left at once without reversing.
+  EXPECT_TRUE(std::holds_alternative<TagSearch::Reversing>(begun({120, 314.5, 0}, true).state()));
+  TagSearch small = begun({60, 319.5, 0}, true);
+  EXPECT_FALSE(sweeping(small).reversing_from.has_value());
+  EXPECT_EQ(sweeping(small).search.first_side, 1.0);
+  // 60 px, 30 px right: sweep right.
+  EXPECT_EQ(sweeping(begun({60, 349.5, 0}, true)).search.first_side, -1.0);
+}
+
+TEST(TagSearch, ZeroTimeoutTurnsTheSearchOff) {
+  PickupConfig off;
+  off.search_timeout_us = 0;
+  for (const SearchClue clue : {SearchClue{96, 600, 0}, SearchClue{288, 319.5, 0}, SearchClue{96, 300, 0}}) {
+    TagSearch search = begun(clue, false, off);
+    EXPECT_TRUE(std::holds_alternative<TagSearch::Waiting>(search.state()));
+    EXPECT_EQ(search.step(kT0, RobotPose{}, 0).yaw_rate_radps, 0.0f);
+  }
+}
+
+TEST(TagSearch, BlindStopsAnySearchAndWaitWaits) {
+  TagSearch search = begun({96, 600, 0});
+  search.blind();
+  EXPECT_TRUE(search.blind_now());
+  EXPECT_EQ(search.reason(), Reason::no_frames);
+  const PickupCommand command = search.step(kT0 + 200'000, RobotPose{}, 0);
+  EXPECT_EQ(command.linear_mps, 0.0f);
+  EXPECT_EQ(command.yaw_rate_radps, 0.0f);
+  EXPECT_TRUE(search.blind_now());
+  EXPECT_FALSE(search.occlusion_wait_over(kT0 + 60'000'000));
+  search.wait();
+  EXPECT_FALSE(search.blind_now());
+  EXPECT_EQ(search.reason(), Reason::lost_waiting);
+}
+
+TEST(TagSearch, CopyContinuesIndependently) {
+  // A value: a copy taken mid-sweep continues from the same leg, and stepping it leaves the original.
+  TagSearch search = begun({40, 30, 0});
+  search.step(kT0, heading(1.0), 0);  // into back_across
+  TagSearch copy = search;
+  EXPECT_EQ(sweeping(copy).leg, Leg::back_across);
+  copy.step(kT0 + 200'000, heading(-1.0), 0);
+  EXPECT_EQ(sweeping(copy).leg, Leg::round);
+  EXPECT_EQ(sweeping(search).leg, Leg::back_across);
+}
+
+}  // namespace
+}  // namespace fogbot::server::ibvs
