@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
-#include <utility>
 
 namespace fogbot::server::ibvs {
 namespace {
@@ -165,7 +164,8 @@ PickupCommand PickupController::search_step(int64_t now_us) {
 
 PickupCommand PickupController::step(int64_t now_us) {
   ++counters_.steps;
-  // A pending abort rides on the returned command wherever that is this zero command.
+  // A pending abort (a restart or cancel during a grasp) is carried by this zero command, not by a
+  // command the law or the search returns.
   PickupCommand command;
   command.abort_grasp = grasp_.take_abort();
   if (phase_ == Phase::idle || phase_ == Phase::done || phase_ == Phase::failed) return command;
