@@ -164,10 +164,16 @@ PickupCommand PickupController::search_step(int64_t now_us) {
 
 PickupCommand PickupController::step(int64_t now_us) {
   ++counters_.steps;
-  // A pending abort (a restart or cancel during a grasp) is carried by this zero command, not by a
-  // command the law or the search returns.
+  // A pending abort (a restart or cancel during a grasp, or retries exhausted) goes out once on
+  // whatever command this step returns: the robot may still be running that grasp.
+  const bool abort_pending = grasp_.take_abort();
+  PickupCommand command = step_phases(now_us);
+  command.abort_grasp = command.abort_grasp || abort_pending;
+  return command;
+}
+
+PickupCommand PickupController::step_phases(int64_t now_us) {
   PickupCommand command;
-  command.abort_grasp = grasp_.take_abort();
   if (phase_ == Phase::idle || phase_ == Phase::done || phase_ == Phase::failed) return command;
   process_pending();
   status_.elapsed_s = static_cast<double>(now_us - start_us_) * 1e-6;
@@ -221,10 +227,10 @@ PickupCommand PickupController::step(int64_t now_us) {
     default:
       break;
   }
-  return servo(now_us, command);
+  return servo(now_us);
 }
 
-PickupCommand PickupController::servo(int64_t now_us, PickupCommand command) {
+PickupCommand PickupController::servo(int64_t now_us) {
   // Phases 1 and 2: liveness of the tag first, then the law.
   if (!estimator_.has_sighting()) {
     if (now_us - start_us_ > config_.coast_us + config_.frame_timeout_us) {
@@ -234,7 +240,7 @@ PickupCommand PickupController::servo(int64_t now_us, PickupCommand command) {
     } else {
       set_reason(Reason::waiting_for_tag);
     }
-    return command;
+    return PickupCommand{};
   }
   const int64_t sighting_us = estimator_.last_sighting().capture_us;
   const bool tag_gone = newest_frame_capture_us_ - sighting_us > config_.coast_us;
@@ -246,7 +252,7 @@ PickupCommand PickupController::servo(int64_t now_us, PickupCommand command) {
       estimator_.reset_tracker();
       search_.blind();
       set_phase(Phase::lost, search_.reason());
-      return command;
+      return PickupCommand{};
     }
     begin_search(now_us, false);  // before the reset: the tracker predicts where the tag went
     estimator_.reset_tracker();
@@ -255,7 +261,7 @@ PickupCommand PickupController::servo(int64_t now_us, PickupCommand command) {
   const TargetEstimate estimate = estimator_.estimate(now_us);
   if (!estimate.valid) {
     set_reason(Reason::bad_estimate);
-    return command;
+    return PickupCommand{};
   }
   const Features& f = estimate.features;
   status_.centre_x_px = f.centre_x_px;

@@ -95,11 +95,13 @@ class PickupController {
   const PickupConfig& config() const { return config_; }
 
  private:
+  /// step() without the pending abort: the phase's command.
+  PickupCommand step_phases(int64_t now_us);
   void process_pending();
   void process_one(const Features& features);
-  /// Phases 1 and 2: the tag's liveness first (waiting, coasting, lost), then the law. Returns
-  /// `command` (zero) unless the law or the search gives one.
-  PickupCommand servo(int64_t now_us, PickupCommand command);
+  /// Phases 1 and 2: the tag's liveness first (waiting, coasting, lost), then the law. A zero command
+  /// unless the law or the search gives one.
+  PickupCommand servo(int64_t now_us);
   /// The tag is lost: the search starts from the last estimate the law used and the tracker's
   /// prediction, or waits.
   void begin_search(int64_t now_us, bool after_occlusion);

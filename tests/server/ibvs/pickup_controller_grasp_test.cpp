@@ -130,5 +130,29 @@ TEST(PickupController, BackOffIsBoundedInTimeWithoutOdometry) {
   EXPECT_EQ(steps, 23);  // 4.33 s / 0.2 s rounded up: 22 steps reversing, the 23rd switches
 }
 
+TEST(PickupController, RestartDuringAGraspAbortsItWhateverTheNextCommand) {
+  // The operator restarts during phase 3. The next step's command must carry abort_grasp once,
+  // whether it is the zero command (no frame yet: waiting for the tag) or the law's (a frame pending:
+  // servoing at once), and the step after it must not.
+  for (const bool frame_pending : {false, true}) {
+    Rig rig;
+    rig.start();
+    reach_grasp(rig);
+    rig.start();
+    if (frame_pending) rig.frame(319.5, 239.5, 150);
+    const PickupCommand first = rig.step();
+    EXPECT_TRUE(first.abort_grasp) << frame_pending;
+    EXPECT_FALSE(first.grasp);
+    EXPECT_EQ(rig.controller.status().phase, Phase::approach);
+    if (frame_pending) {
+      EXPECT_GT(first.linear_mps, 0.0f);  // 150 px < 192 px: the law drives forward
+    } else {
+      EXPECT_TRUE(is_zero(first));
+    }
+    rig.frame(319.5, 239.5, 150);
+    EXPECT_FALSE(rig.step().abort_grasp) << frame_pending;
+  }
+}
+
 }  // namespace
 }  // namespace fogbot::server::ibvs
