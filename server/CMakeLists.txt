@@ -1,9 +1,21 @@
 # fogbot-server: the relay, the camera ingest and the cloud IBVS controller.
-add_library(fogbot_server_node server_node.cpp sessions.cpp view_encoder.cpp)
+#
+# fogbot::server_core: the server's rules (sessions, relay, pickup sessions, detection mapping, ping
+# schedule, report and trace records). Pure: no sockets, no Asio, no clock.
+add_library(fogbot_server_core
+  sessions.cpp relay.cpp pickup_session.cpp detection_mapping.cpp ping_schedule.cpp server_report.cpp
+  server_trace.cpp)
+add_library(fogbot::server_core ALIAS fogbot_server_core)
+target_link_libraries(fogbot_server_core
+  PUBLIC fogbot::protocol fogbot::vision fogbot::ibvs fogbot::json
+  PRIVATE fogbot::stats_json fogbot::warnings)
+
+# fogbot::server_node: the adapter (socket, ticks, camera ingest, view encoder) around the core.
+add_library(fogbot_server_node server_node.cpp server_config.cpp camera_ingest.cpp view_encoder.cpp)
 add_library(fogbot::server_node ALIAS fogbot_server_node)
 target_link_libraries(fogbot_server_node
-  PUBLIC fogbot::transport fogbot::vision fogbot::ibvs fogbot::json
-  PRIVATE fogbot::stats_json fogbot::opencv fogbot::warnings)
+  PUBLIC fogbot::server_core fogbot::transport fogbot::vision fogbot::ibvs fogbot::json
+  PRIVATE fogbot::opencv fogbot::warnings)
 
 add_executable(fogbot-server main.cpp)
-target_link_libraries(fogbot-server PRIVATE fogbot::server_node fogbot::json_lines fogbot::warnings)
+target_link_libraries(fogbot-server PRIVATE fogbot::server_node fogbot::cli fogbot::json_lines fogbot::warnings)

@@ -1,16 +1,20 @@
-// fogbot-server: the cloud relay and controller. Builds its parts from flags and runs an io_context.
+// fogbot-server: the cloud relay and controller. Parses its flags, builds and validates the
+// configuration, then runs a ServerNode on this thread until SIGINT or SIGTERM.
+#include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <optional>
 #include <sstream>
 
+#include "common/cli.hpp"
 #include "common/json_lines.hpp"
-
-#include "protocol/flags.hpp"
 #include "protocol/transport/run_loop.hpp"
 #include "server/server_node.hpp"
 
 namespace {
+
+using namespace fogbot;
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path);
@@ -20,100 +24,120 @@ std::string read_text(const std::string& path) {
   return s.str();
 }
 
-int run(int argc, char** argv) {
-  using namespace fogbot;
-  std::string listen = "127.0.0.1:47100", keys_dir, acl_path, report_path, trace_path, worker_priority = "idle",
-              net_priority = "normal";
+/// The flags as given, in their own units; build() turns them into a ServerConfig.
+struct Flags {
+  std::string listen = "127.0.0.1:47100", keys_dir, acl_path, report_path, trace_path;
+  std::string worker_priority = "idle", net_priority = "normal";
   std::uint32_t server_id = 1, max_sessions = 1024, detector_threads = 1;
-  double session_timeout_ms = 3000, ibvs_rate_hz = 5, decimate = 2, view_rate_hz = 5, target_size_px = 0,
-         lambda = 0;
+  double session_timeout_ms = 3000, ibvs_rate_hz = 5, decimate = 2, view_rate_hz = 5, target_size_px = 0, lambda = 0;
   bool no_view = false, no_predict = false, no_schedule = false, no_roi = false;
-  server::ServerConfig config;
-  std::optional<JsonLinesFile> trace;
-  protocol::Flags flags("fogbot-server",
-                        "The cloud relay: authenticates robots and operators (pre-shared keys), forwards operator\n"
-                        "commands to the robot and telemetry, detections and a small camera view back; ingests the\n"
-                        "robot camera stream, detects AprilTags on a worker thread, and runs the IBVS box pickup.");
-  flags.add("listen", &listen, "UDP HOST:PORT for robots and operators");
-  flags.add("keys", &keys_dir, "directory of the *.key files of every robot and operator; required");
-  flags.add("acl", &acl_path, "access list file: lines 'allow OPERATOR_ID ROBOT_ID' ('*' for any); none: all allowed");
-  flags.add("server-id", &server_id, "this server's sender id");
-  flags.add("max-sessions", &max_sessions, "registered robots and operators at most");
-  flags.add("session-timeout-ms", &session_timeout_ms, "a silent session expires after this long");
-  flags.add("ibvs-rate-hz", &ibvs_rate_hz, "the cloud controller's loop rate (the paper: 3 to 5 Hz)");
-  flags.add("target-size-px", &target_size_px, "the tag's size at the grasp spot (0: the simulated robot's)");
-  flags.add("lambda", &lambda, "IBVS gain per second before scheduling (0: the default)");
-  flags.add("no-predict", &no_predict, "disable delay compensation and target prediction (for comparison)");
-  flags.add("no-gain-schedule", &no_schedule, "disable gain scheduling against the round trip (for comparison)");
-  flags.add("decimate", &decimate, "AprilTag quad decimation of the full-frame search");
-  flags.add("detector-threads", &detector_threads, "libapriltag threads per detection worker");
-  flags.add("no-roi", &no_roi, "search every frame in full instead of around the tracked tag");
-  flags.add("view-rate-hz", &view_rate_hz, "camera view frames a second to operators");
-  flags.add("no-view", &no_view, "send operators no camera view");
-  flags.add("worker-priority", &worker_priority,
-            "detection and camera-view threads: idle (SCHED_IDLE, spare CPU only, never delays the relay), "
-            "low (SCHED_BATCH at nice 19) or normal");
-  flags.add("net-priority", &net_priority,
-            "the network (relay) thread: normal, or realtime (SCHED_FIFO priority " +
-                std::to_string(server::vision::kNetRealtimePriority) +
-                " where root, CAP_SYS_NICE or RLIMIT_RTPRIO permit it; refused: logged, runs at normal)");
-  flags.add("report", &report_path, "write a JSON summary here at exit");
-  flags.add("trace", &trace_path, "write a JSON line here per detection and per controller step of a pickup");
-  const auto outcome = flags.parse(argc, argv, std::cout, std::cerr);
-  if (outcome != protocol::Flags::Outcome::run) return protocol::Flags::exit_status(outcome);
+};
 
-  protocol::Keyring keys;
-  server::AccessList acl;
+// A number flag must be finite: NaN passes every "below the bound" test and converts to nothing.
+const CLI::Validator kFinite(
+    [](std::string& text) {
+      char* end = nullptr;
+      const double value = std::strtod(text.c_str(), &end);
+      if (text.empty() || *end != '\0' || !std::isfinite(value)) return "expects a finite number, got '" + text + "'";
+      return std::string();
+    },
+    "");
+
+void add_options(CLI::App& app, Flags& f) {
+  // A flag given twice takes its last value, as scripts that append to a base command line expect.
+  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  app.add_option("--listen", f.listen, "UDP HOST:PORT for robots and operators");
+  app.add_option("--keys", f.keys_dir, "directory of the *.key files of every robot and operator")->required();
+  app.add_option("--acl", f.acl_path, "access list file: lines 'allow OPERATOR_ID ROBOT_ID' ('*' for any); none: all allowed");
+  app.add_option("--server-id", f.server_id, "this server's sender id");
+  app.add_option("--max-sessions", f.max_sessions, "registered robots and operators at most (1..100000)");
+  app.add_option("--session-timeout-ms", f.session_timeout_ms, "a silent session expires after this long (>= 100)")->check(kFinite);
+  app.add_option("--ibvs-rate-hz", f.ibvs_rate_hz, "the cloud controller's loop rate, 0.5..50 (the paper: 3 to 5 Hz)")->check(kFinite);
+  app.add_option("--target-size-px", f.target_size_px, "the tag's size at the grasp spot (0: the simulated robot's)")->check(kFinite);
+  app.add_option("--lambda", f.lambda, "IBVS gain per second before scheduling (0: the default)")->check(kFinite);
+  app.add_flag("--no-predict", f.no_predict, "disable delay compensation and target prediction (for comparison)");
+  app.add_flag("--no-gain-schedule", f.no_schedule, "disable gain scheduling against the round trip (for comparison)");
+  app.add_option("--decimate", f.decimate, "AprilTag quad decimation of the full-frame search")->check(kFinite);
+  app.add_option("--detector-threads", f.detector_threads, "libapriltag threads per detection worker");
+  app.add_flag("--no-roi", f.no_roi, "search every frame in full instead of around the tracked tag");
+  app.add_option("--view-rate-hz", f.view_rate_hz, "camera view frames a second to operators, in (0, 30]")->check(kFinite);
+  app.add_flag("--no-view", f.no_view, "send operators no camera view");
+  app.add_option("--worker-priority", f.worker_priority,
+                 "detection and camera-view threads: idle (SCHED_IDLE, spare CPU only, never delays the relay), "
+                 "low (SCHED_BATCH at nice 19) or normal")
+      ->check(CLI::IsMember({"idle", "low", "normal"}));
+  app.add_option("--net-priority", f.net_priority,
+                 "the network (relay) thread: normal, or realtime (SCHED_FIFO priority " +
+                     std::to_string(server::vision::kNetRealtimePriority) +
+                     " where root, CAP_SYS_NICE or RLIMIT_RTPRIO permit it; refused: logged, runs at normal)")
+      ->check(CLI::IsMember({"normal", "realtime"}));
+  app.add_option("--report", f.report_path, "write a JSON summary here at exit");
+  app.add_option("--trace", f.trace_path, "write a JSON line here per detection and per controller step of a pickup");
+}
+
+/// The configuration the flags describe; throws std::invalid_argument (or the owner's refusal).
+server::ServerConfig build(const Flags& f) {
+  server::ServerConfig config;
   try {
-    if (keys_dir.empty()) throw std::invalid_argument("--keys is required");
-    config.listen = transport::parse_endpoint(listen);
-    keys = protocol::Keyring::load_directory(keys_dir);
-    if (!acl_path.empty()) acl = server::AccessList::parse(read_text(acl_path), acl_path);
-    if (session_timeout_ms < 100) throw std::invalid_argument("--session-timeout-ms must be >= 100");
-    if (ibvs_rate_hz < 0.5 || ibvs_rate_hz > 50) throw std::invalid_argument("--ibvs-rate-hz must be 0.5..50");
-    if (view_rate_hz <= 0 || view_rate_hz > 30) throw std::invalid_argument("--view-rate-hz must be in (0, 30]");
-    config.server_id = server_id;
-    config.max_sessions = max_sessions;
-    config.session_timeout_us = static_cast<std::int64_t>(session_timeout_ms * 1000);
-    config.pickup.rate_hz = ibvs_rate_hz;
-    if (target_size_px > 0) config.pickup.target_size_px = target_size_px;
-    if (lambda > 0) config.pickup.lambda_per_s = lambda;
-    config.pickup.predict = !no_predict;
-    config.pickup.feed_forward = !no_predict;
-    config.pickup.schedule_gain = !no_schedule;
-    config.detector.quad_decimate = static_cast<float>(decimate);
-    config.detector.threads = static_cast<int>(detector_threads);
-    config.detector.use_roi = !no_roi;
-    config.view = !no_view;
-    config.view_rate_hz = view_rate_hz;
-    const auto priority = server::vision::parse_thread_priority(worker_priority);
-    if (!priority) throw std::invalid_argument("--worker-priority must be idle, low or normal");
-    config.worker_priority = *priority;
-    const auto net = server::vision::parse_net_priority(net_priority);
-    if (!net) throw std::invalid_argument("--net-priority must be normal or realtime");
-    config.net_priority = *net;
-    server::validate(config);
-    if (!trace_path.empty()) config.trace = trace.emplace(trace_path).sink();
-  } catch (const std::exception& e) {
-    std::cerr << "fogbot-server: " << e.what() << "\n";
-    return 2;
+    config.listen = transport::parse_endpoint(f.listen);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--listen: ") + e.what());
   }
-  transport::asio::io_context io;
-  server::ServerNode node(io, config, keys, std::move(acl));
-  node.apply_net_priority();  // this thread runs the io_context: it is the network thread
-  transport::run_until_stopped(io, node);
-  if (!report_path.empty()) std::ofstream(report_path) << node.report().dump(2) << "\n";
-  std::cerr << "fogbot-server: stopped\n";
-  return 0;
+  config.server_id = f.server_id;
+  config.max_sessions = f.max_sessions;
+  // Bounded before the conversion, which would overflow; the relay judges the value itself.
+  if (std::abs(f.session_timeout_ms) > 1e12) throw std::invalid_argument("--session-timeout-ms is out of range");
+  config.session_timeout_us = static_cast<std::int64_t>(f.session_timeout_ms * 1000);
+  config.pickup.rate_hz = f.ibvs_rate_hz;
+  if (f.target_size_px > 0) config.pickup.target_size_px = f.target_size_px;
+  if (f.lambda > 0) config.pickup.lambda_per_s = f.lambda;
+  config.pickup.predict = !f.no_predict;
+  config.pickup.feed_forward = !f.no_predict;
+  config.pickup.schedule_gain = !f.no_schedule;
+  config.detector.quad_decimate = static_cast<float>(f.decimate);
+  config.detector.threads = static_cast<int>(f.detector_threads);
+  config.detector.use_roi = !f.no_roi;
+  config.view = !f.no_view;
+  config.view_rate_hz = f.view_rate_hz;
+  config.worker_priority = *server::vision::parse_thread_priority(f.worker_priority);  // checked by the flag
+  config.net_priority = *server::vision::parse_net_priority(f.net_priority);
+  server::validate(config);
+  return config;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  cli::Program program("fogbot-server",
+                       "The cloud relay: authenticates robots and operators (pre-shared keys), forwards operator\n"
+                       "commands to the robot and telemetry, detections and a small camera view back; ingests the\n"
+                       "robot camera stream, detects AprilTags on a worker thread, and runs the IBVS box pickup.");
+  Flags flags;
+  add_options(program.app, flags);
+  if (const auto status = program.parse(argc, argv)) return *status;
+
+  protocol::Keyring keys;
+  server::AccessList acl;
+  server::ServerConfig config;
+  std::optional<JsonLinesFile> trace;
   try {
-    return run(argc, argv);
+    config = build(flags);
+    keys = protocol::Keyring::load_directory(flags.keys_dir);
+    if (!flags.acl_path.empty()) acl = server::AccessList::parse(read_text(flags.acl_path), flags.acl_path);
+    if (!flags.trace_path.empty()) config.trace = trace.emplace(flags.trace_path).sink();
+  } catch (const std::exception& e) {
+    return program.refuse(e);
+  }
+  try {
+    transport::asio::io_context io;
+    server::ServerNode node(io, config, keys, std::move(acl));
+    node.apply_net_priority();  // this thread runs the io_context: it is the network thread
+    transport::run_until_stopped(io, node);
+    if (!flags.report_path.empty()) std::ofstream(flags.report_path) << node.report().dump(2) << "\n";
   } catch (const std::exception& e) {
     std::cerr << "fogbot-server: " << e.what() << "\n";
     return 1;
   }
+  std::cerr << "fogbot-server: stopped\n";
+  return 0;
 }

@@ -61,20 +61,24 @@ SessionTable::SessionTable(const protocol::Keyring& keys, AccessList acl, std::s
   if (timeout_us <= 0) throw std::invalid_argument("session timeout must be > 0");
 }
 
-protocol::HelloResult SessionTable::hello(std::uint32_t id, const protocol::Hello& hello, const PeerAddress& from,
-                                          std::int64_t now_us) {
-  const auto role = keys_->role_of(id);
+protocol::HelloResult SessionTable::admits(std::uint32_t id, protocol::PeerRole role, std::uint32_t bound_robot) const {
+  const auto key_role = keys_->role_of(id);
   // The key file decides the role; a robot key cannot register as an operator or the other way round.
-  if (!role || *role != hello.role ||
-      (hello.role != protocol::PeerRole::robot && hello.role != protocol::PeerRole::operator_console)) {
+  if (!key_role || *key_role != role ||
+      (role != protocol::PeerRole::robot && role != protocol::PeerRole::operator_console)) {
     return protocol::HelloResult::not_allowed;
   }
-  std::uint32_t bound = 0;
-  if (hello.role == protocol::PeerRole::operator_console) {
-    if (keys_->role_of(hello.robot_id) != protocol::PeerRole::robot) return protocol::HelloResult::robot_unknown;
-    if (!acl_.allows(id, hello.robot_id)) return protocol::HelloResult::not_allowed;
-    bound = hello.robot_id;
+  if (role == protocol::PeerRole::operator_console) {
+    if (keys_->role_of(bound_robot) != protocol::PeerRole::robot) return protocol::HelloResult::robot_unknown;
+    if (!acl_.allows(id, bound_robot)) return protocol::HelloResult::not_allowed;
   }
+  return protocol::HelloResult::accepted;
+}
+
+protocol::HelloResult SessionTable::hello(std::uint32_t id, const protocol::Hello& hello, const PeerAddress& from,
+                                          std::int64_t now_us) {
+  const std::uint32_t bound = hello.role == protocol::PeerRole::operator_console ? hello.robot_id : 0;
+  if (const auto admitted = admits(id, hello.role, bound); admitted != protocol::HelloResult::accepted) return admitted;
   auto it = sessions_.find(id);
   if (it == sessions_.end()) {
     if (sessions_.size() >= max_sessions_) return protocol::HelloResult::full;
@@ -113,12 +117,25 @@ Session* SessionTable::find(std::uint32_t id) {
   return it == sessions_.end() ? nullptr : &it->second;
 }
 
-std::vector<Session*> SessionTable::operators_of(std::uint32_t robot_id) {
-  std::vector<Session*> out;
-  for (auto& [id, s] : sessions_) {
-    if (s.role == protocol::PeerRole::operator_console && s.bound_robot == robot_id) out.push_back(&s);
-  }
-  return out;
+const Session* SessionTable::find(std::uint32_t id) const {
+  auto it = sessions_.find(id);
+  return it == sessions_.end() ? nullptr : &it->second;
+}
+
+bool SessionTable::has_operators(std::uint32_t robot_id) const {
+  bool any = false;
+  for_each_operator_of(robot_id, [&](const Session&) { any = true; });
+  return any;
+}
+
+bool SessionTable::adopt(const Session& session) {
+  const std::uint32_t bound = session.role == protocol::PeerRole::operator_console ? session.bound_robot : 0;
+  if (session.id == 0 || admits(session.id, session.role, bound) != protocol::HelloResult::accepted) return false;
+  if (!sessions_.contains(session.id) && sessions_.size() >= max_sessions_) return false;
+  Session adopted = session;
+  adopted.bound_robot = bound;
+  sessions_.insert_or_assign(session.id, std::move(adopted));
+  return true;
 }
 
 std::vector<Session> SessionTable::expire(std::int64_t now_us) {

@@ -37,6 +37,7 @@ struct PeerAddress {
   bool operator==(const PeerAddress&) const = default;
 };
 
+/// One registered robot or operator: plain data, copyable, so that it can be handed to another server.
 struct Session {
   std::uint32_t id = 0;
   protocol::PeerRole role = protocol::PeerRole::robot;
@@ -62,16 +63,31 @@ class SessionTable {
   /// which keeps the relay's per-datagram path free of string work.
   Session* heard(std::uint32_t id, std::int64_t now_us);
   [[nodiscard]] Session* find(std::uint32_t id);
-  /// The operators currently bound to a robot.
-  [[nodiscard]] std::vector<Session*> operators_of(std::uint32_t robot_id);
+  [[nodiscard]] const Session* find(std::uint32_t id) const;
+  /// Calls visit(session) for each operator currently bound to robot_id, in id order. Allocates
+  /// nothing: it runs for every datagram a robot sends.
+  template <typename Visit>
+  void for_each_operator_of(std::uint32_t robot_id, Visit&& visit) const {
+    for (const auto& [id, s] : sessions_) {
+      if (s.role == protocol::PeerRole::operator_console && s.bound_robot == robot_id) visit(s);
+    }
+  }
+  [[nodiscard]] bool has_operators(std::uint32_t robot_id) const;
+  /// Takes over a session another server had (a robot handed over with its operators): refused
+  /// (false) when the key file or the access list would not have accepted its hello, or the table is
+  /// full. An existing session of that id is replaced.
+  bool adopt(const Session& session);
   /// Removes sessions silent for longer than the timeout; returns them (for reporting).
   std::vector<Session> expire(std::int64_t now_us);
   [[nodiscard]] std::size_t size() const { return sessions_.size(); }
   [[nodiscard]] std::int64_t timeout_us() const { return timeout_us_; }
-  std::map<std::uint32_t, Session>& all() { return sessions_; }
+  [[nodiscard]] const std::map<std::uint32_t, Session>& all() const { return sessions_; }
 
  private:
   const protocol::Keyring* keys_;
+  /// Whether the key file and the access list let `id` register as `role` (bound to bound_robot).
+  [[nodiscard]] protocol::HelloResult admits(std::uint32_t id, protocol::PeerRole role, std::uint32_t bound_robot) const;
+
   AccessList acl_;
   std::size_t max_sessions_;
   std::int64_t timeout_us_;

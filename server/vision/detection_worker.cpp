@@ -47,6 +47,17 @@ bool DetectionWorker::wait_idle(std::chrono::milliseconds timeout) {
   return result_ready_.wait_for(lock, timeout, [this] { return pending_.empty() && !busy_; });
 }
 
+TrackingState DetectionWorker::tracking_state() const {
+  const std::lock_guard lock(mutex_);
+  return tracking_;
+}
+
+void DetectionWorker::restore_tracking(TrackingState state) {
+  const std::lock_guard lock(mutex_);
+  tracking_ = state;
+  restore_ = std::move(state);
+}
+
 DetectionWorker::Stats DetectionWorker::stats() const {
   const std::lock_guard lock(mutex_);
   return stats_;
@@ -66,22 +77,29 @@ void DetectionWorker::run(ThreadPriority priority) {
   }
   for (;;) {
     std::optional<Job> job;
+    std::optional<TrackingState> restore;
     {
       std::unique_lock lock(mutex_);
       work_ready_.wait(lock, [this] { return stop_ || !pending_.empty(); });
       if (stop_) return;
       job = pending_.take();
+      restore = std::move(restore_);
+      restore_.reset();
       busy_ = true;
     }
+    if (restore) pipeline_.restore_tracking(*restore);
     const auto started = std::chrono::steady_clock::now();
     std::optional<DetectionResult> result = pipeline_.process(job->frame_id, job->capture_us, job->jpeg);
     if (result) {
       result->timings.queue_ms = std::chrono::duration<double, std::milli>(started - job->submitted_at).count();
     }
+    TrackingState after = pipeline_.tracking_state();
     {
       const std::lock_guard lock(mutex_);
       ++stats_.processed;
       if (!result) ++stats_.decode_errors;
+      // A restore that arrived during this frame is what the next frame starts from.
+      tracking_ = restore_ ? *restore_ : std::move(after);
       if (result && results_.put(std::move(*result))) ++stats_.results_overwritten;
       busy_ = false;
     }

@@ -50,6 +50,12 @@ class DetectionWorker {
   /// Waits until no frame is pending or in progress, up to timeout. True when idle.
   bool wait_idle(std::chrono::milliseconds timeout);
 
+  /// The search state after the last frame processed (or the last restore_tracking), so that the
+  /// robot's tracking can be handed to another worker or process. Never waits for a detection.
+  TrackingState tracking_state() const;
+  /// Continues from a snapshot: applied by the worker thread before it searches its next frame.
+  void restore_tracking(TrackingState state);
+
   Stats stats() const;
   /// False when the kernel refused `priority` (the thread then runs at normal priority).
   bool priority_applied() const;
@@ -71,6 +77,8 @@ class DetectionWorker {
   std::condition_variable result_ready_;
   LatestSlot<Job> pending_;
   LatestSlot<DetectionResult> results_;
+  TrackingState tracking_;                  // published by the worker after each frame
+  std::optional<TrackingState> restore_;    // taken by the worker before its next frame
   Stats stats_;
   bool busy_ = false;
   bool priority_applied_ = false;

@@ -63,6 +63,17 @@ void FramePipeline::reset_tracking() {
   frames_since_full_ = 0;
 }
 
+TrackingState FramePipeline::tracking_state() const {
+  return TrackingState{tracker_.state(), last_size_, frames_since_full_, next_band_};
+}
+
+void FramePipeline::restore_tracking(const TrackingState& state) {
+  tracker_.restore(state.tracker);
+  last_size_ = state.frame_size;
+  frames_since_full_ = std::max(0, state.frames_since_full);
+  next_band_ = std::max(0, state.next_band);
+}
+
 std::optional<cv::Mat> FramePipeline::decode(std::span<const uint8_t> jpeg) {
   last_error_ = FrameError::none;
   if (jpeg.empty()) {

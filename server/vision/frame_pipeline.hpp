@@ -27,6 +27,16 @@ enum class FrameError : uint8_t {
 };
 const char* to_string(FrameError error);
 
+/// What the search carries from one frame to the next: the ROI tracks, the frame size they are in
+/// (a change of size resets them), and the counters of the periodic full search and the acquisition
+/// bands. Plain data, so that a robot's detection can continue on another worker or in another process.
+struct TrackingState {
+  RoiTrackerState tracker;
+  cv::Size frame_size{0, 0};
+  int frames_since_full = 0;
+  int next_band = 0;
+};
+
 class FramePipeline {
  public:
   struct Stats {
@@ -54,6 +64,10 @@ class FramePipeline {
   const RoiTracker& tracker() const { return tracker_; }
   /// Forgets the tracks (next frame is a full search).
   void reset_tracking();
+  /// A snapshot of the search state, and its restoration: restored, the next frame is searched as
+  /// it would have been by the pipeline the snapshot came from.
+  TrackingState tracking_state() const;
+  void restore_tracking(const TrackingState& state);
 
  private:
   DetectionResult search(uint32_t frame_id, int64_t capture_us, const cv::Mat& gray);

@@ -38,6 +38,12 @@ void RoiTracker::reset() {
   last_update_us_.reset();
 }
 
+void RoiTracker::restore(const RoiTrackerState& state) {
+  tracks_ = state.tracks;
+  if (tracks_.size() > config_.max_tracks) tracks_.resize(config_.max_tracks);
+  last_update_us_ = state.last_update_us;
+}
+
 void RoiTracker::update(int64_t capture_us, const std::vector<TagDetection>& tags) {
   if (last_update_us_ && capture_us < *last_update_us_) return;
   std::vector<TagDetection> kept(tags.begin(), tags.end());

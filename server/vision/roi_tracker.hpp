@@ -40,6 +40,13 @@ struct TagTrack {
   int missed_updates = 0;  // consecutive updates without this id
 };
 
+/// Everything a RoiTracker carries from one update to the next, as plain data: a snapshot that
+/// another tracker (on another worker, or in another process) can restore to continue identically.
+struct RoiTrackerState {
+  std::vector<TagTrack> tracks;
+  std::optional<int64_t> last_update_us;
+};
+
 /// The window to search and what is expected in it.
 struct RoiPrediction {
   cv::Rect roi;               // clipped to the frame, never empty
@@ -65,6 +72,11 @@ class RoiTracker {
   std::optional<RoiPrediction> predict(int64_t now_us, cv::Size frame) const;
 
   void reset();
+  /// A copy of the tracks and the time of the last update.
+  RoiTrackerState state() const { return RoiTrackerState{tracks_, last_update_us_}; }
+  /// Continues from a snapshot; tracks beyond max_tracks are dropped (the state may come from a
+  /// tracker configured otherwise).
+  void restore(const RoiTrackerState& state);
   bool tracking() const { return !tracks_.empty(); }
   const std::vector<TagTrack>& tracks() const { return tracks_; }
 

@@ -1,2 +1,11 @@
-# Tests of fogbot::server_node's pure parts (server/vision and server/ibvs have their own areas).
-fogbot_add_test(fogbot_server_unit_tests SOURCES sessions_test.cpp LIBS fogbot::server_node)
+# Tests of the server's pure parts (fogbot::server_core) and its configuration; server/vision and
+# server/ibvs have their own folders.
+fogbot_add_test(fogbot_server_unit_tests
+  SOURCES sessions_test.cpp ping_schedule_test.cpp detection_mapping_test.cpp pickup_session_test.cpp
+          relay_test.cpp robot_state_test.cpp server_report_test.cpp
+  LIBS fogbot::server_core)
+
+fogbot_add_test(fogbot_server_config_tests SOURCES server_config_test.cpp LIBS fogbot::server_node)
+
+# Counts every global operator new, so it is a binary of its own.
+fogbot_add_test(fogbot_server_alloc_tests SOURCES relay_alloc_test.cpp LIBS fogbot::server_core)

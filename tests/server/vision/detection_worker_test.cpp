@@ -105,5 +105,29 @@ TEST(DetectionWorker, DestroysCleanlyWithWorkPending) {
   EXPECT_EQ(worker, nullptr);
 }
 
+TEST(DetectionWorker, TrackingStateIsPublishedAfterEachFrameAndARestoreIsSeenAtOnce) {
+  Scene scene;
+  TagPlacement placement;
+  const auto jpeg = testing::encode_jpeg(scene.render(placement).gray);
+  DetectionWorker worker(DetectorConfig{});
+  EXPECT_TRUE(worker.tracking_state().tracker.tracks.empty());
+  worker.submit(1, 1'000, jpeg);
+  ASSERT_TRUE(worker.wait_result(kTimeout).has_value());
+  ASSERT_TRUE(worker.wait_idle(kTimeout));
+  const TrackingState after = worker.tracking_state();
+  ASSERT_EQ(after.tracker.tracks.size(), 1u);
+  EXPECT_EQ(after.tracker.tracks[0].last.id, placement.tag_id);
+  EXPECT_EQ(after.tracker.last_update_us, 1'000);
+  EXPECT_EQ(after.frame_size, cv::Size(640, 480));
+  // Another worker continues from it: its first frame is searched through the ROI.
+  DetectionWorker next(DetectorConfig{});
+  next.restore_tracking(after);
+  EXPECT_EQ(next.tracking_state().tracker.last_update_us, 1'000);  // before any frame
+  next.submit(2, 60'000, jpeg);
+  const auto result = next.wait_result(kTimeout);
+  ASSERT_TRUE(result.has_value());
+  EXPECT_TRUE(result->timings.used_roi);
+}
+
 }  // namespace
 }  // namespace fogbot::server::vision

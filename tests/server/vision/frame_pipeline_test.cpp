@@ -249,5 +249,37 @@ TEST(FramePipeline, WithoutRoiEveryFrameIsAFullSearch) {
   EXPECT_EQ(pipeline.stats().roi_frames, 0u);
 }
 
+TEST(FramePipeline, ARestoredTrackingStateSearchesTheNextFrameAsTheOriginalWould) {
+  // Ten frames of the approach through one pipeline; its state restored into a fresh one, the next
+  // frames are searched the same way (through the ROI) with the same result. Without the state a
+  // fresh pipeline searches the full frame.
+  Scene scene;
+  const auto sequence = testing::approach_sequence(20, 3.0, 1.0);
+  FramePipeline original(DetectorConfig{});
+  for (std::size_t i = 0; i < 10; ++i) {
+    original.process_gray(static_cast<uint32_t>(i), static_cast<int64_t>(i) * kFramePeriodUs, scene.render(sequence[i]).gray);
+  }
+  FramePipeline restored(DetectorConfig{});
+  restored.restore_tracking(original.tracking_state());
+  FramePipeline fresh(DetectorConfig{});
+  for (std::size_t i = 10; i < 14; ++i) {
+    const auto gray = scene.render(sequence[i]).gray;
+    const int64_t capture_us = static_cast<int64_t>(i) * kFramePeriodUs;
+    const auto a = original.process_gray(static_cast<uint32_t>(i), capture_us, gray);
+    const auto b = restored.process_gray(static_cast<uint32_t>(i), capture_us, gray);
+    EXPECT_TRUE(a.timings.used_roi) << i;
+    EXPECT_EQ(a.timings.used_roi, b.timings.used_roi) << i;
+    EXPECT_EQ(a.timings.detector_calls, b.timings.detector_calls) << i;
+    ASSERT_EQ(a.tags.size(), b.tags.size()) << i;
+    for (std::size_t t = 0; t < a.tags.size(); ++t) {
+      EXPECT_EQ(a.tags[t].id, b.tags[t].id);
+      EXPECT_EQ(a.tags[t].corners_px, b.tags[t].corners_px);
+    }
+    if (i == 10) {
+      EXPECT_FALSE(fresh.process_gray(10, capture_us, gray).timings.used_roi);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace fogbot::server::vision

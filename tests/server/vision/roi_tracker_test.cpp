@@ -223,5 +223,40 @@ TEST(RoiTracker, BadConfigIsRejected) {
   EXPECT_THROW(RoiTracker{config}, std::invalid_argument);
 }
 
+TEST(RoiTracker, ARestoredTrackerPredictsAndUpdatesAsTheOriginal) {
+  // Centre 100 -> 110 px over 0.1 s (100 px/s): the original and a tracker restored from its state
+  // predict the same window at 0.2 s and, after the same update, at 0.3 s; a tracker without the
+  // state predicts nothing.
+  RoiTracker original(config_half_margin());
+  original.update(0, {square_tag(3, 100, 100, 20)});
+  original.update(100'000, {square_tag(3, 110, 100, 20)});
+  RoiTracker restored(config_half_margin());
+  EXPECT_FALSE(restored.predict(200'000, kFrame).has_value());
+  restored.restore(original.state());
+  ASSERT_TRUE(restored.predict(200'000, kFrame).has_value());
+  EXPECT_EQ(restored.predict(200'000, kFrame)->roi, original.predict(200'000, kFrame)->roi);
+  original.update(200'000, {square_tag(3, 121, 101, 21)});
+  restored.update(200'000, {square_tag(3, 121, 101, 21)});
+  EXPECT_EQ(restored.predict(300'000, kFrame)->roi, original.predict(300'000, kFrame)->roi);
+  EXPECT_EQ(restored.predict(300'000, kFrame)->ids, original.predict(300'000, kFrame)->ids);
+  // The restored time of the last update still refuses an older one.
+  RoiTracker late(config_half_margin());
+  late.restore(original.state());
+  late.update(150'000, {square_tag(3, 500, 400, 20)});
+  EXPECT_EQ(late.predict(300'000, kFrame)->roi, original.predict(300'000, kFrame)->roi);
+}
+
+TEST(RoiTracker, ARestoredStateIsBoundedByMaxTracks) {
+  RoiTrackerConfig wide = config_half_margin();
+  wide.max_tracks = 3;
+  RoiTracker three(wide);
+  three.update(0, {square_tag(1, 100, 100, 20), square_tag(2, 200, 100, 20), square_tag(3, 300, 100, 20)});
+  RoiTrackerConfig narrow = config_half_margin();
+  narrow.max_tracks = 2;
+  RoiTracker two(narrow);
+  two.restore(three.state());
+  EXPECT_EQ(two.tracks().size(), 2u);
+}
+
 }  // namespace
 }  // namespace fogbot::server::vision

@@ -1,0 +1,25 @@
+#pragma once
+// What one camera frame's detection means to the rest of the server: the cloud controller's input
+// (the target tag, or its absence, at the frame's capture time on the server's clock) and what the
+// operators are shown. Pure.
+#include <cstdint>
+
+#include "protocol/clock_sync.hpp"
+#include "protocol/messages.hpp"
+#include "server/ibvs/geometry.hpp"
+#include "server/vision/detection_types.hpp"
+
+namespace fogbot::server {
+
+/// The first detected tag with target_tag_id (any tag when it is negative), or !visible when there
+/// is none. The capture time is brought to the server's clock through robot_clock when it is synced;
+/// otherwise it is now_us (the controller is not fed unsynced frames, but operators and the trace
+/// still see them).
+ibvs::Features target_features(const vision::DetectionResult& result, int target_tag_id,
+                               const protocol::ClockSync& robot_clock, std::int64_t now_us);
+
+/// The operators' view of a detection: every tag up to protocol::kMaxTagsPerFrame, in the result's
+/// order, capture time on the robot's clock as the robot stamped it.
+protocol::Detections operator_detections(const vision::DetectionResult& result);
+
+}  // namespace fogbot::server

@@ -1,0 +1,116 @@
+#pragma once
+// One robot's automatic box pickup as the cloud runs it around the IBVS controller: started and
+// ended by operators (start, cancel, restart, e-stop), ended by the robot (its operator drove) or by
+// its session expiring; each cloud-loop step turns the controller's command into the pickup
+// source's Drive, supervises the grasp from telemetry, and reports the status to the operators, the
+// final one (done or failed) repeated for a while so that one lost datagram cannot hide the outcome.
+// Pure: time is an argument, and what to send comes back in a PickupOutput.
+//
+// Copyable plain data (no pointers, threads or sockets), so that it can be handed to another server.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "protocol/messages.hpp"
+#include "server/ibvs/pickup_controller.hpp"
+
+namespace fogbot::server {
+
+struct PickupSessionConfig {
+  ibvs::PickupConfig controller;
+  ibvs::CameraModel camera;
+  std::uint16_t pickup_ttl_ms = 600;  // the pickup source's Drives expire at the edge after this
+  int stop_copies = 3;                // copies of every one-shot command (Stop, grasp, release)
+  /// How long the final status is repeated at the loop rate after a pickup is done or failed.
+  std::int64_t final_status_repeat_us = 2'000'000;
+  /// Throws std::invalid_argument naming the bad field.
+  void validate() const;
+};
+
+/// What one call decided: messages for the robot, messages for each of its operators, log lines.
+struct PickupOutput {
+  std::vector<protocol::Message> to_robot;
+  std::vector<protocol::Message> to_operators;
+  std::vector<std::string> log;
+  void clear() {
+    to_robot.clear();
+    to_operators.clear();
+    log.clear();
+  }
+};
+
+/// How a step ended the pickup, if it did.
+enum class PickupEnd : std::uint8_t { none, done, failed };
+
+/// What one cloud-loop step did, for the counters and the trace.
+struct PickupStep {
+  bool stepped = false;  // false: no pickup was active, the controller did not run
+  ibvs::PickupCommand command;
+  ibvs::PickupStatus status;
+  PickupEnd ended = PickupEnd::none;
+  double duration_s = 0;  // start to success, when ended == done
+};
+
+class PickupSession {
+ public:
+  /// Validates the configuration (std::invalid_argument).
+  PickupSession(std::uint32_t robot_id, const PickupSessionConfig& config);
+
+  /// An operator's start request (a new one: copies are filtered by the relay). Starts, or restarts
+  /// from any phase; the outcome of an earlier run is no longer repeated.
+  void start(std::int64_t now_us, PickupOutput& out);
+  /// Ends an active pickup: the controller stops, the robot gets stop_copies explicit Stops of the
+  /// pickup source and a cancel Mode (rather than waiting for the source's window to expire), the
+  /// operators an Event `code` "pickup ended: why". False (nothing done) when none was active.
+  bool end(std::int64_t now_us, const std::string& why, protocol::EventCode code, PickupOutput& out);
+  /// The robot reports that its operator drove (EventCode::pickup_cancelled_by_operator): the edge
+  /// has already dropped the pickup source, so only the controller stops. False when none was active.
+  bool on_operator_drove(std::int64_t now_us, PickupOutput& out);
+  /// The robot's session expired: the controller stops, nothing can be sent to the robot.
+  bool on_robot_gone(std::int64_t now_us);
+
+  /// Robot telemetry. robot_time_on_server_us: its time on the server's clock when the robot's clock
+  /// is synced (the controller's odometry needs it), else nothing. While a grasp is requested, the
+  /// arm phase supervises it: leaving idle confirms the request arrived, hands on the box end the
+  /// "box moved" check, holding with the box grasped is success, failed is failure.
+  void on_telemetry(const protocol::Telemetry& telemetry, std::optional<std::int64_t> robot_time_on_server_us,
+                    std::int64_t now_us);
+  /// A detection of the target (capture time on the server's clock); ignored unless active.
+  void on_features(const ibvs::Features& features);
+  /// The robot's measured round trip.
+  void on_round_trip(std::int64_t rtt_us);
+
+  /// One cloud-loop step. Active: the controller's command as a pickup-source Drive; a grasp request
+  /// as stop_copies Arm copies, then repeated each step with the same id until telemetry shows the
+  /// arms moving (the edge acts once per id); a release on abort; the status to the operators; at
+  /// success, stop_copies Stops and a "box grasped" event; at failure, end(). Not active: the final
+  /// status again, for final_status_repeat_us after the end. round_trip_us is shown in the status.
+  PickupStep step(std::int64_t now_us, std::int64_t round_trip_us, PickupOutput& out);
+
+  [[nodiscard]] bool active() const { return active_; }
+  [[nodiscard]] std::uint32_t robot_id() const { return robot_id_; }
+  /// The tag the controller follows (-1: none locked yet).
+  [[nodiscard]] int target_tag_id() const { return controller_.status().tag_id; }
+  [[nodiscard]] const ibvs::PickupController& controller() const { return controller_; }
+  [[nodiscard]] const PickupSessionConfig& config() const { return config_; }
+
+ private:
+  void send_arm(protocol::ArmActionKind action, int copies, PickupOutput& out) const;
+  void send_stops(std::int64_t now_us, PickupOutput& out);
+
+  std::uint32_t robot_id_;
+  PickupSessionConfig config_;
+  ibvs::PickupController controller_;
+  bool active_ = false;
+  std::int64_t started_us_ = 0;
+  ibvs::Phase last_phase_ = ibvs::Phase::idle;  // for the log line at each phase change
+  std::uint64_t pickup_seq_ = 0;                // origin_seq of the pickup source's Drives and Stops
+  std::uint64_t arm_seq_ = 0;                   // one per grasp or release request
+  bool grasp_sent_ = false;
+  bool grasp_acted_ = false;  // telemetry shows the arms left idle after the grasp was sent
+  std::optional<protocol::PickupStatus> final_status_;
+  std::int64_t final_status_until_us_ = 0;
+};
+
+}  // namespace fogbot::server

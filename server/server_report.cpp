@@ -1,0 +1,78 @@
+#include "server/server_report.hpp"
+
+#include <string>
+
+#include "common/percentiles_json.hpp"
+
+namespace fogbot::server {
+namespace {
+
+nlohmann::json summary(const ReportSamples& samples) {
+  using stats::Stat;
+  return stats::to_json(stats::summarize(samples.values()), {Stat::median, Stat::p90, Stat::p99, Stat::max});
+}
+
+}  // namespace
+
+const char* net_priority_text(vision::NetPriority requested, std::optional<bool> applied) {
+  if (requested == vision::NetPriority::normal) return "normal";
+  return !applied ? "realtime not applied" : *applied ? "realtime" : "realtime refused";
+}
+
+nlohmann::json server_report(const ServerReportInput& in) {
+  nlohmann::json rejected = nlohmann::json::object();
+  for (std::size_t i = 1; i < protocol::kRejectReasons; ++i) {
+    if (const auto n = in.datagrams.rejects[i]) rejected[protocol::to_string(static_cast<protocol::Reject>(i))] = n;
+  }
+  nlohmann::json detectors = nlohmann::json::object();
+  for (const CameraReport& camera : in.cameras) {
+    detectors[std::to_string(camera.robot_id)] = {{"frames", camera.frames},
+                                                  {"submitted", camera.submitted},
+                                                  {"before_detector_ready", camera.before_detector_ready},
+                                                  {"dropped", camera.dropped},
+                                                  {"processed", camera.processed},
+                                                  {"decode_errors", camera.decode_errors},
+                                                  {"priority_applied", camera.priority_applied}};
+  }
+  const RelayCounters& c = in.relay.counters();
+  const NodeMeasurements& m = in.measured;
+  return {{"program", "fogbot-server"},
+          {"run_s", in.run_s},
+          {"sessions",
+           {{"open", in.relay.sessions().size()},
+            {"expired", c.sessions_expired},
+            {"hellos", c.hellos},
+            {"refused", c.not_allowed}}},
+          {"datagrams",
+           {{"received", in.datagrams.received},
+            {"rejected", rejected},
+            {"sent", in.datagrams.sent},
+            {"send_errors", in.datagrams.send_errors},
+            {"unregistered", c.unregistered}}},
+          {"relay",
+           {{"to_robot", c.relayed_to_robot},
+            {"to_operator", c.relayed_to_operator},
+            {"unsynced_drives_dropped", c.unsynced_drives},
+            {"no_robot", c.no_robot},
+            {"net_priority", in.net_priority},
+            {"handling_us", summary(m.relay_us)},
+            {"frame_handoff_us", summary(m.frame_us)},
+            {"service_tick_us", summary(m.service_us)}}},
+          {"vision",
+           {{"frames_completed", m.frames_completed},
+            {"detections_sent", c.detections_sent},
+            {"views_sent", m.views_sent},
+            {"worker_priority", vision::to_string(in.worker_priority)},
+            {"detect_ms", summary(m.detect_ms)},
+            {"total_ms", summary(m.total_ms)},
+            {"queue_ms", summary(m.queue_ms)},
+            {"per_robot", detectors}}},
+          {"pickups",
+           {{"started", c.pickups_started},
+            {"done", c.pickups_done},
+            {"failed", c.pickups_failed},
+            {"cancelled", c.pickups_cancelled},
+            {"time_s", summary(in.relay.pickup_times_s())}}}};
+}
+
+}  // namespace fogbot::server

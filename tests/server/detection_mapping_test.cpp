@@ -1,0 +1,68 @@
+// The mapping of a detection result to the controller's features and to the operators' Detections.
+#include "server/detection_mapping.hpp"
+
+#include <gtest/gtest.h>
+
+#include "tests/server/detection_fixture.hpp"
+
+namespace fogbot::server {
+namespace {
+
+using testing::detection;
+using testing::square_tag;
+
+protocol::ClockSync synced_behind_by(std::int64_t behind_us) {
+  // One exchange with no round trip: t1 = t2 = t0 - behind, so the offset is -behind.
+  protocol::ClockSync clock;
+  clock.add(1'000'000, 1'000'000 - behind_us, 1'000'000 - behind_us, 1'000'000);
+  return clock;
+}
+
+TEST(TargetFeatures, TheTargetTagIsPickedOthersIgnored) {
+  const auto result = detection(1, 0, {square_tag(3, 10, 20, 30), square_tag(7, 300, 200, 96)});
+  const ibvs::Features f = target_features(result, 7, protocol::ClockSync{}, 5);
+  EXPECT_TRUE(f.visible);
+  EXPECT_EQ(f.tag_id, 7);
+  EXPECT_DOUBLE_EQ(f.centre_x_px, 300);
+  EXPECT_DOUBLE_EQ(f.centre_y_px, 200);
+  EXPECT_DOUBLE_EQ(f.size_px, 96);
+}
+
+TEST(TargetFeatures, AnyTagTakesTheFirstAndAMissingTargetIsNotVisible) {
+  const auto result = detection(1, 0, {square_tag(3, 10, 20, 30), square_tag(7, 300, 200, 96)});
+  EXPECT_EQ(target_features(result, -1, protocol::ClockSync{}, 5).tag_id, 3);
+  const ibvs::Features missing = target_features(result, 9, protocol::ClockSync{}, 5);
+  EXPECT_FALSE(missing.visible);
+  EXPECT_EQ(missing.tag_id, -1);
+  EXPECT_FALSE(target_features(detection(1, 0, {}), -1, protocol::ClockSync{}, 5).visible);
+}
+
+TEST(TargetFeatures, CaptureTimeIsOnTheServersClockWhenSyncedElseNow) {
+  // The robot's clock is 300 ms behind: captured at 2.0 s robot time is 2.3 s server time.
+  const auto result = detection(1, 2'000'000, {square_tag(7, 300, 200, 96)});
+  EXPECT_EQ(target_features(result, 7, synced_behind_by(300'000), 9'000'000).capture_us, 2'300'000);
+  EXPECT_EQ(target_features(result, 7, protocol::ClockSync{}, 9'000'000).capture_us, 9'000'000);
+}
+
+TEST(OperatorDetections, EveryFieldAndAtMostEightTags) {
+  vision::DetectionResult result = detection(17, 123, {});
+  for (int id = 0; id < 10; ++id) result.tags.push_back(square_tag(id, 10.0f * static_cast<float>(id), 50, 20));
+  const protocol::Detections d = operator_detections(result);
+  EXPECT_EQ(d.frame_id, 17u);
+  EXPECT_EQ(d.capture_time_us, 123);  // the robot's clock, as stamped
+  EXPECT_EQ(d.width_px, 640);
+  EXPECT_EQ(d.height_px, 480);
+  EXPECT_FLOAT_EQ(d.detect_ms, 12.5f);  // the result's total time
+  ASSERT_EQ(d.count, protocol::kMaxTagsPerFrame);
+  // Tag 2: centre (20, 50), size 20: corners (10, 60) (30, 60) (30, 40) (10, 40) as x0 y0 ... x3 y3.
+  const protocol::TagObservation& t = d.tags[2];
+  EXPECT_EQ(t.id, 2);
+  EXPECT_EQ(t.corners_px, (std::array<float, 8>{10, 60, 30, 60, 30, 40, 10, 40}));
+  EXPECT_FLOAT_EQ(t.centre_x_px, 20);
+  EXPECT_FLOAT_EQ(t.centre_y_px, 50);
+  EXPECT_FLOAT_EQ(t.size_px, 20);
+  EXPECT_FLOAT_EQ(t.decision_margin, 40);
+}
+
+}  // namespace
+}  // namespace fogbot::server
