@@ -25,6 +25,7 @@ enum class FrameIngest : std::uint8_t {
   submitted,        // a whole frame, handed to the robot's worker
 };
 
+/// Every robot's camera stream on the network thread: see the top of this file.
 class CameraIngest {
  public:
   /// views: where camera views go (nullptr: none); it must outlive this.

@@ -6,7 +6,9 @@
 // final one (done or failed) repeated for a while so that one lost datagram cannot hide the outcome.
 // Pure: time is an argument, and what to send comes back in a PickupOutput.
 //
-// Copyable plain data (no pointers, threads or sockets), so that it can be handed to another server.
+// Copyable plain data (no threads or sockets), so that it can be handed to another server. The only
+// pointers are the controller's reason texts (ibvs::PickupStatus::reason and last_failure), which
+// point to static strings.
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -17,6 +19,7 @@
 
 namespace fogbot::server {
 
+/// The pickup session's tunables: the controller's, and how its commands go out.
 struct PickupSessionConfig {
   ibvs::PickupConfig controller;
   ibvs::CameraModel camera;
@@ -52,6 +55,7 @@ struct PickupStep {
   double duration_s = 0;  // start to success, when ended == done
 };
 
+/// One robot's pickup: see the top of this file.
 class PickupSession {
  public:
   /// Validates the configuration (std::invalid_argument).

@@ -1,5 +1,6 @@
 #include "server/relay.hpp"
 
+#include <optional>
 #include <stdexcept>
 #include <type_traits>
 #include <variant>

@@ -25,6 +25,7 @@
 
 namespace fogbot::server {
 
+/// The relay's tunables, validated by the Relay at construction.
 struct RelayConfig {
   std::size_t max_sessions = 1024;
   std::int64_t session_timeout_us = 3'000'000;
@@ -67,6 +68,7 @@ struct StepRecord {
   std::int64_t min_rtt_us = 0;
 };
 
+/// The server's rules for every robot and operator: see the top of this file.
 class Relay {
  public:
   /// Validates the configuration (std::invalid_argument). `keys` must outlive the relay.

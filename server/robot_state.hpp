@@ -1,9 +1,10 @@
 #pragma once
 // A robot's cloud-side state as one value: where its traffic goes (its session and its operators'),
 // its pickup session (with the IBVS controller), and the search state its camera's ROI detection
-// carries from frame to frame. Plain copyable data with no pointers, threads or sockets, so that a
-// robot can be handed to another server process: Relay::export_robot and ServerNode::export_robot
-// produce it, adopt_robot continues from it exactly where the first owner was.
+// carries from frame to frame. Plain copyable data with no threads or sockets (the only pointers are
+// the controller's reason texts, to static strings: see pickup_session.hpp), so that a robot can be
+// handed to another server process: Relay::export_robot and ServerNode::export_robot produce it,
+// adopt_robot continues from it exactly where the first owner was.
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -27,6 +28,7 @@ struct RobotRoute {
   std::vector<OperatorRoute> operators;
 };
 
+/// Everything the cloud keeps for one robot, to hand it to another owner.
 struct RobotCloudState {
   std::uint32_t robot_id = 0;
   RobotRoute route;

@@ -18,6 +18,7 @@ namespace fogbot::server {
 /// sim/scene_geometry.hpp): a 0.16 m tag seen from 0.45 m at 600 px focal length is 213.3 px wide.
 ibvs::PickupConfig default_pickup();
 
+/// Everything fogbot-server runs with; validate() checks it, ServerNode validates it again.
 struct ServerConfig {
   transport::udp::endpoint listen;
   std::uint32_t server_id = 1;

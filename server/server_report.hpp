@@ -38,6 +38,7 @@ struct CameraReport {
   bool priority_applied = false;
 };
 
+/// Every figure of the report, gathered by ServerNode::report().
 struct ServerReportInput {
   double run_s = 0;
   const Relay& relay;
@@ -48,6 +49,7 @@ struct ServerReportInput {
   vision::ThreadPriority worker_priority = vision::ThreadPriority::idle;
 };
 
+/// The report: program, run_s, sessions, datagrams, relay, vision and pickups.
 nlohmann::json server_report(const ServerReportInput& input);
 
 /// The report's relay.net_priority: "normal", "realtime", "realtime refused", or "realtime not

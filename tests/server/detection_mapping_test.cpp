@@ -3,13 +3,13 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/server/detection_fixture.hpp"
+#include "tests/server/vision/tag_fixture.hpp"
 
 namespace fogbot::server {
 namespace {
 
-using testing::detection;
-using testing::square_tag;
+using vision::testing::detection;
+using vision::testing::square_tag;
 
 protocol::ClockSync synced_behind_by(std::int64_t behind_us) {
   // One exchange with no round trip: t1 = t2 = t0 - behind, so the offset is -behind.
@@ -61,7 +61,7 @@ TEST(OperatorDetections, EveryFieldAndAtMostEightTags) {
   EXPECT_FLOAT_EQ(t.centre_x_px, 20);
   EXPECT_FLOAT_EQ(t.centre_y_px, 50);
   EXPECT_FLOAT_EQ(t.size_px, 20);
-  EXPECT_FLOAT_EQ(t.decision_margin, 40);
+  EXPECT_FLOAT_EQ(t.decision_margin, 50);
 }
 
 }  // namespace

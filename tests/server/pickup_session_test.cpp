@@ -216,14 +216,23 @@ TEST(PickupSession, HoldingTheBoxIsSuccessWithStopsAndTheFinalStatusRepeatedForT
   EXPECT_TRUE(rig.out.to_operators.empty());
 }
 
-TEST(PickupSession, AFailedGraspWithoutRetriesLeftEndsThePickupAsFailed) {
+PickupSessionConfig without_retries() {
   PickupSessionConfig config;
   config.controller.max_retries = 0;
-  Rig rig(config);
+  return config;
+}
+
+// Starts, reaches the grasp, closes the hands, and has the arms report a failed grasp.
+PickupStep fail_the_grasp(Rig& rig) {
   rig.start();
   rig.reach_grasp();
   rig.period(319.5, 239.5, 192, ArmPhase::closing);
-  const PickupStep failed = rig.period(319.5, 239.5, 192, ArmPhase::failed);
+  return rig.period(319.5, 239.5, 192, ArmPhase::failed);
+}
+
+TEST(PickupSession, AFailedGraspWithoutRetriesLeftEndsThePickupAsFailed) {
+  Rig rig(without_retries());
+  const PickupStep failed = fail_the_grasp(rig);
   EXPECT_EQ(failed.ended, PickupEnd::failed);
   EXPECT_FALSE(rig.session.active());
   EXPECT_EQ(all_of<protocol::Stop>(rig.out.to_robot).size(), 3u);
@@ -255,13 +264,8 @@ TEST(PickupSession, ABoxMovedDuringTheGraspReleasesTheArmsWithANewId) {
 }
 
 TEST(PickupSession, ARestartForgetsTheEarlierOutcome) {
-  PickupSessionConfig config;
-  config.controller.max_retries = 0;
-  Rig rig(config);
-  rig.start();
-  rig.reach_grasp();
-  rig.period(319.5, 239.5, 192, ArmPhase::closing);
-  ASSERT_EQ(rig.period(319.5, 239.5, 192, ArmPhase::failed).ended, PickupEnd::failed);
+  Rig rig(without_retries());
+  ASSERT_EQ(fail_the_grasp(rig).ended, PickupEnd::failed);
   rig.start();  // within the 2 s of repetition
   EXPECT_TRUE(rig.session.active());
   const PickupStep step = rig.period();

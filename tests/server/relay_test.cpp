@@ -7,13 +7,15 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/server/detection_fixture.hpp"
+#include "tests/server/vision/tag_fixture.hpp"
 #include "tests/server/relay_rig.hpp"
 
 namespace fogbot::server {
 namespace {
 
 using namespace testing;
+using vision::testing::detection;
+using vision::testing::square_tag;
 using protocol::CommandSource;
 using protocol::EventCode;
 using protocol::PeerRole;

@@ -8,13 +8,15 @@
 #include <gtest/gtest.h>
 
 #include "server/relay.hpp"
-#include "tests/server/detection_fixture.hpp"
+#include "tests/server/vision/tag_fixture.hpp"
 #include "tests/server/relay_rig.hpp"
 
 namespace fogbot::server {
 namespace {
 
 using namespace testing;
+using vision::testing::detection;
+using vision::testing::square_tag;
 
 static_assert(std::is_copy_constructible_v<RobotCloudState> && std::is_copy_assignable_v<RobotCloudState>,
               "a robot's state is a value that can be handed on");

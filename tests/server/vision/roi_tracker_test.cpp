@@ -4,22 +4,12 @@
 #include <vector>
 
 #include "server/vision/roi_tracker.hpp"
+#include "tests/server/vision/tag_fixture.hpp"
 
 namespace fogbot::server::vision {
 namespace {
 
-// A square upright tag of edge size_px centred at (cx, cy), in libapriltag's corner order.
-TagDetection square_tag(int id, float cx, float cy, float size_px, float margin = 50.0f) {
-  TagDetection tag;
-  tag.id = id;
-  const float h = size_px / 2;
-  tag.corners_px = {cv::Point2f(cx - h, cy + h), cv::Point2f(cx + h, cy + h), cv::Point2f(cx + h, cy - h),
-                    cv::Point2f(cx - h, cy - h)};
-  tag.centre_px = {cx, cy};
-  tag.size_px = size_px;
-  tag.decision_margin = margin;
-  return tag;
-}
+using testing::square_tag;
 
 RoiTrackerConfig config_half_margin() {
   RoiTrackerConfig config;

@@ -1,0 +1,109 @@
+// ServerNode on loopback with a robot and an operator of its own: it registers them, syncs their
+// clocks with its pings, and relays; and a robot handed over to a second node (export_robot,
+// adopt_robot) is driven through it at once, without a new hello.
+#include "server/server_node.hpp"
+
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <optional>
+
+#include <gtest/gtest.h>
+
+namespace fogbot::server {
+namespace {
+
+using transport::udp;
+
+constexpr std::uint32_t kRobot = 10, kOperator = 100;
+
+/// A robot or operator endpoint that answers the server's pings and remembers what it got.
+struct Peer {
+  Peer(transport::asio::io_context& io, std::uint32_t peer_id, const protocol::Key& peer_key) : key(peer_key) {
+    ring.add(1, protocol::PeerRole::server, key);  // the servers' id: what they sign to us with our key
+    endpoint = std::make_unique<transport::Endpoint>(
+        io, transport::parse_endpoint("127.0.0.1:0"), ring, peer_id, [this](const protocol::Packet& p, const udp::endpoint& from) {
+          if (const auto* ack = std::get_if<protocol::HelloAck>(&p.message)) accepted = ack->result == protocol::HelloResult::accepted;
+          if (const auto* ping = std::get_if<protocol::Ping>(&p.message)) {
+            endpoint->send(from, this->key, protocol::Pong{ping->ping_id, p.header.send_time_us, transport::now_us()});
+          }
+          if (const auto* drive = std::get_if<protocol::Drive>(&p.message)) {
+            last_drive = *drive;
+            drive_from = from;
+          }
+        });
+  }
+  void send(const udp::endpoint& to, const protocol::Message& m) { endpoint->send(to, key, m); }
+
+  protocol::Key key;
+  protocol::Keyring ring;
+  std::unique_ptr<transport::Endpoint> endpoint;
+  bool accepted = false;
+  std::optional<protocol::Drive> last_drive;
+  udp::endpoint drive_from;
+};
+
+/// Runs io until done() or a generous deadline (this only bounds a hang).
+bool run_until(transport::asio::io_context& io, const std::function<bool()>& done) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!done() && std::chrono::steady_clock::now() < deadline) {
+    io.run_for(std::chrono::milliseconds(10));
+    io.restart();
+  }
+  return done();
+}
+
+ServerConfig loopback_config() {
+  ServerConfig config;
+  config.listen = transport::parse_endpoint("127.0.0.1:0");
+  config.view = false;
+  config.worker_priority = vision::ThreadPriority::normal;
+  return config;
+}
+
+TEST(ServerNode, ARobotHandedToAnotherNodeIsDrivenThroughItWithoutANewHello) {
+  transport::asio::io_context io;
+  const protocol::Key robot_key = protocol::generate_key(), operator_key = protocol::generate_key();
+  protocol::Keyring keys;
+  keys.add(kRobot, protocol::PeerRole::robot, robot_key);
+  keys.add(kOperator, protocol::PeerRole::operator_console, operator_key);
+  Peer robot(io, kRobot, robot_key);
+  Peer op(io, kOperator, operator_key);
+
+  ServerNode first(io, loopback_config(), keys, AccessList{});
+  robot.send(first.local_endpoint(), protocol::Hello{protocol::PeerRole::robot, 0, "robot"});
+  op.send(first.local_endpoint(), protocol::Hello{protocol::PeerRole::operator_console, kRobot, "op"});
+  // Registered, and both clocks synced by the first node's pings (4 a second per session).
+  ASSERT_TRUE(run_until(io, [&] {
+    const RobotCloudState s = first.export_robot(kRobot);
+    return robot.accepted && op.accepted && s.route.robot && s.route.robot->clock.valid() &&
+           s.route.operators.size() == 1 && s.route.operators[0].session.clock.valid();
+  }));
+  // Through the first node: an operator drive reaches the robot, as teleop.
+  op.send(first.local_endpoint(), protocol::Drive{protocol::CommandSource::teleop, true, 300, 0.25f, 0, 0, 1,
+                                                  transport::now_us()});
+  ASSERT_TRUE(run_until(io, [&] { return robot.last_drive.has_value(); }));
+  EXPECT_EQ(robot.drive_from, first.local_endpoint());
+
+  const RobotCloudState state = first.export_robot(kRobot);
+  ServerNode second(io, loopback_config(), keys, AccessList{});
+  ASSERT_TRUE(second.adopt_robot(state));
+  robot.last_drive.reset();
+  const std::int64_t sent_us = transport::now_us();
+  op.send(second.local_endpoint(), protocol::Drive{protocol::CommandSource::pickup, true, 300, 0.3f, 0, 0, 2, sent_us});
+  ASSERT_TRUE(run_until(io, [&] { return robot.last_drive.has_value(); }));
+  EXPECT_EQ(robot.drive_from, second.local_endpoint());
+  EXPECT_EQ(robot.last_drive->origin_seq, 2u);
+  EXPECT_EQ(robot.last_drive->source, protocol::CommandSource::teleop);
+  // One process, one clock: the origin time comes back within the offset estimate's error.
+  EXPECT_NEAR(static_cast<double>(robot.last_drive->origin_time_us), static_cast<double>(sent_us), 5'000.0);
+  const nlohmann::json report = second.report();
+  EXPECT_EQ(report["sessions"]["open"], 2);
+  EXPECT_EQ(report["sessions"]["hellos"], 0);
+  EXPECT_EQ(report["relay"]["to_robot"], 1);
+  first.shutdown();
+  second.shutdown();
+}
+
+}  // namespace
+}  // namespace fogbot::server
