@@ -1,4 +1,5 @@
-# The edge agent's pure command core: liveness, estimator, ramps, mux, states (no sockets, no clock).
+# The edge agent's pure command core: liveness, estimator, ramps, mux, states, request gate (no sockets,
+# no clock).
 add_library(fogbot_edge_core
   arrival_estimator.cpp
   command_mux.cpp
@@ -8,6 +9,7 @@ add_library(fogbot_edge_core
   height_control.cpp
   jerk_limited_ramp.cpp
   liveness_state.cpp
+  request_gate.cpp
   sequence_tracker.cpp
   source_channel.cpp
   types.cpp)

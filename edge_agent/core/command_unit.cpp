@@ -31,9 +31,18 @@ bool CommandUnit::asks_for_motion(const DriveCommand& command) const {
 }
 
 void CommandUnit::raise_pickup_cancel(EdgeEvent kind, int64_t now_us) {
+  pickup_.active = false;
   if (pickup_cancelled_) return;
   pickup_cancelled_ = true;
   events_.push(kind, Source::pickup, now_us);
+}
+
+void CommandUnit::mark_pickup_started(int64_t now_us) {
+  if (pickup_.active) return;
+  pickup_.active = true;
+  ++pickup_.starts;
+  if (!pickup_.first_start_us) pickup_.first_start_us = now_us;
+  events_.push(EdgeEvent::pickup_started, Source::pickup, now_us);
 }
 
 DriveVerdict CommandUnit::on_drive(const DriveCommand& command, int64_t now_us) {
@@ -48,6 +57,11 @@ DriveVerdict CommandUnit::on_drive(const DriveCommand& command, int64_t now_us) 
   if (result.switched_on) events_.push(EdgeEvent::source_on, command.source, now_us);
   if (result.deadman_released) events_.push(EdgeEvent::deadman_released, command.source, now_us);
   if (result.verdict == DriveVerdict::stale) events_.push(EdgeEvent::stale_dropped, command.source, now_us);
+  // The cloud controller's commands start the pickup as well, should every copy of the relayed
+  // request have been lost; commands still in flight after a cancel do not.
+  if (command.source == Source::pickup && result.verdict == DriveVerdict::accepted && !pickup_cancelled_) {
+    mark_pickup_started(now_us);
+  }
   return result.verdict;
 }
 
@@ -64,6 +78,7 @@ void CommandUnit::on_estop(int64_t now_us) {
   if (estop_latched_) return;
   estop_latched_ = true;
   for (auto& source : channels_) source.force_off();
+  requests_.drop_arm_request();
   events_.push(EdgeEvent::estop_latched, std::nullopt, now_us);
 }
 
@@ -87,6 +102,20 @@ void CommandUnit::on_link_state(bool up, int64_t now_us) {
   }
 }
 
+bool CommandUnit::on_arm(ArmRequest request, uint64_t origin_seq) {
+  return requests_.on_arm(request, origin_seq, estop_latched_);
+}
+
+void CommandUnit::on_mode(ModeRequest mode, uint64_t origin_seq, int64_t sent_us, int64_t now_us) {
+  switch (mode) {
+    case ModeRequest::start_pickup:
+      if (requests_.on_start_pickup(origin_seq)) start_pickup(sent_us, now_us);
+      return;
+    case ModeRequest::cancel_pickup:
+    case ModeRequest::teleop: cancel_pickup(now_us); return;
+  }
+}
+
 void CommandUnit::cancel_pickup(int64_t now_us) {
   raise_pickup_cancel(EdgeEvent::pickup_cancelled, now_us);
   channel(Source::pickup).force_off();
@@ -95,6 +124,7 @@ void CommandUnit::cancel_pickup(int64_t now_us) {
 void CommandUnit::start_pickup(int64_t started_us, int64_t now_us) {
   channel(Source::pickup).fence(std::min(started_us, now_us));
   pickup_cancelled_ = false;
+  mark_pickup_started(now_us);
 }
 
 TickOutput CommandUnit::tick(int64_t now_us) {
@@ -164,6 +194,8 @@ TickOutput CommandUnit::tick(int64_t now_us) {
   output.setpoint.height_m = static_cast<float>(height_.height_m());
   output.state = state_;
   output.active_source = decision.selected;
+  output.arm = requests_.arm_command();
+  output.pickup_active = pickup_.active;
   events_.drain(output);
   return output;
 }

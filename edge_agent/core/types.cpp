@@ -30,6 +30,17 @@ const char* to_string(LivenessState state) {
   return "unknown";
 }
 
+const char* to_string(ArmRequest request) {
+  switch (request) {
+    case ArmRequest::none: return "none";
+    case ArmRequest::grasp: return "grasp";
+    case ArmRequest::release: return "release";
+    case ArmRequest::clap: return "clap";
+    case ArmRequest::disco: return "disco";
+  }
+  return "unknown";
+}
+
 const char* to_string(EdgeEvent event) {
   switch (event) {
     case EdgeEvent::none: return "none";
@@ -44,6 +55,7 @@ const char* to_string(EdgeEvent event) {
     case EdgeEvent::stale_dropped: return "stale_dropped";
     case EdgeEvent::pickup_cancelled_by_operator: return "pickup_cancelled_by_operator";
     case EdgeEvent::pickup_cancelled: return "pickup_cancelled";
+    case EdgeEvent::pickup_started: return "pickup_started";
   }
   return "unknown";
 }

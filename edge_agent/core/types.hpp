@@ -1,6 +1,7 @@
 #pragma once
 // Value types shared by the edge agent's command core: command sources, liveness states, the commands
-// the adapter hands in, and what one 200 Hz tick hands out. Plain data, no behaviour beyond names.
+// and requests the adapter hands in, and what one 200 Hz tick hands out. Plain data, no behaviour
+// beyond names.
 
 #include <array>
 #include <cstddef>
@@ -54,6 +55,32 @@ struct DriveCommand {
   std::optional<float> height_target_m;
 };
 
+/// An arm action asked for by the operator or the pickup controller (none: no action).
+enum class ArmRequest : uint8_t { none, grasp, release, clap, disco };
+
+/// "none", "grasp", "release", "clap", "disco".
+const char* to_string(ArmRequest request);
+
+/// The arm request handed to the balancer every tick: each new `seq` starts `request` once, and a
+/// repeated seq starts nothing.
+struct ArmCommand {
+  ArmRequest request = ArmRequest::none;
+  uint32_t seq = 0;
+};
+
+/// What a mode message asks for.
+enum class ModeRequest : uint8_t { teleop, start_pickup, cancel_pickup };
+
+/// The automatic pickup as the edge knows it: whether one is under way, and when pickups began.
+/// A pickup starts with the first copy of a start request, or with the first accepted pickup command
+/// while none is under way and none was cancelled (every copy of the request may have been lost);
+/// it ends with a cancel (mode message) or when the operator takes over.
+struct PickupActivity {
+  bool active = false;
+  uint64_t starts = 0;                    ///< times a pickup became active
+  std::optional<int64_t> first_start_us;  ///< edge clock; none before the first start
+};
+
 /// The set-point handed to the balancer every tick. There is deliberately no "disable" field: no path
 /// of the command core can switch balancing off.
 struct Setpoint {
@@ -92,9 +119,10 @@ enum class EdgeEvent : uint8_t {
   stale_dropped,                 ///< commands older than their TTL were dropped (coalesced)
   pickup_cancelled_by_operator,  ///< operator drive input, or an operator stop, ended the pickup
   pickup_cancelled,              ///< cancel_pickup() (operator mode message)
+  pickup_started,                ///< a pickup became active (PickupActivity)
 };
 
-/// The enumerator's name: "none", "source_on", ..., "pickup_cancelled_by_operator".
+/// The enumerator's name: "none", "source_on", ..., "pickup_started".
 const char* to_string(EdgeEvent event);
 
 /// One event with the edge time it was raised at and the source it concerns, if any.
@@ -111,6 +139,8 @@ struct TickOutput {
   Setpoint setpoint;
   LivenessState state = LivenessState::stopped;
   std::optional<Source> active_source;  ///< whose command is shaping the set-point (grasp passthrough)
+  ArmCommand arm;                       ///< the latest arm request that acted
+  bool pickup_active = false;           ///< PickupActivity::active after this tick
   std::array<EventRecord, kMaxEventsPerTick> events{};  ///< raised since the previous tick
   std::size_t event_count = 0;
   uint64_t events_dropped = 0;  ///< events that did not fit since the previous tick

@@ -48,12 +48,16 @@ TEST(NoAllocation, TickAndHandlersDoNotAllocate) {
   uint64_t seq = 0;
   const uint64_t before = g_allocations.load();
   int64_t now = 0;
-  // 10 s of every path: drive, stale, duplicate, stop, e-stop, link loss.
+  // 10 s of every path: drive, stale, duplicate, stop, e-stop, link loss, arm and mode requests
+  // (copies included).
   for (int i = 0; i < 2000; ++i, now += 5000) {
     if (i % 4 == 0) unit.on_drive(test::drive(Source::teleop, ++seq, now, 0.4F), now);
     if (i % 50 == 0) unit.on_drive(test::drive(Source::pickup, seq, now, 0.2F), now);
     if (i % 7 == 0) unit.on_drive(test::drive(Source::teleop, seq, now, 0.4F), now);  // duplicate
     if (i % 13 == 0) unit.on_drive(test::drive(Source::teleop, ++seq, now - 900000, 0.4F, true, 100), now);
+    if (i % 100 == 0) unit.on_arm(ArmRequest::grasp, static_cast<uint64_t>(i / 200));
+    if (i % 300 == 0) unit.on_mode(ModeRequest::start_pickup, static_cast<uint64_t>(i / 600), now - 1000, now);
+    if (i % 450 == 0) unit.on_mode(ModeRequest::cancel_pickup, static_cast<uint64_t>(i), now, now);
     if (i == 600) unit.on_stop(Source::teleop, ++seq, now);
     if (i == 900) unit.on_estop(now);
     if (i == 1000) unit.on_estop_release(now);
@@ -63,7 +67,7 @@ TEST(NoAllocation, TickAndHandlersDoNotAllocate) {
     (void)out;
   }
   const uint64_t after = g_allocations.load();
-  // Zero allocations in 2000 ticks and ~900 handler calls.
+  // Zero allocations in 2000 ticks and ~950 handler calls.
   EXPECT_EQ(after - before, 0U);
   // The counter itself works: one allocation here is seen.
   auto* probe = new int(3);
