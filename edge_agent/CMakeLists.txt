@@ -1,9 +1,17 @@
 # fogbot-edge: the robot command unit program, its balancer backends and network adapter.
-add_library(fogbot_edge_node edge_node.cpp stop_meter.cpp sim_balancer.cpp udp_balancer.cpp jpeg_encoder.cpp)
+# fogbot::edge_wire: the pure mapping between the edge core and the wire (enumerations, telemetry).
+add_library(fogbot_edge_wire wire_mapping.cpp telemetry.cpp)
+add_library(fogbot::edge_wire ALIAS fogbot_edge_wire)
+target_link_libraries(fogbot_edge_wire PUBLIC fogbot::edge_core fogbot::protocol PRIVATE fogbot::warnings)
+
+add_library(fogbot_edge_node
+  edge_node.cpp edge_report.cpp edge_trace.cpp stop_meter.cpp box_clear_record.cpp sim_balancer.cpp udp_balancer.cpp
+  jpeg_encoder.cpp edge_program.cpp)
 add_library(fogbot::edge_node ALIAS fogbot_edge_node)
 target_link_libraries(fogbot_edge_node
-  PUBLIC fogbot::edge_core fogbot::transport fogbot::sim_scenes fogbot::json
+  PUBLIC fogbot::edge_core fogbot::edge_wire fogbot::transport fogbot::sim_scenes fogbot::json fogbot::cli
+         fogbot::json_lines
   PRIVATE fogbot::stats_json fogbot::opencv fogbot::warnings)
 
 add_executable(fogbot-edge main.cpp)
-target_link_libraries(fogbot-edge PRIVATE fogbot::edge_node fogbot::json_lines fogbot::warnings)
+target_link_libraries(fogbot-edge PRIVATE fogbot::edge_node fogbot::warnings)

@@ -11,50 +11,14 @@
 #include <nlohmann/json.hpp>
 
 #include "edge_agent/core/types.hpp"
-#include "protocol/messages.hpp"
+#include "edge_agent/robot_report.hpp"
 
 namespace fogbot::edge {
 
-/// Arm requests, numbered as protocol::ArmActionKind (0: none).
-enum class ArmRequest : std::uint8_t { none = 0, grasp = 1, release = 2, clap = 3, disco = 4 };
-
-/// The request of an arm message (an edge::ArmRequest never has a value the wire cannot carry).
-constexpr ArmRequest arm_request_of(protocol::ArmActionKind action) {
-  switch (action) {
-    case protocol::ArmActionKind::grasp: return ArmRequest::grasp;
-    case protocol::ArmActionKind::release: return ArmRequest::release;
-    case protocol::ArmActionKind::clap: return ArmRequest::clap;
-    case protocol::ArmActionKind::disco: return ArmRequest::disco;
-  }
-  return ArmRequest::none;
-}
-
-/// The request as the balancer link carries it (none: no action).
-constexpr std::optional<protocol::ArmActionKind> to_wire(ArmRequest request) {
-  switch (request) {
-    case ArmRequest::none: return std::nullopt;
-    case ArmRequest::grasp: return protocol::ArmActionKind::grasp;
-    case ArmRequest::release: return protocol::ArmActionKind::release;
-    case ArmRequest::clap: return protocol::ArmActionKind::clap;
-    case ArmRequest::disco: return protocol::ArmActionKind::disco;
-  }
-  return std::nullopt;
-}
-
+/// What the edge asks of the balancer every tick.
 struct BalancerSetpoint {
   Setpoint setpoint;
-  ArmRequest arm = ArmRequest::none;
-  std::uint32_t arm_seq = 0;  // a new value starts the request once
-};
-
-/// What the robot reports about itself (its sensors and controller, not a simulator's truth).
-struct RobotReport {
-  std::int64_t time_us = 0;
-  double linear_mps = 0, yaw_rate_radps = 0, height_m = 0, lean_rad = 0, pitch_rad = 0;
-  double odom_x_m = 0, odom_y_m = 0, odom_heading_rad = 0;
-  bool fell = false;
-  protocol::ArmPhase arm_phase = protocol::ArmPhase::idle;
-  bool box_grasped = false;
+  ArmCommand arm;  // a new arm.seq starts arm.request once
 };
 
 /// A JPEG camera frame with its capture time on the edge's clock.
@@ -79,7 +43,9 @@ class Balancer {
   [[nodiscard]] virtual std::optional<RobotReport> report() const = 0;
   /// A camera frame captured since the last call, if any.
   virtual std::optional<CameraImage> take_frame() = 0;
-  /// Facts only a simulation knows (falls, box held clear), for the edge's --report; {} for hardware.
+  /// Facts only a simulation knows (falls, how long the box was held clear), for the edge's
+  /// --report and trace, where a scenario judges them; {} for hardware. Times in it are on the edge's
+  /// run clock: seconds since the first command() (the edge's first tick).
   [[nodiscard]] virtual nlohmann::json truth() const { return nlohmann::json::object(); }
   /// Whether the backend is connected (the UDP link hears its controller).
   [[nodiscard]] virtual bool connected() const { return true; }

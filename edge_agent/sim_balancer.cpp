@@ -3,10 +3,22 @@
 #include <cmath>
 
 #include "sim/lowlevel/arm_wire.hpp"
-#include <stdexcept>
-
 
 namespace fogbot::edge {
+namespace {
+
+sim::ArmAction to_sim(ArmRequest request) {
+  switch (request) {
+    case ArmRequest::none: return sim::ArmAction::none;
+    case ArmRequest::grasp: return sim::ArmAction::grasp;
+    case ArmRequest::release: return sim::ArmAction::release;
+    case ArmRequest::clap: return sim::ArmAction::clap;
+    case ArmRequest::disco: return sim::ArmAction::disco;
+  }
+  return sim::ArmAction::none;
+}
+
+}  // namespace
 
 SimBalancer::SimBalancer(const SimBalancerConfig& config)
     : config_(config), world_(std::make_unique<sim::World>(config.scene)), encoder_(config.jpeg_quality) {}
@@ -23,13 +35,13 @@ void SimBalancer::command(const BalancerSetpoint& setpoint, std::int64_t now_us)
   cmd.height_m = setpoint.setpoint.height_m;
   // The simulation starts an arm action on a change of `arm`; a new request sequence is such a change.
   cmd.arm = sim::ArmAction::none;
-  if (setpoint.arm != ArmRequest::none && setpoint.arm_seq != last_arm_seq_) {
-    cmd.arm = static_cast<sim::ArmAction>(static_cast<int>(setpoint.arm));
-    last_arm_seq_ = setpoint.arm_seq;
+  if (setpoint.arm.request != ArmRequest::none && setpoint.arm.seq != last_arm_seq_) {
+    cmd.arm = to_sim(setpoint.arm.request);
+    last_arm_seq_ = setpoint.arm.seq;
   }
   world_->set_command(cmd);
   if (last_now_us_ < 0) {
-    last_now_us_ = now_us;
+    first_now_us_ = last_now_us_ = now_us;
     sim_to_edge_us_ = now_us - world_->time_us();
   }
   std::int64_t dt = now_us - last_now_us_;
@@ -44,6 +56,7 @@ void SimBalancer::command(const BalancerSetpoint& setpoint, std::int64_t now_us)
   const auto truth = world_->truth();
   peak_lean_rad_ = std::max(peak_lean_rad_, std::abs(truth.true_lean_rad));
   fell_ = fell_ || truth.fallen;
+  box_clear_.on_step(truth.box_clear_of_support_s, truth.box_clear_max_s, now_us);
   if (world_->camera_due()) {
     sim::CameraFrame frame = world_->render();
     encoder_.submit(std::move(frame.image), frame.capture_time_us + sim_to_edge_us_);
@@ -72,11 +85,16 @@ std::optional<CameraImage> SimBalancer::take_frame() { return encoder_.take(); }
 
 nlohmann::json SimBalancer::truth() const {
   const auto t = world_->truth();
+  nlohmann::json box_clear_start = nullptr;  // no interval yet
+  if (const auto start_us = box_clear_.longest_start_us()) {
+    box_clear_start = static_cast<double>(*start_us - first_now_us_) * 1e-6;
+  }
   return {{"fell", fell_},
           {"peak_lean_rad", peak_lean_rad_},
           {"box_present", t.box_present},
           {"box_clear_of_support_s", t.box_clear_of_support_s},
           {"box_clear_max_s", t.box_clear_max_s},
+          {"box_clear_max_start_s", box_clear_start},
           {"box_attached", t.box_attached},
           {"robot_x_m", t.chassis_position_m.x()},
           {"robot_y_m", t.chassis_position_m.y()},

@@ -1,9 +1,12 @@
 #pragma once
 // The in-process balancer backend: the ODE simulation of sim/, stepped in step with the edge's clock,
-// its camera rendered at its own rate and JPEG-encoded for the uplink.
+// its camera rendered at its own rate and JPEG-encoded for the uplink. Its truth() reports what only
+// a simulation knows, for a scenario to judge: falls, the peak lean, and the longest interval the box
+// was held clear of every support with the time it began on the edge's run clock.
 #include <memory>
 
 #include "edge_agent/balancer.hpp"
+#include "edge_agent/box_clear_record.hpp"
 #include "edge_agent/jpeg_encoder.hpp"
 #include "sim/lowlevel/scenes.hpp"
 #include "sim/world.hpp"
@@ -30,12 +33,14 @@ class SimBalancer final : public Balancer {
  private:
   SimBalancerConfig config_;
   std::unique_ptr<sim::World> world_;
+  std::int64_t first_now_us_ = -1;  // the edge's first tick: the start of its run clock
   std::int64_t last_now_us_ = -1;
   std::int64_t sim_to_edge_us_ = 0;
   std::uint32_t last_arm_seq_ = 0;
   JpegEncoder encoder_;
   double peak_lean_rad_ = 0;
   bool fell_ = false;
+  BoxClearRecord box_clear_;
 };
 
 }  // namespace fogbot::edge

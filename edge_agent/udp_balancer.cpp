@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "edge_agent/wire_mapping.hpp"
+
 namespace fogbot::edge {
 
 UdpBalancer::UdpBalancer(transport::asio::io_context& io, const UdpBalancerConfig& config)
@@ -44,7 +46,7 @@ UdpBalancer::UdpBalancer(transport::asio::io_context& io, const UdpBalancerConfi
 void UdpBalancer::command(const BalancerSetpoint& setpoint, std::int64_t now_us) {
   last_now_us_ = now_us;
   protocol::BalancerCommand m{setpoint.setpoint.linear_mps, setpoint.setpoint.yaw_rate_radps, setpoint.setpoint.height_m,
-                              to_wire(setpoint.arm), setpoint.arm_seq};
+                              to_wire(setpoint.arm.request), setpoint.arm.seq};
   endpoint_->send(config_.peer, config_.key.key, m);
 }
 

@@ -118,11 +118,23 @@ void absorb_edge_report(TrialResult& trial, const json& report, const std::strin
   trial.fell = trial.fell || fell.value_or(false);
   trial.peak_lean_rad = first ? lean.value_or(0) : std::max(trial.peak_lean_rad, lean.value_or(0));
   if (report.contains("pickup") && report["pickup"].is_object()) {
+    // The edge reports when its first pickup began and the simulation how long the box was held clear
+    // of every support (its longest interval, and when that began), both on the edge's run clock. A
+    // pickup succeeded when the box was held clear for kHoldS after the start; its time runs from the
+    // start to that moment.
+    constexpr double kHoldS = 2.0;
     const json& pickup = report["pickup"];
-    trial.pickup_attempted = trial.pickup_attempted || bool_at(pickup, "attempted").value_or(false);
-    bool succeeded = bool_at(pickup, "succeeded").value_or(false);
-    if (succeeded && !trial.pickup_succeeded) trial.pickup_time_s = number_at(pickup, "time_s");
-    trial.pickup_succeeded = trial.pickup_succeeded || succeeded;
+    trial.pickup_attempted = trial.pickup_attempted || number_at(pickup, "starts").value_or(0) > 0;
+    const json& truth = report.contains("truth") ? report["truth"] : json::object();
+    const auto start_s = number_at(pickup, "first_start_s");
+    const auto held_s = number_at(truth, "box_clear_max_s");
+    const auto held_from_s = number_at(truth, "box_clear_max_start_s");
+    if (start_s && held_s && held_from_s) {
+      const double done_s = std::max(*start_s, *held_from_s) + kHoldS;
+      const bool succeeded = done_s <= *held_from_s + *held_s;
+      if (succeeded && !trial.pickup_succeeded) trial.pickup_time_s = done_s - *start_s;
+      trial.pickup_succeeded = trial.pickup_succeeded || succeeded;
+    }
   }
   if (report.contains("stops") && report["stops"].is_object()) {
     for (const auto& [cause, entry] : report["stops"].items()) {

@@ -22,7 +22,11 @@ double toward_zero(double value, double step) {
 }  // namespace
 
 LowLevelServer::LowLevelServer(transport::asio::io_context& io, const ServeConfig& config)
-    : config_(config), world_(std::make_unique<World>(config.scene)), timer_(io) {
+    : config_(config),
+      world_(std::make_unique<World>(config.scene)),
+      start_us_(transport::now_us()),
+      tick_(io, config.tick_us, [this](std::int64_t t) { tick(t); }) {
+  last_tick_us_ = start_us_;
   command_.height_m = config.scene.start_height_m;
   keys_.add(config.key.id, protocol::PeerRole::low_level, config.key.key);
   endpoint_ = std::make_unique<transport::Endpoint>(
@@ -43,34 +47,19 @@ LowLevelServer::LowLevelServer(transport::asio::io_context& io, const ServeConfi
         timed_out_ = false;
         ++commands_;
       });
-  start_us_ = last_tick_us_ = next_tick_us_ = transport::now_us();
   log("serving the low-level controller on " + transport::to_string(endpoint_->local_endpoint()));
-  schedule();
 }
 
 void LowLevelServer::shutdown() {
   stopping_ = true;
-  timer_.cancel();
+  tick_.stop();
   endpoint_->close();
 }
 
-void LowLevelServer::schedule() {
-  if (stopping_) return;
-  next_tick_us_ += 5000;
-  const std::int64_t wait = std::max<std::int64_t>(0, next_tick_us_ - transport::now_us());
-  timer_.expires_after(std::chrono::microseconds(wait));
-  timer_.async_wait([this](boost::system::error_code ec) {
-    if (ec || stopping_) return;
-    tick();
-    schedule();
-  });
-}
-
-void LowLevelServer::tick() {
-  const std::int64_t t = transport::now_us();
+void LowLevelServer::tick(std::int64_t t) {
+  // After a stall the schedule resynchronises instead of bursting, and the physics steps at most 50 ms.
   const std::int64_t dt = std::min<std::int64_t>(t - last_tick_us_, 50'000);
   last_tick_us_ = t;
-  if (next_tick_us_ < t - 50'000) next_tick_us_ = t;  // after a stall, do not burst
   // The edge is gone: bring the robot to rest ourselves, keeping it balanced.
   if (!timed_out_ && t - last_command_us_ > config_.command_timeout_us) {
     timed_out_ = true;

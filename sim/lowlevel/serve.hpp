@@ -9,6 +9,7 @@
 
 #include "protocol/keys.hpp"
 #include "protocol/transport/endpoint.hpp"
+#include "protocol/transport/fixed_tick.hpp"
 #include "sim/world.hpp"
 
 namespace fogbot::sim {
@@ -22,6 +23,7 @@ struct ServeConfig {
   std::int64_t command_timeout_us = 200'000;  // no command this long: ramp to rest by ourselves
   double timeout_decel_mps2 = 2.0;            // the edge's own deceleration limits
   double timeout_yaw_decel_radps2 = 4.0;
+  std::int64_t tick_us = 5000;                // the balance controller's 200 Hz
 };
 
 class LowLevelServer {
@@ -32,25 +34,24 @@ class LowLevelServer {
   [[nodiscard]] nlohmann::json report() const;
 
  private:
-  void tick();
-  void schedule();
+  void tick(std::int64_t now_us);
 
   ServeConfig config_;
   std::unique_ptr<World> world_;
   protocol::Keyring keys_;
   std::unique_ptr<transport::Endpoint> endpoint_;
-  transport::asio::steady_timer timer_;
   std::optional<transport::udp::endpoint> edge_;
   BalancerCommand command_{};
   std::uint32_t last_arm_seq_ = 0;
   ArmAction pending_arm_ = ArmAction::none;
-  std::int64_t last_command_us_ = 0, last_tick_us_ = 0, start_us_ = 0, next_tick_us_ = 0;
+  std::int64_t last_command_us_ = 0, last_tick_us_ = 0, start_us_ = 0;
   std::uint64_t commands_ = 0, timeouts_ = 0, frames_ = 0;
   std::uint32_t frame_id_ = 0;
   bool timed_out_ = true;
   bool stopping_ = false;
   bool fell_ = false;
   double peak_lean_rad_ = 0;
+  transport::FixedTick tick_;  // last: it starts ticking once everything above exists
 };
 
 /// The --serve mode of fogbot-sim: builds the server from its flags and runs until done or signalled.

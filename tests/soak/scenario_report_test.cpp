@@ -6,6 +6,7 @@
 #include <signal.h>
 
 #include <cmath>
+#include <optional>
 
 #include "scenario/process.hpp"
 #include "scenario/stats.hpp"
@@ -141,10 +142,13 @@ TEST(UnexplainedRejections, NothingExplainsWithoutABudgetAndUnknownReasonsNever)
   EXPECT_EQ(unexplained_rejections({{"replay", 4}, {"too_old", 7}}, RejectBudget{.replayed = 10})["too_old"], 1u);
 }
 
+// A pickup started at 5 s; the box held clear from 44.5 s for 3 s (succeeded: 2 s held at 46.5 s,
+// 41.5 s after the start) or for 0.5 s (not).
 json edge_report(bool fell, double lean, bool succeeded, std::vector<double> explicit_stops) {
   return {{"fell", fell},
           {"peak_lean_rad", lean},
-          {"pickup", {{"attempted", true}, {"succeeded", succeeded}, {"time_s", 41.5}}},
+          {"pickup", {{"starts", 1}, {"first_start_s", 5.0}}},
+          {"truth", {{"box_clear_max_s", succeeded ? 3.0 : 0.5}, {"box_clear_max_start_s", 44.5}}},
           {"stops", {{"explicit", explicit_stops}}},
           {"false_stops", 1},
           {"datagrams", {{"received", 1000}, {"rejected", {{"bad_magic", 4}}}}}};
@@ -228,14 +232,14 @@ TEST(Evaluate, EdgeRestartsAccumulate) {
   EXPECT_TRUE(t.pickup_succeeded);
 }
 
-TEST(Evaluate, ReadsFogbotEdgeStopObjectsAndCountedAttempts) {
-  // fogbot-edge writes "stops": {"explicit": {"samples_ms": [...], "to_ramp_ms": {...}}} and
-  // "attempted" as a count.
+TEST(Evaluate, ReadsFogbotEdgeStopObjectsAndCountedStarts) {
+  // fogbot-edge writes "stops": {"explicit": {"samples_ms": [...], "to_ramp_ms": {...}}} and its
+  // pickup starts as a count; without a simulation's truth (hardware) no pickup is judged a success.
   TrialResult t;
   absorb_edge_report(t,
                      json{{"fell", false},
                           {"peak_lean_rad", 0.17},
-                          {"pickup", {{"attempted", 2}, {"succeeded", false}, {"time_s", 0.0}}},
+                          {"pickup", {{"starts", 2}, {"first_start_s", 3.0}}},
                           {"stops", {{"explicit", {{"samples_ms", {1.4, 14.4}}, {"to_ramp_ms", {{"count", 2}}}}}}}},
                      "edge");
   EXPECT_TRUE(t.pickup_attempted);
@@ -243,6 +247,50 @@ TEST(Evaluate, ReadsFogbotEdgeStopObjectsAndCountedAttempts) {
   ASSERT_EQ(t.stops_ms["explicit"].size(), 2u);
   EXPECT_DOUBLE_EQ(t.stops_ms["explicit"][1], 14.4);
   EXPECT_TRUE(t.failures.empty());
+}
+
+// The trial after one edge report: a pickup first started at start_s (none: never), the box held
+// clear for held_s from held_from_s.
+TrialResult judged(std::optional<double> start_s, double held_s, double held_from_s) {
+  TrialResult t;
+  absorb_edge_report(t,
+                     json{{"fell", false},
+                          {"peak_lean_rad", 0.1},
+                          {"pickup",
+                           {{"starts", start_s ? 1 : 0}, {"first_start_s", start_s ? json(*start_s) : json(nullptr)}}},
+                          {"truth", {{"box_clear_max_s", held_s}, {"box_clear_max_start_s", held_from_s}}}},
+                     "edge");
+  return t;
+}
+
+TEST(Evaluate, APickupSucceedsWhenTheBoxIsHeldClearTwoSecondsAfterTheStart) {
+  // Started at 10 s, held clear from 30 s for 2.5 s: 2 s held at 32 s, 22 s after the start.
+  auto t = judged(10.0, 2.5, 30.0);
+  EXPECT_TRUE(t.pickup_attempted);
+  EXPECT_TRUE(t.pickup_succeeded);
+  EXPECT_DOUBLE_EQ(*t.pickup_time_s, 22.0);
+  // Exactly 2 s is enough: from 30 s to 32 s.
+  EXPECT_TRUE(judged(10.0, 2.0, 30.0).pickup_succeeded);
+  // 1.9 s is not.
+  t = judged(10.0, 1.9, 30.0);
+  EXPECT_TRUE(t.pickup_attempted);
+  EXPECT_FALSE(t.pickup_succeeded);
+  EXPECT_FALSE(t.pickup_time_s.has_value());
+}
+
+TEST(Evaluate, OnlyTheTimeHeldClearAfterTheStartCounts) {
+  // Held clear from 4 s to 7.5 s, started at 5 s: 2 s held after the start at 7 s (time 2 s).
+  auto t = judged(5.0, 3.5, 4.0);
+  EXPECT_TRUE(t.pickup_succeeded);
+  EXPECT_DOUBLE_EQ(*t.pickup_time_s, 2.0);
+  // Held clear from 1 s to 4 s, before a start at 5 s: no pickup of ours.
+  EXPECT_FALSE(judged(5.0, 3.0, 1.0).pickup_succeeded);
+  // Held clear from 4 s to 6.5 s, started at 5 s: only 1.5 s after the start.
+  EXPECT_FALSE(judged(5.0, 2.5, 4.0).pickup_succeeded);
+  // A box held clear without any pickup started is no pickup.
+  t = judged(std::nullopt, 10.0, 1.0);
+  EXPECT_FALSE(t.pickup_attempted);
+  EXPECT_FALSE(t.pickup_succeeded);
 }
 
 TEST(RunReport, SummaryAndTable) {

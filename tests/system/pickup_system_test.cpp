@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "scenario/report.hpp"
 #include "tests/system/system_support.hpp"
 
 namespace fogbot::systest {
@@ -13,6 +14,14 @@ namespace {
 
 constexpr auto kPhaseDone = protocol::PickupPhase::done;
 constexpr auto kPhaseFailed = protocol::PickupPhase::failed;
+
+// Whether the edge's report shows a successful pickup, judged as a scenario judges it: the box held
+// clear of every support for 2 s after the start (scenario/report.cpp).
+bool pickup_succeeded(const nlohmann::json& edge) {
+  scenario::TrialResult trial;
+  scenario::absorb_edge_report(trial, edge, "edge");
+  return trial.pickup_succeeded;
+}
 
 TEST(PickupSystem, StaticBoxTwoMetresAheadIsPickedUp) {
   System sys("pickup");
@@ -35,7 +44,7 @@ TEST(PickupSystem, StaticBoxTwoMetresAheadIsPickedUp) {
   EXPECT_EQ(op.pickup()->phase, kPhaseDone) << op.pickup()->reason << "\n" << sys.logs();
   ASSERT_TRUE(edge.is_object()) << sys.logs();
   EXPECT_FALSE(edge["fell"].get<bool>());
-  EXPECT_TRUE(edge["pickup"]["succeeded"].get<bool>()) << edge.dump(2);
+  EXPECT_TRUE(pickup_succeeded(edge)) << edge.dump(2);
   EXPECT_GE(edge["truth"]["box_clear_max_s"].get<double>(), 2.0) << edge["truth"].dump(2);
   EXPECT_EQ(server["pickups"]["done"].get<int>(), 1) << server.dump(2);
 
@@ -110,7 +119,7 @@ TEST(PickupSystem, OperatorTakesOverThenRestartsAtOnce) {
   EXPECT_EQ(op.pickup()->phase, kPhaseDone) << op.pickup()->reason << "\n" << sys.logs();
   ASSERT_TRUE(edge.is_object()) << sys.logs();
   EXPECT_FALSE(edge["fell"].get<bool>());
-  EXPECT_TRUE(edge["pickup"]["succeeded"].get<bool>()) << edge.dump(2);
+  EXPECT_TRUE(pickup_succeeded(edge)) << edge.dump(2);
   EXPECT_EQ(server["pickups"]["started"].get<int>(), 2) << server.dump(2);
   EXPECT_EQ(server["pickups"]["done"].get<int>(), 1) << server.dump(2);
 }

@@ -1,0 +1,129 @@
+#include "edge_agent/edge_program.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <iostream>
+#include <stdexcept>
+
+#include "protocol/transport/run_loop.hpp"
+
+namespace fogbot::edge {
+namespace {
+
+// Runs `make`, naming `flag` in what it throws.
+template <typename Make>
+auto for_flag(const char* flag, Make make) {
+  try {
+    return make();
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(std::string(flag) + ": " + e.what());
+  }
+}
+
+protocol::KeyFile read_key(const char* flag, const std::string& path, protocol::PeerRole role) {
+  protocol::KeyFile key = for_flag(flag, [&] { return protocol::read_key_file(path); });
+  if (key.role != role) {
+    throw std::invalid_argument(std::string(flag) + ": " + path + " is not a " + protocol::to_string(role) + " key");
+  }
+  return key;
+}
+
+// A number of at least `min`, for the flags that have no upper bound.
+CLI::Validator at_least(double min) {
+  return CLI::Validator(
+      [min](std::string& text) -> std::string {
+        double value = 0;
+        if (!CLI::detail::lexical_cast(text, value)) return "'" + text + "' is not a number";
+        if (!(value >= min)) return "must be at least " + CLI::detail::to_string(min) + ", not " + text;
+        return {};
+      },
+      "NUMBER >= " + CLI::detail::to_string(min));
+}
+
+}  // namespace
+
+void add_edge_options(CLI::App& app, EdgeOptions& o) {
+  // A flag given twice takes its last value, so that a wrapper can append to a command line.
+  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  app.add_option("--server", o.server, "the server's HOST:PORT");
+  app.add_option("--bind", o.bind, "local HOST:PORT to send from (port 0: any)");
+  app.add_option("--key", o.key_path, "this robot's key file (fogbot-keygen --role robot)")->required();
+  app.add_option("--server-id", o.server_id, "the server's sender id");
+  app.add_option("--balancer", o.balancer, "sim (in-process simulation) or udp (external low-level controller)")
+      ->check(CLI::IsMember({"sim", "udp"}));
+  app.add_option("--scene", o.scene, "with --balancer sim: static, carrier or empty");
+  app.add_option("--seed", o.seed, "with --balancer sim: scene variation seed (0: the nominal scene)");
+  app.add_option("--lowlevel", o.lowlevel, "with --balancer udp: the low-level controller's HOST:PORT");
+  app.add_option("--lowlevel-key", o.lowlevel_key_path,
+                 "with --balancer udp (required there): the link's key file (fogbot-keygen --role low-level)");
+  app.add_option("--liveness", o.liveness, "adaptive (window follows measured inter-arrival times) or fixed (the paper's)")
+      ->check(CLI::IsMember({"adaptive", "fixed"}));
+  app.add_option("--window-ms", o.window_ms, "the fixed mode's sliding window")->check(CLI::Range(10.0, 5000.0));
+  app.add_option("--link-timeout-ms", o.link_timeout_ms,
+                 "silence from the server after which the link counts as lost (pings go out at least twice "
+                 "per time-out)")
+      ->check(at_least(50));
+  app.add_option("--duration-s", o.duration_s, "exit after this long (0: run until SIGINT/SIGTERM)")
+      ->check(at_least(0));
+  app.add_option("--report", o.report_path, "write a JSON summary here at exit");
+  app.add_option("--trace", o.trace_path,
+                 "write a JSON line every 100 ms here: set-point, source, link, simulation truth");
+}
+
+EdgeProgramConfig build_edge_config(const EdgeOptions& o) {
+  EdgeProgramConfig config;
+  EdgeNodeConfig& node = config.node;
+  node.server = for_flag("--server", [&] { return transport::parse_endpoint(o.server); });
+  node.bind = for_flag("--bind", [&] { return transport::parse_endpoint(o.bind); });
+  node.key = read_key("--key", o.key_path, protocol::PeerRole::robot);
+  node.server_id = o.server_id;
+  node.core.mode = o.liveness == "fixed" ? LivenessMode::fixed : LivenessMode::adaptive;
+  node.core.fixed_window_us = static_cast<std::int64_t>(o.window_ms * 1000);
+  node.core.validate();
+  node.session.silence_us = static_cast<std::int64_t>(o.link_timeout_ms * 1000);
+  // On an idle link the pongs are all the server sends: one lost pong must not look like silence.
+  node.session.ping_period_us = std::min<std::int64_t>(node.session.ping_period_us, node.session.silence_us / 2);
+  node.session.validate();
+  node.duration_s = o.duration_s;
+  if (o.balancer == "udp") {
+    if (o.lowlevel_key_path.empty()) throw std::invalid_argument("--balancer udp needs --lowlevel-key");
+    UdpBalancerConfig udp;
+    udp.peer = for_flag("--lowlevel", [&] { return transport::parse_endpoint(o.lowlevel); });
+    udp.key = read_key("--lowlevel-key", o.lowlevel_key_path, protocol::PeerRole::low_level);
+    config.balancer = udp;
+  } else {
+    SimBalancerConfig sim;
+    sim.scene = for_flag("--scene", [&] { return sim::make_scene(o.scene, o.seed); });
+    config.balancer = sim;
+  }
+  config.report_path = o.report_path;
+  if (!o.trace_path.empty()) {
+    config.trace_file = for_flag("--trace", [&] { return std::make_shared<JsonLinesFile>(o.trace_path); });
+    node.trace = config.trace_file->sink();
+  }
+  return config;
+}
+
+EdgeProgram::EdgeProgram(EdgeProgramConfig config) : config_(std::move(config)) {
+  if (const auto* sim = std::get_if<SimBalancerConfig>(&config_.balancer)) {
+    balancer_ = std::make_unique<SimBalancer>(*sim);
+  } else {
+    balancer_ = std::make_unique<UdpBalancer>(io_, std::get<UdpBalancerConfig>(config_.balancer));
+  }
+  try {
+    node_ = std::make_unique<EdgeNode>(io_, config_.node, *balancer_);
+  } catch (const boost::system::system_error& e) {
+    throw std::invalid_argument("--bind " + transport::to_string(config_.node.bind) + ": " + e.what());
+  }
+}
+
+EdgeProgram::~EdgeProgram() = default;
+
+int EdgeProgram::run() {
+  transport::run_until_stopped(io_, *node_);
+  if (!config_.report_path.empty()) std::ofstream(config_.report_path) << node_->report().dump(2) << "\n";
+  std::cerr << "fogbot-edge: stopped\n";
+  return 0;
+}
+
+}  // namespace fogbot::edge

@@ -1,0 +1,91 @@
+// EdgeNode's --report summary (docs/edge_core.md, "The edge report"): the product's own facts (stops,
+// sources, datagrams, ticks, pickup starts) and, under "truth", what the balancer alone can know.
+// Whether a pickup succeeded is not the edge's to say: a scenario judges it from these facts.
+#include <vector>
+
+#include "common/percentiles_json.hpp"
+#include "edge_agent/edge_node.hpp"
+
+namespace fogbot::edge {
+namespace {
+
+nlohmann::json summary(const std::vector<double>& v) {
+  using stats::Stat;
+  return stats::to_json(stats::summarize(v), {Stat::median, Stat::p95, Stat::p99, Stat::max});
+}
+
+nlohmann::json stops_json(const StopMeter& meter) {
+  nlohmann::json stops = nlohmann::json::object();
+  for (const auto& [cause, list] : meter.samples()) {
+    std::vector<double> ramp, zero;
+    for (const auto& s : list) {
+      ramp.push_back(s.to_ramp_ms);
+      if (s.to_zero_ms >= 0) zero.push_back(s.to_zero_ms);
+    }
+    stops[cause] = {{"to_ramp_ms", summary(ramp)}, {"to_zero_ms", summary(zero)}, {"samples_ms", ramp}};
+  }
+  return stops;
+}
+
+nlohmann::json rejects_json(const protocol::Receiver& receiver) {
+  nlohmann::json rejected = nlohmann::json::object();
+  for (std::size_t i = 1; i < protocol::kRejectReasons; ++i) {
+    const auto n = receiver.rejects()[i];
+    if (n) rejected[protocol::to_string(static_cast<protocol::Reject>(i))] = n;
+  }
+  return rejected;
+}
+
+nlohmann::json source_json(const SourceStatus& st) {
+  return {{"window_ms", static_cast<double>(st.window_us) / 1000.0},
+          {"received", st.received},
+          {"lost", st.lost},
+          {"reordered", st.reordered},
+          {"duplicated", st.duplicated},
+          {"stale", st.stale},
+          {"fenced", st.fenced},
+          {"invalid", st.invalid}};
+}
+
+}  // namespace
+
+nlohmann::json EdgeNode::report() const {
+  const PickupActivity& pickup = unit_.pickup_activity();
+  const protocol::ClockSync& clock = session_.clock();
+  const TickSchedule& schedule = tick_.schedule();
+  nlohmann::json truth = balancer_.truth();
+  return {
+      {"program", "fogbot-edge"},
+      {"robot_id", config_.key.id},
+      {"liveness", to_string(config_.core.mode)},
+      {"run_s", run_s(transport::now_us())},
+      {"fell", truth.value("fell", false)},
+      {"peak_lean_rad", truth.value("peak_lean_rad", 0.0)},
+      {"pickup",
+       {{"starts", pickup.starts},
+        {"first_start_s", pickup.first_start_us ? nlohmann::json(run_s(*pickup.first_start_us)) : nlohmann::json()}}},
+      {"stops", stops_json(stops_)},
+      {"window_expiries", counters_.window_expiries},
+      {"pickup_cancels_by_operator", counters_.pickup_cancels_by_operator},
+      {"sources",
+       {{"teleop", source_json(unit_.source_status(Source::teleop))},
+        {"pickup", source_json(unit_.source_status(Source::pickup))}}},
+      {"datagrams",
+       {{"received", endpoint_->receiver().accepted()},
+        {"rejected", rejects_json(endpoint_->receiver())},
+        {"sent", endpoint_->sent()},
+        {"send_errors", endpoint_->send_errors()}}},
+      {"drives", counters_.drives},
+      {"drives_before_clock_sync", counters_.drives_unsynced},
+      {"arm_requests", counters_.arm_requests},
+      {"frames_sent", counters_.frames_sent},
+      {"ticks", schedule.ticks()},
+      {"late_ticks", schedule.late_ticks()},
+      {"max_tick_late_ms", static_cast<double>(schedule.max_late_us()) / 1000.0},
+      {"clock",
+       {{"offset_us", clock.valid() ? clock.offset_us() : 0}, {"min_rtt_us", clock.valid() ? clock.min_rtt_us() : 0}}},
+      {"truth", truth},
+  };
+}
+
+}  // namespace fogbot::edge

@@ -1,0 +1,8 @@
+# The edge agent's adapter-side pure parts: the wire mapping, the telemetry message, the box-clear
+# record, and fogbot-edge's command line (tests/edge_agent/core/ is the command core's).
+fogbot_add_test(fogbot_edge_wire_tests
+  SOURCES wire_mapping_test.cpp telemetry_test.cpp
+  LIBS fogbot::edge_wire)
+fogbot_add_test(fogbot_edge_node_tests
+  SOURCES box_clear_record_test.cpp edge_program_test.cpp
+  LIBS fogbot::edge_node)

@@ -1,0 +1,151 @@
+// fogbot-edge's command line: every bad flag or value is refused with its name, before anything runs.
+#include "edge_agent/edge_program.hpp"
+
+#include <gtest/gtest.h>
+#include <stdlib.h>
+
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "protocol/keys.hpp"
+
+namespace fogbot::edge {
+namespace {
+
+namespace fs = std::filesystem;
+
+class EdgeProgramTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string pattern = (fs::temp_directory_path() / "fogbot-edge-program-XXXXXX").string();
+    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
+    dir_ = pattern;
+    protocol::write_key_file(path("robot.key"), {1001, protocol::PeerRole::robot, protocol::generate_key()}, false);
+    protocol::write_key_file(path("link.key"), {7, protocol::PeerRole::low_level, protocol::generate_key()}, false);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+
+  // Parses `args` into options_; returns the exit status parse() asks for (nullopt: run on).
+  std::optional<int> parse(std::vector<std::string> args) {
+    args.insert(args.begin(), "fogbot-edge");
+    std::vector<const char*> argv;
+    for (const auto& a : args) argv.push_back(a.c_str());
+    program_ = std::make_unique<cli::Program>("fogbot-edge", "test");
+    options_ = EdgeOptions{};
+    add_edge_options(program_->app, options_);
+    out_.str("");
+    err_.str("");
+    return program_->parse(static_cast<int>(argv.size()), argv.data(), out_, err_);
+  }
+  // The text build_edge_config() refuses `args` with (empty if it builds).
+  std::string refusal(const std::vector<std::string>& args) {
+    if (parse(args)) return "parse refused: " + err_.str();
+    try {
+      build_edge_config(options_);
+    } catch (const std::exception& e) {
+      return e.what();
+    }
+    return "";
+  }
+
+  fs::path dir_;
+  std::unique_ptr<cli::Program> program_;
+  EdgeOptions options_;
+  std::ostringstream out_, err_;
+};
+
+TEST_F(EdgeProgramTest, DefaultsBuildTheDocumentedConfiguration) {
+  ASSERT_FALSE(parse({"--key", path("robot.key")}));
+  const EdgeProgramConfig config = build_edge_config(options_);
+  EXPECT_EQ(transport::to_string(config.node.server), "127.0.0.1:47100");
+  EXPECT_EQ(config.node.key.id, 1001U);
+  EXPECT_EQ(config.node.server_id, 1U);
+  EXPECT_EQ(config.node.core.mode, LivenessMode::adaptive);
+  EXPECT_EQ(config.node.core.fixed_window_us, 250'000);
+  // The link time-out of 1 s is the session's silence; pings every 250 ms, hellos every 500 ms.
+  EXPECT_EQ(config.node.session.silence_us, 1'000'000);
+  EXPECT_EQ(config.node.session.ping_period_us, 250'000);
+  EXPECT_EQ(config.node.session.hello_period_us, 500'000);
+  EXPECT_DOUBLE_EQ(config.node.duration_s, 0);
+  EXPECT_TRUE(std::holds_alternative<SimBalancerConfig>(config.balancer));
+  EXPECT_FALSE(config.trace_file);
+  EXPECT_FALSE(config.node.trace);
+}
+
+TEST_F(EdgeProgramTest, AShortLinkTimeoutPingsTwicePerTimeout) {
+  ASSERT_FALSE(parse({"--key", path("robot.key"), "--link-timeout-ms", "100", "--liveness", "fixed", "--window-ms",
+                      "100"}));
+  const EdgeProgramConfig config = build_edge_config(options_);
+  EXPECT_EQ(config.node.session.silence_us, 100'000);
+  EXPECT_EQ(config.node.session.ping_period_us, 50'000);  // 100 ms / 2
+  EXPECT_EQ(config.node.core.mode, LivenessMode::fixed);
+  EXPECT_EQ(config.node.core.fixed_window_us, 100'000);
+}
+
+TEST_F(EdgeProgramTest, TheUdpBalancerTakesItsPeerAndLinkKey) {
+  ASSERT_FALSE(parse({"--key", path("robot.key"), "--balancer", "udp", "--lowlevel", "127.0.0.1:47301",
+                      "--lowlevel-key", path("link.key")}));
+  const EdgeProgramConfig config = build_edge_config(options_);
+  const auto* udp = std::get_if<UdpBalancerConfig>(&config.balancer);
+  ASSERT_NE(udp, nullptr);
+  EXPECT_EQ(transport::to_string(udp->peer), "127.0.0.1:47301");
+  EXPECT_EQ(udp->key.id, 7U);
+}
+
+TEST_F(EdgeProgramTest, AFlagGivenTwiceTakesItsLastValue) {
+  ASSERT_FALSE(parse({"--key", path("robot.key"), "--duration-s", "5", "--duration-s", "7"}));
+  EXPECT_DOUBLE_EQ(options_.duration_s, 7);
+}
+
+TEST_F(EdgeProgramTest, BadFlagsAndValuesExitTwoNamingTheFlag) {
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{}, "--key"},
+      {{"--key", "k", "--no-such-flag"}, "no-such-flag"},
+      {{"--key", "k", "--window-ms", "5"}, "--window-ms"},
+      {{"--key", "k", "--window-ms", "6000"}, "--window-ms"},
+      {{"--key", "k", "--link-timeout-ms", "20"}, "--link-timeout-ms"},
+      {{"--key", "k", "--link-timeout-ms", "soon"}, "--link-timeout-ms"},
+      {{"--key", "k", "--duration-s", "-1"}, "--duration-s"},
+      {{"--key", "k", "--liveness", "psychic"}, "--liveness"},
+      {{"--key", "k", "--balancer", "hydraulic"}, "--balancer"},
+      {{"--key", "k", "--server-id", "-3"}, "--server-id"},
+  };
+  for (const auto& [args, flag] : cases) {
+    EXPECT_EQ(parse(args), 2) << args.size();
+    EXPECT_NE(err_.str().find(flag), std::string::npos) << err_.str();
+  }
+}
+
+TEST_F(EdgeProgramTest, RefusedConfigurationsNameTheFlagOrFile) {
+  const std::string key = path("robot.key");
+  EXPECT_NE(refusal({"--key", path("missing.key")}).find("--key: cannot read key file"), std::string::npos);
+  EXPECT_NE(refusal({"--key", path("link.key")}).find("is not a robot key"), std::string::npos);
+  EXPECT_NE(refusal({"--key", key, "--balancer", "udp"}).find("--balancer udp needs --lowlevel-key"), std::string::npos);
+  EXPECT_NE(refusal({"--key", key, "--balancer", "udp", "--lowlevel-key", key}).find("--lowlevel-key"),
+            std::string::npos);
+  EXPECT_NE(refusal({"--key", key, "--balancer", "udp", "--lowlevel-key", path("link.key"), "--lowlevel", "x"})
+                .find("--lowlevel"),
+            std::string::npos);
+  EXPECT_NE(refusal({"--key", key, "--server", "localhost"}).find("--server"), std::string::npos);
+  EXPECT_NE(refusal({"--key", key, "--bind", "1.2.3.4"}).find("--bind"), std::string::npos);
+  EXPECT_NE(refusal({"--key", key, "--scene", "moon"}).find("--scene"), std::string::npos);
+  EXPECT_NE(refusal({"--key", key, "--trace", path("no/such/dir/trace.jsonl")}).find("--trace"), std::string::npos);
+  // A key file others can read is refused, with the fix in the message.
+  fs::permissions(key, fs::perms::group_read | fs::perms::others_read, fs::perm_options::add);
+  EXPECT_NE(refusal({"--key", key}).find("chmod 600"), std::string::npos);
+}
+
+TEST_F(EdgeProgramTest, HelpListsEveryFlag) {
+  EXPECT_EQ(parse({"--help"}), 0);
+  for (const char* flag : {"--server", "--bind", "--key", "--server-id", "--balancer", "--scene", "--seed", "--lowlevel",
+                           "--lowlevel-key", "--liveness", "--window-ms", "--link-timeout-ms", "--duration-s",
+                           "--report", "--trace"}) {
+    EXPECT_NE(out_.str().find(flag), std::string::npos) << flag;
+  }
+}
+
+}  // namespace
+}  // namespace fogbot::edge
