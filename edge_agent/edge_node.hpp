@@ -38,7 +38,8 @@ struct EdgeNodeConfig {
 class EdgeNode {
  public:
   /// Binds the socket and starts the tick. Throws std::invalid_argument for a configuration the
-  /// command unit or the session keeper refuses.
+  /// command unit or the session keeper refuses, boost::system::system_error for an address that
+  /// cannot be bound.
   EdgeNode(transport::asio::io_context& io, const EdgeNodeConfig& config, Balancer& balancer);
   /// Stops the tick and closes the socket; the io_context then runs out of work.
   void shutdown();
