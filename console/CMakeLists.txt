@@ -5,7 +5,15 @@
 find_library(FOGBOT_NCURSESW ncursesw REQUIRED)
 find_path(FOGBOT_NCURSESW_INCLUDE ncursesw/curses.h REQUIRED)
 
-add_library(fogbot_console_app console_app.cpp joystick_source.cpp protocol_mapping.cpp screen.cpp)
+add_library(fogbot_console_app
+  camera_feed.cpp
+  console_app.cpp
+  console_config.cpp
+  console_report.cpp
+  joystick_source.cpp
+  protocol_mapping.cpp
+  recording_file.cpp
+  screen.cpp)
 add_library(fogbot::console_app ALIAS fogbot_console_app)
 target_include_directories(fogbot_console_app SYSTEM PRIVATE ${FOGBOT_NCURSESW_INCLUDE})
 target_compile_definitions(fogbot_console_app PRIVATE NCURSES_WIDECHAR=1)
@@ -18,4 +26,4 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
 endif()
 
 add_executable(fogbot-console main.cpp)
-target_link_libraries(fogbot-console PRIVATE fogbot::console_app fogbot::warnings)
+target_link_libraries(fogbot-console PRIVATE fogbot::console_app fogbot::cli fogbot::warnings)

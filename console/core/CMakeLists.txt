@@ -1,8 +1,10 @@
 # fogbot::console_core: the operator console's pure logic (no curses, no sockets, no clock).
 add_library(fogbot_console_core
+  action_feedback.cpp
   commands.cpp
   command_log.cpp
   half_block.cpp
+  input_arbiter.cpp
   joystick.cpp
   keyboard.cpp
   link_stats.cpp
@@ -10,6 +12,7 @@ add_library(fogbot_console_core
   recording.cpp
   script_parser.cpp
   script_player.cpp
+  script_run.cpp
   view.cpp)
 add_library(fogbot::console_core ALIAS fogbot_console_core)
 target_link_libraries(fogbot_console_core

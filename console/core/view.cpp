@@ -24,6 +24,19 @@ std::string link_warning(const LinkSnapshot& stats) {
   return "";
 }
 
+std::optional<std::string> link_health_event(LinkHealth before, const LinkSnapshot& now) {
+  if (now.health == before) return std::nullopt;
+  switch (now.health) {
+    case LinkHealth::lost: return "LINK LOST: nothing from the server";
+    case LinkHealth::degraded: return link_warning(now);
+    case LinkHealth::good:
+      if (before == LinkHealth::unknown) return std::nullopt;
+      return "link good again";
+    case LinkHealth::unknown: return std::nullopt;
+  }
+  return std::nullopt;
+}
+
 Layout compute_layout(int cols, int rows) {
   Layout l;
   cols = std::max(cols, 1);

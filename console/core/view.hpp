@@ -3,6 +3,7 @@
 // ConsoleView into the rectangles compute_layout() gives; nothing here knows about curses.
 #include <cstdint>
 #include <deque>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -60,6 +61,10 @@ struct ConsoleView {
 
 /// A warning for the operator when the link degrades, empty when it is good.
 std::string link_warning(const LinkSnapshot& stats);
+
+/// The event line for a change of link health from `before` to `now.health`: lost, degraded (the
+/// warning), or good again (but not the first good after unknown). nullopt when nothing changed.
+std::optional<std::string> link_health_event(LinkHealth before, const LinkSnapshot& now);
 
 struct Rect {
   int x = 0, y = 0, width = 0, height = 0;

@@ -3,7 +3,7 @@
 // latched, pickup start -> a pickup that succeeds after --pickup-s), sends telemetry at 20 Hz and a
 // synthetic camera frame with a tag detection at 5 Hz. At exit (SIGINT/SIGTERM or --duration-s) it
 // writes the commands it received as JSON to --report.
-//   fake_server --listen 127.0.0.1:PORT --key OPERATOR.key [--report FILE] [--pickup-s 1]
+//   fake_server --listen 127.0.0.1:PORT --key OPERATOR.key [--report FILE] [--pickup-s 1] [--port-file F]
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -16,7 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "protocol/flags.hpp"
+#include "common/cli.hpp"
 #include "protocol/frame_assembly.hpp"
 #include "protocol/transport/endpoint.hpp"
 
@@ -196,19 +196,26 @@ class FakeServer {
 int main(int argc, char** argv) {
   std::string listen = "127.0.0.1:0", key_path, report_path, port_file;
   double pickup_s = 1.0, duration_s = 0;
-  protocol::Flags flags("fake_server", "A fake server + robot for fogbot-console's tests.");
-  flags.add("listen", &listen, "HOST:PORT to listen on");
-  flags.add("key", &key_path, "the operator's key file");
-  flags.add("report", &report_path, "write what was received here at exit");
-  flags.add("port-file", &port_file, "write the bound port here once listening");
-  flags.add("pickup-s", &pickup_s, "a started pickup succeeds after this long");
-  flags.add("duration-s", &duration_s, "exit after this long (0: until a signal)");
-  const auto outcome = flags.parse(argc, argv, std::cout, std::cerr);
-  if (outcome != protocol::Flags::Outcome::run) return protocol::Flags::exit_status(outcome);
+  fogbot::cli::Program program("fake_server", "A fake server + robot for fogbot-console's tests.");
+  auto& app = program.app;
+  app.add_option("--listen", listen, "HOST:PORT to listen on");
+  app.add_option("--key", key_path, "the operator's key file")->required();
+  app.add_option("--report", report_path, "write what was received here at exit");
+  app.add_option("--port-file", port_file, "write the bound port here once listening");
+  app.add_option("--pickup-s", pickup_s, "a started pickup succeeds after this long")->check(CLI::Range(0.0, 3600.0));
+  app.add_option("--duration-s", duration_s, "exit after this long (0: until a signal)")->check(CLI::Range(0.0, 86400.0));
+  if (const auto status = program.parse(argc, argv)) return *status;
+  transport::udp::endpoint listen_at;
+  protocol::KeyFile key;
+  try {
+    listen_at = transport::parse_endpoint(listen);
+    key = protocol::read_key_file(key_path);
+  } catch (const std::exception& e) {
+    return program.refuse(e);
+  }
   try {
     transport::asio::io_context io;
-    FakeServer server(io, transport::parse_endpoint(listen), protocol::read_key_file(key_path), pickup_s,
-                      duration_s);
+    FakeServer server(io, listen_at, key, pickup_s, duration_s);
     if (!port_file.empty()) {
       std::ofstream(port_file + ".tmp") << server.port() << "\n";
       std::rename((port_file + ".tmp").c_str(), port_file.c_str());  // appears complete

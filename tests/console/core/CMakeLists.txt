@@ -1,14 +1,17 @@
 fogbot_add_test(fogbot_console_core_tests
   SOURCES
+    action_feedback_test.cpp
     command_log_test.cpp
     commands_test.cpp
     half_block_test.cpp
+    input_arbiter_test.cpp
     joystick_test.cpp
     keyboard_test.cpp
     link_stats_test.cpp
     mcap_writer_test.cpp
     script_parser_test.cpp
     script_player_test.cpp
+    script_run_test.cpp
     view_test.cpp
   LIBS fogbot::console_core)
 

@@ -72,5 +72,21 @@ TEST(LinkWarning, SaysWhatIsWrong) {
   EXPECT_EQ(link_warning(s), "LINK DEGRADED: loss 12% p99 350 ms silent 40 ms");
 }
 
+TEST(LinkHealthEvent, SpeaksOnChangesOnly) {
+  LinkSnapshot s;
+  s.health = LinkHealth::good;
+  EXPECT_FALSE(link_health_event(LinkHealth::unknown, s));  // the first good is no news
+  EXPECT_FALSE(link_health_event(LinkHealth::good, s));     // no change
+  s.health = LinkHealth::lost;
+  EXPECT_EQ(link_health_event(LinkHealth::good, s), "LINK LOST: nothing from the server");
+  s.health = LinkHealth::good;
+  EXPECT_EQ(link_health_event(LinkHealth::lost, s), "link good again");
+  s.health = LinkHealth::degraded;
+  s.loss = 0.12;
+  s.rtt_p99_ms = 350;
+  s.silence_ms = 40;
+  EXPECT_EQ(link_health_event(LinkHealth::good, s), "LINK DEGRADED: loss 12% p99 350 ms silent 40 ms");
+}
+
 }  // namespace
 }  // namespace fogbot::console

@@ -1,0 +1,61 @@
+#include "console/camera_feed.hpp"
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <array>
+
+namespace fogbot::console {
+
+ImageOverlay camera_overlay(int width_px, int height_px, double target_size_px,
+                            const protocol::Detections& detections, bool detections_fresh) {
+  ImageOverlay overlay;
+  overlay.centre_line = true;
+  overlay.target_centre_x_px = (width_px - 1) / 2.0;
+  overlay.target_centre_y_px = (height_px - 1) / 2.0;
+  overlay.target_size_px = target_size_px;
+  if (detections_fresh && detections.count > 0) {
+    const auto& corners_px = detections.tags[0].corners_px;
+    std::array<PointPx, 4> corners{};
+    for (std::size_t i = 0; i < corners.size(); ++i) corners[i] = {corners_px[2 * i], corners_px[2 * i + 1]};
+    overlay.tag_corners_px = corners;
+  }
+  return overlay;
+}
+
+CameraFeed::CameraFeed(bool decode) : decode_(decode), frames_(protocol::AssemblerConfig{}) {}
+
+std::span<const std::uint8_t> CameraFeed::on_fragment(const protocol::FrameFragment& fragment,
+                                                      std::int64_t now_us) {
+  if (frames_.add(fragment, now_us) != protocol::FrameAssembler::Result::complete) return {};
+  const auto frame = frames_.frame();
+  if (!decode_) return frame.bytes;
+  // imdecode only reads its input; the const_cast is for cv::Mat's constructor.
+  const cv::Mat encoded(1, static_cast<int>(frame.bytes.size()), CV_8UC1,
+                        const_cast<std::uint8_t*>(frame.bytes.data()));
+  cv::Mat grey = cv::imdecode(encoded, cv::IMREAD_GRAYSCALE);
+  if (grey.empty()) {
+    ++undecodable_;
+  } else {
+    ++decoded_;
+    grey_ = grey;
+    frame_time_us_ = now_us;
+  }
+  return frame.bytes;
+}
+
+void CameraFeed::on_detections(const protocol::Detections& detections, std::int64_t now_us) {
+  detections_ = detections;
+  detections_time_us_ = now_us;
+}
+
+void CameraFeed::render(int cols, int rows, double target_size_px, std::int64_t now_us,
+                        ConsoleView& view) const {
+  if (grey_.empty() || cols <= 0) return;
+  const ImageOverlay overlay = camera_overlay(grey_.cols, grey_.rows, target_size_px, detections_,
+                                              now_us - detections_time_us_ < kDetectionsFreshUs);
+  const GrayImageView image{grey_.cols, grey_.rows, std::span<const std::uint8_t>(grey_.data, grey_.total())};
+  view.camera = render_half_blocks(image, cols, rows, overlay);
+  view.camera_age_s = static_cast<double>(now_us - frame_time_us_) * 1e-6;
+}
+
+}  // namespace fogbot::console
