@@ -31,7 +31,7 @@ struct ReportInputs {
   const ScriptRun* script;                  // nullptr without a script
   const LinkSnapshot& link;
   const LinkView& link_view;
-  std::span<const std::uint64_t> rejects;  // this console's rejected datagrams, by protocol::Reject
+  std::span<const std::uint64_t> rejects{};  // this console's rejected datagrams, by protocol::Reject
   const CommandCounts& commands;
   std::uint64_t commands_dropped = 0;
   std::uint64_t send_failures = 0;
@@ -40,7 +40,7 @@ struct ReportInputs {
   std::uint64_t frames_decoded = 0;
   std::uint64_t frames_undecodable = 0;
   const RobotStatus& robot;
-  std::string record_path;
+  std::string record_path{};
   std::uint64_t recorded_messages = 0;
   std::uint64_t recording_dropped = 0;
   double duration_s = 0;

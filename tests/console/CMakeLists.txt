@@ -29,7 +29,14 @@ if(FOGBOT_TMUX AND FOGBOT_NODE)
   set_tests_properties(console.tmux PROPERTIES TIMEOUT 90 LABELS system)
 endif()
 
-fogbot_add_test(fogbot_console_app_tests SOURCES protocol_mapping_test.cpp LIBS fogbot::console_app)
+fogbot_add_test(fogbot_console_app_tests
+  SOURCES
+    camera_feed_test.cpp
+    console_config_test.cpp
+    console_report_test.cpp
+    protocol_mapping_test.cpp
+    recording_file_test.cpp
+  LIBS fogbot::console_app)
 
 # Against the real programs, when this build has them (they are built by their own areas' targets).
 if(TARGET fogbot-server AND TARGET fogbot-edge AND FOGBOT_NODE)

@@ -31,6 +31,8 @@ InputArbiterConfig config_with(bool joystick, bool script) {
 
 std::vector<JsEvent> deadman(bool held) { return {{0, static_cast<std::int16_t>(held ? 1 : 0), kJsEventButton, kDeadman}}; }
 const std::vector<JsEvent> kStickForward = {{0, kStickUp, kJsEventAxis, 1}};
+const std::vector<JsEvent> kStickForwardDeadmanHeld = {{0, kStickUp, kJsEventAxis, 1},
+                                                       {0, 1, kJsEventButton, kDeadman}};
 
 PlayerTick script_drive(double linear_mps) {
   PlayerTick tick;
@@ -85,8 +87,7 @@ TEST(InputArbiter, ReleasingTheDeadmanWithNothingElseHeldStops) {
   // The arbiter's nullopt drive after a held one is what makes the sender queue its stop.
   InputArbiter arbiter(config_with(true, false));
   CommandSender sender;
-  arbiter.on_live_input({}, kStickForward, 0);
-  arbiter.on_live_input({}, deadman(true), 0);
+  arbiter.on_live_input({}, kStickForwardDeadmanHeld, 0);
   sender.set_drive(arbiter.decide(0).drive);
   auto sent = sender.tick();
   ASSERT_EQ(sent.size(), 1U);
@@ -103,9 +104,7 @@ TEST(InputArbiter, ReleasingTheDeadmanWithNothingElseHeldStops) {
 TEST(InputArbiter, AScriptExcludesLiveDriveAndDrivesOnlyOnTheTicksItRan) {
   InputArbiter arbiter(config_with(true, true));
   const std::vector<int> w = {'w'};
-  std::vector<JsEvent> pad = kStickForward;
-  pad.push_back(deadman(true)[0]);
-  arbiter.on_live_input(w, pad, 0);
+  arbiter.on_live_input(w, kStickForwardDeadmanHeld, 0);
   // Key held and deadman held, but a script plays and has not ticked: nothing drives.
   auto decision = arbiter.decide(0);
   EXPECT_EQ(decision.in_charge, InputSource::script);
@@ -145,9 +144,7 @@ TEST(InputArbiter, WithoutAScriptAPlayerTickCannotDrive) {
 TEST(InputArbiter, ShutdownSendsOneStopAndNoDriveFromAnyInput) {
   InputArbiter arbiter(config_with(true, true));
   const std::vector<int> w = {'w'};
-  std::vector<JsEvent> pad = kStickForward;
-  pad.push_back(deadman(true)[0]);
-  arbiter.on_live_input(w, pad, 0);
+  arbiter.on_live_input(w, kStickForwardDeadmanHeld, 0);
   const auto stop = arbiter.begin_shutdown(false);
   ASSERT_EQ(stop.size(), 1U);
   EXPECT_EQ(stop[0].kind, CommandKind::stop);
@@ -185,8 +182,7 @@ TEST(InputArbiter, QuitAndHelpAreRequestsForTheProgram) {
 
 TEST(InputArbiter, JoystickEventsWithoutAJoystickAreIgnored) {
   InputArbiter arbiter(config_with(false, false));
-  std::vector<JsEvent> pad = kStickForward;
-  pad.push_back(deadman(true)[0]);
+  std::vector<JsEvent> pad = kStickForwardDeadmanHeld;
   pad.push_back({0, 1, kJsEventButton, 1});  // B: e-stop
   EXPECT_TRUE(arbiter.on_live_input({}, pad, 0).actions.empty());
   EXPECT_FALSE(arbiter.decide(0).drive);

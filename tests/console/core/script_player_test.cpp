@@ -1,15 +1,10 @@
 #include <gtest/gtest.h>
 
 #include "console/core/script.hpp"
+#include "tests/console/core/script_fixtures.hpp"
 
 namespace fogbot::console {
 namespace {
-
-Script parse_ok(const char* text) {
-  auto result = parse_script(text);
-  EXPECT_TRUE(result.ok()) << (result.errors.empty() ? "" : result.errors.front().to_string());
-  return result.ok() ? *result.script : Script{};
-}
 
 constexpr std::int64_t kTick = 20'000;  // 50 Hz
 

@@ -3,15 +3,10 @@
 #include <stdexcept>
 
 #include "console/core/script_run.hpp"
+#include "tests/console/core/script_fixtures.hpp"
 
 namespace fogbot::console {
 namespace {
-
-Script parse_ok(const char* text) {
-  auto result = parse_script(text);
-  EXPECT_TRUE(result.ok()) << (result.errors.empty() ? "" : result.errors.front().to_string());
-  return result.ok() ? *result.script : Script{};
-}
 
 RobotStatus reported() {
   RobotStatus status;

@@ -1,0 +1,94 @@
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <vector>
+
+#include "console/camera_feed.hpp"
+
+namespace fogbot::console {
+namespace {
+
+protocol::Detections one_tag() {
+  protocol::Detections d;
+  d.count = 1;
+  d.tags[0].corners_px = {60, 40, 100, 40, 100, 80, 60, 80};
+  return d;
+}
+
+std::vector<std::uint8_t> grey_jpeg(int width, int height) {
+  const cv::Mat image(height, width, CV_8UC1, cv::Scalar(128));
+  std::vector<std::uint8_t> jpeg;
+  cv::imencode(".jpg", image, jpeg);
+  return jpeg;
+}
+
+// Feeds every fragment of one frame; returns the bytes the feed handed back for the last one.
+std::vector<std::uint8_t> feed_frame(CameraFeed& feed, std::uint32_t frame_id, const std::vector<std::uint8_t>& jpeg,
+                                     std::int64_t now_us) {
+  std::vector<std::uint8_t> completed;
+  const protocol::FrameInfo info{frame_id, now_us, 160, 120};
+  protocol::for_each_fragment(info, jpeg, [&](const protocol::FrameFragment& fragment) {
+    const auto bytes = feed.on_fragment(fragment, now_us);
+    completed.assign(bytes.begin(), bytes.end());
+  });
+  return completed;
+}
+
+TEST(CameraOverlay, CentresTheTargetAndOutlinesOnlyAFreshTag) {
+  // 160 x 120 pixels: the centre is ((160 - 1) / 2, (120 - 1) / 2) = (79.5, 59.5).
+  const ImageOverlay fresh = camera_overlay(160, 120, 80, one_tag(), true);
+  EXPECT_TRUE(fresh.centre_line);
+  EXPECT_DOUBLE_EQ(fresh.target_centre_x_px, 79.5);
+  EXPECT_DOUBLE_EQ(fresh.target_centre_y_px, 59.5);
+  EXPECT_DOUBLE_EQ(fresh.target_size_px, 80);
+  ASSERT_TRUE(fresh.tag_corners_px);
+  EXPECT_DOUBLE_EQ((*fresh.tag_corners_px)[1].x, 100);
+  EXPECT_DOUBLE_EQ((*fresh.tag_corners_px)[3].y, 80);
+  EXPECT_FALSE(camera_overlay(160, 120, 80, one_tag(), false).tag_corners_px);
+  EXPECT_FALSE(camera_overlay(160, 120, 80, protocol::Detections{}, true).tag_corners_px);
+}
+
+TEST(CameraFeed, DecodesCompletedFramesAndRendersTheLatest) {
+  CameraFeed feed(true);
+  ConsoleView view;
+  feed.render(20, 10, 0, 0, view);
+  EXPECT_LT(view.camera_age_s, 0);  // nothing before the first frame
+  const auto jpeg = grey_jpeg(160, 120);
+  EXPECT_EQ(feed_frame(feed, 1, jpeg, 1'000'000), jpeg);
+  EXPECT_EQ(feed.completed(), 1U);
+  EXPECT_EQ(feed.decoded(), 1U);
+  // Rendered 0.25 s after the frame arrived, into 20 x 10 cells (20 x 20 pixels): 160 x 120 scales
+  // by 20 / 160 = 0.125 to 20 x 15 pixels, rounded up to 16 pixels = 8 whole cells.
+  feed.render(20, 10, 0, 1'250'000, view);
+  EXPECT_EQ(view.camera.cols, 20);
+  EXPECT_EQ(view.camera.rows, 8);
+  EXPECT_DOUBLE_EQ(view.camera_age_s, 0.25);
+}
+
+TEST(CameraFeed, CountsAnUndecodableFrameAndKeepsThePreviousOne) {
+  CameraFeed feed(true);
+  feed_frame(feed, 1, grey_jpeg(160, 120), 0);
+  const std::vector<std::uint8_t> garbage(300, 0x42);
+  EXPECT_EQ(feed_frame(feed, 2, garbage, 100'000), garbage);  // still recorded as it came
+  EXPECT_EQ(feed.completed(), 2U);
+  EXPECT_EQ(feed.decoded(), 1U);
+  EXPECT_EQ(feed.undecodable(), 1U);
+  ConsoleView view;
+  feed.render(20, 10, 0, 200'000, view);
+  EXPECT_DOUBLE_EQ(view.camera_age_s, 0.2);  // the first frame's age
+}
+
+TEST(CameraFeed, HeadlessReassemblesWithoutDecoding) {
+  CameraFeed feed(false);
+  const auto jpeg = grey_jpeg(160, 120);
+  EXPECT_EQ(feed_frame(feed, 1, jpeg, 0), jpeg);
+  EXPECT_EQ(feed.completed(), 1U);
+  EXPECT_EQ(feed.decoded(), 0U);
+  ConsoleView view;
+  feed.render(20, 10, 0, 0, view);
+  EXPECT_TRUE(view.camera.cells.empty());
+}
+
+}  // namespace
+}  // namespace fogbot::console
