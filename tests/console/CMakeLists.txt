@@ -1,8 +1,8 @@
 # Program tests of fogbot-console against a fake server + robot (fake_server.cpp): headless script
 # runs, a bad script, the MCAP recording read by @mcap/core, and the ncurses interface through tmux.
 add_executable(fogbot_console_fake_server fake_server.cpp)
-target_link_libraries(fogbot_console_fake_server PRIVATE fogbot::transport fogbot::opencv fogbot::json
-                      fogbot::warnings fogbot::root_include)
+target_link_libraries(fogbot_console_fake_server PRIVATE fogbot::transport fogbot::cli fogbot::opencv
+                      fogbot::json fogbot::warnings fogbot::root_include)
 set_target_properties(fogbot_console_fake_server PROPERTIES RUNTIME_OUTPUT_DIRECTORY
                       ${PROJECT_BINARY_DIR}/tests)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
@@ -29,7 +29,14 @@ if(FOGBOT_TMUX AND FOGBOT_NODE)
   set_tests_properties(console.tmux PROPERTIES TIMEOUT 90 LABELS system)
 endif()
 
-fogbot_add_test(fogbot_console_app_tests SOURCES protocol_mapping_test.cpp LIBS fogbot::console_app)
+fogbot_add_test(fogbot_console_app_tests
+  SOURCES
+    camera_feed_test.cpp
+    console_config_test.cpp
+    console_report_test.cpp
+    protocol_mapping_test.cpp
+    recording_file_test.cpp
+  LIBS fogbot::console_app)
 
 # Against the real programs, when this build has them (they are built by their own areas' targets).
 if(TARGET fogbot-server AND TARGET fogbot-edge AND FOGBOT_NODE)
