@@ -1,13 +1,17 @@
-# fogbot-scenario: the harness. fogbot_scenario_report is pure (statistics, criteria, report);
-# fogbot_scenario adds processes, proxies and the trial runner.
-add_library(fogbot_scenario_report stats.cpp report.cpp process.cpp scripts.cpp)
+# fogbot-scenario: the harness. fogbot_scenario_report is the part without sockets or a trial
+# clock (scenarios, fault plans, statistics, criteria, report, console scripts, child processes);
+# fogbot_scenario adds the trial's folder, network, processes, attacks and accounting, the trial
+# runner and the command line.
+add_library(fogbot_scenario_report scenario_kind.cpp fault_plan.cpp stats.cpp report.cpp process.cpp scripts.cpp)
 add_library(fogbot::scenario_report ALIAS fogbot_scenario_report)
 target_link_libraries(fogbot_scenario_report PUBLIC fogbot::root_include fogbot::json fogbot::stats
                       PRIVATE fogbot::warnings)
 
-add_library(fogbot_scenario harness.cpp cli.cpp)
+add_library(fogbot_scenario harness_config.cpp trial_log.cpp trial_folder.cpp trial_network.cpp
+            trial_processes.cpp attacks.cpp trial_accounting.cpp harness.cpp cli.cpp)
 add_library(fogbot::scenario ALIAS fogbot_scenario)
-target_link_libraries(fogbot_scenario PUBLIC fogbot_scenario_report fogbot::netsim PRIVATE fogbot::warnings)
+target_link_libraries(fogbot_scenario PUBLIC fogbot_scenario_report fogbot::netsim
+                      PRIVATE fogbot::cli fogbot::warnings)
 
 add_executable(fogbot-scenario fogbot_scenario_main.cpp)
 target_link_libraries(fogbot-scenario PRIVATE fogbot::scenario fogbot::warnings)

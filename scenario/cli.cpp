@@ -9,19 +9,14 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <stdexcept>
+
+#include "common/cli.hpp"
+#include "scenario/harness.hpp"
+#include "sim/network/impairment.hpp"
 
 namespace fogbot::scenario {
 namespace {
-
-template <typename T>
-T parse_number(const std::string& flag, const std::string& text) {
-  T value{};
-  auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (ec != std::errc() || ptr != text.data() + text.size() || text.empty()) {
-    throw UsageError(flag + ": bad number '" + text + "'");
-  }
-  return value;
-}
 
 std::string utc_now() {
   std::time_t t = std::time(nullptr);
@@ -32,17 +27,22 @@ std::string utc_now() {
   return buffer;
 }
 
-// "explicit=300,liveness=800"
+// "explicit=300,liveness=800,*=900" into the criteria's bounds; throws std::invalid_argument.
 void parse_stop_bounds(const std::string& text, Criteria& criteria) {
   std::size_t start = 0;
   while (start <= text.size()) {
-    auto comma = text.find(',', start);
-    std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    auto eq = item.find('=');
-    if (eq == std::string::npos || eq == 0) throw UsageError("--stop-bound-ms: expected CAUSE=MS, got '" + item + "'");
-    double bound = parse_number<double>("--stop-bound-ms", item.substr(eq + 1));
-    if (!(bound > 0)) throw UsageError("--stop-bound-ms: bounds must be > 0");
-    std::string cause = item.substr(0, eq);
+    const auto comma = text.find(',', start);
+    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const auto eq = item.find('=');
+    if (eq == std::string::npos || eq == 0) throw std::invalid_argument("expected CAUSE=MS, got '" + item + "'");
+    const std::string number = item.substr(eq + 1);
+    double bound = 0;
+    const auto [end, error] = std::from_chars(number.data(), number.data() + number.size(), bound);
+    if (error != std::errc() || end != number.data() + number.size() || number.empty()) {
+      throw std::invalid_argument("bad number '" + number + "'");
+    }
+    if (!(bound > 0)) throw std::invalid_argument("bounds must be > 0");
+    const std::string cause = item.substr(0, eq);
     if (cause == "*") {
       criteria.default_stop_bound_ms = bound;
     } else {
@@ -53,121 +53,117 @@ void parse_stop_bounds(const std::string& text, Criteria& criteria) {
   }
 }
 
-}  // namespace
-
-std::string usage() {
-  return "usage: fogbot-scenario [options]\n"
-         "Runs fogbot-server, fogbot-edge (simulated robot) and fogbot-console (headless) on loopback\n"
-         "with impairment proxies in between, and reports per trial (docs/scenario.md).\n"
-         "  --scenario static|carrier|teleop|faults   what to run (default static)\n"
-         "  --profile SPEC        network: lan|wifi|lte|lte-bad|satellite-ish|none or key=value,...\n"
-         "                        (fogbot-netem syntax), both directions of both hops (default lan)\n"
-         "  --trials N            number of trials (default 1)\n"
-         "  --jobs J              trials at a time, on distinct ports (default 1)\n"
-         "  --seed S              run seed; trial seeds derive from it (default 1)\n"
-         "  --bin-dir DIR         where the fogbot programs are (default build/bin)\n"
-         "  --work-dir DIR        trial folders: keys, scripts, logs, reports (default a new /tmp dir)\n"
-         "  --base-port P         first port; trial slot k uses P+10k..P+10k+3 (default 24200;\n"
-         "                        must stay below the ephemeral range, net.ipv4.ip_local_port_range)\n"
-         "  --timeout-s T         per trial (default static 120, carrier 180, teleop 90, faults 120\n"
-         "                        times --time-scale when that is over 1)\n"
-         "  --pickup-timeout-s T  the console's pickup expectation (default 60)\n"
-         "  --stop-bound-ms LIST  CAUSE=MS,... bounds on stop latency; '*' for any other cause\n"
-         "                        (default *=1000)\n"
-         "  --grace-s G           SIGTERM to SIGKILL (default 5)\n"
-         "  --time-scale X        multiplies the fault timeline and settle times (default 1)\n"
-         "  --memory-warmup-s W   memory samples before W s are ignored (default 5)\n"
-         "  --report FILE         the JSON report\n"
-         "  --table FILE          the table for people (also printed on stdout)\n"
-         "  --quiet               no per-event log lines on stderr\n"
-         "  --first-trial F       run trial indices F..F+N-1 of the run seed (rerun one trial: F and\n"
-         "                        --trials 1 give the same trial seed as in the full run)\n"
-         "  --trace               server and edge write trace.jsonl files into each trial folder\n"
-         "  --server-worker-priority idle|low|normal  fogbot-server --worker-priority (default\n"
-         "                        normal: the trials share the cores with each other's simulators)\n"
-         "  --help                this text\n"
-         "Exit status: 0 all trials passed, 1 a trial failed, 2 bad command line.\n";
+// The default bounds as --stop-bound-ms spells them.
+std::string stop_bounds_text(const Criteria& criteria) {
+  std::string text;
+  for (const auto& [cause, bound] : criteria.stop_bound_ms) text += cause + "=" + std::to_string(static_cast<int>(bound)) + ",";
+  return text + "*=" + std::to_string(static_cast<int>(criteria.default_stop_bound_ms));
 }
 
-CliOptions parse_cli(const std::vector<std::string>& args) {
-  CliOptions options;
-  auto& h = options.harness;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& flag = args[i];
-    auto value = [&]() -> const std::string& {
-      if (i + 1 >= args.size()) throw UsageError(flag + " needs a value");
-      return args[++i];
-    };
-    try {
-      if (flag == "--help" || flag == "-h") {
-        options.help = true;
-      } else if (flag == "--scenario") {
-        h.kind = parse_kind(value());
-      } else if (flag == "--profile") {
-        h.profile_spec = value();
-        netsim::parse_profile(h.profile_spec);
-      } else if (flag == "--trials") {
-        h.trials = parse_number<int>(flag, value());
-      } else if (flag == "--jobs") {
-        h.jobs = parse_number<int>(flag, value());
-      } else if (flag == "--seed") {
-        h.seed = parse_number<uint64_t>(flag, value());
-      } else if (flag == "--bin-dir") {
-        h.bin_dir = value();
-      } else if (flag == "--work-dir") {
-        h.work_dir = value();
-      } else if (flag == "--base-port") {
-        h.base_port = parse_number<uint16_t>(flag, value());
-      } else if (flag == "--timeout-s") {
-        h.timeout_s = parse_number<double>(flag, value());
-      } else if (flag == "--pickup-timeout-s") {
-        h.pickup_timeout_s = parse_number<int>(flag, value());
-      } else if (flag == "--stop-bound-ms") {
-        parse_stop_bounds(value(), h.criteria);
-      } else if (flag == "--grace-s") {
-        h.grace_s = parse_number<double>(flag, value());
-      } else if (flag == "--time-scale") {
-        h.time_scale = parse_number<double>(flag, value());
-      } else if (flag == "--memory-warmup-s") {
-        h.memory.warmup_s = parse_number<double>(flag, value());
-      } else if (flag == "--report") {
-        options.report_path = value();
-      } else if (flag == "--table") {
-        options.table_path = value();
-      } else if (flag == "--first-trial") {
-        h.first_trial = parse_number<int>(flag, value());
-      } else if (flag == "--server-worker-priority") {
-        h.server_worker_priority = value();
-      } else if (flag == "--trace") {
-        h.trace = true;
-      } else if (flag == "--quiet") {
-        h.verbose = false;
-      } else {
-        throw UsageError("unknown flag '" + flag + "' (see --help)");
-      }
-    } catch (const std::invalid_argument& error) {
-      throw UsageError(flag + ": " + error.what());
-    }
-  }
-  if (h.work_dir.empty()) {
-    h.work_dir = (std::filesystem::temp_directory_path() / ("fogbot-scenario-" + std::to_string(getpid()))).string();
-  }
-  return options;
+// A CLI11 check that runs `parse` on the value and turns its std::invalid_argument into the error.
+template <typename Parse>
+CLI::Validator parses_as(Parse parse) {
+  return CLI::Validator(
+      [parse](std::string& value) -> std::string {
+        try {
+          parse(value);
+        } catch (const std::invalid_argument& error) {
+          return error.what();
+        }
+        return {};
+      },
+      "");
 }
 
-int run_cli(const std::vector<std::string>& args) {
-  CliOptions options;
-  try {
-    options = parse_cli(args);
-    if (options.help) {
-      std::cout << usage();
-      return 0;
-    }
-    validate(options.harness);
-  } catch (const std::exception& error) {
-    std::cerr << "fogbot-scenario: " << error.what() << "\n";
-    return 2;
+// The options bound to a CliOptions; parse() fills in what CLI11 cannot bind directly.
+class CommandLine {
+ public:
+  CommandLine() {
+    auto& h = options_.harness;
+    auto& app = program.app;
+    app.footer("Exit status: 0 all trials passed, 1 a trial failed or the run was interrupted, 2 bad command\n"
+               "line. The report schema, the scenarios and the pass criteria: docs/scenario.md.");
+    app.add_option("--scenario", kind_, "what to run: a pickup of a box at rest or carried by a walking person, the teleop course, or the "
+                   "fault timeline over a drive loop")
+        ->check(CLI::IsMember({"static", "carrier", "teleop", "faults"}));
+    app.add_option("--profile", h.profile_spec,
+                   "network: lan|wifi|lte|lte-bad|satellite-ish|none or key=value,... (fogbot-netem syntax), "
+                   "both directions of both hops")
+        ->type_name("SPEC")
+        ->check(parses_as([](const std::string& spec) { netsim::parse_profile(spec); }));
+    app.add_option("--trials", h.trials, "number of trials");
+    app.add_option("--jobs", h.jobs, "trials at a time, on distinct ports");
+    app.add_option("--seed", h.seed, "run seed; trial seeds derive from it")
+        ->check(parses_as([](const std::string& text) {  // CLI11 would wrap "-3" into an unsigned seed
+          if (text.find('-') != std::string::npos) throw std::invalid_argument("must be 0 or more, got " + text);
+        }));
+    app.add_option("--first-trial", h.first_trial,
+                   "run trial indices F..F+N-1 of the run seed (rerun one trial: F and --trials 1 give the same "
+                   "trial seed as in the full run)");
+    app.add_option("--bin-dir", h.bin_dir, "where the fogbot programs are");
+    app.add_option("--work-dir", h.work_dir,
+                   "holds the trial folders, trial-<index> (keys, scripts, logs, reports); a run replaces the "
+                   "folders of its trials that an earlier run made")
+        ->default_str("a new temp folder");
+    app.add_option("--base-port", h.base_port,
+                   "first port; trial slot k uses P+10k..P+10k+3 (must stay below the ephemeral range, "
+                   "net.ipv4.ip_local_port_range)");
+    app.add_option("--timeout-s", h.timeout_s,
+                   "per trial; 0: static 120, carrier 180, teleop 90, faults 120 times --time-scale when that is "
+                   "over 1");
+    app.add_option("--pickup-timeout-s", h.pickup_timeout_s, "the console's pickup expectation");
+    app.add_option("--stop-bound-ms", stop_bounds_,
+                   "CAUSE=MS,... bounds on stop latency, added to the defaults; '*' for any other cause")
+        ->type_name("CAUSE=MS,...")
+        ->check(parses_as([](const std::string& text) {
+          Criteria scratch;
+          parse_stop_bounds(text, scratch);
+        }))
+        ->default_str(stop_bounds_text(h.criteria));
+    app.add_option("--grace-s", h.grace_s, "SIGTERM to SIGKILL");
+    app.add_option("--time-scale", h.time_scale, "multiplies the fault timeline and settle times");
+    app.add_option("--memory-warmup-s", h.memory.warmup_s, "memory samples before this are ignored");
+    app.add_option("--report", report_, "the JSON report");
+    app.add_option("--table", table_, "the table for people (also printed on stdout)");
+    app.add_flag("--quiet", quiet_, "no per-event log lines on stderr");
+    app.add_flag("--trace", h.trace, "server and edge write trace.jsonl files into each trial folder");
+    app.add_option("--server-worker-priority", h.server_worker_priority,
+                   "fogbot-server --worker-priority (normal: the trials share the cores with each other's "
+                   "simulators)")
+        ->check(CLI::IsMember({"idle", "low", "normal"}));
   }
+
+  std::optional<int> parse(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+    std::vector<const char*> argv{"fogbot-scenario"};
+    for (const auto& a : args) argv.push_back(a.c_str());
+    if (auto status = program.parse(static_cast<int>(argv.size()), argv.data(), out, err)) return status;
+    auto& h = options_.harness;
+    h.kind = parse_kind(kind_);
+    if (!stop_bounds_.empty()) parse_stop_bounds(stop_bounds_, h.criteria);
+    h.verbose = !quiet_;
+    if (!report_.empty()) options_.report_path = report_;
+    if (!table_.empty()) options_.table_path = table_;
+    if (h.work_dir.empty()) {
+      h.work_dir = (std::filesystem::temp_directory_path() / ("fogbot-scenario-" + std::to_string(getpid()))).string();
+    }
+    return std::nullopt;
+  }
+
+  const CliOptions& options() const { return options_; }
+
+  cli::Program program{"fogbot-scenario",
+                       "Runs fogbot-server, fogbot-edge (simulated robot) and fogbot-console (headless) on loopback\n"
+                       "with impairment proxies in between, injects the scenario's faults, and judges each trial."};
+
+ private:
+  CliOptions options_;
+  std::string kind_ = "static";
+  std::string stop_bounds_, report_, table_;
+  bool quiet_ = false;
+};
+
+// The run as a whole: trials, then the report and the table.
+int run(const CliOptions& options) {
   RunInfo info;
   info.scenario = std::string(to_string(options.harness.kind));
   info.profile = options.harness.profile_spec;
@@ -185,11 +181,11 @@ int run_cli(const std::vector<std::string>& args) {
   sigemptyset(&action.sa_mask);
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);
-  auto start = std::chrono::steady_clock::now();
-  auto trials = run_trials(options.harness);
+  const auto start = std::chrono::steady_clock::now();
+  const auto trials = run_trials(options.harness);
   info.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  auto report = run_report(info, trials);
-  std::string table = run_table(info, trials);
+  const auto report = run_report(info, trials);
+  const std::string table = run_table(info, trials);
   std::cout << table;
   if (options.report_path) {
     std::ofstream out(*options.report_path);
@@ -202,6 +198,27 @@ int run_cli(const std::vector<std::string>& args) {
   }
   if (stop_requested()) std::cerr << "fogbot-scenario: interrupted; " << trials.size() << " trial(s) reported\n";
   return report["passed"].get<bool>() && !stop_requested() ? 0 : 1;
+}
+
+}  // namespace
+
+ParsedCli parse_cli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  CommandLine command_line;
+  ParsedCli parsed;
+  parsed.exit_status = command_line.parse(args, out, err);
+  parsed.options = command_line.options();
+  return parsed;
+}
+
+int run_cli(const std::vector<std::string>& args) {
+  CommandLine command_line;
+  if (const auto status = command_line.parse(args, std::cout, std::cerr)) return *status;
+  try {
+    validate(command_line.options().harness);
+  } catch (const std::invalid_argument& error) {
+    return command_line.program.refuse(error);
+  }
+  return run(command_line.options());
 }
 
 }  // namespace fogbot::scenario

@@ -1,6 +1,11 @@
 # Tests of the scenario harness itself (the end-to-end soak is added by the lead).
 fogbot_add_test(scenario_report_test SOURCES scenario_report_test.cpp LIBS fogbot::scenario_report)
 fogbot_add_test(scenario_process_test SOURCES scenario_process_test.cpp LIBS fogbot::scenario_report)
+fogbot_add_test(scenario_fault_plan_test SOURCES scenario_fault_plan_test.cpp LIBS fogbot::scenario_report)
+fogbot_add_test(scenario_trial_folder_test SOURCES scenario_trial_folder_test.cpp LIBS fogbot::scenario)
+fogbot_add_test(scenario_attacks_test SOURCES scenario_attacks_test.cpp LIBS fogbot::scenario)
+fogbot_add_test(scenario_accounting_test SOURCES scenario_accounting_test.cpp LIBS fogbot::scenario)
+fogbot_add_test(scenario_cli_test SOURCES scenario_cli_test.cpp LIBS fogbot::scenario)
 fogbot_add_test(scenario_harness_test SOURCES scenario_harness_test.cpp LIBS fogbot::scenario)
 
 # The bounded CI soak (about 10 minutes of wall time on 2 cores): the whole system through the real

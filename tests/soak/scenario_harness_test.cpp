@@ -15,6 +15,7 @@
 #include <fstream>
 
 #include "scenario/cli.hpp"
+#include "scenario/trial_folder.hpp"
 
 namespace fogbot::scenario {
 namespace {
@@ -44,7 +45,9 @@ class HarnessWithFakes : public ::testing::Test {
     dir_ = fs::temp_directory_path() / ("fogbot-harness-test-" + std::to_string(getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_ / "bin");
+    // Like fogbot-keygen without --force, it refuses to overwrite a key file.
     write_fake(dir_ / "bin", "fogbot-keygen", R"([ -n "$out" ] || exit 2
+[ -e "$out" ] && { echo "fogbot-keygen: $out exists" >&2; exit 1; }
 echo "fake key" > "$out"; chmod 600 "$out"
 )");
     write_fake(dir_ / "bin", "fogbot-server", R"(finish() {
@@ -173,6 +176,40 @@ TEST_F(HarnessWithFakes, CliRunsTrialsInParallelAndWritesTheReport) {
   EXPECT_NE(j["trials"][0]["seed"], j["trials"][1]["seed"]);
 }
 
+TEST_F(HarnessWithFakes, ASecondRunInTheSameWorkDirReplacesItsTrialFolders) {
+  // As the soak tests run: the same --work-dir twice. The second run passes only if it made new keys
+  // (the keygen fake, like fogbot-keygen, refuses to overwrite a key file), and nothing of the first
+  // run is left in its trial folders; a folder of a trial it does not run is left as it was.
+  const std::vector<std::string> args = {"--scenario", "teleop", "--profile", "lan", "--trials", "2", "--jobs", "1",
+                                         "--bin-dir", config_.bin_dir, "--work-dir", config_.work_dir, "--base-port",
+                                         std::to_string(config_.base_port), "--time-scale", "0.1", "--grace-s", "2",
+                                         "--quiet"};
+  ASSERT_EQ(run_cli(args), 0);
+  const fs::path work(config_.work_dir);
+  std::ofstream(work / "trial-0" / "server-2.json") << "{}";  // as from a run with a server restart
+  fs::create_directories(work / "trial-7");
+  std::ofstream(work / "trial-7" / "notes.txt") << "not the harness's";
+  ASSERT_EQ(run_cli(args), 0);
+  for (const char* trial : {"trial-0", "trial-1"}) {
+    EXPECT_TRUE(fs::exists(work / trial / "keys" / "operator-20.key")) << trial;
+    EXPECT_TRUE(fs::exists(work / trial / "server.json")) << trial;
+    EXPECT_TRUE(fs::exists(work / trial / kTrialFolderMark)) << trial;
+  }
+  EXPECT_FALSE(fs::exists(work / "trial-0" / "server-2.json"));
+  EXPECT_TRUE(fs::exists(work / "trial-7" / "notes.txt"));
+}
+
+TEST_F(HarnessWithFakes, ATrialFolderTheHarnessDidNotMakeIsLeftAloneAndTheTrialFails) {
+  const fs::path folder = fs::path(config_.work_dir) / "trial-0";
+  fs::create_directories(folder);
+  std::ofstream(folder / "precious.txt") << "a user's file";
+  auto t = run_trial(config_, 0, 0);
+  EXPECT_FALSE(t.passed());
+  EXPECT_TRUE(has_failure(t, "harness: " + folder.string() + " exists and was not made by fogbot-scenario"));
+  EXPECT_TRUE(t.processes.empty());  // nothing was started
+  EXPECT_TRUE(fs::exists(folder / "precious.txt"));
+}
+
 TEST_F(HarnessWithFakes, AStopRequestEndsTheRunningTrialAndStartsNoOther) {
   // The console fake would run 5 s (50 x 0.1 s); a stop request at 1.5 s ends the trial at once,
   // with every process stopped by SIGTERM and its report read.
@@ -223,19 +260,6 @@ TEST(HarnessConfig, RejectsBadValues) {
   HarnessConfig no_programs = c;
   no_programs.bin_dir = "/nonexistent";
   EXPECT_THROW(validate(no_programs, true), std::invalid_argument);
-}
-
-TEST(Cli, UsageErrorsExitTwo) {
-  EXPECT_EQ(run_cli({"--bogus"}), 2);
-  EXPECT_EQ(run_cli({"--scenario", "dance"}), 2);
-  EXPECT_EQ(run_cli({"--trials", "x"}), 2);
-  EXPECT_EQ(run_cli({"--profile", "lte-worst"}), 2);
-  EXPECT_EQ(run_cli({"--bin-dir", "/nonexistent"}), 2);
-  EXPECT_EQ(run_cli({"--stop-bound-ms", "explicit"}), 2);
-  auto o = parse_cli({"--stop-bound-ms", "explicit=300,*=900", "--scenario", "carrier"});
-  EXPECT_DOUBLE_EQ(o.harness.criteria.stop_bound_ms["explicit"], 300);
-  EXPECT_DOUBLE_EQ(o.harness.criteria.default_stop_bound_ms, 900);
-  EXPECT_EQ(o.harness.kind, Kind::carrier_pickup);
 }
 
 TEST(TrialSeed, DiffersByIndexAndRepeats) {
