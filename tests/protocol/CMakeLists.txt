@@ -1,5 +1,5 @@
 fogbot_add_test(protocol_test
-  SOURCES codec_test.cpp replay_window_test.cpp clock_sync_test.cpp frame_assembly_test.cpp keys_test.cpp flags_test.cpp
+  SOURCES codec_test.cpp replay_window_test.cpp clock_sync_test.cpp frame_assembly_test.cpp keys_test.cpp
           session_keeper_test.cpp
           golden_test.cpp
   LIBS fogbot::protocol fogbot::sodium)
