@@ -5,3 +5,12 @@ fogbot_add_test(fogbot_balance_tests
 fogbot_add_test(fogbot_sim_world_tests
   SOURCES carrier_test.cpp world_config_test.cpp world_balance_test.cpp world_grasp_test.cpp
   LIBS fogbot_sim)
+
+# The world's behaviour fingerprint (world_trace.hpp): a library for the tests and fogbot-sim-trace,
+# the tool that prints it to compare two builds.
+add_library(fogbot_sim_trace STATIC world_trace.cpp)
+target_link_libraries(fogbot_sim_trace PUBLIC fogbot_sim PRIVATE fogbot::warnings fogbot::root_include)
+add_executable(fogbot-sim-trace world_trace_main.cpp)
+target_link_libraries(fogbot-sim-trace PRIVATE fogbot_sim_trace fogbot::cli fogbot::warnings fogbot::root_include)
+set_target_properties(fogbot-sim-trace PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+fogbot_add_test(fogbot_sim_trace_tests SOURCES world_trace_test.cpp LIBS fogbot_sim_trace)
