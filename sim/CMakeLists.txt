@@ -1,5 +1,6 @@
 # The simulated robot. fogbot_balance: the pure low-level controller (Eigen only). fogbot_sim: the ODE
-# world around it, the carrier and the scene runner. fogbot-sim: the command-line program.
+# world around it (World in world.cpp, its parts in world/), the carrier and the scene runner.
+# fogbot-sim: the command-line program.
 add_library(fogbot_balance
   kinematics.cpp
   balance_law.cpp
@@ -11,7 +12,17 @@ target_link_libraries(fogbot_balance
 
 add_library(fogbot_sim
   carrier.cpp
+  scene_config.cpp
   world.cpp
+  world/ode_scene.cpp
+  world/servos.cpp
+  world/contacts.cpp
+  world/sensor_model.cpp
+  world/grasp_aid.cpp
+  world/carried_box.cpp
+  world/faults.cpp
+  world/ground_truth.cpp
+  world/renderer_views.cpp
   scene_runner.cpp)
 add_library(fogbot::sim ALIAS fogbot_sim)
 target_link_libraries(fogbot_sim

@@ -13,6 +13,7 @@
 #include "sim/balancer_types.hpp"
 #include "sim/kinematics.hpp"
 #include "sim/robot_model.hpp"
+#include "sim/scene_geometry.hpp"
 
 namespace fogbot::sim {
 
@@ -86,8 +87,9 @@ struct BalanceConfig {
   double linear_accel_mps2 = 0.8;         ///< set-point ramp
   double yaw_accel_radps2 = 3.0;
   double height_rate_mps = 0.15;          ///< knee set-point ramp, as hip-to-axle speed
-  /// Nominal mass of a held box, added to the CoM model (eq. 1) at the hands while grasped.
-  double payload_kg = 1.0;
+  /// Nominal mass of a held box (the scene's box), added to the CoM model (eq. 1) at the hands while
+  /// grasped.
+  double payload_kg = scene::kBoxMassKg;
   /// Where that mass sits ahead of the hands' midpoint (the hands hold a box behind its centre).
   double payload_forward_m = 0.06;
   double fall_pitch_rad = 0.8;            ///< beyond this the wheels are switched off

@@ -6,14 +6,14 @@
 #include <stdexcept>
 #include <string>
 
+#include "sim/value_range.hpp"
+
 namespace fogbot::sim {
 namespace {
 
 void require(bool ok, const std::string& message) {
   if (!ok) throw std::invalid_argument("CarrierConfig: " + message);
 }
-
-bool in_range(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
 
 }  // namespace
 

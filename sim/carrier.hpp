@@ -54,6 +54,7 @@ class Carrier {
   bool dodging() const { return dodge_start_us_ >= 0; }
   size_t waypoint_count() const { return count_; }
   const Eigen::Vector2d& waypoint(size_t i) const { return points_[i]; }
+  const CarrierConfig& config() const { return config_; }
 
  private:
   CarrierConfig config_;

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sim/scene_geometry.hpp"
+#include "sim/value_range.hpp"
 
 namespace fogbot::sim {
 namespace {
@@ -21,8 +22,6 @@ constexpr int64_t kTickUs = 5000;
 void require(bool ok, const std::string& message) {
   if (!ok) throw std::invalid_argument("SceneRunOptions: " + message);
 }
-
-bool in_range(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
 
 }  // namespace
 
@@ -50,9 +49,11 @@ void SceneRunOptions::validate() const {
   require(in_range(duration_s, 0.001, 36000.0), "duration_s must be in (0, 36000]");
   require(in_range(push_ns, 0.0, 100.0), "push_ns must be in [0, 100]");
   require(in_range(push_interval_s, 0.2, 3600.0), "push_interval_s must be in [0.2, 3600]");
-  require(in_range(slope_rad, -0.35, 0.35), "slope_rad must be in [-0.35, 0.35]");
-  require(in_range(floor_friction, 0.05, 5.0), "floor_friction must be in [0.05, 5]");
-  require(in_range(box_extra_mass_kg, 0.0, 10.0), "box_extra_mass_kg must be in [0, 10]");
+  require(in_range(slope_rad, -fault_limits::kMaxSlopeRad, fault_limits::kMaxSlopeRad),
+          "slope_rad must be in [-0.35, 0.35]");
+  require(in_range(floor_friction, fault_limits::kMinFloorFriction, fault_limits::kMaxFloorFriction),
+          "floor_friction must be in [0.05, 5]");
+  require(in_range(box_extra_mass_kg, 0.0, fault_limits::kMaxAddedBoxMassKg), "box_extra_mass_kg must be in [0, 10]");
 }
 
 SceneConfig make_scene_config(const SceneRunOptions& options) {

@@ -2,12 +2,15 @@
 // ground plane with a table, a tagged box and an optional carrier, driven by the 200 Hz low-level
 // controller (BalanceController) that sees only sensor readings. Physics runs at 1 kHz.
 // Headless, deterministic for a seed. See docs/sim.md.
+//
+// World runs the step; its parts, in sim/world/, each do one job on the ODE scene: ode_scene
+// (bodies, joints, geoms), servos (actuators), contacts (collisions, the box's sleep), sensor_model
+// (encoders, IMU), grasp_aid (the box attached to the hands), carried_box (the carrier's hold),
+// faults (pushes, slope, box mass), ground_truth, renderer_views (camera pose, scene for the renderer).
 #pragma once
 
-#include <array>
 #include <cstdint>
 #include <memory>
-#include <optional>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -15,74 +18,10 @@
 #include "sim/balance_law.hpp"
 #include "sim/balancer_types.hpp"
 #include "sim/camera/renderer.hpp"
-#include "sim/carrier.hpp"
 #include "sim/robot_model.hpp"
+#include "sim/scene_config.hpp"
 
 namespace fogbot::sim {
-
-/// A planar pose on the floor.
-struct Pose2 {
-  double x_m = 0.0;
-  double y_m = 0.0;
-  double yaw_rad = 0.0;
-};
-
-/// Where the box starts.
-enum class BoxPlacement : uint8_t {
-  table,    ///< on the table (the default static scene)
-  carrier,  ///< held by the kinematic carrier
-  floor,    ///< on the floor at box_position_m (x, y)
-  none,     ///< no box, no table
-};
-
-/// IMU imperfections (accelerometer and gyro in the chassis frame).
-struct ImuConfig {
-  double accel_noise_mps2 = 0.05;  ///< white noise standard deviation per sample
-  double gyro_noise_radps = 0.002;
-  Eigen::Vector3d accel_bias_mps2 = Eigen::Vector3d::Zero();
-  Eigen::Vector3d gyro_bias_radps = Eigen::Vector3d::Zero();
-};
-
-/// Seeded random pushes on the chassis: horizontal, random direction, every
-/// [min_interval_s, max_interval_s] (uniform), each an impulse of impulse_ns over 10 ms.
-struct RandomPushConfig {
-  bool enabled = false;
-  double impulse_ns = 5.0;
-  double min_interval_s = 3.0;
-  double max_interval_s = 6.0;
-};
-
-/// Everything that defines a scene. Validated by World's constructor.
-struct SceneConfig {
-  uint64_t seed = 1;
-  Pose2 robot_start{};
-  double start_height_m = 0.339278;  ///< hip-to-axle, middle of the knee range
-  BoxPlacement box = BoxPlacement::table;
-  Eigen::Vector2d box_position_m{2.0, 0.0};  ///< box centre (x, y); table follows it
-  double box_yaw_rad = 0.0;                  ///< 0: the tag face looks along -x (at the robot)
-  double box_height_m = 0.607;               ///< box centre height on the table (scene_geometry.hpp)
-  double box_mass_kg = 1.0;
-  double box_size_m = 0.30;
-  int tag_id = 0;
-  double tag_size_m = 0.16;
-  CarrierConfig carrier{};                   ///< used when box == carrier
-  // Faults.
-  double slope_rad = 0.0;       ///< gravity tilt about world y: the floor rises towards +x
-  double floor_friction = 1.0;  ///< Coulomb mu of wheel and box contacts with the floor
-  ImuConfig imu{};
-  RandomPushConfig pushes{};
-  // Camera.
-  bool camera = true;
-  double camera_rate_hz = 15.0;
-  CameraConfig camera_config{};
-  // Control and physics.
-  BalanceConfig controller{};
-  bool internal_controller = true;  ///< false: set_actuators() drives the robot (external control)
-  int solver_iterations = 6;        ///< dWorldQuickStep iterations (8: accuracy vs speed, docs/sim.md)
-
-  /// Throws std::invalid_argument naming the first bad field.
-  void validate() const;
-};
 
 /// The simulator's true state (for tests, reports and the scene runner; never for the controller).
 struct GroundTruth {
@@ -120,8 +59,11 @@ struct WorldCounters {
   uint64_t pushes = 0;
 };
 
+/// One simulated scene: the robot, its controller, the box and its supports, the camera. Not thread
+/// safe; every world in a process behaves the same for the same configuration and calls.
 class World {
  public:
+  /// Throws std::invalid_argument naming the first bad field of the configuration.
   explicit World(const SceneConfig& config);
   ~World();
   World(const World&) = delete;
@@ -142,11 +84,16 @@ class World {
   void set_actuators(const ActuatorCommand& command);
 
   // Fault injection.
-  /// An impulse on the chassis centre, spread over 10 ms.
+  // Each ignores a value that is not finite, and the first four one outside the range given.
+  /// An impulse on the chassis centre, spread over 10 ms (replaces a push in progress).
   void push(const Eigen::Vector3d& impulse_ns);
+  /// The floor's friction with the wheels, the chassis and the box, [0.05, 5].
   void set_floor_friction(double mu);
+  /// The floor's slope, rising towards +x, [-0.35, 0.35] rad.
   void set_slope(double slope_rad);
+  /// Adds [0, 10] kg to the box (none without a box).
   void add_box_mass(double mass_kg);
+  /// Replaces the IMU's biases (in config().imu too).
   void set_imu_bias(const Eigen::Vector3d& accel_bias_mps2, const Eigen::Vector3d& gyro_bias_radps);
 
   // Camera.
@@ -164,38 +111,24 @@ class World {
   const BalanceController& controller() const { return controller_; }
 
  private:
-  struct Ode;
+  struct Parts;  // the ODE scene and the parts acting on it (world.cpp)
   void physics_step();
   void control_tick();
-  void update_attachment(bool left_touch, bool right_touch);
-  void schedule_next_push();
 
   SceneConfig config_;
   BalanceController controller_;
-  std::unique_ptr<Ode> ode_;
-  std::optional<Carrier> carrier_;
+  std::unique_ptr<Parts> parts_;
   std::unique_ptr<CameraRenderer> renderer_;
   BalancerCommand command_{};
   bool arm_unseen_ = false;  // command_.arm is a new action no controller tick has seen yet
   ActuatorCommand actuators_{};
-  SensorReading last_reading_{};
   WorldCounters counters_{};
   int64_t time_us_ = 0;
   int64_t physics_time_us_ = 0;
   int64_t next_control_us_ = 0;
   int64_t next_frame_us_ = 0;
-  int64_t next_push_us_ = -1;
-  int64_t push_end_us_ = 0;
-  Eigen::Vector3d push_force_n_ = Eigen::Vector3d::Zero();
-  bool grasp_committed_ = false;
-  int64_t attach_time_us_ = -1;
-  double box_clear_s_ = 0.0;
-  double box_clear_max_s_ = 0.0;
-  bool box_on_support_ = true;
-  bool chassis_touched_floor_ = false;
-  bool carrier_holding_ = false;
-  double carrier_yaw_rad_ = 0.0;  // the held box's yaw (config box_yaw_rad, turned toward the robot)
-  int64_t carrier_time_us_ = 0;   // the carrier's own timeline: it stands still while kept clear
+  bool grasp_committed_ = false;        // the arm sequencer started the grasp now under way
+  bool chassis_touched_floor_ = false;  // ever: the robot fell
 };
 
 }  // namespace fogbot::sim

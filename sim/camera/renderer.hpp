@@ -21,16 +21,19 @@
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
+#include "sim/scene_geometry.hpp"
+
 namespace fogbot::sim {
 
-/// Pinhole intrinsics without distortion. Validated by CameraRenderer (and validate()).
+/// Pinhole intrinsics without distortion, by default the phone camera's (scene_geometry.hpp).
+/// Validated by CameraRenderer (and validate()).
 struct CameraIntrinsics {
-  int width_px = 640;
-  int height_px = 480;
-  double fx_px = 600.0;
-  double fy_px = 600.0;
-  double cx_px = 319.5;  ///< principal point, OpenCV pixel-centre convention
-  double cy_px = 239.5;
+  int width_px = scene::kImageWidthPx;
+  int height_px = scene::kImageHeightPx;
+  double fx_px = scene::kFocalPx;
+  double fy_px = scene::kFocalPx;
+  double cx_px = scene::kPrincipalXPx;  ///< principal point, OpenCV pixel-centre convention
+  double cy_px = scene::kPrincipalYPx;
 
   /// Throws std::invalid_argument when a size is outside [16, 8192], a focal length is not finite and
   /// positive, or the principal point lies outside the image.
@@ -88,18 +91,19 @@ struct CameraConfig {
 /// -x axis, upright with the box's +z: seen from outside that face, the tag's right is the box's -y.
 struct BoxView {
   Pose3 world_from_box;
-  Eigen::Vector3d size_m{0.30, 0.30, 0.30};
-  int tag_id = 0;             ///< tag36h11 id, [0, 586]
-  double tag_size_m = 0.16;   ///< black square edge, libapriltag convention
+  Eigen::Vector3d size_m = Eigen::Vector3d::Constant(scene::kBoxSizeM);
+  int tag_id = scene::kTagId;             ///< tag36h11 id, [0, 586]
+  double tag_size_m = scene::kTagSizeM;   ///< black square edge, libapriltag convention
   double albedo = 0.62;       ///< cardboard reflectance of the faces, (0, 1]
 };
 
 /// A table: a top slab on four legs. The frame is at the centre of the top surface (z up); size_m is
-/// the top's length (x), width (y) and the table's height (z, top surface to floor).
+/// the top's length (x), width (y) and the table's height (z, top surface to floor). By default the
+/// scene's table top (scene_geometry.hpp) at a common table's height.
 struct TableView {
   Pose3 world_from_table;
-  Eigen::Vector3d size_m{0.8, 0.6, 0.75};
-  double top_thickness_m = 0.04;
+  Eigen::Vector3d size_m{scene::kTableLengthM, scene::kTableWidthM, 0.75};
+  double top_thickness_m = scene::kTableTopThicknessM;
   double leg_width_m = 0.05;
 };
 

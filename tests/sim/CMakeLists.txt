@@ -3,7 +3,7 @@ fogbot_add_test(fogbot_balance_tests
   SOURCES kinematics_test.cpp balance_law_test.cpp arm_motion_test.cpp
   LIBS fogbot_balance)
 fogbot_add_test(fogbot_sim_world_tests
-  SOURCES carrier_test.cpp world_config_test.cpp world_balance_test.cpp world_grasp_test.cpp
+  SOURCES carrier_test.cpp scene_geometry_test.cpp world_config_test.cpp world_balance_test.cpp world_grasp_test.cpp
   LIBS fogbot_sim)
 
 # The world's behaviour fingerprint (world_trace.hpp): a library for the tests and fogbot-sim-trace,
@@ -14,3 +14,4 @@ add_executable(fogbot-sim-trace world_trace_main.cpp)
 target_link_libraries(fogbot-sim-trace PRIVATE fogbot_sim_trace fogbot::cli fogbot::warnings fogbot::root_include)
 set_target_properties(fogbot-sim-trace PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 fogbot_add_test(fogbot_sim_trace_tests SOURCES world_trace_test.cpp LIBS fogbot_sim_trace)
+add_subdirectory(world)
