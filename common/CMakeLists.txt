@@ -15,7 +15,7 @@ add_library(fogbot::json_lines ALIAS fogbot_json_lines)
 target_link_libraries(fogbot_json_lines PUBLIC fogbot::root_include fogbot::json PRIVATE fogbot::warnings)
 
 # fogbot::cli: every program's command line (CLI11, header-only in Debian's libcli11-dev).
-add_library(fogbot_cli cli.cpp)
+add_library(fogbot_cli cli.cpp cli_checks.cpp)
 add_library(fogbot::cli ALIAS fogbot_cli)
 target_link_libraries(fogbot_cli PUBLIC fogbot::root_include fogbot::cli11 PRIVATE fogbot::warnings)
 

@@ -30,4 +30,4 @@ target_link_libraries(fogbot_sim
   PRIVATE fogbot::ode fogbot::json fogbot::warnings)
 
 add_executable(fogbot-sim app/main.cpp)
-target_link_libraries(fogbot-sim PRIVATE fogbot_sim fogbot::warnings)
+target_link_libraries(fogbot-sim PRIVATE fogbot_sim fogbot::cli fogbot::warnings)

@@ -4,111 +4,93 @@
 
 #include <boost/asio.hpp>
 
-#include <charconv>
 #include <csignal>
 #include <fstream>
 #include <iostream>
+#include <stdexcept>
 
+#include "common/cli_checks.hpp"
 #include "sim/network/udp_proxy.hpp"
 
 namespace fogbot::netsim {
 namespace {
 
-uint64_t parse_unsigned(const std::string& flag, const std::string& text) {
-  uint64_t value = 0;
-  auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (ec != std::errc() || ptr != text.data() + text.size() || text.empty()) {
-    throw UsageError(flag + " needs a non-negative integer, got '" + text + "'");
+/// A validator from a parser that throws std::invalid_argument with the reason.
+template <typename Parse>
+CLI::Validator valid_if_parses(Parse parse, const std::string& name) {
+  return CLI::Validator(
+      [parse](const std::string& text) {
+        try {
+          parse(text);
+          return std::string();
+        } catch (const std::invalid_argument& error) {
+          return std::string(error.what());
+        }
+      },
+      "", name);
+}
+
+std::string preset_list() {
+  std::string presets;
+  for (auto name : preset_names()) {
+    if (!presets.empty()) presets += ", ";
+    presets += name;
   }
-  return value;
+  return presets;
 }
 
 }  // namespace
 
-std::string netem_usage() {
-  std::string presets;
-  for (auto name : preset_names()) {
-    if (!presets.empty()) presets += '|';
-    presets += name;
-  }
-  return "usage: fogbot-netem [options]\n"
-         "A UDP proxy that impairs traffic like Linux netem, without root.\n"
-         "  --listen HOST:PORT       where clients send (default 127.0.0.1:47101)\n"
-         "  --upstream HOST:PORT     where datagrams go (default 127.0.0.1:47100)\n"
-         "  --profile SPEC           client -> upstream impairment: " + presets + "\n"
-         "                           or key=value,... (delay, jitter, distribution, loss,\n"
-         "                           loss_correlation, ge_p, ge_r, ge_h, ge_k, duplicate, reorder,\n"
-         "                           rate, queue), or a preset with overrides (lte,loss=5)\n"
-         "  --profile-back SPEC      upstream -> client impairment (default: as --profile)\n"
-         "  --seed N                 seed of the impairment generators (default 1)\n"
-         "  --max-pending N          datagrams queued per direction (default 20000)\n"
-         "  --report FILE            JSON counters written at exit\n"
-         "  --help                   this text\n"
-         "SIGINT or SIGTERM stop the proxy and write the report.\n";
+NetemCommandLine::NetemCommandLine()
+    : program_("fogbot-netem",
+               "A UDP proxy that impairs traffic like Linux netem, without root.\n"
+               "SIGINT or SIGTERM stop the proxy and write the report.") {
+  auto& app = program_.app;
+  const auto endpoint = valid_if_parses([](const std::string& text) { parse_endpoint(text); }, "HOST:PORT");
+  const auto upstream = valid_if_parses(
+      [](const std::string& text) {
+        if (parse_endpoint(text).port() == 0) throw std::invalid_argument("the upstream port is 0");
+      },
+      "HOST:PORT");
+  const auto profile = valid_if_parses([](const std::string& text) { parse_profile(text); }, "SPEC");
+  app.add_option("--listen", options_.listen, "where clients send, HOST:PORT")->check(endpoint);
+  app.add_option("--upstream", options_.upstream, "where datagrams go, HOST:PORT")->check(upstream);
+  app.add_option("--profile", options_.forward_spec,
+                 "client -> upstream impairment: " + preset_list() +
+                     ", or key=value,... (delay, jitter, distribution, loss, loss_correlation, ge_p, ge_r, "
+                     "ge_h, ge_k, duplicate, reorder, rate, queue), or a preset with overrides (lte,loss=5)")
+      ->check(profile);
+  app.add_option("--profile-back", options_.back_spec, "upstream -> client impairment (default: as --profile)")
+      ->check(profile)
+      ->default_str("");
+  app.add_option("--seed", options_.seed, "seed of the impairment generators")->check(cli::not_negative());
+  app.add_option("--max-pending", options_.max_pending, "datagrams queued per direction")
+      ->check(cli::not_negative())
+      ->check(CLI::Range(std::size_t{1}, std::size_t{10'000'000}));
+  app.add_option("--report", report_path_, "JSON counters written at exit to FILE")->check(cli::writable_file());
 }
 
-NetemOptions parse_netem_args(const std::vector<std::string>& args) {
-  NetemOptions options;
-  bool back_given = false;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& flag = args[i];
-    if (flag == "--help" || flag == "-h") {
-      options.help = true;
-      continue;
-    }
-    auto value = [&]() -> const std::string& {
-      if (i + 1 >= args.size()) throw UsageError(flag + " needs a value");
-      return args[++i];
-    };
-    try {
-      if (flag == "--listen") {
-        options.listen = value();
-        parse_endpoint(options.listen);
-      } else if (flag == "--upstream") {
-        options.upstream = value();
-        if (parse_endpoint(options.upstream).port() == 0) throw UsageError("--upstream port is 0");
-      } else if (flag == "--profile") {
-        options.forward_spec = value();
-        options.forward = parse_profile(options.forward_spec);
-      } else if (flag == "--profile-back") {
-        options.back_spec = value();
-        options.back = parse_profile(options.back_spec);
-        back_given = true;
-      } else if (flag == "--seed") {
-        options.seed = parse_unsigned(flag, value());
-      } else if (flag == "--max-pending") {
-        options.max_pending = static_cast<std::size_t>(parse_unsigned(flag, value()));
-        if (options.max_pending == 0 || options.max_pending > 10'000'000) {
-          throw UsageError("--max-pending must be in 1..10000000");
-        }
-      } else if (flag == "--report") {
-        options.report_path = value();
-      } else {
-        throw UsageError("unknown flag '" + flag + "' (see --help)");
-      }
-    } catch (const std::invalid_argument& error) {
-      throw UsageError(flag + ": " + error.what());
-    }
-  }
-  if (!back_given) {
-    options.back = options.forward;
-    options.back_spec = options.forward_spec;
-  }
-  return options;
+std::optional<int> NetemCommandLine::parse(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
+  if (const auto status = program_.parse(argc, argv, out, err)) return status;
+  finish();
+  return std::nullopt;
 }
 
-int run_netem(const std::vector<std::string>& args) {
-  NetemOptions options;
-  try {
-    options = parse_netem_args(args);
-  } catch (const UsageError& error) {
-    std::cerr << "fogbot-netem: " << error.what() << "\n";
-    return 2;
-  }
-  if (options.help) {
-    std::cout << netem_usage();
-    return 0;
-  }
+std::optional<int> NetemCommandLine::parse(int argc, char** argv) {
+  if (const auto status = program_.parse(argc, argv)) return status;
+  finish();
+  return std::nullopt;
+}
+
+void NetemCommandLine::finish() {
+  // The specs have been checked: they parse.
+  if (program_.app.count("--profile-back") == 0) options_.back_spec = options_.forward_spec;
+  options_.forward = parse_profile(options_.forward_spec);
+  options_.back = parse_profile(options_.back_spec);
+  if (!report_path_.empty()) options_.report_path = report_path_;
+}
+
+int run_netem(const NetemOptions& options) {
   boost::asio::io_context io;
   ProxyConfig config;
   config.listen = parse_endpoint(options.listen);
@@ -139,6 +121,7 @@ int run_netem(const std::vector<std::string>& args) {
   if (options.report_path) {
     std::ofstream out(*options.report_path);
     out << report << "\n";
+    out.close();
     if (!out) {
       std::cerr << "fogbot-netem: cannot write report " << *options.report_path << "\n";
       return 1;

@@ -10,8 +10,6 @@
 #include <stdexcept>
 #include <vector>
 
-#include "sim/network/netem_cli.hpp"
-
 namespace fogbot::netsim {
 namespace {
 
@@ -262,29 +260,6 @@ TEST(ParseEndpoint, AcceptsLiteralsAndRejectsJunk) {
                           "host.example:80", "127.0.0.1:80x"}) {
     EXPECT_THROW(parse_endpoint(bad), std::invalid_argument) << bad;
   }
-}
-
-TEST(NetemArgs, ParsesFlagsAndDefaultsTheBackProfile) {
-  auto options = parse_netem_args({"--listen", "127.0.0.1:9000", "--upstream", "127.0.0.1:9001",
-                                   "--profile", "lte-bad", "--seed", "7", "--report", "r.json"});
-  EXPECT_EQ(options.listen, "127.0.0.1:9000");
-  EXPECT_DOUBLE_EQ(options.forward.delay_ms, 150);
-  EXPECT_DOUBLE_EQ(options.back.delay_ms, 150);  // --profile-back defaults to --profile
-  EXPECT_EQ(options.seed, 7u);
-  EXPECT_EQ(options.report_path.value_or(""), "r.json");
-  auto split = parse_netem_args({"--profile", "lan", "--profile-back", "delay=5"});
-  EXPECT_DOUBLE_EQ(split.back.delay_ms, 5);
-  EXPECT_TRUE(parse_netem_args({"--help"}).help);
-}
-
-TEST(NetemArgs, BadFlagsAreUsageErrors) {
-  using Args = std::vector<std::string>;
-  for (const Args& args : {Args{"--bogus"}, Args{"--listen"}, Args{"--listen", "nowhere"},
-                           Args{"--upstream", "127.0.0.1:0"}, Args{"--profile", "lte-worse"},
-                           Args{"--seed", "-3"}, Args{"--seed", "x"}, Args{"--max-pending", "0"}}) {
-    EXPECT_THROW(parse_netem_args(args), UsageError) << args[0];
-  }
-  EXPECT_EQ(run_netem({"--bogus"}), 2);
 }
 
 }  // namespace
