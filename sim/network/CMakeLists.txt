@@ -1,5 +1,5 @@
 # The impairment model (pure: no sockets, no clock) and the Asio UDP proxy built on it.
-add_library(fogbot_netsim_model impairment.cpp)
+add_library(fogbot_netsim_model profile.cpp impairment.cpp)
 add_library(fogbot::netsim_model ALIAS fogbot_netsim_model)
 target_link_libraries(fogbot_netsim_model PUBLIC fogbot::root_include PRIVATE fogbot::warnings)
 

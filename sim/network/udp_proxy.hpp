@@ -47,7 +47,7 @@ struct ProxyConfig {
   uint64_t seed = 1;                        ///< forward uses seed, back a seed derived from it
   std::size_t max_pending = 20'000;         ///< datagrams waiting on the timer queue, per direction
   std::size_t max_datagram_bytes = 65'507;  ///< receive buffer size (the largest UDP/IPv4 payload)
-  int socket_buffer_bytes = 4 << 20;        ///< SO_RCVBUF and SO_SNDBUF (ANCHORS: loss below 4 MiB)
+  int socket_buffer_bytes = 4 << 20;        ///< SO_RCVBUF and SO_SNDBUF (smaller ones lose datagrams in loopback bursts)
   std::size_t capture_limit = 0;            ///< datagrams kept for replay (0: no capture)
 };
 
