@@ -4,6 +4,9 @@ add_library(fogbot_sim_camera
   background.cpp
   geometry.cpp
   painter.cpp
+  paint_order.cpp
+  surface_canvas.cpp
+  tag_warp.cpp
   tag_texture.cpp)
 add_library(fogbot::sim_camera ALIAS fogbot_sim_camera)
 target_link_libraries(fogbot_sim_camera

@@ -1,31 +1,16 @@
-// Internal: paints the scene's objects (table, box with its tag, person) over the background, in a
-// painter's order, with visible faces as filled convex polygons and the tag as a perspective warp of
-// its bounding box only.
+// Internal: paints the scene's objects (table, box with its tag, person) over the background: splits
+// them into pieces, orders the pieces (paint_order.hpp) and draws each one's visible faces as filled
+// convex polygons (surface_canvas.hpp), the tag as a perspective warp of its bounding box only
+// (tag_warp.hpp).
 #pragma once
 
 #include <opencv2/core.hpp>
 
 #include "sim/camera/renderer.hpp"
 #include "sim/camera/tag_texture.hpp"
+#include "sim/camera/tag_warp.hpp"
 
 namespace fogbot::sim::camera_internal {
-
-/// The tag on the box's -x face, in the box frame: its centre and the unit vectors of the tag
-/// image's axes (right and down as seen upright from outside the face).
-struct TagFrame {
-  Eigen::Vector3d centre;
-  Eigen::Vector3d right;
-  Eigen::Vector3d down;
-};
-TagFrame tag_frame_in_box(const BoxView& box);
-
-/// Buffers reused between frames by the tag warp.
-struct TagScratch {
-  cv::Mat scaled;
-  cv::Mat colour;
-  cv::Mat patch;
-  cv::Mat mask;
-};
 
 /// Which scene objects were skipped for invalid geometry.
 struct InvalidObjects {
