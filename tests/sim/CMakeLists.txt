@@ -15,3 +15,7 @@ target_link_libraries(fogbot-sim-trace PRIVATE fogbot_sim_trace fogbot::cli fogb
 set_target_properties(fogbot-sim-trace PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 fogbot_add_test(fogbot_sim_trace_tests SOURCES world_trace_test.cpp LIBS fogbot_sim_trace)
 add_subdirectory(world)
+
+# fogbot-sim's and fogbot-netem's refusals of bad values and paths, through the real programs.
+add_test(NAME sim_programs_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/programs_cli_test.sh ${PROJECT_BINARY_DIR}/bin)
+set_tests_properties(sim_programs_cli PROPERTIES LABELS system TIMEOUT 60)

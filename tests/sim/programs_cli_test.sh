@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# fogbot-sim and fogbot-netem: a bad value or an output path that cannot be written exits 2 naming the
+# flag, before anything runs; a report that cannot be written at the end exits 1 with the reason.
+set -u
+bin=$1
+status=0
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+touch "$tmp/file"
+expect() {  # expect STATUS TEXT PROGRAM ARGS...
+  local want=$1 text=$2
+  shift 2
+  local err rc
+  err=$("$bin/$@" 2>&1 >/dev/null); rc=$?
+  if [[ $rc -ne $want ]] || ! grep -q -- "$text" <<<"$err"; then
+    echo "FAIL $*: exit $rc (want $want), said: $err"; status=1
+  else
+    echo "ok   $*"
+  fi
+}
+expect 2 '--report: folder /nonexistent/dir does not exist' fogbot-sim --report /nonexistent/dir/x.json
+expect 2 '--report: .* is a folder' fogbot-sim --report "$tmp"
+expect 2 '--dump-frames: .* is not a folder' fogbot-sim --dump-frames "$tmp/file/frames"
+expect 2 '--seed: must not be negative' fogbot-sim --seed -3
+expect 2 '--scene' fogbot-sim --scene dance
+expect 2 'duration_s' fogbot-sim --duration-s -1
+expect 2 '--serve requires --key' fogbot-sim --serve 127.0.0.1:1
+expect 2 '--key: File does not exist' fogbot-sim --serve 127.0.0.1:1 --key "$tmp/missing.key"
+expect 1 'cannot write the report to /dev/full' fogbot-sim --duration-s 0.05 --report /dev/full
+expect 2 '--report: folder /nonexistent/dir does not exist' fogbot-netem --report /nonexistent/dir/x.json
+expect 2 '--seed: must not be negative' fogbot-netem --seed -1
+expect 2 '--profile' fogbot-netem --profile lte-worse
+# A good run writes its report.
+"$bin/fogbot-sim" --duration-s 0.05 --report "$tmp/r.json" >/dev/null 2>&1 && grep -q '"simulated_s"' "$tmp/r.json" ||
+  { echo "FAIL fogbot-sim did not write $tmp/r.json"; status=1; }
+exit $status
