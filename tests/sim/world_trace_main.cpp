@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common/cli.hpp"
+#include "common/cli_checks.hpp"
 #include "tests/sim/world_trace.hpp"
 
 int main(int argc, char** argv) {
@@ -16,7 +17,7 @@ int main(int argc, char** argv) {
   fogbot::cli::Program program("fogbot-sim-trace",
                                "Runs seeded, scripted simulated scenes and prints hashes of every step's ground truth,\n"
                                "robot state, sensor reading and rendered frame.");
-  program.app.add_option("--seed", seed, "seed of every scene");
+  program.app.add_option("--seed", seed, "seed of every scene")->check(fogbot::cli::not_negative());
   program.app.add_option("--seconds", seconds, "simulated seconds per scene")->check(CLI::Range(0.01, 600.0));
   program.app.add_option("--scene", scenes, "scenes to run")->check(CLI::IsMember(fogbot::sim::trace::scene_names()));
   if (const auto status = program.parse(argc, argv)) return *status;
