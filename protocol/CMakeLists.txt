@@ -1,6 +1,7 @@
 # fogbot::protocol: messages, codec, authentication, replay window, clock sync, frame assembly. Pure.
 add_library(fogbot_protocol
-  codec.cpp keys.cpp receiver.cpp replay_window.cpp clock_sync.cpp frame_assembly.cpp session_keeper.cpp)
+  codec.cpp payload_writer.cpp payload_reader.cpp messages.cpp keys.cpp receiver.cpp replay_window.cpp clock_sync.cpp frame_assembly.cpp session_keeper.cpp
+  cluster_envelope.cpp)
 add_library(fogbot::protocol ALIAS fogbot_protocol)
 target_link_libraries(fogbot_protocol PUBLIC fogbot::root_include PRIVATE fogbot::sodium fogbot::warnings)
 

@@ -37,6 +37,8 @@ enum class MessageType : std::uint8_t {
   event = 15,
   balancer_command = 16,
   balancer_state = 17,
+  list_request = 18,
+  robot_list = 19,
 };
 const char* to_string(MessageType type);
 
@@ -50,6 +52,10 @@ struct Hello {
   PeerRole role = PeerRole::robot;
   std::uint32_t robot_id = 0;  // operators: the robot to drive; robots: 0
   std::string name;            // at most 32 bytes, for logs
+  /// Robots: which attachment this hello asks for. The edge raises it each time it attaches to a relay
+  /// node (starting from its start time in microseconds, so a restarted edge moves forward), and the
+  /// fleet's record of where a robot is attached keeps the highest (docs/fleet.md). Others: 0.
+  std::uint64_t epoch = 0;
   bool operator==(const Hello&) const = default;
 };
 
@@ -264,8 +270,9 @@ enum class EventCode : std::uint16_t {
   pickup_failed = 10,
   robot_fell = 11,
   session_expired = 12,
+  relay_moved = 13,  // the robot is now attached to another relay node (the text names it)
 };
-inline constexpr EventCode kLastEventCode = EventCode::session_expired;
+inline constexpr EventCode kLastEventCode = EventCode::relay_moved;
 struct Event {
   EventCode code = EventCode::info;
   std::string text;  // at most kMaxTextBytes
@@ -299,9 +306,45 @@ struct BalancerState {
   bool operator==(const BalancerState&) const = default;
 };
 
+/// An operator asks its relay node for the robots of the fleet, `first` onwards (one page a reply).
+struct ListRequest {
+  std::uint32_t request_id = 0;
+  std::uint16_t first = 0;
+  bool operator==(const ListRequest&) const = default;
+};
+
+/// How a robot of the list is connected, as its relay node last saw it.
+enum class RobotLinkState : std::uint8_t {
+  online = 0,  // attached and heard within its session time-out
+  silent = 1,  // attached, but not heard for over a second
+  offline = 2, // known (a key file) but attached nowhere
+};
+inline constexpr RobotLinkState kLastRobotLinkState = RobotLinkState::offline;
+const char* to_string(RobotLinkState state);
+
+struct RobotListEntry {
+  std::uint32_t robot_id = 0;
+  std::uint32_t node_id = 0;  // the relay node it is attached to (0: none)
+  RobotLinkState state = RobotLinkState::offline;
+  float rtt_ms = 0;        // the node's smoothed round trip to the robot
+  float heard_age_ms = 0;  // since the node last heard the robot
+  bool operator==(const RobotListEntry&) const = default;
+};
+inline constexpr std::size_t kMaxListEntries = 64;
+
+/// One page of the fleet's robots, ordered by id; node -> operator.
+struct RobotList {
+  std::uint32_t request_id = 0;
+  std::uint16_t first = 0;  // the index of entries[0] in the whole list
+  std::uint16_t total = 0;  // robots in the whole list
+  std::uint8_t count = 0;   // entries in this page, <= kMaxListEntries
+  std::array<RobotListEntry, kMaxListEntries> entries{};
+  bool operator==(const RobotList&) const = default;
+};
+
 using Message = std::variant<Hello, HelloAck, Drive, Stop, EStop, EStopRelease, Arm, Mode, Telemetry,
                              Detections, FrameFragment, Ping, Pong, PickupStatus, Event,
-                             BalancerCommand, BalancerState>;
+                             BalancerCommand, BalancerState, ListRequest, RobotList>;
 
 MessageType type_of(const Message& message);
 

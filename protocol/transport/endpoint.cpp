@@ -42,7 +42,7 @@ Endpoint::Endpoint(asio::io_context& io, const udp::endpoint& bind, const protoc
       sequencer_(own_id, wall_us()),
       on_packet_(std::move(on_packet)),
       on_reject_(std::move(on_reject)) {
-  // A large receive buffer: bursts of camera fragments must not be lost in the kernel (ANCHORS.md).
+  // A large receive buffer: bursts of camera fragments must not be lost in the kernel (one socket pair lost 64-byte datagrams at about 195 k/s with the default buffer and none with 4 MiB, measured on a 2-core test machine).
   boost::system::error_code ignored;
   socket_.set_option(asio::socket_base::receive_buffer_size(4 * 1024 * 1024), ignored);
   socket_.bind(bind);

@@ -60,7 +60,14 @@ std::vector<Message> one_of_each() {
   p.size_px = 150;
   p.target_size_px = 192;
   p.reason = "aligning height";
-  return {Hello{PeerRole::operator_console, 1001, "op-1"},
+  RobotList list;
+  list.request_id = 9;
+  list.first = 64;
+  list.total = 66;
+  list.count = 2;
+  list.entries[0] = RobotListEntry{100, 2, RobotLinkState::online, 12.5f, 30.0f};
+  list.entries[1] = RobotListEntry{101, 0, RobotLinkState::offline, 0.0f, 0.0f};
+  return {Hello{PeerRole::robot, 0, "edge-100", 1'700'000'000'000'123ull},
           HelloAck{HelloResult::accepted, 1001, 3000},
           Drive{CommandSource::teleop, true, 300, 0.4f, -0.5f, 0.01f, 99, -5},
           Stop{CommandSource::pickup, 2, 100, 12345},
@@ -76,15 +83,17 @@ std::vector<Message> one_of_each() {
           p,
           Event{EventCode::pickup_cancelled_by_operator, "operator drove"},
           BalancerCommand{0.1f, 0.2f, 0.45f, ArmActionKind::grasp, 3},
-          BalancerState{10, 0.1f, 0.0f, 0.45f, 0.02f, 0.01f, 1.0f, 2.0f, 0.5f, false, ArmPhase::closing, true}};
+          BalancerState{10, 0.1f, 0.0f, 0.45f, 0.02f, 0.01f, 1.0f, 2.0f, 0.5f, false, ArmPhase::closing, true},
+          ListRequest{9, 64},
+          list};
 }
 
 TEST(Codec, EveryMessageRoundTrips) {
   const Key key = fixed_key();
   const Keyring ring = ring_with(kSender, key);
   const auto messages = one_of_each();
-  // 17 message types, one of each, in MessageType order.
-  ASSERT_EQ(messages.size(), 17u);
+  // 19 message types, one of each, in MessageType order.
+  ASSERT_EQ(messages.size(), 19u);
   for (std::size_t i = 0; i < messages.size(); ++i) {
     const auto bytes = encode_vec(header(), messages[i], key);
     ASSERT_GT(bytes.size(), kHeaderBytes + kTagBytes) << i;
@@ -254,7 +263,7 @@ TEST_F(Rejects, TypedValuesBeyondTheirLastName) {
   status[kHeaderBytes] = 8;  // one past back_off
   EXPECT_EQ(verdict(resign(status)), Reject::bad_value);
   auto event = encode_vec(header(), Event{}, key);
-  event[kHeaderBytes] = 13;  // one past session_expired (u16, little-endian low byte first)
+  event[kHeaderBytes] = static_cast<std::uint8_t>(static_cast<int>(kLastEventCode) + 1);  // u16, low byte first
   EXPECT_EQ(verdict(resign(event)), Reject::bad_value);
   // Balancer command: three floats, then the arm action (0: none, 1..4: an ArmActionKind).
   auto command = encode_vec(header(), BalancerCommand{}, key);
@@ -264,6 +273,17 @@ TEST_F(Rejects, TypedValuesBeyondTheirLastName) {
   const auto disco = decode(resign(command), ring);
   ASSERT_TRUE(disco.ok());
   EXPECT_EQ(std::get<BalancerCommand>(disco.packet.message).arm_action, ArmActionKind::disco);
+}
+
+TEST_F(Rejects, ARobotListNeverClaimsMoreEntriesThanAPageHolds) {
+  RobotList list;
+  list.count = 0;
+  auto b = encode_vec(header(), list, key);
+  b[kHeaderBytes + 8] = 65;  // count, after request_id u32, first u16, total u16: one over kMaxListEntries
+  EXPECT_EQ(verdict(resign(b)), Reject::bad_value);
+  // A full page fits a datagram: 9 bytes + 64 entries of 17 bytes = 1097 <= 1142.
+  list.count = kMaxListEntries;
+  EXPECT_EQ(verdict(encode_vec(header(), list, key)), Reject::none);
 }
 
 TEST_F(Rejects, FragmentOutsideItsFrame) {
