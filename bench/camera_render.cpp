@@ -1,6 +1,6 @@
 // fogbot-bench-camera: per-frame cost of CameraRenderer::render (box on a table, a person behind,
 // noise on) with the tag 2 m and 0.5 m away, against a naive renderer's core step measured in the same
-// run: cv::warpPerspective of the tag texture over the whole 640x480 frame (ANCHORS: 1.5 ms full frame
+// run: cv::warpPerspective of the tag texture over the whole 640x480 frame (about 1.5 ms full frame
 // vs 0.26 ms for the tag's box only). Prints JSON.
 #include <algorithm>
 #include <chrono>

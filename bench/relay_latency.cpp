@@ -1,5 +1,5 @@
 // fogbot-bench-relay: the relay's added forwarding latency under load, against a raw loopback UDP round
-// trip measured in the same run (ANCHORS.md: 11 to 32 us median on these machines).
+// trip measured in the same run (11 to 32 us median on a 2-core machine, depending on load).
 //
 // One process, three threads of its own: the real ServerNode on its own io_context ("relay-net"); a
 // raw UDP echo thread ("bench-echo", the baseline: two hops through a user-space process that does

@@ -60,7 +60,7 @@ Rtf run_once(double seconds, bool camera, int iterations, uint64_t seed) {
   return {seconds / wall, seconds / cpu};
 }
 
-/// Baseline: the bare two-wheeled pendulum of ANCHORS.md (chassis + two wheels on hinges, sphere
+/// Baseline: a bare two-wheeled pendulum (chassis + two wheels on hinges, sphere
 /// contacts with the floor, ODE QuickStep at 1 kHz, a PD balance law at 200 Hz), on the same solver
 /// settings, so the robot's cost is stated relative to it.
 Rtf pendulum_once(double seconds, int iterations) {

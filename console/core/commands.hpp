@@ -49,7 +49,7 @@ struct Command {
 
 /// Configuration of the sending path.
 struct SenderConfig {
-  std::int64_t tick_us = 20'000;        // 50 Hz, DESIGN.md's console tick
+  std::int64_t tick_us = 20'000;        // 50 Hz: the console's tick
   std::uint8_t stop_copies = 3;         // teleop_twist_joy users found single stops lost over Wi-Fi
   std::uint8_t discrete_copies = 3;     // arm / pickup / release copies (same command_id)
   // A pickup start has no backstop on the robot's side (a lost stop has the liveness window; a lost

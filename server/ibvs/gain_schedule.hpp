@@ -3,10 +3,10 @@
 // periods behaves, per feature, like e[k+1] = e[k] - K e[k-d] with K = lambda T (docs/ibvs.md).
 // Its characteristic polynomial z^(d+1) - z^d + K has
 //   - a stability limit K < 2 sin(pi / (2 (2d + 1))): 2 (d=0), 1 (d=1), 0.618 (d=2), 0.445 (d=3),
-//     the ANCHORS figures;
+//     docs/references.md, "Sampled loop with delay";
 //   - a fastest non-oscillating gain (a double real root) K = d^d / (d+1)^(d+1): 1, 0.25, 0.148, 0.105.
 // The schedule takes the latter (so the loop does not overshoot), capped by the nominal gain; at 4 Hz and
-// 250 ms (d = 1) it gives lambda = 0.25 / 0.25 s = 1 per second, the ANCHORS figure.
+// 250 ms (d = 1) it gives lambda = 0.25 / 0.25 s = 1 per second, the bound's figure.
 
 namespace fogbot::server::ibvs {
 

@@ -1,5 +1,5 @@
 #pragma once
-// Configuration of the server's AprilTag pipeline. Defaults follow libapriltag 3.3 (ANCHORS.md:
+// Configuration of the server's AprilTag pipeline. Defaults follow libapriltag 3.3 (apriltag.c:
 // quad_decimate 2.0, nthreads 1, refine_edges on, decode_sharpening 0.25); docs/vision.md gives the
 // source of every other figure.
 #include <cstddef>
@@ -25,7 +25,7 @@ struct DetectorConfig {
 
   // Region of interest tracking. When a tag was seen in the last frame, only a window around its
   // predicted position is searched, at roi_decimate (full resolution by default, so that far tags of
-  // 16 px are found; ANCHORS.md: decimate 2 loses tags under about 24 to 48 px). A tag predicted
+  // 16 px are found; decimate 2 loses tags under about 24 to 48 px, docs/vision.md). A tag predicted
   // larger than roi_decimate_above_px is searched at quad_decimate instead: big tags survive it and it
   // costs a quarter.
   bool use_roi = true;

@@ -21,7 +21,7 @@ namespace {
 
 // libapriltag puts the centre of pixel (i, j) at (i + 0.5, j + 0.5) (its decimation rescales with
 // (p - 0.5) * d + 0.5); OpenCV puts it at (i, j). Subtracting 0.5 takes the median corner error from
-// about 0.7 px to under 0.1 px (ANCHORS.md, and corner_accuracy in tests/server/vision).
+// about 0.7 px to under 0.1 px (libapriltag's pixel-centre convention, docs/references.md; corner_accuracy in tests/server/vision).
 constexpr double kApriltagToOpenCvPx = -0.5;
 
 // Below this, libapriltag finds nothing useful and its decimation would produce empty images.

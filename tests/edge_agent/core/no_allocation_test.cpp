@@ -1,4 +1,4 @@
-// tick() must not allocate (STYLE.md: no allocation in the 200 Hz loop; Drake's LimitMalloc idea).
+// tick() must not allocate (no allocation in the 200 Hz loop; Drake's LimitMalloc idea, docs/references.md).
 // This binary replaces global operator new with a counting one.
 
 #include <gtest/gtest.h>

@@ -9,7 +9,7 @@ namespace {
 
 TEST(GainSchedule, StabilityLimitsMatchTheAnchors) {
   // 2 sin(pi / (2 (2d+1))): d=0 -> 2, d=1 -> 2 sin(pi/6) = 1, d=2 -> 2 sin(pi/10) = 0.618,
-  // d=3 -> 2 sin(pi/14) = 0.445 (ANCHORS: 1, 0.62, 0.44).
+  // d=3 -> 2 sin(pi/14) = 0.445 (the bound: 1, 0.618, 0.445 for d = 1, 2, 3).
   EXPECT_NEAR(stability_limit_gain(0), 2.0, 1e-12);
   EXPECT_NEAR(stability_limit_gain(1), 1.0, 1e-12);
   EXPECT_NEAR(stability_limit_gain(2), 0.618, 1e-3);

@@ -12,7 +12,7 @@ namespace fogbot::server::ibvs {
 namespace {
 
 TEST(Geometry, DepthFromSizeAtTheGraspSpot) {
-  // Z = f s / px = 600 * 0.16 / 192 = 0.5 m; at 16 px: 6 m (ANCHORS range).
+  // Z = f s / px = 600 * 0.16 / 192 = 0.5 m; at 16 px: 6 m (the paper's range).
   EXPECT_DOUBLE_EQ(depth_from_size(192, 600, 0.16), 0.5);
   EXPECT_DOUBLE_EQ(depth_from_size(16, 600, 0.16), 6.0);
 }

@@ -15,7 +15,7 @@ namespace fogbot::server::vision {
 namespace {
 
 TEST(DetectorConfig, DefaultsAreLibapriltagDefaultsAndValid) {
-  // ANCHORS.md: libapriltag 3.3 defaults quad_decimate 2.0, nthreads 1, refine_edges on, sharpening 0.25.
+  // libapriltag 3.3 defaults (apriltag.c, apriltag_detector_create): quad_decimate 2.0, nthreads 1, refine_edges on, sharpening 0.25.
   const DetectorConfig config;
   EXPECT_EQ(config.family, "tag36h11");
   EXPECT_FLOAT_EQ(config.quad_decimate, 2.0f);

@@ -171,7 +171,7 @@ TEST(FramePipeline, LostTagFallsBackToTheFullFrameAndAJumpIsFoundInTheSameFrame)
 }
 
 TEST(FramePipeline, FarTagIsAcquiredByFullResolutionBandsThenTrackedAtFullResolution) {
-  // At 6 m the tag is 16 px: under what decimation 2 finds reliably (ANCHORS.md). With 3 bands one of
+  // At 6 m the tag is 16 px: under what decimation 2 finds reliably (docs/vision.md). With 3 bands one of
   // every 3 frames searches the tag's band at full resolution, so it is acquired within 3 frames,
   // then tracked in the ROI at decimation 1 in every frame.
   Scene scene;

@@ -34,7 +34,7 @@ double median(std::vector<double> v) {
 
 TEST(TagDetector, FindsTheTagWithSubPixelCornersInOpenCvConvention) {
   // Tags from 1 to 3 m (96 to 32 px), turned up to 20 degrees. After removing libapriltag's half
-  // pixel, the median corner error must be under 0.5 px in every frame (ANCHORS.md: 0.03 to 0.07 px
+  // pixel, the median corner error must be under 0.5 px in every frame (libapriltag: 0.03 to 0.07 px
   // median for libapriltag on clean frames); the same corners shifted back by (+0.5, +0.5) are off by
   // about 0.5 * sqrt(2) = 0.71 px, which shows the correction has the right sign.
   Scene scene;
@@ -74,7 +74,7 @@ TEST(TagDetector, FindsTheTagWithSubPixelCornersInOpenCvConvention) {
 }
 
 TEST(TagDetector, FullResolutionCoversTheRangeOfThePaper) {
-  // Paper and ANCHORS.md: recognised up to 6 m and 20 degrees off the normal; with f = 600 px the
+  // The paper: recognised up to 6 m and 20 degrees off the normal; with f = 600 px the
   // 0.16 m tag is 600 * 0.16 / 6 = 16 px at 6 m and 192 px at 0.5 m. Decimation 1 must find it
   // everywhere in that range.
   Scene scene;

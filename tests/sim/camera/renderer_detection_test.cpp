@@ -73,7 +73,7 @@ TEST(RendererDetection, TagFoundWithAccurateCornersFromHalfToSixMetres) {
   testing::TagDetector detector(1.0F);
   std::vector<double> mean_errors_px;
   double worst_px = 0.0;
-  // Tag width ~ 600 * 0.16 / Z: 192 px at 0.5 m down to 16 px at 6 m (ANCHORS: range).
+  // Tag width ~ 600 * 0.16 / Z: 192 px at 0.5 m down to 16 px at 6 m (the paper's range).
   for (const double distance_m : {0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0}) {
     for (const double yaw_deg : {0.0, 10.0, -20.0, 20.0}) {
       const CornerError error = measure(renderer, detector, make_setup(distance_m, yaw_deg));
@@ -115,7 +115,7 @@ TEST(RendererDetection, HalfPixelOffsetOfLibapriltagIsWhatSeparatesTheConvention
   CameraRenderer renderer(CameraConfig{});
   testing::TagDetector detector(1.0F);
   // With the 0.5 px offset removed the corners agree to a few hundredths of a pixel; without it
-  // every corner is off by about (0.5, 0.5), i.e. ~0.7 px (ANCHORS: corner accuracy).
+  // every corner is off by about (0.5, 0.5), i.e. ~0.7 px (libapriltag's pixel-centre convention).
   const TagView setup = make_setup(1.5, 5.0);
   const CornerError corrected = measure(renderer, detector, setup, 0.5);
   const CornerError raw = measure(renderer, detector, setup, 0.0);
