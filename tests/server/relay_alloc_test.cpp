@@ -1,27 +1,12 @@
 // The relay's per-datagram path allocates nothing once its Outbox has grown: an operator's drive to
 // its robot, the robot's telemetry to its operators, a ping's pong. This binary counts every global
 // operator new, so it has a file of its own.
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
 #include <gtest/gtest.h>
+
+#include "tests/common/allocation_counter.hpp"
 
 #include "tests/server/relay_rig.hpp"
 
-namespace {
-std::atomic<bool> counting{false};
-std::atomic<long> allocations{0};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  if (counting.load()) ++allocations;
-  void* p = std::malloc(size == 0 ? 1 : size);
-  if (p == nullptr) throw std::bad_alloc();
-  return p;
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace fogbot::server {
 namespace {
@@ -47,10 +32,11 @@ TEST(RelayAllocation, RelayingADatagramAllocatesNothing) {
     rig.now += 5'000;
   };
   one_round();  // the Outbox grows to its working size here, and the robot's pickup session is made
-  counting = true;
+  if (!fogbot::test::kCountingAllocations) GTEST_SKIP() << "allocation counting is disabled under ASan";
+  const auto before = fogbot::test::allocations();
   for (int k = 0; k < 1000; ++k) one_round();
-  counting = false;
-  EXPECT_EQ(allocations.load(), 0);
+  const auto allocated = fogbot::test::allocations() - before;
+  EXPECT_EQ(allocated, 0u);
   EXPECT_EQ(rig.relay.counters().relayed_to_robot, 1001u);
   EXPECT_EQ(rig.relay.counters().relayed_to_operator, 2002u);  // telemetry to both operators
 }

@@ -3,27 +3,12 @@
 // disallowed, and it counts global operator new for everything else.
 #include <Eigen/Core>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
 #include <gtest/gtest.h>
+
+#include "tests/common/allocation_counter.hpp"
 
 #include "server/ibvs/pickup_controller.hpp"
 
-namespace {
-std::atomic<bool> counting{false};
-std::atomic<long> allocations{0};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  if (counting.load()) ++allocations;
-  void* p = std::malloc(size == 0 ? 1 : size);
-  if (p == nullptr) throw std::bad_alloc();
-  return p;
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace fogbot::server::ibvs {
 namespace {
@@ -37,7 +22,7 @@ TEST(Allocation, StepAndInputsDoNotAllocate) {
   controller.set_round_trip_us(300'000);
   int64_t now = 0;
   Eigen::internal::set_is_malloc_allowed(false);
-  counting = true;
+  const auto before = fogbot::test::allocations();
   controller.start(now);
   unsigned phases_seen = 0;
   for (int k = 0; k < 2000; ++k) {
@@ -50,9 +35,12 @@ TEST(Allocation, StepAndInputsDoNotAllocate) {
     phases_seen |= 1u << static_cast<unsigned>(controller.status().phase);
     if (controller.status().phase == Phase::grasp && k % 7 == 0) controller.on_grasp_result(false, now);
   }
-  counting = false;
+  const auto allocated = fogbot::test::allocations() - before;
   Eigen::internal::set_is_malloc_allowed(true);
-  EXPECT_EQ(allocations.load(), 0);
+  // Under ASan operator new is not counted, but Eigen still aborts on a heap allocation.
+  if (fogbot::test::kCountingAllocations) {
+    EXPECT_EQ(allocated, 0u);
+  }
   EXPECT_EQ(controller.counters().steps, 2000u);
   for (Phase p : {Phase::approach, Phase::align_height, Phase::grasp, Phase::back_off, Phase::lost}) {
     EXPECT_TRUE(phases_seen & (1u << static_cast<unsigned>(p))) << to_string(p);
