@@ -100,10 +100,15 @@ bool ArmSequencer::start(ArmAction action, int64_t now_us,
       return true;
     }
     case ArmAction::release: {
-      if (!carrying) break;
+      const bool grasping = phase_ == ArmPhase::moving || phase_ == ArmPhase::closing;
+      if (!carrying && !grasping) break;
       clear(now_us);
       const double reach = config_.reach_pitch_rad;
-      append(ArmPhase::releasing, both(reach, config_.closed_yaw_rad), config_.lift_s);
+      if (carrying) {
+        append(ArmPhase::releasing, both(reach, config_.closed_yaw_rad), config_.lift_s);  // lower
+      } else {
+        ++counters_.grasps_aborted;
+      }
       append(ArmPhase::releasing, both(reach, config_.open_yaw_rad), config_.close_s);
       append_return_to_idle(ArmPhase::releasing);
       phase_ = ArmPhase::releasing;

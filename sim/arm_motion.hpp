@@ -40,6 +40,7 @@ struct ArmCounters {
   uint64_t actions_rejected = 0;  ///< e.g. clap while holding the box, release while idle
   uint64_t grasps_succeeded = 0;
   uint64_t grasps_failed = 0;
+  uint64_t grasps_aborted = 0;  ///< a release during the reach or the close: the hands open, return
 };
 
 class ArmSequencer {
@@ -48,7 +49,9 @@ class ArmSequencer {
 
   /// Starts `action` at now_us from the measured pose. Returns false (and counts) when the action
   /// does not apply in the current phase (grasp/clap/disco need idle or failed-and-returned; release
-  /// needs lifting or holding).
+  /// needs a grasp: lifting or holding lowers, opens and returns; moving or closing aborts the grasp,
+  /// opening the hands where they are and returning, so that a controller that called the grasp off
+  /// is never left with a box in the hands it does not know of).
   bool start(ArmAction action, int64_t now_us, const std::array<ArmAngles, 2>& measured);
 
   /// Servo targets at now_us; checks the grip against the measured pose.

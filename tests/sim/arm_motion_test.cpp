@@ -81,6 +81,25 @@ TEST(ArmMotion, GraspFailsWhenTheHandsCloseOnAir) {
   EXPECT_FALSE(arms.start(ArmAction::release, t, idle));
 }
 
+TEST(ArmMotion, AReleaseDuringTheReachOrTheCloseAbortsTheGrasp) {
+  for (const double after_s : {0.5, 2.0}) {  // moving (reach 1.5 s), then closing (1.5 .. 2.5 s)
+    ArmSequencer arms{ArmMotionConfig{}};
+    int64_t t = 0;
+    run(arms, t, 2.0, true);
+    const Pose idle = {ArmMotionConfig{}.idle, ArmMotionConfig{}.idle};
+    ASSERT_TRUE(arms.start(ArmAction::grasp, t, idle));
+    const ArmPhase before = run(arms, t, after_s, true);
+    EXPECT_EQ(before, after_s < 1.5 ? ArmPhase::moving : ArmPhase::closing);
+    ASSERT_TRUE(arms.start(ArmAction::release, t, idle)) << after_s;
+    EXPECT_EQ(arms.phase(), ArmPhase::releasing);
+    EXPECT_EQ(arms.counters().grasps_aborted, 1u);
+    // Open 1.0 s + return 1.5 s = 2.5 s; the box that blocks the hands is never grasped.
+    EXPECT_EQ(run(arms, t, 3.0, true), ArmPhase::idle) << after_s;
+    EXPECT_FALSE(arms.box_grasped());
+    EXPECT_EQ(arms.counters().grasps_succeeded, 0u);
+  }
+}
+
 TEST(ArmMotion, PresetsReturnToIdle) {
   ArmSequencer arms{ArmMotionConfig{}};
   int64_t t = 0;
