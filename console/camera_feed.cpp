@@ -8,16 +8,22 @@ namespace fogbot::console {
 
 ImageOverlay camera_overlay(int width_px, int height_px, double target_size_px,
                             const protocol::Detections& detections, bool detections_fresh) {
+  const double scale = detections.width_px > 0 ? width_px / static_cast<double>(detections.width_px) : 1.0;
+  // A pixel centre p of the camera image is at (p + 0.5) * scale - 0.5 in the frame.
+  const auto to_frame = [scale](double p) { return (p + 0.5) * scale - 0.5; };
   ImageOverlay overlay;
   overlay.centre_line = true;
   overlay.target_centre_x_px = (width_px - 1) / 2.0;
   overlay.target_centre_y_px = (height_px - 1) / 2.0;
-  overlay.target_size_px = target_size_px;
+  overlay.target_size_px = target_size_px * scale;
   if (detections_fresh && detections.count > 0) {
     const auto& corners_px = detections.tags[0].corners_px;
     std::array<PointPx, 4> corners{};
-    for (std::size_t i = 0; i < corners.size(); ++i) corners[i] = {corners_px[2 * i], corners_px[2 * i + 1]};
+    for (std::size_t i = 0; i < corners.size(); ++i) {
+      corners[i] = {to_frame(corners_px[2 * i]), to_frame(corners_px[2 * i + 1])};
+    }
     overlay.tag_corners_px = corners;
+    overlay.tag_id = detections.tags[0].id;
   }
   return overlay;
 }
@@ -51,11 +57,15 @@ void CameraFeed::on_detections(const protocol::Detections& detections, std::int6
 void CameraFeed::render(int cols, int rows, double target_size_px, std::int64_t now_us,
                         ConsoleView& view) const {
   if (grey_.empty() || cols <= 0) return;
-  const ImageOverlay overlay = camera_overlay(grey_.cols, grey_.rows, target_size_px, detections_,
-                                              now_us - detections_time_us_ < kDetectionsFreshUs);
+  const ImageOverlay drawn = overlay(grey_.cols, grey_.rows, target_size_px, now_us);
   const GrayImageView image{grey_.cols, grey_.rows, std::span<const std::uint8_t>(grey_.data, grey_.total())};
-  view.camera = render_half_blocks(image, cols, rows, overlay);
+  view.camera = render_half_blocks(image, cols, rows, drawn);
   view.camera_age_s = static_cast<double>(now_us - frame_time_us_) * 1e-6;
+}
+
+ImageOverlay CameraFeed::overlay(int width_px, int height_px, double target_size_px, std::int64_t now_us) const {
+  return camera_overlay(width_px, height_px, target_size_px, detections_,
+                        now_us - detections_time_us_ < kDetectionsFreshUs);
 }
 
 }  // namespace fogbot::console

@@ -18,7 +18,10 @@ namespace fogbot::console {
 inline constexpr std::int64_t kDetectionsFreshUs = 500'000;
 
 /// The overlays on a width x height frame: the target box (target_size_px, 0 for none) centred,
-/// the centre line, and the first tag's outline when `detections` is fresh and holds a tag.
+/// the centre line, and the first tag's outline (and id) when `detections` is fresh and holds a
+/// tag. The detections and the target size are in the camera's pixels (detections.width_px wide),
+/// the frame is the server's smaller view of it: both are scaled to the frame (unscaled while no
+/// detection has said the camera's width).
 ImageOverlay camera_overlay(int width_px, int height_px, double target_size_px,
                             const protocol::Detections& detections, bool detections_fresh);
 
@@ -34,6 +37,9 @@ class CameraFeed {
   /// Draws the latest frame into a cols x rows cell grid in view.camera, with its age; leaves the
   /// view alone before the first frame or when there is no room.
   void render(int cols, int rows, double target_size_px, std::int64_t now_us, ConsoleView& view) const;
+  /// The overlays on a width x height frame at now_us, from the latest detections (camera_overlay):
+  /// what render() draws, for the recording and the live view.
+  [[nodiscard]] ImageOverlay overlay(int width_px, int height_px, double target_size_px, std::int64_t now_us) const;
 
   [[nodiscard]] std::uint64_t completed() const { return frames_.stats().completed; }
   [[nodiscard]] std::uint64_t decoded() const { return decoded_; }

@@ -19,6 +19,8 @@ InputArbiterConfig arbiter_config(const ConsoleConfig& config) {
   arbiter.keyboard = config.keyboard;
   if (!config.joystick_path.empty()) arbiter.joystick = config.joystick;
   arbiter.script = config.script.has_value();
+  arbiter.observe = config.observe;
+  if (config.foxglove && config.foxglove->teleop) arbiter.remote = config.foxglove->remote;
   return arbiter;
 }
 
@@ -54,6 +56,8 @@ ConsoleApp::ConsoleApp(transport::asio::io_context& io, ConsoleConfig config)
   if (config_.script) script_.emplace(std::move(*config_.script), config_.script_run, start_us_);
   view_.link.server = config_.server_text;
   view_.robot.input = to_string(arbiter_.main_input());
+  publisher_.add_sink(&recording_);
+  if (config_.foxglove) start_foxglove(io);
   if (!config_.headless) screen_ = std::make_unique<Screen>(config_.colour);
   next_draw_us_ = start_us_;
   std::cerr << "fogbot-console: operator " << config_.key.id << " for robot " << config_.robot_id
@@ -68,7 +72,7 @@ void ConsoleApp::event(const std::string& text) {
   view_.add_event(text);
   // With the screen up, stderr would scribble over it; the event list shows the line instead.
   if (!screen_) std::cerr << "fogbot-console: " << text << "\n";
-  recording_.console_event(text);
+  publisher_.console_event(text);
 }
 
 void ConsoleApp::shutdown() { begin_shutdown(now()); }
@@ -86,6 +90,7 @@ void ConsoleApp::begin_shutdown(std::int64_t now_us) {
 
 void ConsoleApp::close() {
   screen_.reset();  // give the terminal back before anything else prints
+  if (foxglove_) foxglove_->close();
   recording_.close();
   if (!config_.command_log_path.empty()) {
     std::ofstream log(config_.command_log_path, std::ios::trunc);
@@ -96,6 +101,28 @@ void ConsoleApp::close() {
 
 void ConsoleApp::send(const protocol::Message& message) {
   if (!endpoint_->send(config_.server, config_.key.key, message)) ++send_failures_;
+}
+
+void ConsoleApp::start_foxglove(transport::asio::io_context& io) {
+  FoxgloveHubConfig hub;
+  hub.metadata = {{"robot", std::to_string(config_.robot_id)},
+                  {"operator", std::to_string(config_.key.id)},
+                  {"server", config_.server_text},
+                  {"mode", config_.observe ? "observe" : "operate"}};
+  hub.session_id = std::to_string(transport::wall_us());
+  // The Teleop panel publishes geometry_msgs/Twist (ROS 1 name) or geometry_msgs/msg/Twist (ROS 2).
+  if (config_.foxglove->teleop) hub.publish_schemas = {"geometry_msgs/Twist", "geometry_msgs/msg/Twist"};
+  foxglove_ = std::make_unique<FoxgloveServer>(io, config_.foxglove->listen, std::move(hub),
+                                               [this](const ClientPublish& message) {
+                                                 const std::string_view json(
+                                                     reinterpret_cast<const char*>(message.payload.data()),
+                                                     message.payload.size());
+                                                 arbiter_.on_remote_twist(json, now());
+                                               });
+  publisher_.add_sink(foxglove_.get());
+  const auto at = foxglove_->local_endpoint();
+  std::cerr << "fogbot-console: Foxglove live view on ws://" << at.address().to_string() << ":" << at.port()
+            << (config_.foxglove->teleop ? " (Teleop panel drives)" : "") << "\n";
 }
 
 void ConsoleApp::on_packet(const protocol::Packet& packet) {
@@ -112,17 +139,20 @@ void ConsoleApp::on_packet(const protocol::Packet& packet) {
         } else if constexpr (std::is_same_v<M, protocol::Telemetry>) {
           ++telemetry_received_;
           apply_telemetry(m, view_.robot.status, view_.link);
-          recording_.telemetry(m);
+          publisher_.telemetry(m);
         } else if constexpr (std::is_same_v<M, protocol::PickupStatus>) {
           apply_pickup_status(m, view_.robot.status, view_.pickup);
           if (view_.pickup.active) sender_.acknowledge(CommandKind::pickup_start);  // it runs
-          recording_.pickup(m);
+          publisher_.pickup(m);
         } else if constexpr (std::is_same_v<M, protocol::Detections>) {
           camera_.on_detections(m, t);
-          recording_.detections(m);
+          publisher_.detections(m);
         } else if constexpr (std::is_same_v<M, protocol::FrameFragment>) {
           const auto jpeg = camera_.on_fragment(m, t);
-          if (!jpeg.empty()) recording_.camera(jpeg);
+          if (!jpeg.empty()) {
+            publisher_.camera(jpeg, m.width_px, m.height_px,
+                              camera_.overlay(m.width_px, m.height_px, view_.pickup.target_size_px, t));
+          }
         } else if constexpr (std::is_same_v<M, protocol::Event>) {
           on_robot_event(m);
         } else if constexpr (std::is_same_v<M, protocol::Ping>) {
@@ -151,7 +181,7 @@ void ConsoleApp::on_hello_ack(const protocol::HelloAck& ack) {
 void ConsoleApp::on_robot_event(const protocol::Event& robot_event) {
   if (robot_event.code == protocol::EventCode::pickup_started) sender_.acknowledge(CommandKind::pickup_start);
   const std::string line = apply_event(robot_event, view_.robot.status);
-  recording_.robot_event(robot_event);
+  publisher_.robot_event(robot_event);
   view_.add_event(line);
   if (!screen_) std::cerr << "fogbot-console: robot: " << line << "\n";
 }
@@ -215,7 +245,7 @@ void ConsoleApp::send_commands(std::int64_t t) {
   for (const Command& command : sender_.tick()) {
     send(encoder_.encode(command, t));
     commands_sent_.add(command.kind);
-    recording_.command(command);
+    publisher_.command(command);
   }
   view_.robot.estop_latched = sender_.estop_latched();
 }
@@ -236,6 +266,7 @@ void ConsoleApp::update_link_view(std::int64_t t) {
   view_.link.stats = link_.snapshot(t);
   if (auto line = link_health_event(last_health_, view_.link.stats)) event(*line);
   last_health_ = view_.link.stats.health;
+  publisher_.link(view_.link, t);
   view_.robot.status.link_up = view_.link.stats.health == LinkHealth::good ||
                                view_.link.stats.health == LinkHealth::degraded;
   view_.robot.speed_scale = arbiter_.keyboard().speed_scale();
@@ -254,7 +285,7 @@ int ConsoleApp::exit_status() const { return script_ ? script_->exit_status() : 
 
 nlohmann::json ConsoleApp::report() const {
   const LinkSnapshot link = link_.snapshot(now());
-  return console_report(ReportInputs{
+  nlohmann::json report = console_report(ReportInputs{
       .script = script_ ? &*script_ : nullptr,
       .link = link,
       .link_view = view_.link,
@@ -272,6 +303,21 @@ nlohmann::json ConsoleApp::report() const {
       .recording_dropped = recording_.dropped(),
       .duration_s = static_cast<double>(now() - start_us_) * 1e-6,
   });
+  // The tick's timing: how late the 50 Hz sends ran (a stalled Foxglove client must not move it).
+  if (tick_) {
+    const TickSchedule& schedule = tick_->schedule();
+    report["tick"] = {{"ticks", schedule.ticks()},
+                      {"late", schedule.late_ticks()},
+                      {"max_late_us", schedule.max_late_us()},
+                      {"resyncs", schedule.resyncs()}};
+  }
+  if (foxglove_) {
+    report["foxglove"] = foxglove_->report();
+    if (const auto& remote = arbiter_.remote()) {
+      report["foxglove"]["twists"] = {{"received", remote->received()}, {"rejected", remote->rejected()}};
+    }
+  }
+  return report;
 }
 
 }  // namespace fogbot::console

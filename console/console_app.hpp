@@ -3,8 +3,10 @@
 // the joystick device, and dispatch. Each tick hands the inputs to the InputArbiter (who drives,
 // what to push), plays the script (ScriptRun), sends what the one CommandSender gives, asks the
 // SessionKeeper for hello and ping, and refreshes the view. Packets from the server update the
-// robot status and the view (protocol_mapping), the link statistics, the camera (CameraFeed) and the
-// recording (RecordingFile); console_report() writes the summary.
+// robot status and the view (protocol_mapping), the link statistics and the camera (CameraFeed);
+// what is received and sent goes to the SessionPublisher, which feeds the recording (RecordingFile)
+// and, with --foxglove, the live Foxglove view (FoxgloveServer), whose Teleop twists (with
+// --foxglove-teleop) go to the InputArbiter like keys; console_report() writes the summary.
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -21,10 +23,12 @@
 #include "console/core/link_stats.hpp"
 #include "console/core/script_run.hpp"
 #include "console/core/view.hpp"
+#include "console/foxglove/foxglove_server.hpp"
 #include "console/joystick_source.hpp"
 #include "console/protocol_mapping.hpp"
 #include "console/recording_file.hpp"
 #include "console/screen.hpp"
+#include "console/session_publisher.hpp"
 #include "protocol/keys.hpp"
 #include "protocol/session_keeper.hpp"
 #include "protocol/transport/endpoint.hpp"
@@ -65,6 +69,7 @@ class ConsoleApp {
   void push_action(const PlayerAction& action, std::int64_t now_us);
   void event(const std::string& text);
   void send(const protocol::Message& message);
+  void start_foxglove(transport::asio::io_context& io);
   static std::int64_t now() { return transport::now_us(); }
 
   ConsoleConfig config_;
@@ -81,6 +86,8 @@ class ConsoleApp {
   CameraFeed camera_;
   CommandLogWriter command_log_;
   RecordingFile recording_;
+  std::unique_ptr<FoxgloveServer> foxglove_;
+  SessionPublisher publisher_;
   ConsoleView view_;
 
   std::int64_t start_us_;

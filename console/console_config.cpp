@@ -16,8 +16,14 @@ void ConsoleConfig::validate() const {
   if (!(record_max_mb > 0) || !std::isfinite(record_max_mb)) {
     throw std::invalid_argument("--record-max-mb must be positive");
   }
-  if (headless && !script && duration_s == 0) {
-    throw std::invalid_argument("--headless needs --script or --duration-s");
+  if (headless && !script && duration_s == 0 && !observe) {
+    throw std::invalid_argument("--headless needs --script or --duration-s (or --observe)");
+  }
+  if (observe && script) throw std::invalid_argument("--observe drives nothing: it takes no --script");
+  if (observe && !joystick_path.empty()) throw std::invalid_argument("--observe drives nothing: it takes no --joystick");
+  if (foxglove && foxglove->teleop) {
+    if (observe) throw std::invalid_argument("--observe drives nothing: it takes no --foxglove-teleop");
+    foxglove->remote.validate();
   }
   script_run.validate();
   keyboard.validate();

@@ -8,6 +8,7 @@
 #include "console/core/joystick.hpp"
 #include "console/core/keyboard.hpp"
 #include "console/core/link_stats.hpp"
+#include "console/core/remote_teleop.hpp"
 #include "console/core/script.hpp"
 #include "console/core/script_run.hpp"
 #include "protocol/keys.hpp"
@@ -33,6 +34,13 @@ inline protocol::SessionKeeperConfig default_session_config() {
   return config;
 }
 
+/// The live Foxglove view (--foxglove and its companions).
+struct FoxgloveOptions {
+  boost::asio::ip::tcp::endpoint listen;  // 127.0.0.1 unless asked otherwise: it has no authentication
+  bool teleop = false;                    // --foxglove-teleop: the Teleop panel may drive
+  RemoteTeleopConfig remote;              // the twist's hold time and limits
+};
+
 struct ConsoleConfig {
   transport::udp::endpoint server;
   transport::udp::endpoint bind;
@@ -56,6 +64,8 @@ struct ConsoleConfig {
   std::uint16_t ttl_ms = 500;
   double duration_s = 0;        // 0: until the script ends, q, or a signal
   double record_max_mb = 1024;  // the recording stops taking messages at this size
+  bool observe = false;         // --observe: watch only; no command of any kind is sent
+  std::optional<FoxgloveOptions> foxglove;  // --foxglove HOST:PORT
   /// Throws std::invalid_argument naming the bad field or flag.
   void validate() const;
 };

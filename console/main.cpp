@@ -22,6 +22,9 @@ struct Flags {
   bool headless = false, latched = false, mono = false;
   double rate = 1.0, ttl_ms = 500, duration_s = 0, start_timeout_s = 10, record_max_mb = 1024;
   double hold_first_ms = 600, hold_repeat_ms = 120, deadzone = 0.06, expo = 0.3, max_speed_mps = 0.45;
+  bool observe = false, foxglove_teleop = false;
+  std::string foxglove;
+  double foxglove_teleop_hold_ms = 300;
 };
 
 // CLI11 reads "nan" and "inf" as numbers; no flag of the console means either.
@@ -65,6 +68,37 @@ void add_flags(CLI::App& app, Flags& f) {
   app.add_option("--expo", f.expo, "joystick expo: y = (1 - e) x + e x^3")->check(kFinite);
   app.add_option("--max-speed", f.max_speed_mps, "full-stick / full-key forward speed, m/s")->check(kFinite);
   app.add_flag("--mono", f.mono, "no colours");
+}
+
+void add_foxglove_flags(CLI::App& app, Flags& f) {
+  app.add_flag("--observe", f.observe,
+               "watch only: register as an operator of the robot and send no command at all (no drive, no stop)");
+  app.add_option("--foxglove", f.foxglove,
+                 "serve the live view to Foxglove (WebSocket) on HOST:PORT, e.g. 127.0.0.1:8765; it has no\n"
+                 "authentication: bind 0.0.0.0 only on a trusted network (docs/foxglove.md)");
+  app.add_flag("--foxglove-teleop", f.foxglove_teleop,
+               "let Foxglove's Teleop panel drive (geometry_msgs/Twist), held like a key (needs --foxglove)");
+  app.add_option("--foxglove-teleop-hold-ms", f.foxglove_teleop_hold_ms,
+                 "a Teleop twist drives this long after it arrived, 50..1000")
+      ->check(kFinite);
+}
+
+void apply_foxglove_flags(const Flags& f, console::ConsoleConfig& config) {
+  config.observe = f.observe;
+  if (f.foxglove.empty()) {
+    if (f.foxglove_teleop) throw std::invalid_argument("--foxglove-teleop needs --foxglove HOST:PORT");
+    return;
+  }
+  const auto at = transport::parse_endpoint(f.foxglove);
+  console::FoxgloveOptions options;
+  options.listen = boost::asio::ip::tcp::endpoint(at.address(), at.port());
+  options.teleop = f.foxglove_teleop;
+  if (!(f.foxglove_teleop_hold_ms >= 50 && f.foxglove_teleop_hold_ms <= 1000)) {
+    throw std::invalid_argument("--foxglove-teleop-hold-ms must be 50..1000");
+  }
+  options.remote.hold_us = static_cast<std::int64_t>(f.foxglove_teleop_hold_ms * 1000);
+  options.remote.max_linear_mps = f.max_speed_mps;
+  config.foxglove = options;
 }
 
 /// Reads and parses a script. A bad one is reported on `err` as FILE:LINE:COLUMN: reason, every
@@ -125,11 +159,13 @@ int run(int argc, char** argv) {
       "current command at 50 Hz; exit status 0 iff the script's expectations held (2: bad flag or\n"
       "bad script).");
   add_flags(program.app, flags);
+  add_foxglove_flags(program.app, flags);
   if (const auto status = program.parse(argc, argv)) return *status;
 
   console::ConsoleConfig config;
   try {
     config = build_config(flags);
+    apply_foxglove_flags(flags, config);
     if (!flags.script_path.empty()) {
       config.script = read_script(flags.script_path, std::cerr);
       if (!config.script) return cli::kBadUsage;  // rejected before anything is sent

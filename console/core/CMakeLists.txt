@@ -10,9 +10,12 @@ add_library(fogbot_console_core
   link_stats.cpp
   mcap_writer.cpp
   recording.cpp
+  remote_teleop.cpp
   script_parser.cpp
   script_player.cpp
   script_run.cpp
+  session_channels.cpp
+  session_records.cpp
   view.cpp)
 add_library(fogbot::console_core ALIAS fogbot_console_core)
 target_link_libraries(fogbot_console_core

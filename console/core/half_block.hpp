@@ -38,6 +38,7 @@ struct PointPx {
 
 struct ImageOverlay {
   std::optional<std::array<PointPx, 4>> tag_corners_px;  // image pixels
+  std::int32_t tag_id = -1;       // the outlined tag's id (-1: none), for overlays that label it
   double target_centre_x_px = 0;  // the target box, image pixels
   double target_centre_y_px = 0;
   double target_size_px = 0;      // 0: no target box

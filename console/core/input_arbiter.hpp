@@ -7,7 +7,13 @@
 //      only on the ticks the player ran (nothing before the script starts or after it ends).
 //      Keys and joystick never drive during a script.
 //   3. Without a script, a joystick whose deadman is held drives with its stick.
-//   4. Otherwise the keyboard drives: the held keys, or the latched velocity.
+//   4. Otherwise the keyboard drives when it holds a drive: the held keys, or the latched velocity.
+//   5. Otherwise a twist from Foxglove's Teleop panel (only with --foxglove-teleop) drives while it
+//      is held (RemoteTeleop: a hold time after each message, like a key). The keys at the console
+//      win over it, and it never drives during a script.
+// An observer (--observe) drives nothing and pushes nothing, not even the shutdown's stop: its keys
+// only quit and toggle the help, so that a second console can watch a robot without ever moving or
+// stopping it.
 // An input in charge that holds nothing (no key held, deadman just released) means no drive; the
 // sender then sends the stop of the drive that ended, and nothing more. The discrete actions (stop,
 // e-stop, release, arm, pickup) of every input are pushed whoever is in charge, in the order they
@@ -21,18 +27,21 @@
 #include "console/core/commands.hpp"
 #include "console/core/joystick.hpp"
 #include "console/core/keyboard.hpp"
+#include "console/core/remote_teleop.hpp"
 #include "console/core/script.hpp"
 
 namespace fogbot::console {
 
 /// The console's inputs.
-enum class InputSource : std::uint8_t { script, joystick, keyboard };
+enum class InputSource : std::uint8_t { script, joystick, keyboard, foxglove, none };
 const char* to_string(InputSource source);
 
 struct InputArbiterConfig {
   KeyboardConfig keyboard;
   std::optional<JoystickConfig> joystick;  // set when a joystick is attached
   bool script = false;                     // a script plays
+  std::optional<RemoteTeleopConfig> remote;  // set when Foxglove's Teleop panel may drive
+  bool observe = false;                    // an observer: nothing drives, nothing is pushed
   /// Throws std::invalid_argument naming the bad field (the keyboard's and joystick's own checks).
   void validate() const;
 };
@@ -63,23 +72,29 @@ class InputArbiter {
   /// The script player's output of this tick: its drive is held for this tick's decide(), its
   /// actions are returned to push. Without a script (config.script false) the drive is ignored.
   std::vector<PlayerAction> on_script(const PlayerTick& tick);
+  /// A twist's JSON from Foxglove at now_us (rule 5). Ignored without config.remote, during a
+  /// script, for an observer and once shutdown has begun.
+  TwistResult on_remote_twist(std::string_view json, std::int64_t now_us);
   /// Begins shutdown: from now on nothing drives. Returns the actions to push: one stop, unless
-  /// the e-stop is latched; nothing on a second call.
+  /// the e-stop is latched or this is an observer; nothing on a second call.
   std::vector<PlayerAction> begin_shutdown(bool estop_latched);
   /// The drive for the tick at now_us, by the rule above. Ends the tick: the script's drive is
   /// used once.
   InputDecision decide(std::int64_t now_us);
 
-  /// The input the operator chose: the script if there is one, else the joystick if attached,
-  /// else the keyboard. The screen's title names it.
+  /// The input the operator chose: none for an observer, the script if there is one, else the
+  /// joystick if attached, else the keyboard. The screen's title names it.
   [[nodiscard]] InputSource main_input() const;
   [[nodiscard]] bool stopping() const { return stopping_; }
   [[nodiscard]] const KeyboardDriver& keyboard() const { return keyboard_; }
+  /// Foxglove's teleop input, when configured.
+  [[nodiscard]] const std::optional<RemoteTeleop>& remote() const { return remote_; }
 
  private:
   InputArbiterConfig config_;
   KeyboardDriver keyboard_;
   std::optional<JoystickMapper> joystick_;
+  std::optional<RemoteTeleop> remote_;
   std::optional<DriveSetpoint> script_drive_;  // this tick's, until decide()
   bool stopping_ = false;
 };

@@ -9,9 +9,12 @@ fogbot_add_test(fogbot_console_core_tests
     keyboard_test.cpp
     link_stats_test.cpp
     mcap_writer_test.cpp
+    remote_teleop_test.cpp
     script_parser_test.cpp
     script_player_test.cpp
     script_run_test.cpp
+    session_channels_test.cpp
+    session_records_test.cpp
     view_test.cpp
   LIBS fogbot::console_core)
 

@@ -195,6 +195,7 @@ TEST(InputArbiter, MainInputIsTheScriptThenTheJoystickThenTheKeyboard) {
   EXPECT_STREQ(to_string(InputSource::script), "script");
   EXPECT_STREQ(to_string(InputSource::joystick), "joystick");
   EXPECT_STREQ(to_string(InputSource::keyboard), "keyboard");
+  EXPECT_STREQ(to_string(InputSource::foxglove), "foxglove");
 }
 
 TEST(InputArbiter, RejectsABadKeyboardOrJoystickConfiguration) {
@@ -205,6 +206,110 @@ TEST(InputArbiter, RejectsABadKeyboardOrJoystickConfiguration) {
   config.joystick = JoystickConfig{};
   config.joystick->deadzone = 1.0;
   EXPECT_THROW(InputArbiter{config}, std::invalid_argument);
+}
+
+// Foxglove's Teleop panel: a twist of 0.3 m/s forward, held 300 ms (RemoteTeleopConfig's default).
+constexpr const char* kTwistForward = R"({"linear": {"x": 0.3}, "angular": {"z": 0}})";
+
+InputArbiterConfig remote_config() {
+  InputArbiterConfig config;
+  config.remote = RemoteTeleopConfig{};
+  return config;
+}
+
+TEST(InputArbiter, AFoxgloveTwistDrivesForItsHoldThenTheSenderStops) {
+  InputArbiter arbiter(remote_config());
+  CommandSender sender;
+  EXPECT_EQ(arbiter.on_remote_twist(kTwistForward, 0), TwistResult::held);
+  // 50 Hz ticks: t = 0, 20, ..., 280 ms drive (15 ticks); at 300 ms the hold is over and the
+  // sender queues its 3-copy stop, one copy on each of the ticks at 300, 320 and 340 ms.
+  int drives = 0, stops = 0;
+  for (std::int64_t t = 0; t <= 400'000; t += 20'000) {
+    const InputDecision decision = arbiter.decide(t);
+    if (t < 300'000) {
+      EXPECT_EQ(decision.in_charge, InputSource::foxglove) << t;
+      ASSERT_TRUE(decision.drive) << t;
+      EXPECT_DOUBLE_EQ(decision.drive->linear_mps, 0.3);
+    } else {
+      EXPECT_FALSE(decision.drive) << t;
+    }
+    sender.set_drive(decision.drive);
+    for (const Command& c : sender.tick()) {
+      drives += c.kind == CommandKind::drive;
+      stops += c.kind == CommandKind::stop;
+    }
+  }
+  EXPECT_EQ(drives, 15);
+  EXPECT_EQ(stops, 3);
+}
+
+TEST(InputArbiter, TheKeysAtTheConsoleWinOverAFoxgloveTwist) {
+  InputArbiter arbiter(remote_config());
+  const std::vector<int> w = {'w'};
+  arbiter.on_live_input(w, {}, 0);
+  arbiter.on_remote_twist(kTwistForward, 0);
+  auto decision = arbiter.decide(0);
+  EXPECT_EQ(decision.in_charge, InputSource::keyboard);
+  ASSERT_TRUE(decision.drive);
+  EXPECT_DOUBLE_EQ(decision.drive->linear_mps, kKeyForwardMps);
+  // The key's first press holds 600 ms, the twist 300 ms: a twist renewed at 500 ms takes over at
+  // 600 ms, when the key is no longer held.
+  arbiter.on_remote_twist(kTwistForward, 500'000);
+  decision = arbiter.decide(600'000);
+  EXPECT_EQ(decision.in_charge, InputSource::foxglove);
+  ASSERT_TRUE(decision.drive);
+  EXPECT_DOUBLE_EQ(decision.drive->linear_mps, 0.3);
+}
+
+TEST(InputArbiter, AFoxgloveTwistNeverDrivesWithoutTeleopOrDuringAScriptOrShutdown) {
+  InputArbiter plain(config_with(false, false));
+  EXPECT_EQ(plain.on_remote_twist(kTwistForward, 0), TwistResult::rejected);
+  EXPECT_FALSE(plain.decide(0).drive);
+
+  InputArbiterConfig scripted = remote_config();
+  scripted.script = true;
+  InputArbiter script(scripted);
+  EXPECT_EQ(script.on_remote_twist(kTwistForward, 0), TwistResult::rejected);
+  EXPECT_FALSE(script.decide(0).drive);  // the script played nothing this tick
+
+  InputArbiter stopping(remote_config());
+  stopping.on_remote_twist(kTwistForward, 0);
+  EXPECT_EQ(stopping.begin_shutdown(false).size(), 1U);  // the shutdown's stop
+  EXPECT_FALSE(stopping.decide(0).drive);
+  EXPECT_EQ(stopping.on_remote_twist(kTwistForward, 10'000), TwistResult::rejected);
+  EXPECT_FALSE(stopping.decide(20'000).drive);
+}
+
+TEST(InputArbiter, AnObserverDrivesNothingAndPushesNothingNotEvenAtShutdown) {
+  InputArbiterConfig config;
+  config.observe = true;
+  InputArbiter arbiter(config);
+  EXPECT_EQ(arbiter.main_input(), InputSource::none);
+  // w, space (stop), e (e-stop), p (pickup), 1 (arm): no motion and no action; h and q still work.
+  const std::vector<int> keys = {'w', ' ', 'e', 'p', '1', 'h', 'q'};
+  const LiveRequests live = arbiter.on_live_input(keys, {}, 0);
+  EXPECT_TRUE(live.actions.empty());
+  EXPECT_TRUE(live.toggle_help);
+  EXPECT_TRUE(live.quit);
+  const InputDecision decision = arbiter.decide(20'000);
+  EXPECT_FALSE(decision.drive);
+  EXPECT_FALSE(decision.in_charge);
+  EXPECT_TRUE(arbiter.begin_shutdown(false).empty());
+  // With nothing held and nothing pushed, the sender sends nothing at all.
+  CommandSender sender;
+  sender.set_drive(arbiter.decide(40'000).drive);
+  EXPECT_TRUE(sender.tick().empty());
+}
+
+TEST(InputArbiter, AnObserverTakesNoScriptJoystickOrRemoteTeleop) {
+  for (int which = 0; which < 3; ++which) {
+    InputArbiterConfig config;
+    config.observe = true;
+    if (which == 0) config.script = true;
+    if (which == 1) config.joystick = pad_config();
+    if (which == 2) config.remote = RemoteTeleopConfig{};
+    EXPECT_THROW(InputArbiter{config}, std::invalid_argument) << which;
+  }
 }
 
 }  // namespace

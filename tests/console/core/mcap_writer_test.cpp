@@ -7,6 +7,7 @@
 
 #include "console/core/mcap_writer.hpp"
 #include "console/core/recording.hpp"
+#include "console/core/session_records.hpp"
 
 namespace fogbot::console {
 namespace {
@@ -104,30 +105,37 @@ TEST(McapWriter, ChannelNeedsAKnownSchema) {
   EXPECT_EQ(writer.add_channel(3, "/x", "json"), 0);
 }
 
-TEST(SessionRecorder, WritesSixJsonChannelsAndCameraAsCompressedImage) {
+TEST(SessionRecorder, WritesEverySessionChannelWithItsSchema) {
   std::ostringstream out;
   SessionRecorder recorder(out);
   Command drive;
   drive.kind = CommandKind::drive;
   drive.drive.linear_mps = 0.25;
-  EXPECT_EQ(recorder.record_command(1'000, drive), McapResult::ok);
+  EXPECT_EQ(recorder.record(SessionChannel::command, 1'000, command_record(drive).dump()), McapResult::ok);
   const std::uint8_t jpeg[4] = {0xFF, 0xD8, 0xFF, 0xD9};
-  EXPECT_EQ(recorder.record_jpeg(1'500'000'002ULL, jpeg), McapResult::ok);
+  EXPECT_EQ(recorder.record(SessionChannel::camera, 1'500'000'002ULL,
+                            compressed_image_record(1'500'000'002ULL, "camera", jpeg).dump()),
+            McapResult::ok);
   EXPECT_EQ(recorder.finish(), McapResult::ok);
   const auto records = records_of(out.str());
   int schemas = 0, channels = 0, messages = 0;
-  std::string camera_json;
+  std::string camera_json, first_schema;
   for (const auto& r : records) {
     schemas += r.opcode == 0x03;
+    if (r.opcode == 0x03 && first_schema.empty()) first_schema = r.body;
     channels += r.opcode == 0x04;
     if (r.opcode == 0x05) {
       ++messages;
+      // Message body: channel id u16, sequence u32, log time u64, publish time u64 = 22 bytes.
       if (messages == 2) camera_json = r.body.substr(22);
     }
   }
-  EXPECT_EQ(schemas, 6);
-  EXPECT_EQ(channels, 6);
+  EXPECT_EQ(schemas, static_cast<int>(kSessionChannelCount));
+  EXPECT_EQ(channels, static_cast<int>(kSessionChannelCount));
   EXPECT_EQ(messages, 2);
+  // The first Schema record is the command channel's: id 1, then its name and encoding.
+  EXPECT_NE(first_schema.find("fogbot.console.Command"), std::string::npos);
+  EXPECT_NE(first_schema.find("jsonschema"), std::string::npos);
   const auto image = nlohmann::json::parse(camera_json);
   EXPECT_EQ(image["format"], "jpeg");
   EXPECT_EQ(image["data"], "/9j/2Q==");  // base64 of FF D8 FF D9
@@ -142,8 +150,8 @@ TEST(SessionRecorder, StopsAtItsSizeBoundAndStaysValid) {
   SessionRecorder recorder(out, "bounded", 1);
   Command stop;
   stop.kind = CommandKind::stop;
-  EXPECT_EQ(recorder.record_command(1, stop), McapResult::too_many);
-  EXPECT_EQ(recorder.record(RecordChannel::event, 2, {{"code", "x"}}), McapResult::too_many);
+  EXPECT_EQ(recorder.record(SessionChannel::command, 1, command_record(stop).dump()), McapResult::too_many);
+  EXPECT_EQ(recorder.record(SessionChannel::log, 2, "{}"), McapResult::too_many);
   EXPECT_EQ(recorder.dropped(), 2U);
   EXPECT_EQ(recorder.messages(), 0U);
   EXPECT_EQ(recorder.finish(), McapResult::ok);
@@ -151,18 +159,6 @@ TEST(SessionRecorder, StopsAtItsSizeBoundAndStaysValid) {
   ASSERT_GE(records.size(), 2U);
   EXPECT_EQ(records[records.size() - 2].opcode, 0x0F);
   EXPECT_EQ(records.back().opcode, 0x02);
-}
-
-TEST(CommandJson, CarriesTheFieldsOfItsKind) {
-  Command arm;
-  arm.kind = CommandKind::arm;
-  arm.arm = ArmAction::clap;
-  arm.copy = 2;
-  const auto j = to_json(arm);
-  EXPECT_EQ(j["kind"], "arm");
-  EXPECT_EQ(j["arm"], "clap");
-  EXPECT_EQ(j["copy"], 2);
-  EXPECT_FALSE(j.contains("linear_mps"));
 }
 
 }  // namespace
