@@ -57,11 +57,11 @@ bool ClientQueue::push(OutgoingFrame frame) {
   return true;
 }
 
-const OutgoingFrame* ClientQueue::begin_write(std::int64_t now_us) {
-  if (writing_ || frames_.empty()) return nullptr;
+std::optional<OutgoingFrame> ClientQueue::begin_write(std::int64_t now_us) {
+  if (writing_ || frames_.empty()) return std::nullopt;
   writing_ = true;
   write_started_us_ = now_us;
-  return &frames_.front();
+  return frames_.front();
 }
 
 void ClientQueue::end_write() {

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <deque>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "console/foxglove/ws_protocol.hpp"
@@ -43,9 +44,9 @@ class ClientQueue {
 
   /// Queues a frame, dropping by the policy above; false when the frame itself was dropped.
   bool push(OutgoingFrame frame);
-  /// The next frame to write, marked as being written; nullptr when a write is under way or
-  /// nothing waits.
-  const OutgoingFrame* begin_write(std::int64_t now_us);
+  /// The next frame to write (a copy: it shares the payload), marked as being written; nullopt
+  /// when a write is under way or nothing waits.
+  std::optional<OutgoingFrame> begin_write(std::int64_t now_us);
   /// The write begun last has ended (sent or failed): its frame leaves the queue.
   void end_write();
 

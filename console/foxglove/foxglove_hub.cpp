@@ -191,9 +191,10 @@ void FoxgloveHub::publish(SessionChannel channel, std::uint64_t time_ns,
   }
 }
 
-const OutgoingFrame* FoxgloveHub::begin_write(FoxgloveClientId id, std::int64_t now_us) {
+std::optional<OutgoingFrame> FoxgloveHub::begin_write(FoxgloveClientId id, std::int64_t now_us) {
   const auto it = clients_.find(id);
-  return it == clients_.end() ? nullptr : it->second.queue.begin_write(now_us);
+  if (it == clients_.end()) return std::nullopt;
+  return it->second.queue.begin_write(now_us);
 }
 
 void FoxgloveHub::end_write(FoxgloveClientId id) {

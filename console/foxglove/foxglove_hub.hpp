@@ -83,8 +83,8 @@ class FoxgloveHub {
   /// Queues one message of the channel, stamped time_ns, for every client subscribed to it.
   void publish(SessionChannel channel, std::uint64_t time_ns, const std::shared_ptr<const std::string>& payload);
 
-  /// The next frame to write to the client (see ClientQueue::begin_write); nullptr for an unknown id.
-  const OutgoingFrame* begin_write(FoxgloveClientId id, std::int64_t now_us);
+  /// The next frame to write to the client (see ClientQueue::begin_write); nullopt for an unknown id.
+  std::optional<OutgoingFrame> begin_write(FoxgloveClientId id, std::int64_t now_us);
   void end_write(FoxgloveClientId id);
   /// The clients whose write has been under way for longer than stall_timeout_us at now_us; each is
   /// counted once as stalled, and the caller closes them.

@@ -47,16 +47,16 @@ class FoxgloveServer::Connection : public std::enable_shared_from_this<Connectio
   /// Writes the next queued frame unless a write is under way.
   void pump() {
     if (!open_ || writing_ || !server_) return;
-    const OutgoingFrame* frame = server_->hub_.begin_write(*id_, now_us());
+    auto frame = server_->hub_.begin_write(*id_, now_us());
     if (!frame) return;
     writing_ = true;
-    // The queue may drop this client (stall) while the write is under way: the write keeps its own
-    // references to what it sends.
-    header_ = frame->header;
-    payload_ = frame->payload;
-    ws_.text(frame->text);
+    // The hub may forget this client (stall) while the write is under way: the write keeps its own
+    // copy of what it sends.
+    writing_frame_ = std::move(*frame);
+    ws_.text(writing_frame_.text);
     const std::array<asio::const_buffer, 2> buffers{
-        asio::buffer(header_.data(), frame->text ? 0 : header_.size()), asio::buffer(*payload_)};
+        asio::buffer(writing_frame_.header.data(), writing_frame_.text ? 0 : writing_frame_.header.size()),
+        asio::buffer(*writing_frame_.payload)};
     ws_.async_write(buffers, [self = shared_from_this()](error_code ec, std::size_t) { self->on_written(ec); });
   }
 
@@ -130,7 +130,7 @@ class FoxgloveServer::Connection : public std::enable_shared_from_this<Connectio
 
   void on_written(error_code ec) {
     writing_ = false;
-    payload_.reset();
+    writing_frame_.payload.reset();
     if (!server_) return;
     server_->hub_.end_write(*id_);
     if (ec) return finish();
@@ -164,8 +164,7 @@ class FoxgloveServer::Connection : public std::enable_shared_from_this<Connectio
   http::request<http::string_body> request_;
   std::optional<http::response<http::string_body>> refusal_;
   std::optional<FoxgloveClientId> id_;
-  MessageDataHeader header_{};
-  std::shared_ptr<const std::string> payload_;
+  OutgoingFrame writing_frame_;  // the frame of the write under way
   bool open_ = false;
   bool writing_ = false;
   bool finished_ = false;

@@ -1,3 +1,5 @@
+add_subdirectory(foxglove)
+
 # Program tests of fogbot-console against a fake server + robot (fake_server.cpp): headless script
 # runs, a bad script, the MCAP recording read by @mcap/core, and the ncurses interface through tmux.
 add_executable(fogbot_console_fake_server fake_server.cpp)
@@ -34,8 +36,10 @@ fogbot_add_test(fogbot_console_app_tests
     camera_feed_test.cpp
     console_config_test.cpp
     console_report_test.cpp
+    message_records_test.cpp
     protocol_mapping_test.cpp
     recording_file_test.cpp
+    session_publisher_test.cpp
   LIBS fogbot::console_app)
 
 # Against the real programs, when this build has them (they are built by their own areas' targets).

@@ -49,6 +49,24 @@ TEST(CameraOverlay, CentresTheTargetAndOutlinesOnlyAFreshTag) {
   EXPECT_FALSE(camera_overlay(160, 120, 80, protocol::Detections{}, true).tag_corners_px);
 }
 
+TEST(CameraOverlay, ScalesTheCamerasPixelsToTheSmallerView) {
+  // A 640 px camera seen in a 160 px view: scale 1/4. Corner (60, 40) of the camera image is at
+  // (60 + 0.5) / 4 - 0.5 = 14.625, (40 + 0.5) / 4 - 0.5 = 9.625; the 80 px target box is 20 px.
+  protocol::Detections d = one_tag();
+  d.width_px = 640;
+  d.height_px = 480;
+  d.tags[0].id = 5;
+  const ImageOverlay overlay = camera_overlay(160, 120, 80, d, true);
+  EXPECT_DOUBLE_EQ(overlay.target_size_px, 20);
+  ASSERT_TRUE(overlay.tag_corners_px);
+  EXPECT_DOUBLE_EQ((*overlay.tag_corners_px)[0].x, 14.625);
+  EXPECT_DOUBLE_EQ((*overlay.tag_corners_px)[0].y, 9.625);
+  EXPECT_EQ(overlay.tag_id, 5);
+  // Detections of the view's own size leave everything as it is.
+  d.width_px = 160;
+  EXPECT_DOUBLE_EQ(camera_overlay(160, 120, 80, d, true).target_size_px, 80);
+}
+
 TEST(CameraFeed, DecodesCompletedFramesAndRendersTheLatest) {
   CameraFeed feed(true);
   ConsoleView view;

@@ -57,5 +57,38 @@ TEST(ConsoleConfig, RejectsEachBadFieldNamingIt) {
   refused(c, "start_timeout_us");
 }
 
+TEST(ConsoleConfig, AnObserverDrivesNothingAndMayRunHeadlessUntilASignal) {
+  const auto refused = [](ConsoleConfig config, const std::string& named) {
+    try {
+      config.validate();
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(named), std::string::npos) << e.what();
+      return;
+    }
+    ADD_FAILURE() << "accepted " << named;
+  };
+  ConsoleConfig c = good();
+  c.observe = true;
+  c.headless = true;  // no script and no duration: an observer runs until a signal
+  EXPECT_NO_THROW(c.validate());
+  c.script = Script{};
+  refused(c, "--script");
+  c = good();
+  c.observe = true;
+  c.joystick_path = "/dev/input/js0";
+  refused(c, "--joystick");
+  c = good();
+  c.observe = true;
+  c.foxglove = FoxgloveOptions{};
+  EXPECT_NO_THROW(c.validate());  // an observer serves the live view
+  c.foxglove->teleop = true;
+  refused(c, "--foxglove-teleop");
+  c = good();
+  c.foxglove = FoxgloveOptions{};
+  c.foxglove->teleop = true;
+  c.foxglove->remote.hold_us = 0;
+  refused(c, "hold_us");
+}
+
 }  // namespace
 }  // namespace fogbot::console

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <stdexcept>
 
 #include "console/recording_file.hpp"
@@ -9,33 +10,12 @@
 namespace fogbot::console {
 namespace {
 
-TEST(RecordingRecords, CarryTheFieldsOfTheirMessages) {
-  protocol::Telemetry t;
-  t.liveness_state = protocol::LivenessState::active;
-  t.linear_mps = 0.25f;
-  const nlohmann::json telemetry = telemetry_record(t);
-  EXPECT_EQ(telemetry["liveness"], "active");
-  EXPECT_FLOAT_EQ(telemetry["linear_mps"].get<float>(), 0.25f);
-  for (const char* key : {"robot_time_us", "estopped", "fell", "height_m", "lean_rad", "window_ms", "rejected"}) {
-    EXPECT_TRUE(telemetry.contains(key)) << key;
-  }
-  protocol::PickupStatus p;
-  p.phase = protocol::PickupPhase::approach;
-  EXPECT_EQ(pickup_record(p)["phase"], "approach");
-  protocol::Detections d;
-  d.count = 2;
-  EXPECT_EQ(detections_record(d)["tags"].size(), 2U);
-  d.count = 200;  // more than the array holds: bounded by it
-  EXPECT_EQ(detections_record(d)["tags"].size(), d.tags.size());
-  const nlohmann::json event = event_record(protocol::Event{protocol::EventCode::robot_fell, "tipped"});
-  EXPECT_EQ(event["code"], "robot fell");
-  EXPECT_EQ(event["text"], "tipped");
-}
+std::shared_ptr<const std::string> json(const char* text) { return std::make_shared<const std::string>(text); }
 
-TEST(RecordingFile, WithoutAPathRecordsNothing) {
+TEST(RecordingFile, WithoutAPathTakesNothing) {
   RecordingFile recording("", 1024);
-  recording.console_event("hello");
-  recording.command(Command{});
+  for (const SessionChannel channel : kSessionChannels) EXPECT_FALSE(recording.takes(channel));
+  recording.take(SessionChannel::log, 1, json("{}"));
   EXPECT_EQ(recording.messages(), 0U);
   recording.close();
 }
@@ -44,13 +24,15 @@ TEST(RecordingFile, CountsWhatItWroteAndKeepsTheCountAfterClose) {
   const auto path = std::filesystem::temp_directory_path() / "fogbot_recording_file_test.mcap";
   {
     RecordingFile recording(path.string(), 1 << 20);
-    recording.console_event("started");
-    recording.command(Command{});
-    recording.telemetry(protocol::Telemetry{});
+    for (const SessionChannel channel : kSessionChannels) EXPECT_TRUE(recording.takes(channel));
+    recording.take(SessionChannel::log, 1, json("{}"));
+    recording.take(SessionChannel::command, 2, json("{}"));
+    recording.take(SessionChannel::telemetry, 3, json("{}"));
     EXPECT_EQ(recording.messages(), 3U);
     recording.close();
     EXPECT_EQ(recording.messages(), 3U);
-    recording.console_event("after close");  // ignored
+    EXPECT_FALSE(recording.takes(SessionChannel::log));
+    recording.take(SessionChannel::log, 4, json("{}"));  // ignored
     EXPECT_EQ(recording.messages(), 3U);
   }
   // MCAP ends with its 8-byte magic: \x89MCAP0\r\n.
