@@ -23,6 +23,11 @@ constexpr auto kHandshakeTimeout = std::chrono::seconds(10);
 constexpr auto kStallCheckPeriod = std::chrono::milliseconds(250);
 constexpr std::size_t kMaxClientMessageBytes = 64 * 1024;  // a subscribe of every channel is < 1 KiB
 constexpr std::size_t kMaxHandshaking = 4;                 // connections not yet upgraded
+// The kernel's send buffer of a client socket, fixed instead of auto-tuned (up to 4 MiB on Linux):
+// what a client has not read then waits in its ClientQueue, where the drop policy applies, rather
+// than in megabytes of kernel buffer. 64 KiB is over a second of the whole session at 200 ms of
+// round trip (the stream is about 50 KB/s).
+constexpr int kSendBufferBytes = 64 * 1024;
 
 std::int64_t now_us() {
   return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now().time_since_epoch())
@@ -202,6 +207,9 @@ void FoxgloveServer::accept() {
   acceptor_.async_accept([this](error_code ec, tcp::socket socket) {
     if (closed_ || ec == asio::error::operation_aborted) return;
     if (!ec) {
+      error_code ignored;
+      socket.set_option(asio::socket_base::send_buffer_size(kSendBufferBytes), ignored);
+      socket.set_option(tcp::no_delay(true), ignored);
       if (connections_.size() - clients_.size() >= kMaxHandshaking) {
         ++handshakes_refused_;  // closed unanswered: too many connections still in their handshake
       } else {

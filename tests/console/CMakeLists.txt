@@ -4,7 +4,7 @@ add_subdirectory(foxglove)
 # runs, a bad script, the MCAP recording read by @mcap/core, and the ncurses interface through tmux.
 add_executable(fogbot_console_fake_server fake_server.cpp)
 target_link_libraries(fogbot_console_fake_server PRIVATE fogbot::transport fogbot::cli fogbot::opencv
-                      fogbot::json fogbot::warnings fogbot::root_include)
+                      fogbot::json fogbot::stats_json fogbot::warnings fogbot::root_include)
 set_target_properties(fogbot_console_fake_server PROPERTIES RUNTIME_OUTPUT_DIRECTORY
                       ${PROJECT_BINARY_DIR}/tests)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)

@@ -2,7 +2,8 @@
 // robot that follows the console's commands (drive -> active and moving, stop -> stopped, e-stop ->
 // latched, pickup start -> a pickup that succeeds after --pickup-s), sends telemetry at 20 Hz and a
 // synthetic camera frame with a tag detection at 5 Hz. At exit (SIGINT/SIGTERM or --duration-s) it
-// writes the commands it received as JSON to --report.
+// writes the commands it received as JSON to --report, with the gaps between the drives it received
+// (the console's send timing as the link sees it).
 //   fake_server --listen 127.0.0.1:PORT --key OPERATOR.key [--report FILE] [--pickup-s 1] [--port-file F]
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -17,6 +18,8 @@
 #include <nlohmann/json.hpp>
 
 #include "common/cli.hpp"
+#include "common/percentiles.hpp"
+#include "common/percentiles_json.hpp"
 #include "protocol/frame_assembly.hpp"
 #include "protocol/transport/endpoint.hpp"
 
@@ -33,6 +36,7 @@ class FakeServer {
     endpoint_ = std::make_unique<transport::Endpoint>(
         io, listen, keys_, 1,
         [this](const protocol::Packet& p, const transport::udp::endpoint& from) { on_packet(p, from); });
+    endpoint_->use_kernel_receive_time();  // the drive gaps are the console's, not this process's waits
     start_us_ = transport::now_us();
     std::cerr << "fake_server: listening on " << transport::to_string(endpoint_->local_endpoint()) << "\n";
     schedule();
@@ -49,7 +53,9 @@ class FakeServer {
   nlohmann::json report() const {
     return {{"received", counts_}, {"stop_copies_max", stop_copies_max_},
             {"estop_latched", estopped_}, {"drive_max_linear_mps", drive_max_},
-            {"hello", hello_}, {"pongs", pongs_}};
+            {"hello", hello_}, {"pongs", pongs_},
+            {"drive_gap_ms", stats::to_json(stats::summarize(drive_gaps_ms_),
+                                            {stats::Stat::median, stats::Stat::p99, stats::Stat::max})}};
   }
 
  private:
@@ -73,6 +79,12 @@ class FakeServer {
           } else if constexpr (std::is_same_v<M, protocol::Pong>) {
             ++pongs_;
           } else if constexpr (std::is_same_v<M, protocol::Drive>) {
+            // The console's send timing as the link sees it: the gaps between drives (50 Hz: 20 ms).
+            const std::int64_t arrived_us = endpoint_->receive_time_us() != 0 ? endpoint_->receive_time_us() : t;
+            if (last_drive_us_ != 0 && drive_gaps_ms_.size() < kMaxDriveGaps) {
+              drive_gaps_ms_.push_back(static_cast<double>(arrived_us - last_drive_us_) * 1e-3);
+            }
+            last_drive_us_ = arrived_us;
             if (!estopped_) {
               linear_ = m.linear_mps;
               yaw_ = m.yaw_rate_radps;
@@ -189,6 +201,9 @@ class FakeServer {
   double drive_max_ = 0;
   int hello_ = 0;
   int pongs_ = 0;
+  static constexpr std::size_t kMaxDriveGaps = 1 << 20;
+  std::int64_t last_drive_us_ = 0;
+  std::vector<double> drive_gaps_ms_;
 };
 
 }  // namespace

@@ -131,7 +131,8 @@ fi
 if [ -n "${NODE_PATH:-}" ] && [ -d "$NODE_PATH/@mcap/core" ]; then
   if node "$SRC/core/mcap_check.cjs" pick.mcap --min-messages 50 --require-topic /console/command \
        --require-topic /robot/telemetry --require-topic /robot/camera --require-topic /server/detections \
-       --require-topic /server/pickup --require-topic /robot/event >mcap.txt 2>&1; then
+       --require-topic /server/pickup --require-topic /robot/log --require-topic /robot/camera/annotations \
+       --require-topic /robot/pose --require-topic /console/link >mcap.txt 2>&1; then
     pass "recording: $(cat mcap.txt)"
   else
     fail "recording"; cat mcap.txt

@@ -43,7 +43,9 @@ if(FOGBOT_NODE AND FOGBOT_NPM)
                    ${CMAKE_CURRENT_BINARY_DIR}/sample.mcap --min-messages 25
                    --require-topic /robot/camera --require-topic /console/command
                    --require-topic /robot/telemetry --require-topic /server/detections
-                   --require-topic /server/pickup --require-topic /robot/event)
+                   --require-topic /server/pickup --require-topic /robot/log
+                   --require-topic /robot/camera/annotations --require-topic /robot/pose
+                   --require-topic /console/link)
   set_tests_properties(console.mcap_reader_validates PROPERTIES
                        FIXTURES_REQUIRED "console_mcap_reader;console_mcap_sample"
                        ENVIRONMENT "NODE_PATH=${FOGBOT_MCAP_READER_DIR}/node_modules"

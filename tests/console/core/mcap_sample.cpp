@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
   overlay.target_size_px = 40;
   overlay.tag_corners_px = std::array<console::PointPx, 4>{{{60, 40}, {99, 40}, {99, 79}, {60, 79}}};
   overlay.tag_id = 0;
-  for (const std::uint64_t t : {t0, t0 + 100'000'000ULL}) {
+  for (const std::uint64_t t : {t0, t0 + std::uint64_t{100'000'000}}) {
     record(SessionChannel::camera, t, console::compressed_image_record(t, "camera", jpeg));
     record(SessionChannel::annotations, t, console::image_annotations_record(t, overlay, 160, 120));
   }
