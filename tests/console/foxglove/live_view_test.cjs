@@ -108,15 +108,17 @@ async function main() {
   h.check(c.serverInfo === null, "a client offering neither subprotocol is refused");
 
   // 3. A camera frame, its annotations at the same time, telemetry advancing, the other channels.
+  // A frame's detections come after it, so the first frame has no tag outline yet: the frame
+  // checked is the first one with a tag (text) in its annotations.
   let frame = null;
   await h.until(() => {
     const annotations = a.of("/robot/camera/annotations");
     for (const image of a.of("/robot/camera")) {
-      const pair = annotations.find((x) => x.timestamp === image.timestamp);
+      const pair = annotations.find((x) => x.timestamp === image.timestamp && x.json.texts.length > 0);
       if (pair) return (frame = { image, annotations: pair });
     }
     return null;
-  }, 10000, "a camera frame and its annotations");
+  }, 10000, "a camera frame and its annotations with a tag");
   const jpeg = Buffer.from(frame.image.json.data, "base64");
   h.check(frame.image.json.format === "jpeg" && jpeg[0] === 0xff && jpeg[1] === 0xd8,
           "the camera frame decodes to a JPEG", `${jpeg.length} bytes`);
@@ -124,8 +126,9 @@ async function main() {
   h.check(BigInt(stamp.sec) * 1000000000n + BigInt(stamp.nsec) === frame.image.timestamp,
           "the frame's timestamp is its message time");
   const types = (annotations) => JSON.stringify(annotations.json.points.map((p) => p.type).sort());
-  h.check(types(frame.annotations) === "[2,4]", "annotations: tag outline (LINE_LOOP) and centre line (LINE_LIST)",
-          types(frame.annotations));
+  const red = frame.annotations.json.points.filter((p) => p.type === 2 && p.outline_color.r === 1);
+  h.check(red.length === 1 && frame.annotations.json.points.some((p) => p.type === 4),
+          "annotations: tag outline (red LINE_LOOP) and centre line (LINE_LIST)", types(frame.annotations));
   h.check(frame.annotations.json.texts.length === 1 && frame.annotations.json.texts[0].text === "tag 0",
           "annotations: the tag's id as text", JSON.stringify(frame.annotations.json.texts));
   const times = await h.until(() => {
@@ -153,7 +156,30 @@ async function main() {
     h.check(difference === null, `${channel.schemaName} agrees with @foxglove/schemas`, difference);
   }
 
-  // 5. The script ends; the recording holds what the live view showed.
+  // 5. Every topic and field the checked-in layout shows is one the console serves.
+  const layout = JSON.parse(fs.readFileSync(path.join(__dirname, "..", "..", "..", "docs", "foxglove-layout.json"), "utf8"));
+  const shown = [];
+  for (const [id, config] of Object.entries(layout.configById)) {
+    if (id.startsWith("Image!")) shown.push(config.imageMode.imageTopic, ...Object.keys(config.imageMode.annotations));
+    if (id.startsWith("Plot!") || id.startsWith("StateTransitions!")) shown.push(...config.paths.map((p) => p.value));
+    if (id.startsWith("RosOut!")) shown.push(config.topicToRender);
+  }
+  const schemaOf = Object.fromEntries(a.channels.map((x) => [x.topic, JSON.parse(x.schema)]));
+  const missing = shown.filter((pathText) => {
+    const topic = Object.keys(schemaOf).filter((t) => pathText === t || pathText.startsWith(t + "."))
+                                       .sort((x, y) => y.length - x.length)[0];
+    if (!topic) return true;
+    let schema = schemaOf[topic];
+    for (const field of pathText.slice(topic.length + 1).split(".").filter(Boolean)) {
+      schema = schema.properties?.[field];
+      if (!schema) return true;
+    }
+    return false;
+  });
+  h.check(shown.length > 10 && missing.length === 0, "docs/foxglove-layout.json shows only served topics and fields",
+          missing.join(" "));
+
+  // 6. The script ends; the recording holds what the live view showed.
   const code = await Promise.race([console_.done, h.sleep(30000).then(() => "timeout")]);
   h.check(code === 0, "the script passed and the console exited 0", code);
   a.client.close();
