@@ -10,7 +10,7 @@ packages=(
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev
                          # only the OpenCV modules we use: not the whole libopencv-dev tree
   libncurses-dev         # operator console
-  libboost-dev           # Boost.Asio (header-only in Boost 1.74)
+  libboost-dev           # Boost.Asio and Boost.Beast (header-only in Boost 1.74)
   libode-dev             # rigid-body simulation
   libsodium-dev          # HMAC-SHA-512/256 datagram authentication
   nlohmann-json3-dev     # JSON reports and recordings: a well-kept header-only library
