@@ -15,6 +15,17 @@ ConsoleConfig good() {
   return config;
 }
 
+// validate() refuses the configuration with a message naming `named`.
+void refused(const ConsoleConfig& config, const std::string& named) {
+  try {
+    config.validate();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(named), std::string::npos) << e.what();
+    return;
+  }
+  ADD_FAILURE() << "accepted a configuration with a bad " << named;
+}
+
 TEST(ConsoleConfig, TheDefaultsWithAKeyAndARobotAreValid) {
   EXPECT_NO_THROW(good().validate());
   // The session's periods: hello 1 s, ping 200 ms, silence 1 s.
@@ -25,15 +36,6 @@ TEST(ConsoleConfig, TheDefaultsWithAKeyAndARobotAreValid) {
 }
 
 TEST(ConsoleConfig, RejectsEachBadFieldNamingIt) {
-  const auto refused = [](ConsoleConfig config, const std::string& named) {
-    try {
-      config.validate();
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find(named), std::string::npos) << e.what();
-      return;
-    }
-    ADD_FAILURE() << "accepted a configuration with a bad " << named;
-  };
   ConsoleConfig c = good();
   c.key.role = protocol::PeerRole::robot;
   refused(c, "operator key");
@@ -58,15 +60,6 @@ TEST(ConsoleConfig, RejectsEachBadFieldNamingIt) {
 }
 
 TEST(ConsoleConfig, AnObserverDrivesNothingAndMayRunHeadlessUntilASignal) {
-  const auto refused = [](ConsoleConfig config, const std::string& named) {
-    try {
-      config.validate();
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find(named), std::string::npos) << e.what();
-      return;
-    }
-    ADD_FAILURE() << "accepted " << named;
-  };
   ConsoleConfig c = good();
   c.observe = true;
   c.headless = true;  // no script and no duration: an observer runs until a signal
