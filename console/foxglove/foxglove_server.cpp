@@ -71,6 +71,9 @@ class FoxgloveServer::Connection : public std::enable_shared_from_this<Connectio
     shut();
   }
 
+  /// The hub's id of this client, once its upgrade was accepted.
+  [[nodiscard]] std::optional<FoxgloveClientId> id() const { return id_; }
+
  private:
   void on_request(error_code ec) {
     if (ec || !server_) return finish();
@@ -158,9 +161,6 @@ class FoxgloveServer::Connection : public std::enable_shared_from_this<Connectio
     beast::get_lowest_layer(ws_).socket().shutdown(tcp::socket::shutdown_both, ignored);
     beast::get_lowest_layer(ws_).socket().close(ignored);
   }
-
- public:
-  [[nodiscard]] std::optional<FoxgloveClientId> id() const { return id_; }
 
  private:
   websocket::stream<beast::tcp_stream> ws_;
