@@ -1,5 +1,5 @@
 # The serial link's C library, tested from C++: CRC, COBS, frames, the stream decoder, the payloads,
 # the controller side, and fault injection on the byte stream.
 fogbot_add_test(fogbot_link_tests
-  SOURCES crc32c_test.cpp cobs_test.cpp frame_test.cpp
+  SOURCES crc32c_test.cpp cobs_test.cpp frame_test.cpp messages_test.cpp controller_test.cpp
   LIBS fogbot::link)

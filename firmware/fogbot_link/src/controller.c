@@ -139,11 +139,10 @@ void fogbot_controller_receive(fogbot_controller *c, const uint8_t *bytes, size_
 fogbot_setpoint fogbot_controller_step(fogbot_controller *c, uint32_t now_us) {
   const fogbot_controller_config *k = &c->config;
   fogbot_setpoint out;
-  uint32_t dt_us = c->stepped ? elapsed_us(now_us, c->last_step_us) : 0u;
+  uint32_t dt_us = elapsed_us(now_us, c->last_step_us);
   float dt_s;
   if (dt_us > k->max_step_us) dt_us = k->max_step_us;
   dt_s = (float)dt_us * 1e-6f;
-  c->stepped = 1;
   c->last_step_us = now_us;
   /* Liveness first: a command older than its lifetime is no longer followed. */
   if (c->command_state == FOGBOT_LINK_COMMAND_FRESH && elapsed_us(now_us, c->command_at_us) > k->command_lifetime_us) {

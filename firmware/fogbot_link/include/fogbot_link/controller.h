@@ -86,8 +86,7 @@ typedef struct fogbot_controller {
   float linear_mps; /* the set-point handed out */
   float yaw_rate_radps;
   float height_m;
-  int stepped;
-  uint32_t last_step_us;
+  uint32_t last_step_us; /* the previous step, or init */
   uint16_t tx_seq;
   uint32_t last_stats_us;
   fogbot_controller_counters counters;
@@ -109,7 +108,8 @@ const char *fogbot_controller_init(fogbot_controller *c, const fogbot_controller
  * else is counted. */
 void fogbot_controller_receive(fogbot_controller *c, const uint8_t *bytes, size_t n, uint32_t now_us);
 
-/** Advances to now_us: applies the command lifetime, then the ramps. Call at the balance loop's rate. */
+/** Advances to now_us: applies the command lifetime, then the ramps over the time since the previous
+ * step (or init), at most max_step_us. Call at the balance loop's rate. */
 fogbot_setpoint fogbot_controller_step(fogbot_controller *c, uint32_t now_us);
 
 /** Builds the state frame to send after a step: `robot` is what the sensors and the balance loop
