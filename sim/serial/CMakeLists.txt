@@ -1,0 +1,6 @@
+# The serial link on a host: faults on its byte stream (pure), pseudo-terminal pairs, and
+# fogbot-serial-emulator, the firmware library and the simulated robot behind a pty
+# (docs/balancer_link.md, "The serial link").
+add_library(fogbot_serial_faults byte_stream_faults.cpp)
+add_library(fogbot::serial_faults ALIAS fogbot_serial_faults)
+target_link_libraries(fogbot_serial_faults PUBLIC fogbot::root_include PRIVATE fogbot::warnings)
