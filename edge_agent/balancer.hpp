@@ -1,7 +1,9 @@
 #pragma once
-// The interface between the edge agent and the robot's low-level controller (the balancer). Two
-// backends implement it: SimBalancer (the ODE simulation in-process) and UdpBalancer (a documented UDP
-// link to a separate low-level controller: real hardware's own computer, or `fogbot-sim --serve`).
+// The interface between the edge agent and the robot's low-level controller (the balancer). Three
+// backends implement it: SimBalancer (the ODE simulation in-process), UdpBalancer (a documented UDP
+// link to a separate low-level controller: real hardware's own computer, or `fogbot-sim --serve`) and
+// SerialBalancer (a UART or USB serial line to the robot's microcontroller, or
+// `fogbot-serial-emulator`; docs/balancer_link.md).
 // The edge decides what the robot may do; the balancer only balances and follows set-points.
 #include <cstdint>
 #include <optional>
@@ -47,8 +49,12 @@ class Balancer {
   /// --report and trace, where a scenario judges them; {} for hardware. Times in it are on the edge's
   /// run clock: seconds since the first command() (the edge's first tick).
   [[nodiscard]] virtual nlohmann::json truth() const { return nlohmann::json::object(); }
-  /// Whether the backend is connected (the UDP link hears its controller).
+  /// Whether the backend is connected (its link hears a controller that follows the commands). The
+  /// edge treats a backend that goes from connected to not as a lost link: the robot's set-point
+  /// ramps down, and only commands sent after it returns move it again.
   [[nodiscard]] virtual bool connected() const { return true; }
+  /// The link's state and counters for the edge's --report ({} for a backend without a link).
+  [[nodiscard]] virtual nlohmann::json link_report() const { return nlohmann::json::object(); }
 };
 
 }  // namespace fogbot::edge

@@ -141,6 +141,15 @@ void EdgeNode::tick(std::int64_t t) {
     unit_.on_link_state(false, t);
     log("link to the server lost");
   }
+  // The balancer's link is part of the command path: down, the set-point ramps to rest here too.
+  const bool balancer_up = balancer_.connected();
+  unit_.on_balancer_link_state(balancer_up, t);
+  if (balancer_up != balancer_up_) {
+    balancer_up_ = balancer_up;
+    const char* text = balancer_up ? "balancer link up" : "balancer link down";
+    log(text);
+    send(protocol::Event{protocol::EventCode::info, text});
+  }
   const TickOutput out = unit_.tick(t);
   stops_.on_tick(out, t);
   raise_events(out);

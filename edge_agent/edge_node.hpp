@@ -2,8 +2,8 @@
 // fogbot-edge's network side: one authenticated UDP endpoint to the server and the 200 Hz tick. It
 // decodes messages into calls on the pure parts and sends what they decide: the CommandUnit (whether
 // and how the robot moves, which arm and mode requests act), the SessionKeeper (hello, ping, clock
-// sync, link time-out), to_telemetry() (the telemetry message), and the Balancer it drives. It holds
-// no policy of its own.
+// sync, link time-out), to_telemetry() (the telemetry message), and the Balancer it drives, whose
+// connected() it hands to the CommandUnit as the balancer link's state. It holds no policy of its own.
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -68,6 +68,7 @@ class EdgeNode {
   bool ticked_ = false;
   std::int64_t next_telemetry_us_ = 0, next_trace_us_ = 0;
   std::uint32_t frame_id_ = 0;
+  bool balancer_up_ = false;  // the balancer's connected() at the last tick
   bool stopping_ = false;
 
   struct Counters {

@@ -49,13 +49,19 @@ void add_edge_options(CLI::App& app, EdgeOptions& o) {
   app.add_option("--bind", o.bind, "local HOST:PORT to send from (port 0: any)");
   app.add_option("--key", o.key_path, "this robot's key file (fogbot-keygen --role robot)")->required();
   app.add_option("--server-id", o.server_id, "the server's sender id");
-  app.add_option("--balancer", o.balancer, "sim (in-process simulation) or udp (external low-level controller)")
-      ->check(CLI::IsMember({"sim", "udp"}));
+  app.add_option("--balancer", o.balancer,
+                 "sim (in-process simulation), udp (external low-level controller over UDP) or serial (a "
+                 "microcontroller on a UART or USB serial line, or fogbot-serial-emulator)")
+      ->check(CLI::IsMember({"sim", "udp", "serial"}));
   app.add_option("--scene", o.scene, "with --balancer sim: static, carrier or empty");
   app.add_option("--seed", o.seed, "with --balancer sim: scene variation seed (0: the nominal scene)");
   app.add_option("--lowlevel", o.lowlevel, "with --balancer udp: the low-level controller's HOST:PORT");
   app.add_option("--lowlevel-key", o.lowlevel_key_path,
                  "with --balancer udp (required there): the link's key file (fogbot-keygen --role low-level)");
+  app.add_option("--device", o.device, "with --balancer serial (required there): the serial device, e.g. /dev/ttyACM0");
+  app.add_option("--baud", o.baud, "with --balancer serial: the line's rate, 230400 to 4000000 (default 921600)");
+  app.add_option("--flow", o.flow, "with --balancer serial: none (default) or rtscts (hardware flow control)")
+      ->check(CLI::IsMember({"none", "rtscts"}));
   app.add_option("--liveness", o.liveness, "adaptive (window follows measured inter-arrival times) or fixed (the paper's)")
       ->check(CLI::IsMember({"adaptive", "fixed"}));
   app.add_option("--window-ms", o.window_ms, "the fixed mode's sliding window")->check(CLI::Range(10.0, 5000.0));
@@ -91,6 +97,13 @@ EdgeProgramConfig build_edge_config(const EdgeOptions& o) {
     udp.peer = for_flag("--lowlevel", [&] { return transport::parse_endpoint(o.lowlevel); });
     udp.key = read_key("--lowlevel-key", o.lowlevel_key_path, protocol::PeerRole::low_level);
     config.balancer = udp;
+  } else if (o.balancer == "serial") {
+    SerialBalancerConfig serial;
+    serial.device.path = o.device;
+    serial.device.baud = o.baud;
+    serial.device.flow = o.flow == "rtscts" ? FlowControl::rtscts : FlowControl::none;
+    serial.device.validate();
+    config.balancer = serial;
   } else {
     SimBalancerConfig sim;
     sim.scene = for_flag("--scene", [&] { return sim::make_scene(o.scene, o.seed); });
@@ -107,8 +120,10 @@ EdgeProgramConfig build_edge_config(const EdgeOptions& o) {
 EdgeProgram::EdgeProgram(EdgeProgramConfig config) : config_(std::move(config)) {
   if (const auto* sim = std::get_if<SimBalancerConfig>(&config_.balancer)) {
     balancer_ = std::make_unique<SimBalancer>(*sim);
+  } else if (const auto* udp = std::get_if<UdpBalancerConfig>(&config_.balancer)) {
+    balancer_ = std::make_unique<UdpBalancer>(io_, *udp);
   } else {
-    balancer_ = std::make_unique<UdpBalancer>(io_, std::get<UdpBalancerConfig>(config_.balancer));
+    balancer_ = std::make_unique<SerialBalancer>(io_, std::get<SerialBalancerConfig>(config_.balancer));
   }
   try {
     node_ = std::make_unique<EdgeNode>(io_, config_.node, *balancer_);

@@ -10,6 +10,7 @@
 #include "common/cli.hpp"
 #include "common/json_lines.hpp"
 #include "edge_agent/edge_node.hpp"
+#include "edge_agent/serial_balancer.hpp"
 #include "edge_agent/sim_balancer.hpp"
 #include "edge_agent/udp_balancer.hpp"
 
@@ -26,6 +27,9 @@ struct EdgeOptions {
   std::uint64_t seed = 0;
   std::string lowlevel = "127.0.0.1:47300";
   std::string lowlevel_key_path;
+  std::string device;
+  std::uint32_t baud = 921600;
+  std::string flow = "none";
   std::string liveness = "adaptive";
   double window_ms = 250;
   double link_timeout_ms = 1000;
@@ -40,20 +44,21 @@ void add_edge_options(CLI::App& app, EdgeOptions& options);
 /// Everything fogbot-edge runs with.
 struct EdgeProgramConfig {
   EdgeNodeConfig node;
-  std::variant<SimBalancerConfig, UdpBalancerConfig> balancer;
+  std::variant<SimBalancerConfig, UdpBalancerConfig, SerialBalancerConfig> balancer;
   std::string report_path;                  // empty: no report
   std::shared_ptr<JsonLinesFile> trace_file;  // node.trace writes here; null: no trace
 };
 
-/// Reads the key files, parses the addresses, makes the scene and validates the command unit's
-/// configuration. Throws std::invalid_argument (or std::runtime_error for a key file) with the flag
+/// Reads the key files, parses the addresses, makes the scene, checks the serial device's settings
+/// (not the device: EdgeProgram opens it) and validates the command unit's configuration. Throws std::invalid_argument (or std::runtime_error for a key file) with the flag
 /// or file at fault in its text.
 EdgeProgramConfig build_edge_config(const EdgeOptions& options);
 
 /// The balancer backend and the node on one io_context.
 class EdgeProgram {
  public:
-  /// Binds the sockets. Throws on a configuration that cannot start (an address in use).
+  /// Binds the sockets and opens the serial device. Throws std::invalid_argument on a configuration
+  /// that cannot start (an address in use, a missing or busy device).
   explicit EdgeProgram(EdgeProgramConfig config);
   ~EdgeProgram();
   /// Runs until --duration-s or SIGINT/SIGTERM, then writes the report. Returns the exit status.

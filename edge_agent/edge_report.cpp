@@ -54,7 +54,7 @@ nlohmann::json EdgeNode::report() const {
   const protocol::ClockSync& clock = session_.clock();
   const TickSchedule& schedule = tick_.schedule();
   nlohmann::json truth = balancer_.truth();
-  return {
+  nlohmann::json report = {
       {"program", "fogbot-edge"},
       {"robot_id", config_.key.id},
       {"liveness", to_string(config_.core.mode)},
@@ -86,6 +86,8 @@ nlohmann::json EdgeNode::report() const {
        {{"offset_us", clock.valid() ? clock.offset_us() : 0}, {"min_rtt_us", clock.valid() ? clock.min_rtt_us() : 0}}},
       {"truth", truth},
   };
+  if (nlohmann::json link = balancer_.link_report(); !link.empty()) report["balancer_link"] = std::move(link);
+  return report;
 }
 
 }  // namespace fogbot::edge

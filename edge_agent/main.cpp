@@ -10,7 +10,8 @@ int main(int argc, char** argv) {
       "fogbot-edge",
       "The robot's command unit: receives commands from fogbot-server, applies liveness (heartbeat),\n"
       "explicit stops, e-stop, ramps and the command mux, and drives the balancer at 200 Hz: the\n"
-      "simulated robot in-process (--balancer sim) or a low-level controller over UDP (--balancer udp).\n"
+      "simulated robot in-process (--balancer sim), a low-level controller over UDP (--balancer udp) or\n"
+      "a microcontroller on a serial line (--balancer serial --device PATH).\n"
       "Streams camera frames and telemetry to the server.");
   edge::EdgeOptions options;
   edge::add_edge_options(program.app, options);

@@ -91,6 +91,17 @@ void CommandUnit::on_estop_release(int64_t now_us) {
 }
 
 void CommandUnit::on_link_state(bool up, int64_t now_us) {
+  server_link_up_ = up;
+  update_link(now_us);
+}
+
+void CommandUnit::on_balancer_link_state(bool up, int64_t now_us) {
+  balancer_link_up_ = up;
+  update_link(now_us);
+}
+
+void CommandUnit::update_link(int64_t now_us) {
+  const bool up = server_link_up_ && balancer_link_up_;
   if (up == link_up_) return;
   link_up_ = up;
   if (!up) {

@@ -43,6 +43,10 @@ class CommandUnit {
   /// The adapter's view of the server link. Down: every source off, ramp down. Up again: only
   /// commands sent after now_us may move the robot.
   void on_link_state(bool up, int64_t now_us);
+  /// The adapter's view of the balancer link (the backend's connected()). The robot's command path
+  /// is up while both links are: either one down acts as on_link_state(false), and the path comes
+  /// back, fenced at that time, only when both are up again.
+  void on_balancer_link_state(bool up, int64_t now_us);
   /// Any copy of an arm request (copies share origin_seq). Returns whether it acted: the first copy
   /// of a request starts one action (TickOutput::arm), never while the e-stop is latched.
   bool on_arm(ArmRequest request, uint64_t origin_seq);
@@ -77,6 +81,7 @@ class CommandUnit {
   bool asks_for_motion(const DriveCommand& command) const;
   void raise_pickup_cancel(EdgeEvent kind, int64_t now_us);
   void mark_pickup_started(int64_t now_us);
+  void update_link(int64_t now_us);
 
   EdgeConfig config_;
   std::array<SourceChannel, kSourceCount> channels_;
@@ -87,7 +92,9 @@ class CommandUnit {
   RequestGate requests_;
   PickupActivity pickup_;
   bool estop_latched_ = false;
-  bool link_up_ = true;
+  bool link_up_ = true;  // the command path: server_link_up_ && balancer_link_up_
+  bool server_link_up_ = true;
+  bool balancer_link_up_ = true;
   bool pickup_cancelled_ = false;
   int64_t last_pickup_packet_us_ = 0;
   bool has_ticked_ = false;

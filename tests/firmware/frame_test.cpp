@@ -32,6 +32,10 @@ TEST(LinkFrame, WireSizesOfEachType) {
   EXPECT_EQ(encode_command(1, {}).size(), 4u + 17u + 4u + 1u + 2u);
   EXPECT_EQ(encode_state(1, valid_state()).size(), 4u + 42u + 4u + 1u + 2u);
   EXPECT_EQ(encode_stats(1, {}).size(), 4u + 28u + 4u + 1u + 2u);
+  EXPECT_EQ(fogbot_link_wire_bytes(FOGBOT_LINK_TYPE_COMMAND), 28u);
+  EXPECT_EQ(fogbot_link_wire_bytes(FOGBOT_LINK_TYPE_STATE), 53u);
+  EXPECT_EQ(fogbot_link_wire_bytes(FOGBOT_LINK_TYPE_STATS), 39u);
+  EXPECT_EQ(fogbot_link_wire_bytes(9), 0u);
 }
 
 TEST(LinkFrame, BuildRefusesUnknownTypesWrongLengthsAndSmallBuffers) {

@@ -15,6 +15,13 @@ size_t fogbot_link_payload_bytes(uint8_t type) {
   }
 }
 
+size_t fogbot_link_wire_bytes(uint8_t type) {
+  const size_t payload = fogbot_link_payload_bytes(type);
+  if (payload == 0) return 0;
+  /* Under 254 bytes COBS adds exactly one byte; the two delimiters add two. */
+  return FOGBOT_LINK_HEADER_BYTES + payload + FOGBOT_LINK_CRC_BYTES + 3u;
+}
+
 size_t fogbot_link_build_frame(uint8_t type, uint16_t seq, const uint8_t *payload, size_t n, uint8_t *out,
                                size_t cap) {
   uint8_t frame[FOGBOT_LINK_MAX_FRAME_BYTES];

@@ -200,6 +200,40 @@ TEST(CommandUnit, LinkLossRampsDownAndReturnNeedsFreshDeadman) {
   EXPECT_GT(rig.out.setpoint.linear_mps, 0.0F);
 }
 
+TEST(CommandUnit, TheBalancerLinkIsPartOfTheCommandPath) {
+  Rig rig;
+  rig.run(1000000, true);
+  // The balancer link goes down while the server link is up: the same as a lost link.
+  rig.unit.on_balancer_link_state(false, rig.now);
+  rig.now += kTick;
+  rig.out = rig.unit.tick(rig.now);
+  EXPECT_EQ(rig.out.state, LivenessState::link_lost);
+  ASSERT_EQ(rig.out.event_count, 1U);
+  EXPECT_EQ(rig.out.events[0].kind, EdgeEvent::link_lost);
+  EXPECT_GT(rig.out.setpoint.linear_mps, 0.49F);  // a ramp down (2 m/s^2 * 5 ms = 0.01 per tick at most)
+  EXPECT_LT(rig.out.setpoint.linear_mps, 0.5F);
+  // The server link drops and returns meanwhile: still down, and no second event.
+  rig.unit.on_link_state(false, rig.now);
+  rig.unit.on_link_state(true, rig.now);
+  rig.run(rig.now + 500000, true);
+  EXPECT_EQ(rig.out.state, LivenessState::link_lost);
+  EXPECT_FLOAT_EQ(rig.out.setpoint.linear_mps, 0.0F);  // 0.5 m/s at 2 m/s^2 is at rest within 0.25 s
+  // The balancer back: the path is up, fenced at that time.
+  const int64_t up = rig.now;
+  rig.unit.on_balancer_link_state(true, up);
+  EXPECT_EQ(rig.unit.on_drive(drive(Source::teleop, ++rig.seq, up - 1000, 0.5F), up + 1000), DriveVerdict::fenced);
+  rig.now += kTick;
+  rig.out = rig.unit.tick(rig.now);
+  ASSERT_EQ(rig.out.event_count, 1U);
+  EXPECT_EQ(rig.out.events[0].kind, EdgeEvent::link_restored);
+  EXPECT_EQ(rig.unit.on_drive(drive(Source::teleop, ++rig.seq, up + 1, 0.5F), rig.now), DriveVerdict::accepted);
+  // Either link down is enough: the server link alone now.
+  rig.unit.on_link_state(false, rig.now);
+  rig.unit.on_balancer_link_state(true, rig.now);
+  rig.now += kTick;
+  EXPECT_EQ(rig.unit.tick(rig.now).state, LivenessState::link_lost);
+}
+
 TEST(CommandUnit, OperatorInputCancelsPickupUntilStreamStops) {
   Rig rig;
   uint64_t pickup_seq = 0;

@@ -44,6 +44,10 @@ enum {
 /** The payload size a type must have, or 0 for a type this version does not know. */
 size_t fogbot_link_payload_bytes(uint8_t type);
 
+/** The bytes a frame of this type takes on the wire (both delimiters included), or 0 for an unknown
+ * type. */
+size_t fogbot_link_wire_bytes(uint8_t type);
+
 /** Builds the wire bytes of one frame into `out` (capacity `cap`, FOGBOT_LINK_MAX_WIRE_BYTES is
  * always enough): both delimiters included. Returns the number of bytes to send, or 0 when the type
  * is unknown, n is not its payload size, or `out` is too small. */
