@@ -6,3 +6,12 @@ fogbot_add_test(fogbot_edge_wire_tests
 fogbot_add_test(fogbot_edge_node_tests
   SOURCES box_clear_record_test.cpp edge_program_test.cpp
   LIBS fogbot::edge_node)
+
+# The serial balancer link: its pure parts, and the device and backend over pseudo-terminal pairs.
+fogbot_add_test(fogbot_edge_serial_tests
+  SOURCES serial_link_health_test.cpp serial_wire_test.cpp
+  LIBS fogbot::edge_node)
+if(TARGET fogbot::serial_host)
+  target_sources(fogbot_edge_serial_tests PRIVATE serial_balancer_test.cpp)
+  target_link_libraries(fogbot_edge_serial_tests PRIVATE fogbot::serial_host)
+endif()

@@ -95,6 +95,33 @@ TEST_F(EdgeProgramTest, TheUdpBalancerTakesItsPeerAndLinkKey) {
   EXPECT_EQ(udp->key.id, 7U);
 }
 
+TEST_F(EdgeProgramTest, TheSerialBalancerTakesItsDeviceRateAndFlowControl) {
+  ASSERT_FALSE(parse({"--key", path("robot.key"), "--balancer", "serial", "--device", "/dev/ttyACM0"}));
+  const EdgeProgramConfig defaults = build_edge_config(options_);
+  const auto* serial = std::get_if<SerialBalancerConfig>(&defaults.balancer);
+  ASSERT_NE(serial, nullptr);
+  EXPECT_EQ(serial->device.path, "/dev/ttyACM0");
+  EXPECT_EQ(serial->device.baud, 921600U);
+  EXPECT_EQ(serial->device.flow, FlowControl::none);
+  ASSERT_FALSE(parse({"--key", path("robot.key"), "--balancer", "serial", "--device", "/dev/ttyUSB1", "--baud",
+                      "2000000", "--flow", "rtscts"}));
+  const EdgeProgramConfig config = build_edge_config(options_);
+  serial = std::get_if<SerialBalancerConfig>(&config.balancer);
+  ASSERT_NE(serial, nullptr);
+  EXPECT_EQ(serial->device.baud, 2000000U);
+  EXPECT_EQ(serial->device.flow, FlowControl::rtscts);
+}
+
+TEST_F(EdgeProgramTest, AMissingSerialDeviceIsRefusedBeforeAnythingRuns) {
+  ASSERT_FALSE(parse({"--key", path("robot.key"), "--balancer", "serial", "--device", path("no-such-tty")}));
+  try {
+    EdgeProgram program(build_edge_config(options_));
+    ADD_FAILURE() << "started without its device";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), "--device " + path("no-such-tty") + ": no such device");
+  }
+}
+
 TEST_F(EdgeProgramTest, AFlagGivenTwiceTakesItsLastValue) {
   ASSERT_FALSE(parse({"--key", path("robot.key"), "--duration-s", "5", "--duration-s", "7"}));
   EXPECT_DOUBLE_EQ(options_.duration_s, 7);
@@ -112,6 +139,8 @@ TEST_F(EdgeProgramTest, BadFlagsAndValuesExitTwoNamingTheFlag) {
       {{"--key", "k", "--liveness", "psychic"}, "--liveness"},
       {{"--key", "k", "--balancer", "hydraulic"}, "--balancer"},
       {{"--key", "k", "--server-id", "-3"}, "--server-id"},
+      {{"--key", "k", "--flow", "xonxoff"}, "--flow"},
+      {{"--key", "k", "--baud", "fast"}, "--baud"},
   };
   for (const auto& [args, flag] : cases) {
     EXPECT_EQ(parse(args), 2) << args.size();
@@ -132,6 +161,14 @@ TEST_F(EdgeProgramTest, RefusedConfigurationsNameTheFlagOrFile) {
   EXPECT_NE(refusal({"--key", key, "--server", "localhost"}).find("--server"), std::string::npos);
   EXPECT_NE(refusal({"--key", key, "--bind", "1.2.3.4"}).find("--bind"), std::string::npos);
   EXPECT_NE(refusal({"--key", key, "--scene", "moon"}).find("--scene"), std::string::npos);
+  EXPECT_NE(refusal({"--key", key, "--balancer", "serial"}).find("--device: a serial device path is needed"),
+            std::string::npos);
+  EXPECT_NE(refusal({"--key", key, "--balancer", "serial", "--device", "/dev/ttyACM0", "--baud", "115200"})
+                .find("--baud 115200: too slow for the link"),
+            std::string::npos);
+  EXPECT_NE(refusal({"--key", key, "--balancer", "serial", "--device", "/dev/ttyACM0", "--baud", "12345"})
+                .find("--baud 12345: not a supported rate"),
+            std::string::npos);
   EXPECT_NE(refusal({"--key", key, "--trace", path("no/such/dir/trace.jsonl")}).find("--trace"), std::string::npos);
   // A key file others can read is refused, with the fix in the message.
   fs::permissions(key, fs::perms::group_read | fs::perms::others_read, fs::perm_options::add);
@@ -141,7 +178,7 @@ TEST_F(EdgeProgramTest, RefusedConfigurationsNameTheFlagOrFile) {
 TEST_F(EdgeProgramTest, HelpListsEveryFlag) {
   EXPECT_EQ(parse({"--help"}), 0);
   for (const char* flag : {"--server", "--bind", "--key", "--server-id", "--balancer", "--scene", "--seed", "--lowlevel",
-                           "--lowlevel-key", "--liveness", "--window-ms", "--link-timeout-ms", "--duration-s",
+                           "--lowlevel-key", "--device", "--baud", "--flow", "--liveness", "--window-ms", "--link-timeout-ms", "--duration-s",
                            "--report", "--trace"}) {
     EXPECT_NE(out_.str().find(flag), std::string::npos) << flag;
   }
