@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <fstream>
 #include <initializer_list>
+#include <iterator>
 #include <vector>
 
 #include "fogbot_link/decoder.h"
@@ -25,6 +27,13 @@ TEST(LinkFrame, GoldenCommandFrame) {
   const fogbot_link_command m{0.25F, -0.5F, 0.34F, FOGBOT_LINK_ARM_GRASP, 7};
   EXPECT_EQ(encode_command(0x0102, m), kGoldenCommand);
   EXPECT_EQ(kGoldenCommand.size(), 28u);  // 2 delimiters + 1 COBS code + 4 header + 17 payload + 4 CRC
+}
+
+TEST(LinkFrame, TheFuzzCorpusHoldsTheGoldenFrame) {
+  // The decoder fuzz target's seeds start from frames of the current format.
+  std::ifstream in(std::string(FOGBOT_SOURCE_DIR) + "/firmware/fuzz/corpus/command", std::ios::binary);
+  ASSERT_TRUE(in);
+  EXPECT_EQ(Bytes(std::istreambuf_iterator<char>(in), {}), kGoldenCommand);
 }
 
 TEST(LinkFrame, WireSizesOfEachType) {

@@ -5,7 +5,8 @@ fogbot_add_test(protocol_test
   LIBS fogbot::protocol fogbot::sodium)
 target_compile_definitions(protocol_test PRIVATE FOGBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# A bounded libFuzzer run of the decoder (clang is on the machine; skipped without it).
+# Bounded libFuzzer runs of the datagram decoder and of the serial link's frame decoder, 60 s each (clang
+# is on the machine; skipped without it).
 find_program(FOGBOT_CLANGXX clang++)
 if(FOGBOT_CLANGXX)
   add_test(NAME protocol_decode_fuzz
