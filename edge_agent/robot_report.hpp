@@ -16,4 +16,18 @@ struct RobotReport {
   bool box_grasped = false;
 };
 
+/// Copies the motion fields (speeds, height, lean, pitch, odometry) from a state that names them alike
+/// (sim::RobotState, protocol::BalancerState, the serial link's fogbot_link_state).
+template <typename State>
+void copy_motion(const State& s, RobotReport& r) {
+  r.linear_mps = s.linear_mps;
+  r.yaw_rate_radps = s.yaw_rate_radps;
+  r.height_m = s.height_m;
+  r.lean_rad = s.lean_rad;
+  r.pitch_rad = s.pitch_rad;
+  r.odom_x_m = s.odom_x_m;
+  r.odom_y_m = s.odom_y_m;
+  r.odom_heading_rad = s.odom_heading_rad;
+}
+
 }  // namespace fogbot::edge

@@ -43,14 +43,7 @@ fogbot_link_command to_link_command(const BalancerSetpoint& setpoint) {
 RobotReport robot_report_of(const fogbot_link_state& s, std::int64_t now_us) {
   RobotReport r;
   r.time_us = now_us;
-  r.linear_mps = s.linear_mps;
-  r.yaw_rate_radps = s.yaw_rate_radps;
-  r.height_m = s.height_m;
-  r.lean_rad = s.lean_rad;
-  r.pitch_rad = s.pitch_rad;
-  r.odom_x_m = s.odom_x_m;
-  r.odom_y_m = s.odom_y_m;
-  r.odom_heading_rad = s.odom_heading_rad;
+  copy_motion(s, r);
   r.fell = s.fell != 0;
   r.arm_phase = phase_of(s.arm_phase);
   r.box_grasped = s.box_grasped != 0;

@@ -67,14 +67,7 @@ std::optional<RobotReport> SimBalancer::report() const {
   const sim::RobotState s = world_->state();
   RobotReport r;
   r.time_us = s.time_us + sim_to_edge_us_;
-  r.linear_mps = s.linear_mps;
-  r.yaw_rate_radps = s.yaw_rate_radps;
-  r.height_m = s.height_m;
-  r.lean_rad = s.lean_rad;
-  r.pitch_rad = s.pitch_rad;
-  r.odom_x_m = s.odom_x_m;
-  r.odom_y_m = s.odom_y_m;
-  r.odom_heading_rad = s.odom_heading_rad;
+  copy_motion(s, r);
   r.fell = s.fallen;
   r.arm_phase = sim::to_wire(s.arm);
   r.box_grasped = s.box_grasped;

@@ -15,14 +15,7 @@ UdpBalancer::UdpBalancer(transport::asio::io_context& io, const UdpBalancerConfi
         if (const auto* s = std::get_if<protocol::BalancerState>(&p.message)) {
           RobotReport r;
           r.time_us = now;
-          r.linear_mps = s->linear_mps;
-          r.yaw_rate_radps = s->yaw_rate_radps;
-          r.height_m = s->height_m;
-          r.lean_rad = s->lean_rad;
-          r.pitch_rad = s->pitch_rad;
-          r.odom_x_m = s->odom_x_m;
-          r.odom_y_m = s->odom_y_m;
-          r.odom_heading_rad = s->odom_heading_rad;
+          copy_motion(*s, r);
           r.fell = s->fell;
           r.arm_phase = s->arm_phase;
           r.box_grasped = s->box_grasped;

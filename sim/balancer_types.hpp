@@ -45,6 +45,22 @@ struct RobotState {
   bool box_grasped = false;     ///< both hands blocked by the box (servo error), see arm_motion.hpp
 };
 
+/// Copies the motion a RobotState reports (speeds, height, lean, pitch, odometry) into a message that
+/// names those fields alike (the UDP link's balancer_state, the serial link's state), converted to the
+/// message's field type.
+template <typename Message>
+void copy_reported_motion(const RobotState& s, Message& m) {
+  using Field = decltype(m.linear_mps);
+  m.linear_mps = static_cast<Field>(s.linear_mps);
+  m.yaw_rate_radps = static_cast<Field>(s.yaw_rate_radps);
+  m.height_m = static_cast<Field>(s.height_m);
+  m.lean_rad = static_cast<Field>(s.lean_rad);
+  m.pitch_rad = static_cast<Field>(s.pitch_rad);
+  m.odom_x_m = static_cast<Field>(s.odom_x_m);
+  m.odom_y_m = static_cast<Field>(s.odom_y_m);
+  m.odom_heading_rad = static_cast<Field>(s.odom_heading_rad);
+}
+
 const char* to_string(ArmAction action);
 const char* to_string(ArmPhase phase);
 

@@ -83,14 +83,7 @@ void LowLevelServer::tick(std::int64_t t) {
   if (edge_) {
     protocol::BalancerState m;
     m.robot_time_us = t;
-    m.linear_mps = static_cast<float>(s.linear_mps);
-    m.yaw_rate_radps = static_cast<float>(s.yaw_rate_radps);
-    m.height_m = static_cast<float>(s.height_m);
-    m.lean_rad = static_cast<float>(s.lean_rad);
-    m.pitch_rad = static_cast<float>(s.pitch_rad);
-    m.odom_x_m = static_cast<float>(s.odom_x_m);
-    m.odom_y_m = static_cast<float>(s.odom_y_m);
-    m.odom_heading_rad = static_cast<float>(s.odom_heading_rad);
+    copy_reported_motion(s, m);
     m.fell = s.fallen;
     m.arm_phase = to_wire(s.arm);
     m.box_grasped = s.box_grasped;

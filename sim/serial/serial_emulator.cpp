@@ -192,14 +192,7 @@ void SerialEmulator::tick(std::int64_t t) {
 
   fogbot_link_state m{};
   m.controller_time_us = now;
-  m.linear_mps = static_cast<float>(s.linear_mps);
-  m.yaw_rate_radps = static_cast<float>(s.yaw_rate_radps);
-  m.height_m = static_cast<float>(s.height_m);
-  m.lean_rad = static_cast<float>(s.lean_rad);
-  m.pitch_rad = static_cast<float>(s.pitch_rad);
-  m.odom_x_m = static_cast<float>(s.odom_x_m);
-  m.odom_y_m = static_cast<float>(s.odom_y_m);
-  m.odom_heading_rad = static_cast<float>(s.odom_heading_rad);
+  copy_reported_motion(s, m);
   m.fell = s.fallen ? 1 : 0;
   m.box_grasped = s.box_grasped ? 1 : 0;
   m.arm_phase = to_link(s.arm);
@@ -259,6 +252,7 @@ int run_serial_emulator(const SerialEmulatorConfig& config, const std::string& r
   if (!report_path.empty()) {
     std::ofstream out(report_path);
     out << report.dump(2) << "\n";
+    out.close();
     if (!out) {
       log("cannot write the report to " + report_path);
       return 1;

@@ -43,6 +43,7 @@ class SerialEmulator {
   /// std::invalid_argument for a bad configuration, std::runtime_error when no pty can be had.
   SerialEmulator(transport::asio::io_context& io, const SerialEmulatorConfig& config);
   ~SerialEmulator();
+  /// Stops the balance loop and closes the pty; the io_context then runs out of work.
   void shutdown();
   [[nodiscard]] bool stopped() const { return stopping_; }
   /// Closes the pty: the cable is pulled.
@@ -50,7 +51,9 @@ class SerialEmulator {
   /// A new pty behind the same link: the cable is back.
   void plug_in();
   [[nodiscard]] bool plugged() const { return pty_ != nullptr; }
+  /// The --report summary: the library's counters, lifetime expiries, falls, the speed at exit.
   [[nodiscard]] nlohmann::json report() const;
+  /// The current (or last) pty's slave, e.g. /dev/pts/5.
   [[nodiscard]] const std::string& slave_path() const { return slave_path_; }
 
  private:

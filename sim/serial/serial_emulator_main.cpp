@@ -24,7 +24,8 @@ int main(int argc, char** argv) {
   std::uint64_t scene_seed = 0;
   double lifetime_ms = 200;
   auto& app = program.app;
-  app.add_option("--link", config.link_path, "keep a symlink to the pty's slave at PATH (replaced at a replug)");
+  app.add_option("--link", config.link_path, "keep a symlink to the pty's slave at PATH (replaced at a replug)")
+      ->check(cli::writable_file());
   app.add_option("--scene", scene, "static, carrier or empty, varied by --seed")
       ->check(CLI::IsMember({"static", "carrier", "empty"}));
   app.add_option("--seed", scene_seed, "seed of the scene's variation and of the faults")->check(cli::not_negative());

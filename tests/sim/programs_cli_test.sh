@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# fogbot-sim and fogbot-netem: a bad value or an output path that cannot be written exits 2 naming the
-# flag, before anything runs; a report that cannot be written at the end exits 1 with the reason.
+# fogbot-sim, fogbot-netem and fogbot-serial-emulator: a bad value or an output path that cannot be
+# written exits 2 naming the flag, before anything runs; a report that cannot be written at the end
+# exits 1 with the reason.
 set -u
 bin=$1
 status=0
@@ -30,6 +31,18 @@ expect 1 'cannot write the report to /dev/full' fogbot-sim --duration-s 0.05 --r
 expect 2 '--report: folder /nonexistent/dir does not exist' fogbot-netem --report /nonexistent/dir/x.json
 expect 2 '--seed: must not be negative' fogbot-netem --seed -1
 expect 2 '--profile' fogbot-netem --profile lte-worse
+if [[ -x "$bin/fogbot-serial-emulator" ]]; then
+  expect 2 '--faults' fogbot-serial-emulator --faults 1.5
+  expect 2 '--lifetime-ms' fogbot-serial-emulator --lifetime-ms 5
+  expect 2 '--scene' fogbot-serial-emulator --scene dance
+  expect 2 '--seed: must not be negative' fogbot-serial-emulator --seed -1
+  expect 2 '--link: folder /nonexistent/dir does not exist' fogbot-serial-emulator --link /nonexistent/dir/tty
+  expect 2 '--report: folder /nonexistent/dir does not exist' fogbot-serial-emulator --report /nonexistent/dir/x.json
+  expect 1 'cannot write the report to /dev/full' fogbot-serial-emulator --duration-s 0.05 --report /dev/full
+  "$bin/fogbot-serial-emulator" --duration-s 0.2 --link "$tmp/tty" --report "$tmp/e.json" >/dev/null 2>&1 &&
+    grep -q '"lifetime_expiries": 0' "$tmp/e.json" && [[ ! -e "$tmp/tty" ]] ||
+    { echo "FAIL fogbot-serial-emulator did not write $tmp/e.json or left its link behind"; status=1; }
+fi
 # A good run writes its report.
 "$bin/fogbot-sim" --duration-s 0.05 --report "$tmp/r.json" >/dev/null 2>&1 && grep -q '"simulated_s"' "$tmp/r.json" ||
   { echo "FAIL fogbot-sim did not write $tmp/r.json"; status=1; }

@@ -44,17 +44,38 @@ bool has_event(const TestOperator& op, const std::string& text) {
   return false;
 }
 
+/// fogbot-server, fogbot-serial-emulator, fogbot-edge on the emulator's pty, and an operator.
+struct SerialSystem {
+  System sys;
+  Emulator emulator;
+  TestOperator op;
+  explicit SerialSystem(const std::string& name, std::vector<std::string> emulator_args = {})
+      : sys(name), emulator(sys, std::move(emulator_args)), op(sys.keys.op, sys.server_addr, 100) {
+    sys.start_server();
+    sys.start_edge("empty", {"--balancer", "serial", "--device", emulator.link});
+  }
+  /// The operator registered and in sync, telemetry flowing, then driving at 0.3 m/s until the
+  /// robot's own speed, back over the serial link, shows it.
+  [[nodiscard]] ::testing::AssertionResult driving() {
+    if (!fs::exists(emulator.link)) return ::testing::AssertionFailure() << file_text(sys.keys.path("emulator.log"));
+    if (!op.run_until([&] { return op.accepted() && op.synced() && op.telemetry_count() > 5; }, 10s)) {
+      return ::testing::AssertionFailure() << "no session: " << sys.logs();
+    }
+    op.hold(0.3F, 0.0F);
+    if (!op.run_until([&] { return op.telemetry()->linear_mps > 0.2F; }, 5s)) {
+      return ::testing::AssertionFailure() << "not moving: " << sys.logs();
+    }
+    return ::testing::AssertionSuccess();
+  }
+};
+
 TEST(SerialLinkSystem, DrivesStopsAndTheControllerRestsWhenTheEdgeIsKilled) {
-  System sys("serial-drive");
-  Emulator emulator(sys);
-  ASSERT_TRUE(fs::exists(emulator.link)) << file_text(sys.keys.path("emulator.log"));
-  sys.start_server();
-  sys.start_edge("empty", {"--balancer", "serial", "--device", emulator.link});
-  TestOperator op(sys.keys.op, sys.server_addr, 100);
-  ASSERT_TRUE(op.run_until([&] { return op.accepted() && op.synced() && op.telemetry_count() > 5; }, 10s)) << sys.logs();
-  op.hold(0.3F, 0.0F);
+  SerialSystem rig("serial-drive");
+  System& sys = rig.sys;
+  Emulator& emulator = rig.emulator;
+  TestOperator& op = rig.op;
   // The robot's speed comes back over the serial link as state frames and up to the operator.
-  ASSERT_TRUE(op.run_until([&] { return op.telemetry()->linear_mps > 0.2F; }, 5s)) << sys.logs();
+  ASSERT_TRUE(rig.driving());
   op.explicit_stop();
   ASSERT_TRUE(op.run_until([&] { return std::abs(op.telemetry()->linear_mps) < 0.05F; }, 3s));
   op.hold(0.3F, 0.0F);
@@ -74,15 +95,11 @@ TEST(SerialLinkSystem, DrivesStopsAndTheControllerRestsWhenTheEdgeIsKilled) {
 }
 
 TEST(SerialLinkSystem, UnplugAndReplugReportTheLinkDownAndRecover) {
-  System sys("serial-unplug");
-  Emulator emulator(sys);
-  ASSERT_TRUE(fs::exists(emulator.link));
-  sys.start_server();
-  sys.start_edge("empty", {"--balancer", "serial", "--device", emulator.link});
-  TestOperator op(sys.keys.op, sys.server_addr, 100);
-  ASSERT_TRUE(op.run_until([&] { return op.accepted() && op.synced() && op.telemetry_count() > 5; }, 10s)) << sys.logs();
-  op.hold(0.3F, 0.0F);
-  ASSERT_TRUE(op.run_until([&] { return op.telemetry()->linear_mps > 0.2F; }, 5s)) << sys.logs();
+  SerialSystem rig("serial-unplug");
+  System& sys = rig.sys;
+  Emulator& emulator = rig.emulator;
+  TestOperator& op = rig.op;
+  ASSERT_TRUE(rig.driving());
   // The cable is pulled while driving: the edge's telemetry says the link is lost, with the reason.
   emulator.process->send_signal(SIGUSR1);
   ASSERT_TRUE(op.run_until([&] { return op.telemetry()->liveness_state == protocol::LivenessState::link_lost; }, 3s))
@@ -114,17 +131,13 @@ TEST(SerialLinkSystem, UnplugAndReplugReportTheLinkDownAndRecover) {
 }
 
 TEST(SerialLinkSystem, DrivesThroughANoisyLineCountingWhatItLoses) {
-  System sys("serial-noise");
   // One write in twenty each way is hit by a fault: dropped byte, flipped bit, truncation,
   // concatenation or a noise burst.
-  Emulator emulator(sys, {"--faults", "0.05", "--seed", "11"});
-  ASSERT_TRUE(fs::exists(emulator.link));
-  sys.start_server();
-  sys.start_edge("empty", {"--balancer", "serial", "--device", emulator.link});
-  TestOperator op(sys.keys.op, sys.server_addr, 100);
-  ASSERT_TRUE(op.run_until([&] { return op.accepted() && op.synced() && op.telemetry_count() > 5; }, 10s)) << sys.logs();
-  op.hold(0.3F, 0.0F);
-  ASSERT_TRUE(op.run_until([&] { return op.telemetry()->linear_mps > 0.2F; }, 5s)) << sys.logs();
+  SerialSystem rig("serial-noise", {"--faults", "0.05", "--seed", "11"});
+  System& sys = rig.sys;
+  Emulator& emulator = rig.emulator;
+  TestOperator& op = rig.op;
+  ASSERT_TRUE(rig.driving());
   // Lost frames are single ones, far from the 200 ms either side allows: the link never goes down.
   for (int i = 0; i < 30; ++i) {
     op.run_for(100ms);
