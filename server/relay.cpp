@@ -126,6 +126,7 @@ void Relay::from_operator(Session& op, const protocol::Message& message, std::in
         }
         out.send(robot->id, m);
         ++counters_.relayed_to_robot;
+        if constexpr (std::is_same_v<M, protocol::Drive> || std::is_same_v<M, protocol::Stop>) op.sent_teleop = true;
       },
       message);
 }
@@ -195,8 +196,11 @@ void Relay::expire(std::int64_t now_us, Outbox& out) {
     if (gone.role == protocol::PeerRole::robot) {
       if (auto it = pickups_.find(gone.id); it != pickups_.end()) it->second.on_robot_gone(now_us);
       to_operators(gone.id, protocol::Event{EventCode::session_expired, "robot session expired"}, out);
-    } else if (const Session* robot = gone.bound_robot ? sessions_.find(gone.bound_robot) : nullptr) {
-      // The robot stops by itself when teleop goes quiet; tell it anyway, so it stops at once.
+    } else if (const Session* robot = gone.bound_robot ? sessions_.find(gone.bound_robot) : nullptr;
+               robot != nullptr && gone.sent_teleop) {
+      // The robot stops by itself when teleop goes quiet; tell it anyway, so it stops at once. Only for
+      // an operator that drove: the stop of one that only watched would cancel a pickup on an edge that
+      // has had no teleop command yet.
       out.send(robot->id, protocol::Stop{CommandSource::teleop, 0, 0, now_us});
     }
     out.forgotten.push_back(gone.id);

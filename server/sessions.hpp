@@ -43,6 +43,7 @@ struct Session {
   protocol::PeerRole role = protocol::PeerRole::robot;
   PeerAddress address;
   std::uint32_t bound_robot = 0;  // operators: the robot they drive (0: none)
+  bool sent_teleop = false;       // operators: a drive or stop of theirs reached the robot
   std::int64_t opened_us = 0;
   std::int64_t last_heard_us = 0;
   protocol::ClockSync clock;

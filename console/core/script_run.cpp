@@ -16,7 +16,7 @@ ScriptRun::ScriptRun(Script script, ScriptRunConfig config, std::int64_t start_u
 
 ScriptRunTick ScriptRun::tick(std::int64_t now_us, bool session_up, const RobotStatus& status) {
   ScriptRunTick out;
-  if (failed_to_start_ || player_.state() != PlayerState::running) return out;
+  if (failed_to_start_ || (started_ && player_.state() != PlayerState::running)) return out;
   if (!started_) {
     if (session_up && status.telemetry_seen) {
       started_ = true;
@@ -29,6 +29,11 @@ ScriptRunTick ScriptRun::tick(std::int64_t now_us, bool session_up, const RobotS
     } else {
       return out;
     }
+  }
+  if (player_.state() != PlayerState::running) {  // a script of comments only: nothing to play
+    out.events.emplace_back("script finished: 0 passed, 0 failed");
+    out.over = true;
+    return out;
   }
   out.played = player_.tick(now_us, status);
   for (const auto& line : out.played->progress) out.events.push_back(line);

@@ -250,6 +250,7 @@ TEST(Relay, TheRobotsOperatorDroveEventEndsThePickupAndIsForwarded) {
 TEST(Relay, ASilentOperatorsRobotIsStoppedAndASilentRobotsPickupEnds) {
   RelayRig rig = registered_rig();
   rig.deliver(kOperator, start_request(1));
+  rig.deliver(kOtherOperator, protocol::Stop{CommandSource::teleop, 0, 1, rig.now + kOperatorAheadUs});  // 102 drove robot 11
   rig.take();
   // Robot 10 and operator 102 stay silent; the others are heard just before the 3 s timeout ends.
   rig.now += 2'900'000;
@@ -265,6 +266,22 @@ TEST(Relay, ASilentOperatorsRobotIsStoppedAndASilentRobotsPickupEnds) {
   EXPECT_EQ(rig.relay.counters().sessions_expired, 2u);
   EXPECT_FALSE(rig.relay.export_robot(kRobot).pickup.active());
   EXPECT_EQ(rig.relay.sessions().size(), 3u);
+}
+
+TEST(Relay, AnOperatorThatNeverDroveExpiresWithoutStoppingItsRobot) {
+  // Operator 100 starts a pickup of robot 10 and goes silent; it never sent a drive or a stop, so its
+  // expiry must not send the teleop stop that would cancel the pickup on the edge.
+  RelayRig rig = registered_rig();
+  rig.deliver(kOperator, start_request(1));
+  rig.take();
+  rig.now += 2'900'000;
+  for (std::uint32_t id : {kRobot, kOtherRobot, kSecondOperator, kOtherOperator}) rig.deliver(id, protocol::Ping{1});
+  rig.take();
+  rig.now += 200'000;  // 3.1 s after operator 100's last word, 0.2 s after everyone else's
+  rig.relay.on_service_tick(rig.now, rig.out);
+  EXPECT_EQ(rig.out.forgotten, std::vector<std::uint32_t>{kOperator});
+  EXPECT_TRUE(all_of<protocol::Stop>(rig.take(), kRobot).empty());
+  EXPECT_TRUE(rig.relay.export_robot(kRobot).pickup.active());
 }
 
 TEST(Relay, ExpiredSessionsAreForgottenAndLogged) {

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "console/core/script_run.hpp"
 #include "tests/console/core/script_fixtures.hpp"
@@ -39,6 +41,19 @@ TEST(ScriptRun, WaitsForTheSessionAndTheFirstTelemetry) {
   EXPECT_EQ(run.exit_status(), 0);
   EXPECT_STREQ(run.state_name(), "finished");
   EXPECT_EQ(run.failed(), 0);
+}
+
+TEST(ScriptRun, AScriptWithNoStepsEndsOnceStarted) {
+  // Comments only: the run still waits for the session like any script, then is over at once.
+  ScriptRun run(parse_ok("# nothing to do\n"), with_timeout(1'000'000), 0);
+  EXPECT_FALSE(run.tick(20'000, false, RobotStatus{}).over);
+  const ScriptRunTick first = run.tick(40'000, true, reported());
+  EXPECT_TRUE(first.over);
+  EXPECT_FALSE(first.played);
+  EXPECT_EQ(first.events, (std::vector<std::string>{"script started", "script finished: 0 passed, 0 failed"}));
+  EXPECT_FALSE(run.tick(60'000, true, reported()).over);  // over is said once
+  EXPECT_EQ(run.exit_status(), 0);
+  EXPECT_STREQ(run.state_name(), "finished");
 }
 
 TEST(ScriptRun, FailsToStartAfterTheTimeout) {
