@@ -71,6 +71,26 @@ GraspSupervisor::BackOffStep GraspSupervisor::back_off(int64_t now_us, const Rob
   return step;
 }
 
+GraspSupervisor::State GraspSupervisor::state() const {
+  return State{retries_, grasp_since_us_, box_moved_count_, hands_closed_, backoff_since_us_, backoff_start_pose_,
+               abort_once_};
+}
+
+void GraspSupervisor::restore(const State& state) {
+  retries_ = state.retries;
+  grasp_since_us_ = state.grasp_since_us;
+  box_moved_count_ = state.box_moved_count;
+  hands_closed_ = state.hands_closed;
+  backoff_since_us_ = state.backoff_since_us;
+  backoff_start_pose_ = state.backoff_start_pose;
+  abort_once_ = state.abort_once;
+}
+
+void shift_times(GraspSupervisor::State& state, int64_t delta_us) {
+  state.grasp_since_us += delta_us;
+  state.backoff_since_us += delta_us;
+}
+
 bool GraspSupervisor::take_abort() {
   const bool abort = abort_once_;
   abort_once_ = false;

@@ -58,6 +58,19 @@ class GraspSupervisor {
   int box_moved_count() const { return box_moved_count_; }
   bool hands_closed() const { return hands_closed_; }
 
+  /// What the supervisor carries from one step to the next, as plain data (the configuration apart).
+  struct State {
+    int retries = 0;
+    int64_t grasp_since_us = 0;
+    int box_moved_count = 0;
+    bool hands_closed = false;
+    int64_t backoff_since_us = 0;
+    RobotPose backoff_start_pose{};
+    bool abort_once = false;
+  };
+  State state() const;
+  void restore(const State& state);
+
  private:
   PickupConfig config_;
   CameraModel camera_;
@@ -69,5 +82,8 @@ class GraspSupervisor {
   RobotPose backoff_start_pose_{};
   bool abort_once_ = false;
 };
+
+/// Moves the supervisor's times (grasp_since_us, backoff_since_us) by delta_us.
+void shift_times(GraspSupervisor::State& state, int64_t delta_us);
 
 }  // namespace fogbot::server::ibvs

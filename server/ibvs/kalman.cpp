@@ -26,6 +26,20 @@ void ConstantVelocityKalman::reset() {
   covariance_.setZero();
 }
 
+ConstantVelocityKalman::State ConstantVelocityKalman::state() const {
+  return State{initialised_, updates_, last_us_, state_, covariance_};
+}
+
+void ConstantVelocityKalman::restore(const State& state) {
+  reset();
+  if (!state.initialised) return;
+  initialised_ = true;
+  updates_ = state.updates;
+  last_us_ = state.last_us;
+  state_ = state.state;
+  covariance_ = state.covariance;
+}
+
 void ConstantVelocityKalman::predict_to(int64_t t_us) {
   const double dt = static_cast<double>(t_us - last_us_) * 1e-6;
   if (dt <= 0) return;
@@ -74,6 +88,20 @@ TargetTracker::TargetTracker(double accel_noise_mps2, double initial_velocity_si
     : axes_{ConstantVelocityKalman(accel_noise_mps2, initial_velocity_sigma_mps),
             ConstantVelocityKalman(accel_noise_mps2, initial_velocity_sigma_mps),
             ConstantVelocityKalman(accel_noise_mps2, initial_velocity_sigma_mps)} {}
+
+TargetTracker::State TargetTracker::state() const {
+  return State{{axes_[0].state(), axes_[1].state(), axes_[2].state()}};
+}
+
+void TargetTracker::restore(const State& state) {
+  for (int i = 0; i < 3; ++i) axes_[i].restore(state.axes[static_cast<size_t>(i)]);
+}
+
+void shift_times(TargetTracker::State& state, int64_t delta_us) {
+  for (auto& axis : state.axes) {
+    if (axis.initialised) axis.last_us += delta_us;
+  }
+}
 
 void TargetTracker::reset() {
   for (auto& axis : axes_) axis.reset();

@@ -2,6 +2,7 @@
 // Constant-velocity Kalman filters for predicting a moving target. The target is tracked in the
 // robot's odometry frame, i.e. after removing the robot's own motion from the image measurements, so a
 // target carried at constant velocity is a constant-velocity state there (docs/ibvs.md).
+#include <array>
 #include <cstdint>
 
 #include <Eigen/Core>
@@ -15,6 +16,19 @@ class ConstantVelocityKalman {
   /// initial_velocity_sigma_mps: prior uncertainty of the velocity at the first measurement.
   /// Throws std::invalid_argument if either is not finite and > 0.
   ConstantVelocityKalman(double accel_noise_mps2, double initial_velocity_sigma_mps);
+
+  /// What the filter carries from one update to the next (the noise figures are configuration). When
+  /// not initialised the rest is unused.
+  struct State {
+    bool initialised = false;
+    int updates = 0;
+    int64_t last_us = 0;
+    Eigen::Vector2d state = Eigen::Vector2d::Zero();  // position (m), velocity (m/s)
+    Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();
+  };
+  State state() const;
+  /// Continues from a snapshot; an uninitialised one is a reset().
+  void restore(const State& state);
 
   void reset();
   bool initialised() const { return initialised_; }
@@ -48,6 +62,13 @@ class TargetTracker {
  public:
   TargetTracker(double accel_noise_mps2, double initial_velocity_sigma_mps);
 
+  /// The three axes' filters (x, y, z of the odometry frame).
+  struct State {
+    std::array<ConstantVelocityKalman::State, 3> axes{};
+  };
+  State state() const;
+  void restore(const State& state);
+
   void reset();
   bool initialised() const { return axes_[0].initialised(); }
   int updates() const { return axes_[0].updates(); }
@@ -63,5 +84,8 @@ class TargetTracker {
  private:
   ConstantVelocityKalman axes_[3];
 };
+
+/// Moves the filters' time (last_us of an initialised axis, the only time field) by delta_us.
+void shift_times(TargetTracker::State& state, int64_t delta_us);
 
 }  // namespace fogbot::server::ibvs

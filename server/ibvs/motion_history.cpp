@@ -77,6 +77,22 @@ PoseLookup MotionHistory::pose_at(int64_t t_us, RobotPose& pose) const {
   return PoseLookup::interpolated;
 }
 
+MotionHistory::State MotionHistory::state() const {
+  State state;
+  for (size_t i = 0; i < count_; ++i) state.samples[i] = at(i);
+  state.count = count_;
+  return state;
+}
+
+void MotionHistory::restore(const State& state) {
+  clear();
+  for (size_t i = 0; i < state.count && i < capacity; ++i) add(state.samples[i]);
+}
+
+void shift_times(MotionHistory::State& state, int64_t delta_us) {
+  for (size_t i = 0; i < state.count && i < MotionHistory::capacity; ++i) state.samples[i].time_us += delta_us;
+}
+
 double MotionHistory::newest_forward_speed_mps() const {
   if (count_ < 2) return 0;
   const RobotMotion& a = at(count_ - 2);

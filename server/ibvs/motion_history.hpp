@@ -23,6 +23,12 @@ class MotionHistory {
 
   enum class AddResult : uint8_t { added, out_of_order, not_finite };
 
+  /// The samples, oldest first, as plain data: what a checkpoint carries (docs/fleet.md, "Buckets").
+  struct State {
+    std::array<RobotMotion, capacity> samples{};
+    size_t count = 0;
+  };
+
   /// Appends a sample; samples must come in strictly increasing time.
   AddResult add(const RobotMotion& motion);
   void clear();
@@ -38,6 +44,12 @@ class MotionHistory {
   /// Forward speed from the two newest samples (0 with fewer than two).
   double newest_forward_speed_mps() const;
 
+  /// A snapshot of the samples.
+  State state() const;
+  /// Continues from a snapshot: the samples are added in order as add() would take them (a sample
+  /// add() refuses is left out; at most capacity are read).
+  void restore(const State& state);
+
  private:
   const RobotMotion& at(size_t i) const;  // 0 = oldest
 
@@ -47,5 +59,9 @@ class MotionHistory {
 };
 
 RobotPose pose_of(const RobotMotion& motion);
+
+/// Moves the samples' times by delta_us (a snapshot taken on another clock). Their only time field is
+/// time_us. Requires times and delta small enough not to overflow (a checkpoint bounds both).
+void shift_times(MotionHistory::State& state, int64_t delta_us);
 
 }  // namespace fogbot::server::ibvs

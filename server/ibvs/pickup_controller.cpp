@@ -139,6 +139,7 @@ void PickupController::process_one(const Features& features) {
 
 void PickupController::fail_or_retry(int64_t now_us, Reason why) {
   status_.last_failure = to_string(why);
+  status_.last_failure_code = why;
   if (grasp_.retry(now_us, estimator_.newest_pose())) {
     status_.retries = grasp_.retries();
     set_phase(Phase::back_off, why);
@@ -181,6 +182,7 @@ PickupCommand PickupController::step_phases(int64_t now_us) {
 
   if (now_us - start_us_ > config_.pickup_timeout_us) {
     status_.last_failure = to_string(Reason::pickup_timeout);
+    status_.last_failure_code = Reason::pickup_timeout;
     command.abort_grasp = phase_ == Phase::grasp || phase_ == Phase::back_off;
     set_phase(Phase::failed, Reason::pickup_timeout);
     return command;

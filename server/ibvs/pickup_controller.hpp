@@ -20,6 +20,7 @@
 #include <climits>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 
 #include "server/ibvs/geometry.hpp"
 #include "server/ibvs/grasp_supervisor.hpp"
@@ -50,6 +51,7 @@ struct PickupStatus {
   const char* reason = "";
   Reason reason_code = Reason::not_started;
   const char* last_failure = "";  // why the last grasp attempt was abandoned ("" if none)
+  std::optional<Reason> last_failure_code;  // its code (none if none)
   int retries = 0;
 };
 
@@ -94,6 +96,34 @@ class PickupController {
   const PickupCounters& counters() const { return counters_; }
   const PickupConfig& config() const { return config_; }
 
+  static constexpr size_t pending_capacity = 16;
+
+  /// Everything the controller carries from one step to the next, as plain data, without the
+  /// configuration: a checkpoint restored into a controller of the same configuration continues bit
+  /// for bit as this one would (docs/fleet.md, "Buckets"). status.reason and status.last_failure are
+  /// not read back: restore() re-derives them from reason_code and last_failure_code.
+  struct State {
+    Phase phase = Phase::idle;
+    PickupStatus status;
+    PickupCounters counters;
+    TargetEstimator::State estimator;
+    ThreePhaseLaw::State law;
+    GraspSupervisor::State grasp;
+    TagSearch::State search;
+    std::array<Features, pending_capacity> pending{};
+    size_t pending_count = 0;
+    int64_t newest_arrived_capture_us = INT64_MIN;  // INT64_MIN: nothing arrived since start
+    int64_t start_us = 0;
+    int64_t rtt_us = 0;
+    int locked_tag_id = -1;
+    int64_t newest_frame_capture_us = 0;
+    int64_t lost_since_us = INT64_MIN;  // INT64_MIN: lost before any sighting
+  };
+  State state() const;
+  /// Continues from a snapshot under this controller's configuration (target_size_px in the status
+  /// is the configuration's). At most pending_capacity pending frames are read.
+  void restore(const State& state);
+
  private:
   /// step() without the pending abort: the phase's command.
   PickupCommand step_phases(int64_t now_us);
@@ -120,7 +150,6 @@ class PickupController {
   PickupCounters counters_;
   PickupStatus status_;
 
-  static constexpr size_t pending_capacity = 16;
   std::array<Features, pending_capacity> pending_{};
   size_t pending_count_ = 0;
   int64_t newest_arrived_capture_us_ = INT64_MIN;  // ordering of on_features
@@ -132,5 +161,11 @@ class PickupController {
   int64_t newest_frame_capture_us_ = 0;  // visible or not
   int64_t lost_since_us_ = 0;            // capture time of the last sighting when the tag was lost
 };
+
+/// Moves every absolute time of the controller's state by delta_us (a checkpoint written on another
+/// node's clock): start_us, newest_frame_capture_us, newest_arrived_capture_us and lost_since_us
+/// (INT64_MIN stays), the pending frames' capture_us, and the units' (shift_times of TargetEstimator,
+/// GraspSupervisor and TagSearch). Durations (rtt_us, the status's elapsed_s and delay_s) do not move.
+void shift_times(PickupController::State& state, int64_t delta_us);
 
 }  // namespace fogbot::server::ibvs

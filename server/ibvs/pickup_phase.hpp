@@ -15,6 +15,7 @@ enum class Phase : uint8_t {
   lost,          // tag lost beyond the coast time: zero command, waiting for it to reappear
   back_off,      // retry: reversing before a new approach
 };
+inline constexpr Phase kLastPhase = Phase::back_off;  // for range checks of decoded values
 const char* to_string(Phase phase);
 
 /// Why the controller is doing what it does, for the operator.
@@ -40,6 +41,7 @@ enum class Reason : uint8_t {
   pickup_timeout,
   bad_estimate,      // the predicted tag is at or behind the camera: stopped
 };
+inline constexpr Reason kLastReason = Reason::bad_estimate;  // for range checks of decoded values
 const char* to_string(Reason reason);
 
 }  // namespace fogbot::server::ibvs

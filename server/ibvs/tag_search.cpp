@@ -130,4 +130,13 @@ PickupCommand TagSearch::step(int64_t now_us, const RobotPose& pose, int64_t rou
   return command;
 }
 
+void shift_times(TagSearch::State& state, int64_t delta_us) {
+  if (auto* wait = std::get_if<TagSearch::OcclusionWait>(&state)) wait->since_us += delta_us;
+  if (auto* reversing = std::get_if<TagSearch::Reversing>(&state)) reversing->search.since_us += delta_us;
+  if (auto* sweeping = std::get_if<TagSearch::Sweeping>(&state)) {
+    sweeping->search.since_us += delta_us;
+    sweeping->leg_since_us += delta_us;
+  }
+}
+
 }  // namespace fogbot::server::ibvs

@@ -85,11 +85,17 @@ class TagSearch {
   /// The operator's reason for the state: lost_waiting, no_frames or searching.
   Reason reason() const;
   const State& state() const { return state_; }
+  /// Continues from a snapshot of state().
+  void restore(const State& state) { state_ = state; }
 
  private:
   PickupConfig config_;
   CameraModel camera_;
   State state_ = Waiting{};
 };
+
+/// Moves the search state's times by delta_us: since_us of OcclusionWait and of a Search, leg_since_us
+/// of Sweeping.
+void shift_times(TagSearch::State& state, int64_t delta_us);
 
 }  // namespace fogbot::server::ibvs

@@ -34,6 +34,23 @@ PoseLookup TargetEstimator::add_sighting(const Features& features, RobotPose& ca
   return lookup;
 }
 
+TargetEstimator::State TargetEstimator::state() const {
+  return State{history_.state(), tracker_.state(), has_sighting_, last_sighting_};
+}
+
+void TargetEstimator::restore(const State& state) {
+  history_.restore(state.history);
+  tracker_.restore(state.tracker);
+  has_sighting_ = state.has_sighting;
+  last_sighting_ = state.has_sighting ? state.last_sighting : Features{};
+}
+
+void shift_times(TargetEstimator::State& state, int64_t delta_us) {
+  shift_times(state.history, delta_us);
+  shift_times(state.tracker, delta_us);
+  if (state.has_sighting) state.last_sighting.capture_us += delta_us;
+}
+
 void TargetEstimator::reset_tracker() { tracker_.reset(); }
 
 void TargetEstimator::forget_target() {

@@ -30,6 +30,17 @@ class TargetEstimator {
   /// Requires a validated config (validate(config, camera)).
   TargetEstimator(const PickupConfig& config, const CameraModel& camera);
 
+  /// What the estimator carries from one step to the next, as plain data (the configuration apart).
+  struct State {
+    MotionHistory::State history;
+    TargetTracker::State tracker;
+    bool has_sighting = false;
+    Features last_sighting{};  // meaningful only with has_sighting
+  };
+  State state() const;
+  /// Continues from a snapshot (see MotionHistory::restore and TargetTracker::restore).
+  void restore(const State& state);
+
   /// Adds an odometry sample (strictly increasing time, finite); false if it was refused.
   bool add_motion(const RobotMotion& motion);
   /// Fuses a visible detection of the locked tag (finite, size > 0) into the tracker and keeps it as the
@@ -74,5 +85,9 @@ class TargetEstimator {
   bool has_sighting_ = false;
   Features last_sighting_{};
 };
+
+/// Moves every time of the estimator's state by delta_us: the odometry samples', the tracker's and
+/// the last sighting's capture_us (when there is one).
+void shift_times(TargetEstimator::State& state, int64_t delta_us);
 
 }  // namespace fogbot::server::ibvs

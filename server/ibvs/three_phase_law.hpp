@@ -47,6 +47,13 @@ class ThreePhaseLaw {
   void restart() { dwell_count_ = 0; }
   int dwell_count() const { return dwell_count_; }
 
+  /// The law's only state (it holds no times).
+  struct State {
+    int dwell_count = 0;
+  };
+  State state() const { return State{dwell_count_}; }
+  void restore(const State& state) { dwell_count_ = state.dwell_count; }
+
  private:
   PickupConfig config_;
   CameraModel camera_;
