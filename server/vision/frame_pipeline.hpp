@@ -37,6 +37,9 @@ struct TrackingState {
   int next_band = 0;
 };
 
+/// Moves the search state's times (its tracker's: shift_times of RoiTrackerState) by delta_us.
+void shift_times(TrackingState& state, int64_t delta_us);
+
 class FramePipeline {
  public:
   struct Stats {

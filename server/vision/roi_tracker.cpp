@@ -22,7 +22,9 @@ void RoiTrackerConfig::validate() const {
     throw std::invalid_argument("RoiTrackerConfig: min_margin_px must be in [0, 512]");
   }
   if (max_age_us <= 0) throw std::invalid_argument("RoiTrackerConfig: max_age_us must be positive");
-  if (max_tracks < 1 || max_tracks > 64) throw std::invalid_argument("RoiTrackerConfig: max_tracks must be in [1, 64]");
+  if (max_tracks < 1 || max_tracks > kMaxRoiTracks) {
+    throw std::invalid_argument("RoiTrackerConfig: max_tracks must be in [1, 64]");
+  }
   if (max_missed_updates < 0 || max_missed_updates > 100) {
     throw std::invalid_argument("RoiTrackerConfig: max_missed_updates must be in [0, 100]");
   }
@@ -42,6 +44,11 @@ void RoiTracker::restore(const RoiTrackerState& state) {
   tracks_ = state.tracks;
   if (tracks_.size() > config_.max_tracks) tracks_.resize(config_.max_tracks);
   last_update_us_ = state.last_update_us;
+}
+
+void shift_times(RoiTrackerState& state, int64_t delta_us) {
+  for (TagTrack& track : state.tracks) track.last_capture_us += delta_us;
+  if (state.last_update_us) *state.last_update_us += delta_us;
 }
 
 void RoiTracker::update(int64_t capture_us, const std::vector<TagDetection>& tags) {

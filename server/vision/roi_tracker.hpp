@@ -13,6 +13,9 @@
 
 namespace fogbot::server::vision {
 
+/// The most tracks any tracker may be configured for (RoiTrackerConfig::max_tracks).
+inline constexpr std::size_t kMaxRoiTracks = 64;
+
 struct RoiTrackerConfig {
   float margin_fraction = 0.6f;   // margin on each side of the predicted tag, as a fraction of its size
   int min_margin_px = 16;         // and at least this many pixels
@@ -46,6 +49,10 @@ struct RoiTrackerState {
   std::vector<TagTrack> tracks;
   std::optional<int64_t> last_update_us;
 };
+
+/// Moves the snapshot's times (each track's last_capture_us, last_update_us) by delta_us, for a
+/// snapshot taken on another clock.
+void shift_times(RoiTrackerState& state, int64_t delta_us);
 
 /// The window to search and what is expected in it.
 struct RoiPrediction {
