@@ -1,10 +1,12 @@
 # fogbot-server: the relay, the camera ingest and the cloud IBVS controller.
 #
 # fogbot::server_core: the server's rules (sessions, relay, pickup sessions, detection mapping, ping
-# schedule, report and trace records). Pure: no sockets, no Asio, no clock.
+# schedule, report and trace records, the pickup checkpoint's codec in checkpoint/). Pure: no sockets,
+# no Asio, no clock.
 add_library(fogbot_server_core
   sessions.cpp relay.cpp pickup_session.cpp detection_mapping.cpp ping_schedule.cpp server_report.cpp
-  server_trace.cpp)
+  server_trace.cpp robot_checkpoint.cpp checkpoint/unit_layout.cpp checkpoint/controller_layout.cpp
+  checkpoint/session_layout.cpp checkpoint/roi_layout.cpp)
 add_library(fogbot::server_core ALIAS fogbot_server_core)
 target_link_libraries(fogbot_server_core
   PUBLIC fogbot::protocol fogbot::vision fogbot::ibvs fogbot::json

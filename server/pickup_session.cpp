@@ -158,6 +158,7 @@ PickupStep PickupSession::step(std::int64_t now_us, std::int64_t round_trip_us, 
   out.to_operators.push_back(status);
   if (st.phase == ibvs::Phase::done || st.phase == ibvs::Phase::failed) {
     final_status_ = status;
+    final_reason_ = st.reason_code;
     final_status_until_us_ = now_us + config_.final_status_repeat_us;
   }
   if (st.phase != last_phase_) {
@@ -176,6 +177,46 @@ PickupStep PickupSession::step(std::int64_t now_us, std::int64_t round_trip_us, 
     end(now_us, st.reason, EventCode::pickup_failed, out);
   }
   return result;
+}
+
+PickupCheckpoint PickupSession::checkpoint() const {
+  PickupCheckpoint c;
+  c.controller = controller_.state();
+  c.active = active_;
+  c.started_us = started_us_;
+  c.last_phase = last_phase_;
+  c.pickup_seq = pickup_seq_;
+  c.arm_seq = arm_seq_;
+  c.grasp_sent = grasp_sent_;
+  c.grasp_acted = grasp_acted_;
+  if (final_status_) c.final_status = PickupCheckpoint::FinalStatus{*final_status_, final_reason_, final_status_until_us_};
+  return c;
+}
+
+void PickupSession::restore(const PickupCheckpoint& c) {
+  controller_.restore(c.controller);
+  active_ = c.active;
+  started_us_ = c.started_us;
+  last_phase_ = c.last_phase;
+  pickup_seq_ = c.pickup_seq;
+  arm_seq_ = c.arm_seq;
+  grasp_sent_ = c.grasp_sent;
+  grasp_acted_ = c.grasp_acted;
+  final_status_.reset();
+  final_reason_ = ibvs::Reason::not_started;
+  final_status_until_us_ = 0;
+  if (c.final_status) {
+    final_status_ = c.final_status->status;
+    final_status_->reason = ibvs::to_string(c.final_status->reason);
+    final_reason_ = c.final_status->reason;
+    final_status_until_us_ = c.final_status->until_us;
+  }
+}
+
+void shift_times(PickupCheckpoint& c, std::int64_t delta_us) {
+  c.started_us += delta_us;
+  if (c.final_status) c.final_status->until_us += delta_us;
+  ibvs::shift_times(c.controller, delta_us);
 }
 
 void PickupSession::send_arm(protocol::ArmActionKind action, int copies, PickupOutput& out) const {

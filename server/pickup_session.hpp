@@ -55,6 +55,31 @@ struct PickupStep {
   double duration_s = 0;  // start to success, when ended == done
 };
 
+/// A pickup session's dynamic state, without its configuration: what another server needs to continue
+/// the pickup where it was (docs/fleet.md, "Buckets"; encoded by server/robot_checkpoint.hpp).
+struct PickupCheckpoint {
+  /// The outcome being repeated to the operators. status.reason is not read back: it is the text of
+  /// `reason`.
+  struct FinalStatus {
+    protocol::PickupStatus status;
+    ibvs::Reason reason = ibvs::Reason::not_started;
+    std::int64_t until_us = 0;
+  };
+  ibvs::PickupController::State controller;
+  bool active = false;
+  std::int64_t started_us = 0;
+  ibvs::Phase last_phase = ibvs::Phase::idle;
+  std::uint64_t pickup_seq = 0;
+  std::uint64_t arm_seq = 0;  // below 2^32: an Arm id is the robot's id in the high half, this in the low
+  bool grasp_sent = false;
+  bool grasp_acted = false;
+  std::optional<FinalStatus> final_status;
+};
+
+/// Moves every absolute time of the checkpoint by delta_us (it was taken on another node's clock):
+/// started_us, the final status's until_us and the controller's (ibvs::shift_times).
+void shift_times(PickupCheckpoint& checkpoint, std::int64_t delta_us);
+
 /// One robot's pickup: see the top of this file.
 class PickupSession {
  public:
@@ -99,6 +124,12 @@ class PickupSession {
   [[nodiscard]] const ibvs::PickupController& controller() const { return controller_; }
   [[nodiscard]] const PickupSessionConfig& config() const { return config_; }
 
+  /// The session's dynamic state (the configuration and the robot's id apart).
+  [[nodiscard]] PickupCheckpoint checkpoint() const;
+  /// Continues from a checkpoint of a session of the same robot under this session's configuration:
+  /// given the same inputs, it sends what the session the checkpoint came from would have sent.
+  void restore(const PickupCheckpoint& checkpoint);
+
  private:
   void send_arm(protocol::ArmActionKind action, int copies, PickupOutput& out) const;
   void send_stops(std::int64_t now_us, PickupOutput& out);
@@ -114,6 +145,7 @@ class PickupSession {
   bool grasp_sent_ = false;
   bool grasp_acted_ = false;  // telemetry shows the arms left idle after the grasp was sent
   std::optional<protocol::PickupStatus> final_status_;
+  ibvs::Reason final_reason_ = ibvs::Reason::not_started;  // the code of final_status_'s reason text
   std::int64_t final_status_until_us_ = 0;
 };
 
