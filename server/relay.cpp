@@ -251,4 +251,13 @@ bool Relay::adopt_robot(const RobotCloudState& state) {
   return all;
 }
 
+bool Relay::adopt_checkpoint(const RobotCheckpoint& checkpoint, std::int64_t delta_us) {
+  RobotCheckpoint moved = checkpoint;
+  if (!shift_times(moved, delta_us)) return false;
+  PickupSession pickup(moved.robot_id, config_.pickup);
+  pickup.restore(moved.pickup);
+  pickups_.insert_or_assign(moved.robot_id, std::move(pickup));
+  return true;
+}
+
 }  // namespace fogbot::server

@@ -19,6 +19,7 @@
 #include "server/pickup_session.hpp"
 #include "server/ping_schedule.hpp"
 #include "server/report_samples.hpp"
+#include "server/robot_checkpoint.hpp"
 #include "server/robot_state.hpp"
 #include "server/sessions.hpp"
 #include "server/vision/detection_types.hpp"
@@ -106,6 +107,11 @@ class Relay {
   /// its pickup session replace what this relay had for them. False when a session was refused
   /// (SessionTable::adopt); the rest is adopted all the same.
   bool adopt_robot(const RobotCloudState& state);
+  /// Resumes a robot's pickup from a checkpoint another node wrote (its times delta_us behind this
+  /// node's clock): the pickup session, under this relay's configuration, replaces the one this relay
+  /// had for the robot; the route is this relay's own (roi is the detection worker's:
+  /// ServerNode::adopt_checkpoint). False, and nothing changed, when the shift is out of range.
+  bool adopt_checkpoint(const RobotCheckpoint& checkpoint, std::int64_t delta_us);
 
   [[nodiscard]] const RelayCounters& counters() const { return counters_; }
   [[nodiscard]] const ReportSamples& pickup_times_s() const { return pickup_times_s_; }

@@ -187,4 +187,12 @@ bool ServerNode::adopt_robot(const RobotCloudState& state) {
   return adopted;
 }
 
+bool ServerNode::adopt_checkpoint(const RobotCheckpoint& checkpoint, std::int64_t delta_us) {
+  RobotCheckpoint moved = checkpoint;
+  if (!shift_times(moved, delta_us)) return false;
+  relay_.adopt_checkpoint(moved, 0);
+  cameras_.restore_tracking(moved.robot_id, moved.roi);
+  return true;
+}
+
 }  // namespace fogbot::server

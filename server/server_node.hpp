@@ -49,6 +49,9 @@ class ServerNode {
   /// pickup session and its search state. False when a session was refused (Relay::adopt_robot) or
   /// an address could not be read. Call on the thread that runs the io_context.
   bool adopt_robot(const RobotCloudState& state);
+  /// Resumes a robot's pickup and detection search from a checkpoint another node wrote, its times
+  /// delta_us behind this node's clock (Relay::adopt_checkpoint). Call on the io_context's thread.
+  bool adopt_checkpoint(const RobotCheckpoint& checkpoint, std::int64_t delta_us);
 
  private:
   void on_packet(const protocol::Packet& packet, const transport::udp::endpoint& from);
