@@ -3,6 +3,7 @@
 fogbot_add_test(fogbot_server_unit_tests
   SOURCES sessions_test.cpp ping_schedule_test.cpp detection_mapping_test.cpp pickup_session_test.cpp
           relay_test.cpp robot_state_test.cpp server_report_test.cpp
+          robot_checkpoint_test.cpp robot_checkpoint_shift_test.cpp robot_checkpoint_bad_input_test.cpp
   LIBS fogbot::server_core)
 
 # The configuration and the adapter (ServerNode on loopback sockets).

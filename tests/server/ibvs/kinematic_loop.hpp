@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <numbers>
 #include <random>
 
@@ -64,7 +65,9 @@ class KinematicLoop {
     telemetry_phase_s_ = u(rng_) * 0.05;
   }
 
-  LoopResult run() {
+  /// Runs the trial. after_step, if given, is called after every controller step with the controller
+  /// and the step's time (a test may replace the controller by a copy that must continue alike).
+  LoopResult run(const std::function<void(PickupController&, int64_t)>& after_step = {}) {
     PickupController controller(config_, camera_);
     controller.set_round_trip_us(static_cast<int64_t>(s_.delay_s * 1e6));
     const double dt = 0.005;
@@ -176,6 +179,7 @@ class KinematicLoop {
         next_step += period;
         const PickupCommand c = controller.step(to_us(t));
         commands_.push_back({t + s_.delay_s / 2, c});
+        if (after_step) after_step(controller, to_us(t));
         const PickupStatus st = controller.status();
         if (st.phase == Phase::lost) result.saw_lost = true;
         if (st.phase == Phase::grasp && result.time_to_first_commit_s < 0) result.time_to_first_commit_s = t;
