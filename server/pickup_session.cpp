@@ -189,7 +189,7 @@ PickupCheckpoint PickupSession::checkpoint() const {
   c.arm_seq = arm_seq_;
   c.grasp_sent = grasp_sent_;
   c.grasp_acted = grasp_acted_;
-  if (final_status_) c.final_status = PickupCheckpoint::FinalStatus{*final_status_, final_reason_, final_status_until_us_};
+  if (final_status_) c.final_status = PickupFinalStatus{*final_status_, final_reason_, final_status_until_us_};
   return c;
 }
 

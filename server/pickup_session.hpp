@@ -55,16 +55,18 @@ struct PickupStep {
   double duration_s = 0;  // start to success, when ended == done
 };
 
+/// The outcome a pickup session repeats to its operators after the end, until until_us. status.reason
+/// is not read back by PickupSession::restore: it is the text of `reason`.
+struct PickupFinalStatus {
+  protocol::PickupStatus status;
+  ibvs::Reason reason = ibvs::Reason::not_started;
+  std::int64_t until_us = 0;
+};
+
 /// A pickup session's dynamic state, without its configuration: what another server needs to continue
-/// the pickup where it was (docs/fleet.md, "Buckets"; encoded by server/robot_checkpoint.hpp).
+/// the pickup where it was (docs/fleet.md, "The pickup checkpoint"; server/robot_checkpoint.hpp
+/// encodes it).
 struct PickupCheckpoint {
-  /// The outcome being repeated to the operators. status.reason is not read back: it is the text of
-  /// `reason`.
-  struct FinalStatus {
-    protocol::PickupStatus status;
-    ibvs::Reason reason = ibvs::Reason::not_started;
-    std::int64_t until_us = 0;
-  };
   ibvs::PickupController::State controller;
   bool active = false;
   std::int64_t started_us = 0;
@@ -73,7 +75,7 @@ struct PickupCheckpoint {
   std::uint64_t arm_seq = 0;  // below 2^32: an Arm id is the robot's id in the high half, this in the low
   bool grasp_sent = false;
   bool grasp_acted = false;
-  std::optional<FinalStatus> final_status;
+  std::optional<PickupFinalStatus> final_status;
 };
 
 /// Moves every absolute time of the checkpoint by delta_us (it was taken on another node's clock):

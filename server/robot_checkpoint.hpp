@@ -1,8 +1,8 @@
 #pragma once
 // A robot's pickup checkpoint: the dynamic part of its cloud-side state (server/robot_state.hpp) that
 // another relay node needs to resume a pickup where it was, as bytes for the fleet's key-value bucket
-// (docs/fleet.md, "Buckets"). In it: the pickup session's state with its controller's, and the
-// detection's ROI tracks. Not in it: the configuration (the new node has its own, validated) and the
+// (docs/fleet.md, "The pickup checkpoint"). In it: the pickup session's state with its controller's,
+// and the detection's ROI tracks. Not in it: the configuration (the new node has its own, validated) and the
 // route (the new node has its own sessions). Pure: no sockets, no clock.
 //
 // The layout is versioned, explicit and little-endian (server/checkpoint/*_layout.hpp, one function

@@ -1,8 +1,8 @@
 #pragma once
-// The typed, checked fields of a pickup checkpoint's binary layout (docs/fleet.md, "Buckets"), on
-// protocol::WireWriter / WireReader (little-endian, bounds-checked). Each part of the checkpoint
-// describes its layout once, as a function template over the writer or the reader, so that the two
-// cannot drift apart: the writer puts each field, the reader gets it and checks it (range, finite,
+// The typed, checked fields of a pickup checkpoint's binary layout (docs/fleet.md, "The pickup
+// checkpoint"), on protocol::WireWriter / WireReader (little-endian, bounds-checked). Each part of the
+// checkpoint describes its layout once, as a function template over the writer or the reader, so that
+// the two cannot drift apart: the writer puts each field, the reader gets it and checks it (range, finite,
 // enumeration, count against capacity). The reader keeps the first refusal (why, and which field)
 // and reads nothing more after it; it never reads out of bounds and never sizes anything from an
 // unchecked length.
@@ -196,10 +196,27 @@ class CheckpointReader {
   const char* field_ = "";
 };
 
-/// The index of a std::variant's alternative, as an enumeration of its own; reading emplaces it.
+/// Whether a std::optional holds a value, as a flag; reading makes it hold a default value (for the
+/// caller to read next, when this returns true) or nothing.
+template <class Io, class Optional>
+bool presence(Io& io, const char* field, Optional& value) {
+  bool present = value.has_value();
+  io.flag(field, present);
+  if constexpr (Io::reading) {
+    if (present) {
+      value.emplace();
+    } else {
+      value.reset();
+    }
+  }
+  return present;
+}
+
+/// The index of a std::variant's alternative, as an index of its own; reading emplaces it (for the
+/// caller to read its fields next).
 template <class Io, class Variant>
-void alternative(Io& io, const char* field, Ref<Io, Variant> variant) {
-  constexpr std::size_t last = std::variant_size_v<Variant> - 1;
+void alternative(Io& io, const char* field, Variant& variant) {
+  constexpr std::size_t last = std::variant_size_v<std::remove_const_t<Variant>> - 1;
   std::size_t index = variant.index();
   io.index(field, index, last);
   if constexpr (Io::reading) {

@@ -25,15 +25,13 @@ void status(Io& io, Ref<Io, ibvs::PickupStatus> s) {
   io.finite("status.elapsed_s", s.elapsed_s);
   io.finite("status.target_speed_mps", s.target_speed_mps);
   io.enumeration("status.reason_code", s.reason_code, ibvs::kLastReason);
-  bool failed_before = s.last_failure_code.has_value();
-  io.flag("status.has_last_failure", failed_before);
-  ibvs::Reason last_failure = s.last_failure_code.value_or(ibvs::Reason::not_started);
-  if (failed_before) io.enumeration("status.last_failure_code", last_failure, ibvs::kLastReason);
+  if (presence(io, "status.has_last_failure", s.last_failure_code)) {
+    io.enumeration("status.last_failure_code", *s.last_failure_code, ibvs::kLastReason);
+  }
   io.integer("status.retries", s.retries, 0, kMaxCount);
   if constexpr (Io::reading) {
-    s.last_failure_code = failed_before ? std::optional<ibvs::Reason>(last_failure) : std::nullopt;
     s.reason = to_string(s.reason_code);
-    s.last_failure = failed_before ? to_string(last_failure) : "";
+    s.last_failure = s.last_failure_code ? to_string(*s.last_failure_code) : "";
   }
 }
 

@@ -2,7 +2,7 @@
 // The checkpoint layout of the pickup controller's state (ibvs::PickupController::State): its phase,
 // the status the operators see (its texts as reason codes), the counters, the units' states
 // (unit_layout.hpp), the pending frames, the tag lock and the liveness times. docs/fleet.md,
-// "Buckets", gives the whole layout.
+// "The pickup checkpoint", gives the whole layout.
 #include "server/checkpoint/checkpoint_io.hpp"
 #include "server/ibvs/pickup_controller.hpp"
 

@@ -34,16 +34,12 @@ void tracking(Io& io, Ref<Io, vision::TrackingState> roi) {
   io.integer("roi.frame_height_px", roi.frame_size.height, 0, kMaxFrameSidePx);
   io.integer("roi.frames_since_full", roi.frames_since_full, 0, kMaxCount);
   io.integer("roi.next_band", roi.next_band, 0, kMaxCount);
-  bool updated = roi.tracker.last_update_us.has_value();
-  io.flag("roi.has_last_update", updated);
-  std::int64_t last_update_us = roi.tracker.last_update_us.value_or(0);
-  io.time("roi.last_update_us", last_update_us);
+  if (presence(io, "roi.has_last_update", roi.tracker.last_update_us)) {
+    io.time("roi.last_update_us", *roi.tracker.last_update_us);
+  }
   std::size_t n = roi.tracker.tracks.size();
   io.count("roi.track_count", n, vision::kMaxRoiTracks);
-  if constexpr (Io::reading) {
-    roi.tracker.last_update_us = updated ? std::optional<std::int64_t>(last_update_us) : std::nullopt;
-    roi.tracker.tracks.assign(n, vision::TagTrack{});  // n is checked against the capacity
-  }
+  if constexpr (Io::reading) roi.tracker.tracks.assign(n, vision::TagTrack{});  // n is checked against the capacity
   for (auto& t : roi.tracker.tracks) track(io, t);
 }
 

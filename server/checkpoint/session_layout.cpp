@@ -11,7 +11,7 @@ namespace {
 constexpr std::uint64_t kMaxArmSeq = 0xFFFF'FFFFULL;
 
 template <class Io>
-void final_status(Io& io, Ref<Io, PickupCheckpoint::FinalStatus> f) {
+void final_status(Io& io, Ref<Io, PickupFinalStatus> f) {
   io.enumeration("final.phase", f.status.phase, protocol::kLastPickupPhase);
   io.integer("final.tag_id", f.status.tag_id, INT32_MIN, INT32_MAX);
   io.finite("final.size_px", f.status.size_px);
@@ -40,16 +40,7 @@ void session(Io& io, Ref<Io, PickupCheckpoint> s) {
   io.unsigned64("session.arm_seq", s.arm_seq, kMaxArmSeq);
   io.flag("session.grasp_sent", s.grasp_sent);
   io.flag("session.grasp_acted", s.grasp_acted);
-  bool repeating = s.final_status.has_value();
-  io.flag("session.has_final_status", repeating);
-  if constexpr (Io::reading) {
-    if (repeating) {
-      s.final_status.emplace();
-    } else {
-      s.final_status.reset();
-    }
-  }
-  if (repeating) final_status(io, *s.final_status);
+  if (presence(io, "session.has_final_status", s.final_status)) final_status(io, *s.final_status);
   layout(io, s.controller);
 }
 

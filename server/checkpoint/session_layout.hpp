@@ -1,7 +1,7 @@
 #pragma once
 // The checkpoint layout of a pickup session's state (server::PickupCheckpoint): its flags, start time,
 // sequence numbers, the final status being repeated, then the controller's state
-// (controller_layout.hpp). docs/fleet.md, "Buckets", gives the whole layout.
+// (controller_layout.hpp). docs/fleet.md, "The pickup checkpoint", gives the whole layout.
 #include "server/checkpoint/checkpoint_io.hpp"
 #include "server/pickup_session.hpp"
 

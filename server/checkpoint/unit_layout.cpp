@@ -135,16 +135,7 @@ void search_alternative(Io& io, Ref<Io, TagSearch::Reversing> r) {
 template <class Io>
 void search_alternative(Io& io, Ref<Io, TagSearch::Sweeping> s) {
   search_common(io, s.search);
-  bool reversing = s.reversing_from.has_value();
-  io.flag("search.reversing", reversing);
-  if constexpr (Io::reading) {
-    if (reversing) {
-      s.reversing_from.emplace();
-    } else {
-      s.reversing_from.reset();
-    }
-  }
-  if (reversing) pose(io, *s.reversing_from);
+  if (presence(io, "search.reversing", s.reversing_from)) pose(io, *s.reversing_from);
   io.enumeration("search.leg", s.leg, TagSearch::Leg::round);
   io.time("search.leg_since_us", s.leg_since_us);
   io.finite("search.start_heading_rad", s.start_heading_rad);
@@ -152,7 +143,7 @@ void search_alternative(Io& io, Ref<Io, TagSearch::Sweeping> s) {
 
 template <class Io>
 void search(Io& io, Ref<Io, TagSearch::State> state) {
-  alternative<Io, TagSearch::State>(io, "search.state", state);
+  alternative(io, "search.state", state);
   std::visit([&io](auto& alternative_state) { search_alternative(io, alternative_state); }, state);
 }
 

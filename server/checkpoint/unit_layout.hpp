@@ -2,7 +2,8 @@
 // The checkpoint layout of the pickup controller's units' states (server/ibvs/): a frame's features,
 // a pose, the odometry history, the target tracker, the target estimator, the grasp supervisor and
 // the tag search. Each `layout` writes its fields (CheckpointWriter) or reads and checks them
-// (CheckpointReader) in one order; docs/fleet.md, "Buckets", gives the whole layout.
+// (CheckpointReader) in one order; docs/fleet.md, "The pickup checkpoint", gives the whole
+// layout.
 #include "server/checkpoint/checkpoint_io.hpp"
 #include "server/ibvs/grasp_supervisor.hpp"
 #include "server/ibvs/tag_search.hpp"

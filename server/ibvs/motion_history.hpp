@@ -23,7 +23,8 @@ class MotionHistory {
 
   enum class AddResult : uint8_t { added, out_of_order, not_finite };
 
-  /// The samples, oldest first, as plain data: what a checkpoint carries (docs/fleet.md, "Buckets").
+  /// The samples, oldest first, as plain data: what a checkpoint carries (docs/fleet.md, "The pickup
+  /// checkpoint").
   struct State {
     std::array<RobotMotion, capacity> samples{};
     size_t count = 0;

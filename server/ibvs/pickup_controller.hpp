@@ -100,8 +100,9 @@ class PickupController {
 
   /// Everything the controller carries from one step to the next, as plain data, without the
   /// configuration: a checkpoint restored into a controller of the same configuration continues bit
-  /// for bit as this one would (docs/fleet.md, "Buckets"). status.reason and status.last_failure are
-  /// not read back: restore() re-derives them from reason_code and last_failure_code.
+  /// for bit as this one would (docs/fleet.md, "The pickup checkpoint"). status.reason and
+  /// status.last_failure are not read back: restore() re-derives them from reason_code and
+  /// last_failure_code.
   struct State {
     Phase phase = Phase::idle;
     PickupStatus status;

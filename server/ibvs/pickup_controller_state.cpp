@@ -1,6 +1,6 @@
 // PickupController's snapshot (state()) and its restoration under another owner's configuration, and
 // the time shift of a snapshot taken on another clock: the controller's part of a pickup checkpoint
-// (docs/fleet.md, "Buckets").
+// (docs/fleet.md, "The pickup checkpoint").
 #include "server/ibvs/pickup_controller.hpp"
 
 #include <algorithm>

@@ -63,8 +63,6 @@ void FramePipeline::reset_tracking() {
   frames_since_full_ = 0;
 }
 
-void shift_times(TrackingState& state, int64_t delta_us) { shift_times(state.tracker, delta_us); }
-
 TrackingState FramePipeline::tracking_state() const {
   return TrackingState{tracker_.state(), last_size_, frames_since_full_, next_band_};
 }

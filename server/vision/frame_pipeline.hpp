@@ -38,7 +38,7 @@ struct TrackingState {
 };
 
 /// Moves the search state's times (its tracker's: shift_times of RoiTrackerState) by delta_us.
-void shift_times(TrackingState& state, int64_t delta_us);
+inline void shift_times(TrackingState& state, int64_t delta_us) { shift_times(state.tracker, delta_us); }
 
 class FramePipeline {
  public:

@@ -116,7 +116,7 @@ inline RobotCheckpoint largest_checkpoint() {
   p.pickup_seq = 77;
   p.arm_seq = 3;
   p.grasp_sent = true;
-  p.final_status = PickupCheckpoint::FinalStatus{{}, ibvs::Reason::grasp_failed, 1'000'002};
+  p.final_status = PickupFinalStatus{{}, ibvs::Reason::grasp_failed, 1'000'002};
   p.final_status->status.phase = protocol::PickupPhase::failed;
   ibvs::PickupController::State& s = p.controller;
   s.phase = ibvs::Phase::lost;

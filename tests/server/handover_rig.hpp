@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "tests/server/relay_rig.hpp"
 #include "tests/server/vision/tag_fixture.hpp"
 
@@ -51,6 +53,24 @@ inline RelayRig rig_with_pickup() {
   rig.deliver(kOperator, protocol::Mode{protocol::ModeKind::start_pickup, -1, 1});
   rig.take();
   return rig;
+}
+
+/// Runs both relays from period `from` to the end of the pickup with the same inputs (the arms holding
+/// the box once the first relay's controller grasps) and expects the same datagrams from both, period
+/// by period, and the pickup done on both.
+inline void expect_same_to_the_end(RelayRig& first, RelayRig& second, int from) {
+  bool done = false;
+  for (int k = from; k < 40 && !done; ++k) {
+    const auto phase = first.relay.export_robot(kRobot).pickup.controller().status().phase;
+    const auto arms = phase == ibvs::Phase::grasp ? protocol::ArmPhase::holding : protocol::ArmPhase::idle;
+    const auto a = pickup_period(first, k, arms);
+    const auto b = pickup_period(second, k, arms);
+    ASSERT_FALSE(a.empty());
+    ASSERT_EQ(a, b) << "period " << k;
+    done = first.relay.counters().pickups_done == 1;
+  }
+  EXPECT_TRUE(done);
+  EXPECT_EQ(second.relay.counters().pickups_done, 1u);
 }
 
 }  // namespace fogbot::server::testing

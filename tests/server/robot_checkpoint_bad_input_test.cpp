@@ -4,14 +4,21 @@
 #include "server/robot_checkpoint.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <random>
 #include <string>
 
 #include <gtest/gtest.h>
 
-#include "tests/server/checkpoint_rig.hpp"
+#include "tests/server/checkpoint_scenarios.hpp"
+
+#ifndef FOGBOT_SOURCE_DIR
+#error "FOGBOT_SOURCE_DIR must be defined"
+#endif
 
 namespace fogbot::server {
 namespace {
@@ -199,6 +206,34 @@ TEST(RobotCheckpointBadInput, RandomDamageNeverCrashesAndIsRefusedOrValid) {
   // enumeration is refused.
   EXPECT_GT(decoded, 100);
   EXPECT_GT(refused, 100);
+}
+
+// The fuzz target's seeds (server/fuzz/corpus/) are checkpoints of this layout: an idle session, the
+// largest checkpoint, and one of each scenario's state (every phase and search state). After a
+// change of the layout, FOGBOT_WRITE_FUZZ_SEEDS=1 writes them afresh.
+TEST(RobotCheckpointFuzzSeeds, AreCheckpointsOfThisLayout) {
+  std::vector<std::vector<std::uint8_t>> seeds = {encode_checkpoint(checkpoint_of(SessionRig{})),
+                                                  encode_checkpoint(largest_checkpoint())};
+  for (const CheckpointScenario& s : checkpoint_scenarios()) {
+    SessionRig rig(s.config);
+    s.reach(rig);
+    seeds.push_back(encode_checkpoint(checkpoint_of(rig)));
+  }
+  const std::string dir = std::string(FOGBOT_SOURCE_DIR) + "/server/fuzz/corpus/";
+  const bool write = std::getenv("FOGBOT_WRITE_FUZZ_SEEDS") != nullptr;
+  for (std::size_t i = 0; i < seeds.size(); ++i) {
+    const std::string path = dir + "checkpoint_" + std::to_string(i);
+    if (write) {
+      std::ofstream out(path, std::ios::binary);
+      out.write(reinterpret_cast<const char*>(seeds[i].data()), static_cast<std::streamsize>(seeds[i].size()));
+    }
+    std::ifstream in(path, std::ios::binary);
+    ASSERT_TRUE(in.good()) << path;
+    const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    const CheckpointDecode d = decode(bytes);
+    EXPECT_EQ(d.error, CheckpointError::none) << path << ": " << to_string(d.error) << " at " << d.field
+                                              << " (FOGBOT_WRITE_FUZZ_SEEDS=1 writes the seeds afresh)";
+  }
 }
 
 }  // namespace

@@ -46,18 +46,7 @@ TEST(RobotCheckpoint, ARelayResumesAPickupFromTheBytesAndSendsWhatTheFirstWouldH
   ASSERT_TRUE(second.relay.adopt_checkpoint(*decoded.checkpoint, 0));
   EXPECT_TRUE(second.relay.export_robot(kRobot).pickup.active());
 
-  bool done = false;
-  for (int k = 4; k < 40 && !done; ++k) {
-    const auto phase = first.relay.export_robot(kRobot).pickup.controller().status().phase;
-    const auto arms = phase == ibvs::Phase::grasp ? protocol::ArmPhase::holding : protocol::ArmPhase::idle;
-    const auto a = pickup_period(first, k, arms);
-    const auto b = pickup_period(second, k, arms);
-    ASSERT_FALSE(a.empty());
-    ASSERT_EQ(a, b) << "period " << k;
-    done = first.relay.counters().pickups_done == 1;
-  }
-  EXPECT_TRUE(done);
-  EXPECT_EQ(second.relay.counters().pickups_done, 1u);
+  expect_same_to_the_end(first, second, 4);
 }
 
 TEST(RobotCheckpoint, ARelayRefusesAShiftBeyondTheBoundAndKeepsItsPickup) {
@@ -148,6 +137,7 @@ TEST(RobotCheckpoint, SizeIsUnderFourKilobytesForAPickupAndNeverBeyondTheBound) 
   ASSERT_EQ(c.pickup.controller.estimator.history.count, ibvs::MotionHistory::capacity);
   ASSERT_TRUE(std::holds_alternative<ibvs::TagSearch::Waiting>(c.pickup.controller.search));
   c.roi.tracker.tracks.resize(2);
+  c.roi.tracker.last_update_us = rig.now - 100'000;
   const std::size_t typical = encode_checkpoint(c).size();
   EXPECT_EQ(typical, 3'616u);
   RecordProperty("typical_bytes", static_cast<int>(typical));

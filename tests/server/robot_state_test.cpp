@@ -37,18 +37,7 @@ TEST(RobotCloudState, HandedOverMidPickupBothOwnersContinueIdentically) {
   EXPECT_EQ(second.relay.sessions().size(), 3u);
 
   // The same inputs from here to the end of the pickup: the same datagrams, period by period.
-  bool done = false;
-  for (int k = 4; k < 40 && !done; ++k) {
-    const auto phase = first.relay.export_robot(kRobot).pickup.controller().status().phase;
-    const auto arms = phase == ibvs::Phase::grasp ? protocol::ArmPhase::holding : protocol::ArmPhase::idle;
-    const auto a = pickup_period(first, k, arms);
-    const auto b = pickup_period(second, k, arms);
-    ASSERT_FALSE(a.empty());
-    ASSERT_EQ(a, b) << "period " << k;
-    done = first.relay.counters().pickups_done == 1;
-  }
-  EXPECT_TRUE(done);
-  EXPECT_EQ(second.relay.counters().pickups_done, 1u);
+  expect_same_to_the_end(first, second, 4);
   // A copy of the start request the first relay already acted on is a copy for the second as well.
   first.deliver(kOperator, protocol::Mode{protocol::ModeKind::start_pickup, -1, 1});
   second.deliver(kOperator, protocol::Mode{protocol::ModeKind::start_pickup, -1, 1});

@@ -3,6 +3,7 @@ fogbot_add_test(fogbot_ibvs_tests
           pickup_config_test.cpp target_estimator_test.cpp three_phase_law_test.cpp
           grasp_supervisor_test.cpp tag_search_test.cpp
           pickup_controller_test.cpp pickup_controller_search_test.cpp pickup_controller_grasp_test.cpp
+          pickup_controller_state_test.cpp
           closed_loop_test.cpp
   LIBS fogbot::ibvs)
 

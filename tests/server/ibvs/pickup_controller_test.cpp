@@ -10,6 +10,7 @@
 namespace fogbot::server::ibvs {
 namespace {
 
+using testing::expect_found_again_alike;
 using testing::is_zero;
 using testing::kPeriodUs;
 using testing::lose_tag;
@@ -294,24 +295,7 @@ TEST(PickupController, ACopyContinuesExactlyAsTheOriginal) {
   lose_tag(rig, 600, 96);  // searching to the right
   ASSERT_EQ(rig.controller.status().reason_code, Reason::searching);
   Rig copy = rig;
-  for (int k = 0; k < 30; ++k) {
-    const bool visible = k >= 10;
-    for (Rig* r : {&rig, &copy}) {
-      r->odom_heading = -0.1 * k;
-      r->frame(560 - 5.0 * (k - 10), 239.5, 96 + 4.0 * (k - 10), 100'000, visible);
-    }
-    const PickupCommand a = rig.step();
-    const PickupCommand b = copy.step();
-    EXPECT_EQ(a.linear_mps, b.linear_mps) << k;
-    EXPECT_EQ(a.yaw_rate_radps, b.yaw_rate_radps) << k;
-    EXPECT_EQ(a.height_rate_mps, b.height_rate_mps) << k;
-    EXPECT_EQ(a.grasp, b.grasp) << k;
-    EXPECT_EQ(rig.controller.status().phase, copy.controller.status().phase) << k;
-    EXPECT_EQ(rig.controller.status().reason_code, copy.controller.status().reason_code) << k;
-    EXPECT_EQ(rig.controller.status().size_px, copy.controller.status().size_px) << k;
-  }
-  EXPECT_EQ(rig.controller.status().phase, Phase::approach);  // found again and servoing
-  EXPECT_EQ(rig.controller.counters().steps, copy.controller.counters().steps);
+  expect_found_again_alike(rig, copy);
 }
 
 }  // namespace

@@ -72,4 +72,31 @@ inline void reach_grasp(Rig& rig) {
   ASSERT_EQ(rig.controller.status().phase, Phase::grasp);
 }
 
+// Two rigs searching for a tag lost to the right (lose_tag(rig, 600, 96)), b's clock possibly ahead of
+// a's, fed the same 30 periods: turning right by odometry, the tag seen again from the 10th period,
+// moving towards the centre and growing. Both give the same commands and status, bit for bit, and
+// end servoing in phase 1.
+inline void expect_found_again_alike(Rig& a, Rig& b) {
+  for (int k = 0; k < 30; ++k) {
+    const bool visible = k >= 10;
+    for (Rig* r : {&a, &b}) {
+      r->odom_heading = -0.1 * k;
+      r->frame(560 - 5.0 * (k - 10), 239.5, 96 + 4.0 * (k - 10), 100'000, visible);
+    }
+    const PickupCommand ca = a.step();
+    const PickupCommand cb = b.step();
+    EXPECT_EQ(ca.linear_mps, cb.linear_mps) << k;
+    EXPECT_EQ(ca.yaw_rate_radps, cb.yaw_rate_radps) << k;
+    EXPECT_EQ(ca.height_rate_mps, cb.height_rate_mps) << k;
+    EXPECT_EQ(ca.grasp, cb.grasp) << k;
+    EXPECT_EQ(ca.abort_grasp, cb.abort_grasp) << k;
+    EXPECT_EQ(a.controller.status().phase, b.controller.status().phase) << k;
+    EXPECT_EQ(a.controller.status().reason_code, b.controller.status().reason_code) << k;
+    EXPECT_EQ(a.controller.status().size_px, b.controller.status().size_px) << k;
+    EXPECT_EQ(a.controller.status().elapsed_s, b.controller.status().elapsed_s) << k;
+  }
+  EXPECT_EQ(a.controller.status().phase, Phase::approach);  // found again and servoing
+  EXPECT_EQ(a.controller.counters().steps, b.controller.counters().steps);
+}
+
 }  // namespace fogbot::server::ibvs::testing
