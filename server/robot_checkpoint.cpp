@@ -1,5 +1,7 @@
 #include "server/robot_checkpoint.hpp"
 
+#include <array>
+#include <cstddef>
 #include <stdexcept>
 
 #include "server/checkpoint/roi_layout.hpp"
@@ -24,15 +26,15 @@ RobotCheckpoint checkpoint_of(const RobotCloudState& state) {
 }
 
 std::vector<std::uint8_t> encode_checkpoint(const RobotCheckpoint& c) {
-  std::vector<std::uint8_t> bytes(kMaxCheckpointBytes);
-  bytes[0] = kCheckpointVersion;
-  checkpoint::CheckpointWriter out(std::span<std::uint8_t>(bytes).subspan(1));
+  // Written into a buffer of the largest size, then copied out at its own size: one allocation.
+  std::array<std::uint8_t, kMaxCheckpointBytes> buffer;
+  buffer[0] = kCheckpointVersion;
+  checkpoint::CheckpointWriter out(std::span<std::uint8_t>(buffer).subspan(1));
   out.unsigned32("robot_id", c.robot_id);
   checkpoint::layout(out, c.pickup);
   checkpoint::layout(out, c.roi);
   if (!out.ok()) throw std::invalid_argument("encode_checkpoint: a count beyond its capacity");
-  bytes.resize(1 + out.size());
-  return bytes;
+  return std::vector<std::uint8_t>(buffer.begin(), buffer.begin() + static_cast<std::ptrdiff_t>(1 + out.size()));
 }
 
 std::vector<std::uint8_t> encode_checkpoint(const RobotCloudState& state) {

@@ -1,6 +1,7 @@
 // ServerNode on loopback with a robot and an operator of its own: it registers them, syncs their
-// clocks with its pings, and relays; and a robot handed over to a second node (export_robot,
-// adopt_robot) is driven through it at once, without a new hello.
+// clocks with its pings, and relays; a robot handed over to a second node (export_robot,
+// adopt_robot) is driven through it at once, without a new hello; and a pickup checkpoint from
+// another node (adopt_checkpoint) resumes the pickup and the detection's search on this node's clock.
 #include "server/server_node.hpp"
 
 #include <chrono>
@@ -9,6 +10,8 @@
 #include <optional>
 
 #include <gtest/gtest.h>
+
+#include "server/robot_checkpoint.hpp"
 
 namespace fogbot::server {
 namespace {
@@ -103,6 +106,37 @@ TEST(ServerNode, ARobotHandedToAnotherNodeIsDrivenThroughItWithoutANewHello) {
   EXPECT_EQ(report["relay"]["to_robot"], 1);
   first.shutdown();
   second.shutdown();
+}
+
+TEST(ServerNode, APickupCheckpointResumesThePickupAndTheSearchOnThisNodesClock) {
+  transport::asio::io_context io;
+  protocol::Keyring keys;
+  keys.add(kRobot, protocol::PeerRole::robot, protocol::generate_key());
+  ServerNode node(io, loopback_config(), keys, AccessList{});
+  // Another node's pickup, started at 5 s of its clock, and its ROI search updated at 4.9 s.
+  PickupSession elsewhere(kRobot, PickupSessionConfig{});
+  PickupOutput out;
+  elsewhere.start(5'000'000, out);
+  RobotCheckpoint checkpoint{kRobot, elsewhere.checkpoint(), {}};
+  checkpoint.roi.frame_size = {640, 480};
+  checkpoint.roi.tracker.last_update_us = 4'900'000;
+  checkpoint.roi.tracker.tracks.resize(1);
+  checkpoint.roi.tracker.tracks[0].last_capture_us = 4'900'000;
+  const CheckpointDecode decoded = decode_checkpoint(encode_checkpoint(checkpoint));
+  ASSERT_TRUE(decoded.checkpoint.has_value()) << decoded.field;
+
+  EXPECT_FALSE(node.adopt_checkpoint(*decoded.checkpoint, kMaxCheckpointShiftUs + 1));
+  EXPECT_FALSE(node.export_robot(kRobot).pickup.active());
+  // This node's clock runs 1 s ahead of the writer's: every time moves by 1 s.
+  ASSERT_TRUE(node.adopt_checkpoint(*decoded.checkpoint, 1'000'000));
+  const RobotCloudState state = node.export_robot(kRobot);
+  EXPECT_TRUE(state.pickup.active());
+  EXPECT_EQ(state.pickup.checkpoint().started_us, 6'000'000);
+  EXPECT_EQ(state.roi.frame_size, cv::Size(640, 480));
+  EXPECT_EQ(state.roi.tracker.last_update_us, 5'900'000);
+  ASSERT_EQ(state.roi.tracker.tracks.size(), 1u);
+  EXPECT_EQ(state.roi.tracker.tracks[0].last_capture_us, 5'900'000);
+  node.shutdown();
 }
 
 }  // namespace
