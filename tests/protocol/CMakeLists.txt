@@ -12,4 +12,8 @@ if(FOGBOT_CLANGXX)
   add_test(NAME protocol_decode_fuzz
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_run.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR} 60)
   set_tests_properties(protocol_decode_fuzz PROPERTIES LABELS fuzz TIMEOUT 600)
+  add_test(NAME firmware_link_decode_fuzz
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_run.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/link 60
+                   fogbot-fuzz-link-decode protocol,firmware firmware/fuzz/corpus)
+  set_tests_properties(firmware_link_decode_fuzz PROPERTIES LABELS fuzz TIMEOUT 600)
 endif()
