@@ -5,7 +5,8 @@
 #   fuzz_run.sh SOURCE WORK [SECONDS [TARGET AREAS CORPUS]]
 # AREAS is a comma-separated list of the areas the target needs (FOGBOT_AREAS). The defaults are the
 # protocol decoder's: fogbot-fuzz-decode, area protocol, protocol/fuzz/corpus.
-# tests/protocol, tests/server and firmware register one run each; WORK must differ between them.
+# tests/protocol registers two runs (the datagram and the serial link decoders), tests/server one (the
+# pickup checkpoint); each needs a WORK folder of its own.
 set -euo pipefail
 src=$1
 work=$2
