@@ -6,6 +6,7 @@ add_library(fogbot_edge_core
   command_unit.cpp
   config.cpp
   event_buffer.cpp
+  false_stop_model.cpp
   height_control.cpp
   jerk_limited_ramp.cpp
   liveness_state.cpp

@@ -1,14 +1,17 @@
 #pragma once
-// Adaptive liveness window of one source: "expected arrival + safety margin" (Chen, Toueg, Aguilera)
-// with TCP's RTO estimators (RFC 6298: SRTT + 4 RTTVAR). It learns the sender's period from send
-// times divided by sequence distance, so loss bursts never stretch it, and the delay spread from
-// arrival minus send time, and how many consecutive losses to ride through from the loss bursts seen
-// in the sequence numbers. See docs/edge_core.md for the choice and the numbers.
+// Adaptive liveness window of one source. It learns the sender's period (send times divided by
+// sequence distance, so loss bursts never stretch it), the delay's mean and upper spread (arrival
+// minus send time), and a two-state loss chain from the loss bursts seen in the sequence numbers;
+// from these it chooses the send window: the shortest time after a packet's send time within which a
+// later packet arrives often enough that the modelled false stops stay within the budget
+// (false_stop_model.hpp). A deadline counts from the send time, so a late packet buys less time and
+// an early one no more than the window; it is kept within [floor, ceiling] of the arrival.
+// See docs/edge_core.md for the choice and the numbers.
 
-#include <algorithm>
 #include <cstdint>
 
 #include "edge_agent/core/config.hpp"
+#include "edge_agent/core/false_stop_model.hpp"
 
 namespace fogbot::edge {
 
@@ -20,6 +23,7 @@ class ArrivalEstimator {
   /// Feeds one in-sequence packet: its send time on the edge clock, its arrival time and its distance
   /// in seq from the previous in-sequence packet (0 for the first). Samples across a gap wider than
   /// max_seq_gap, or spanning more than the source's ceiling (idle time), are not taken as periods.
+  /// Every refresh_packets packets (and when it warms up) the send window is recomputed.
   void on_packet(int64_t sent_us, int64_t arrival_us, uint64_t seq_gap);
 
   /// Feeds only the delay of a packet that is not applied (reordered or duplicated): late packets
@@ -30,24 +34,34 @@ class ArrivalEstimator {
   /// `slots` slots, among them `bursts` loss bursts holding `burst_losses` lost slots.
   void on_resolved(uint64_t slots, uint64_t bursts, uint64_t burst_losses);
 
-  /// The window applied after the latest packet, within the source's [floor_us, ceiling_us].
+  /// The deadline after an accepted packet sent at sent_us that arrived at arrival_us: sent_us plus
+  /// the send window, kept within [arrival + floor, arrival + ceiling]; arrival + initial_us until warm.
+  int64_t deadline_us(int64_t sent_us, int64_t arrival_us) const;
+
+  /// The window after a packet of mean delay (send window minus mean delay, within [floor,
+  /// ceiling]); initial_us until warm.
   int64_t window_us() const;
+  /// The model's send window (ceiling at most); initial_us until warm.
+  int64_t send_window_us() const { return send_window_us_; }
 
   bool warm() const { return period_samples_ >= config_.warmup_samples; }
   double period_us() const { return period_us_; }
-  double period_dev_us() const { return period_dev_us_; }
-  double delay_dev_us() const { return delay_dev_us_; }
-  /// Probability that a packet slot starts a loss burst: the larger of a fast estimate (which starts
-  /// from the pessimistic prior and forgets it within minutes) and a slow one (which starts at zero
-  /// and remembers rare bursts for long).
-  double burst_start_probability() const { return std::max(burst_start_, burst_start_slow_); }
-  double mean_burst_length() const { return burst_length_; }
-  /// L of the window formula (see AdaptiveConfig), from the current loss model.
-  double tolerated_losses() const;
+  double delay_mean_us() const { return delay_mean_us_; }
+  /// The model as it stands now (the send window follows it at the next refresh).
+  ArrivalModel model() const;
+  /// Probability that a packet after an arrived one starts a loss burst: the largest of the long
+  /// memory estimate, the fast estimate beyond its noise, and the pessimistic prior (which halves
+  /// every prior_half_life_slots resolved slots).
+  double burst_start_probability() const;
+  /// Mean loss burst length, with the prior counted as prior_burst_count bursts of prior_burst_length.
+  double mean_burst_length() const;
+  /// Slots resolved since construction (the prior's clock).
+  double resolved_slots() const { return resolved_slots_; }
 
  private:
   void sample_period(double sample_us);
   void sample_delay(double sample_us);
+  void refresh();
 
   AdaptiveConfig config_;
   SourceWindowConfig bounds_;
@@ -56,13 +70,17 @@ class ArrivalEstimator {
   uint32_t period_samples_ = 0;
   uint32_t outliers_in_row_ = 0;
   double period_us_ = 0.0;
-  double period_dev_us_ = 0.0;
-  bool has_delay_ = false;
-  double delay_us_ = 0.0;
-  double delay_dev_us_ = 0.0;
-  double burst_start_;
-  double burst_start_slow_ = 0.0;
-  double burst_length_;
+  double period_variance_us2_ = 0.0;
+  double delay_samples_ = 0.0;
+  double delay_mean_us_ = 0.0;
+  double delay_upper_variance_us2_ = 0.0;
+  // Decayed counts of resolved slots: slots, loss bursts, slots lost in them (long and fast memory).
+  double slots_ = 0.0, bursts_ = 0.0, burst_losses_ = 0.0;
+  double fast_slots_ = 0.0, fast_bursts_ = 0.0, fast_burst_losses_ = 0.0;
+  double resolved_slots_ = 0.0;
+  uint32_t packets_since_refresh_ = 0;
+  bool refreshed_ = false;
+  int64_t send_window_us_;
 };
 
 }  // namespace fogbot::edge

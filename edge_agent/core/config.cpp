@@ -43,36 +43,33 @@ void SourceWindowConfig::validate(const char* source) const {
 }
 
 void AdaptiveConfig::validate() const {
-  require(std::isfinite(min_tolerated_losses) && min_tolerated_losses >= 0.0,
-          "adaptive.min_tolerated_losses must be finite and >= 0");
-  require(std::isfinite(max_tolerated_losses) && max_tolerated_losses >= min_tolerated_losses &&
-              max_tolerated_losses <= 100.0,
-          "adaptive.max_tolerated_losses must be in [min_tolerated_losses, 100]");
-  require(std::isfinite(guard_periods) && guard_periods >= 0.0 && guard_periods <= 10.0,
-          "adaptive.guard_periods must be in [0, 10]");
+  auto in_unit = [](double value) { return std::isfinite(value) && value > 0.0 && value <= 1.0; };
   require(std::isfinite(false_stop_budget_per_s) && false_stop_budget_per_s > 0.0,
           "adaptive.false_stop_budget_per_s must be finite and > 0");
-  require(std::isfinite(loss_gain) && loss_gain > 0.0 && loss_gain <= 1.0,
-          "adaptive.loss_gain must be in (0, 1]");
-  require(std::isfinite(loss_gain_slow) && loss_gain_slow > 0.0 && loss_gain_slow <= loss_gain,
-          "adaptive.loss_gain_slow must be in (0, loss_gain]");
-  require(std::isfinite(burst_gain) && burst_gain > 0.0 && burst_gain <= 1.0,
-          "adaptive.burst_gain must be in (0, 1]");
+  require(in_unit(model_budget_fraction), "adaptive.model_budget_fraction must be in (0, 1]");
+  require(std::isfinite(min_tolerated_losses) && min_tolerated_losses >= 0.0 && min_tolerated_losses <= 100.0,
+          "adaptive.min_tolerated_losses must be in [0, 100]");
+  require(in_unit(period_gain), "adaptive.period_gain must be in (0, 1]");
+  require(in_unit(deviation_gain), "adaptive.deviation_gain must be in (0, 1]");
+  require(in_unit(delay_gain), "adaptive.delay_gain must be in (0, 1]");
+  require(std::isfinite(min_spread_us) && min_spread_us >= 0.0, "adaptive.min_spread_us must be finite and >= 0");
+  require(std::isfinite(spread_confidence_z) && spread_confidence_z >= 0.0 && spread_confidence_z <= 10.0,
+          "adaptive.spread_confidence_z must be in [0, 10]");
+  require(in_unit(loss_gain), "adaptive.loss_gain must be in (0, 1]");
+  require(in_unit(loss_gain_fast) && loss_gain_fast >= loss_gain,
+          "adaptive.loss_gain_fast must be in [loss_gain, 1]");
+  require(std::isfinite(fast_confidence_z) && fast_confidence_z >= 0.0 && fast_confidence_z <= 10.0,
+          "adaptive.fast_confidence_z must be in [0, 10]");
   require(std::isfinite(prior_burst_start) && prior_burst_start >= 0.0 && prior_burst_start <= 1.0,
           "adaptive.prior_burst_start must be in [0, 1]");
   require(std::isfinite(prior_burst_length) && prior_burst_length >= 1.0,
           "adaptive.prior_burst_length must be >= 1");
-  require(std::isfinite(margin_k) && margin_k >= 0.0 && margin_k <= 20.0,
-          "adaptive.margin_k must be in [0, 20]");
-  require(std::isfinite(min_periods) && min_periods >= 1.0,
-          "adaptive.min_periods must be >= 1 (a window shorter than the period always expires)");
-  require(std::isfinite(max_periods) && max_periods >= min_periods,
-          "adaptive.max_periods must be >= min_periods");
-  require(std::isfinite(period_gain) && period_gain > 0.0 && period_gain <= 1.0,
-          "adaptive.period_gain must be in (0, 1]");
-  require(std::isfinite(deviation_gain) && deviation_gain > 0.0 && deviation_gain <= 1.0,
-          "adaptive.deviation_gain must be in (0, 1]");
+  require(std::isfinite(prior_burst_count) && prior_burst_count > 0.0,
+          "adaptive.prior_burst_count must be finite and > 0");
+  require(std::isfinite(prior_half_life_slots) && prior_half_life_slots > 0.0,
+          "adaptive.prior_half_life_slots must be finite and > 0");
   require(warmup_samples >= 1, "adaptive.warmup_samples must be >= 1");
+  require(refresh_packets >= 1, "adaptive.refresh_packets must be >= 1");
   require(std::isfinite(outlier_factor) && outlier_factor > 1.0,
           "adaptive.outlier_factor must be > 1");
   require(outlier_reset >= 1, "adaptive.outlier_reset must be >= 1");

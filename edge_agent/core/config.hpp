@@ -34,47 +34,49 @@ struct AxisConfig {
   void validate(const char* axis) const;
 };
 
-/// Bounds of one source's adaptive window. The window never leaves [floor_us, ceiling_us]; before the
-/// estimator has warmed up initial_us applies.
+/// Bounds of one source's adaptive window. A deadline is never less than floor_us nor more than
+/// ceiling_us after the packet's arrival, nor more than ceiling_us after its send time; before the
+/// estimator has warmed up initial_us after the arrival applies.
 struct SourceWindowConfig {
   int64_t initial_us = 250000;
-  int64_t floor_us = 20000;
-  int64_t ceiling_us = 250000;
+  int64_t floor_us = 6000;
+  int64_t ceiling_us = 600000;
   /// Throws unless 0 < floor_us <= initial_us <= ceiling_us.
   void validate(const char* source) const;
 };
 
-/// The adaptive liveness estimator: "expected arrival + safety margin" (Chen et al.) with TCP's RTO
-/// estimators, plus a loss-burst model learnt from sequence gaps:
-///   window = (1 + L + guard_periods) * period + margin_k * (period_dev + delay_dev)
-/// where L, the number of consecutive lost packets tolerated, is the smallest value (within
-/// [min_tolerated_losses, max_tolerated_losses]) for which the expected rate of false stops,
-/// (burst starts per second) * P(burst longer than L), stays under false_stop_budget_per_s. Burst
-/// lengths are taken as geometric with the measured mean. The window is then clamped to
-/// [min_periods * period, max_periods * period] and to the source's [floor_us, ceiling_us].
+/// The adaptive liveness estimator. After an accepted packet sent at s, the source stays on until
+/// s + W (kept within [floor, ceiling] of the arrival), where W, the send window, is the shortest
+/// window whose modelled false-stop rate, (packets per second) * P(no later packet arrives by s + W),
+/// is at most model_budget_fraction * false_stop_budget_per_s. The model (false_stop_model.hpp) is
+/// the sender's period, a Gaussian arrival spread around the mean delay, and a two-state loss chain
+/// (burst start and continuation probabilities) learnt from the sequence numbers. See
+/// docs/edge_core.md for the choice and the numbers.
 struct AdaptiveConfig {
-  double min_tolerated_losses = 1.0;   ///< a single lost packet never stops the robot
-  double max_tolerated_losses = 12.0;
-  double guard_periods = 0.5;          ///< slack so a packet due exactly at the deadline is not late
-  double false_stop_budget_per_s = 1e-3;  ///< modelled false stops per held second: the 0.1 % goal
-  double margin_k = 4.0;          ///< deviations of margin (TCP RTO uses 4)
-  double min_periods = 2.0;       ///< the window is never under this many periods
-  double max_periods = 20.0;      ///< nor over this many
-  double period_gain = 0.125;     ///< EWMA gain of the means (TCP's alpha, 1/8)
-  double deviation_gain = 1.0 / 16.0;  ///< EWMA gain of the mean deviations (TCP uses 1/4; a
-                                       ///< liveness window wants a steadier spread: ~16 samples)
-  double loss_gain = 1.0 / 512.0; ///< per packet slot, fast EWMA gain of the burst-start probability
-  double loss_gain_slow = 1.0 / 8192.0;  ///< and the slow one's (no prior: it remembers rare bursts)
-  double burst_gain = 1.0 / 16.0; ///< per burst, EWMA gain of the mean burst length
-  double prior_burst_start = 0.01;   ///< pessimistic prior: 1 % of packets start a loss burst ...
-  double prior_burst_length = 2.0;   ///< ... of mean length 2
-  uint32_t warmup_samples = 4;    ///< period samples before the estimate replaces initial_us
-  double outlier_factor = 4.0;    ///< a period sample over this many periods is an outlier ...
-  uint32_t outlier_reset = 3;     ///< ... and this many in a row re-seed the estimate (slower source)
-  uint64_t max_seq_gap = 16;      ///< inter-arrivals across a larger sequence gap are not sampled
-  /// Per source, indexed by Source: teleop (50 Hz console) and pickup (3 to 5 Hz IBVS controller).
+  double false_stop_budget_per_s = 1e-3;  ///< false stops per held second: the 0.1 % goal
+  double model_budget_fraction = 0.7;     ///< share of the budget the model aims at
+  double min_tolerated_losses = 0.0;  ///< the send window always covers this many lost packets
+  double period_gain = 0.125;          ///< EWMA gain of the period (TCP's alpha, 1/8)
+  double deviation_gain = 1.0 / 16.0;  ///< EWMA gain of the period's variance
+  double delay_gain = 1.0 / 256.0;     ///< EWMA gain of the delay's mean and upper spread
+  double min_spread_us = 100.0;        ///< the arrival spread is never taken as less than this
+  double spread_confidence_z = 1.0;    ///< spread inflation 1 + z / sqrt(delay samples in memory)
+  double loss_gain = 1.0 / 65536.0;    ///< per packet slot, decay of the loss counts (long memory)
+  double loss_gain_fast = 1.0 / 512.0;  ///< and of the fast counts that catch a link turning worse
+  double fast_confidence_z = 2.0;       ///< the fast estimate counts only beyond z sigma of its count
+  double prior_burst_start = 0.01;      ///< pessimistic prior: 1 % of packets start a loss burst ...
+  double prior_burst_length = 2.0;      ///< ... of mean length 2, which also counts as ...
+  double prior_burst_count = 8.0;       ///< ... this many bursts seen, in the burst length's posterior
+  double prior_half_life_slots = 40.0;  ///< the prior halves with every this many resolved slots
+  uint32_t warmup_samples = 4;     ///< period samples before the estimate replaces initial_us
+  uint32_t refresh_packets = 16;   ///< the send window is recomputed every this many packets
+  double outlier_factor = 4.0;     ///< a period sample over this many periods is an outlier ...
+  uint32_t outlier_reset = 3;      ///< ... and this many in a row re-seed the estimate (slower source)
+  uint64_t max_seq_gap = 16;       ///< no period sample across a larger sequence gap; longer loss
+                                   ///< runs are outages, kept out of the loss model
+  /// Per source, indexed by Source: teleop (50 to 200 Hz console) and pickup (3 to 5 Hz IBVS).
   std::array<SourceWindowConfig, kSourceCount> windows{
-      SourceWindowConfig{250000, 20000, 250000}, SourceWindowConfig{1000000, 100000, 1500000}};
+      SourceWindowConfig{250000, 6000, 600000}, SourceWindowConfig{1000000, 100000, 1500000}};
   void validate() const;
 };
 

@@ -97,7 +97,8 @@ SourceChannel::DriveResult SourceChannel::on_drive(const DriveCommand& command, 
     result.switched_on = !on_;
     on_ = true;
     fresh_ = true;
-    deadline_us_ = now_us + current_window_us();
+    deadline_us_ = config_.mode == LivenessMode::fixed ? now_us + config_.fixed_window_us
+                                                       : estimator_.deadline_us(command.sent_us, now_us);
   } else {
     result.deadman_released = on_;
     on_ = false;
@@ -147,7 +148,7 @@ SourceStatus SourceChannel::status() const {
   status.fenced = fenced_;
   status.invalid = invalid_;
   status.period_us = static_cast<int64_t>(std::llround(estimator_.period_us()));
-  status.spread_us = static_cast<int64_t>(std::llround(estimator_.period_dev_us() + estimator_.delay_dev_us()));
+  status.spread_us = static_cast<int64_t>(std::llround(estimator_.model().spread_us));
   status.on = on_;
   return status;
 }

@@ -91,7 +91,7 @@ struct Setpoint {
 
 /// Per-source liveness telemetry.
 struct SourceStatus {
-  int64_t window_us = 0;  ///< the window applied after the latest packet
+  int64_t window_us = 0;  ///< the window after a packet of mean delay (fixed: the fixed window)
   uint64_t received = 0;  ///< every drive packet handed in
   uint64_t lost = 0;      ///< sequence gaps not (yet) filled by late packets
   uint64_t reordered = 0; ///< older than the newest seen; never applied
@@ -101,7 +101,7 @@ struct SourceStatus {
                           ///< link return (or arrived while e-stopped or with the link down)
   uint64_t invalid = 0;   ///< non-finite values, zero TTL, or sent too far in the future
   int64_t period_us = 0;  ///< estimated sender period (0 until measured)
-  int64_t spread_us = 0;  ///< estimated mean deviation of period plus delay
+  int64_t spread_us = 0;  ///< modelled standard deviation of an arrival (delay and cadence)
   bool on = false;        ///< the source's liveness switch
 };
 

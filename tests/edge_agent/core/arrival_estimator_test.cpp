@@ -2,28 +2,21 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 namespace fogbot::edge {
 namespace {
 
-// Feeds n packets of a source with exact period and constant delay, starting at seq 1.
-void feed_regular(ArrivalEstimator& estimator, int n, int64_t period_us, int64_t delay_us) {
+// Feeds n packets of a source with exact period and constant delay, starting at seq 1. When
+// `resolve`, each packet's slot is also reported as resolved (clean) once it has left a 64-slot
+// bitmap, as SourceChannel does with the SequenceTracker's counters.
+void feed_regular(ArrivalEstimator& estimator, int n, int64_t period_us, int64_t delay_us, bool resolve = false) {
   for (int i = 0; i < n; ++i) {
     const int64_t sent = i * period_us;
     estimator.on_packet(sent, sent + delay_us, i == 0 ? 0 : 1);
+    if (resolve && i >= 64) estimator.on_resolved(1, 0, 0);
   }
-}
-
-TEST(ArrivalEstimator, InitialWindowUntilWarm) {
-  AdaptiveConfig config;
-  ArrivalEstimator estimator(config, Source::teleop);
-  EXPECT_EQ(estimator.window_us(), 250000);  // teleop initial_us
-  feed_regular(estimator, 4, 20000, 1000);   // 4 packets = 3 period samples < warmup 4
-  EXPECT_FALSE(estimator.warm());
-  EXPECT_EQ(estimator.window_us(), 250000);
-  ArrivalEstimator pickup(config, Source::pickup);
-  EXPECT_EQ(pickup.window_us(), 1000000);  // pickup initial_us
 }
 
 // A configuration that trusts the link from the start (no pessimistic loss prior).
@@ -33,65 +26,84 @@ AdaptiveConfig trusting() {
   return config;
 }
 
-TEST(ArrivalEstimator, FiftyHertzLosslessGivesTwoAndAHalfPeriods) {
-  ArrivalEstimator estimator(trusting(), Source::teleop);
-  feed_regular(estimator, 200, 20000, 200);
-  ASSERT_TRUE(estimator.warm());
-  // Exact period: period -> 20 ms, deviations decay to ~0 (first dev 5 ms, * 0.75^199). No loss:
-  // L = min_tolerated_losses 1. window = (1 + 1 + 0.5) * 20 ms + 4 * ~0 = 50 ms,
-  // within [2T, 20T] = [40, 400] ms and [20, 250] ms: 5x shorter than the paper's 250 ms.
-  EXPECT_NEAR(estimator.period_us(), 20000.0, 1.0);
-  EXPECT_DOUBLE_EQ(estimator.tolerated_losses(), 1.0);
-  EXPECT_NEAR(static_cast<double>(estimator.window_us()), 50000.0, 10.0);
-}
-
-TEST(ArrivalEstimator, FourHertzWindowExceedsPeriod) {
-  ArrivalEstimator estimator(trusting(), Source::pickup);
-  feed_regular(estimator, 300, 250000, 50000);  // first deviation 62.5 ms * (15/16)^299 ~ 0
-  // window = 2.5 * 250 ms = 625 ms: over the period, where a fixed 250 ms window always expires.
-  EXPECT_NEAR(static_cast<double>(estimator.window_us()), 625000.0, 100.0);
-}
-
-TEST(ArrivalEstimator, PessimisticPriorDecaysOnCleanLink) {
-  ArrivalEstimator estimator(AdaptiveConfig{}, Source::teleop);
-  feed_regular(estimator, 400, 20000, 200);  // enough for the first period deviation to decay
-  // Prior: 1 % of slots start a burst of mean 2 -> 0.5 bursts/s at 50 Hz; q = 0.5;
-  // L = log(1e-3 / 0.5) / log(0.5) = 8.97; window = (1 + 8.97 + 0.5) * 20 ms = 209 ms.
-  EXPECT_NEAR(estimator.tolerated_losses(), 8.97, 0.05);
-  EXPECT_NEAR(static_cast<double>(estimator.window_us()), 209300.0, 1500.0);
-  // Resolved clean slots: after 5000, the fast estimate is 0.01 * exp(-5000/512) = 5.8e-7,
-  // 50 * 5.8e-7 = 2.9e-5 bursts/s < budget 1e-3: L = 1, window 50 ms.
-  for (int i = 0; i < 50; ++i) estimator.on_resolved(100, 0, 0);
-  EXPECT_DOUBLE_EQ(estimator.tolerated_losses(), 1.0);
-  EXPECT_NEAR(static_cast<double>(estimator.window_us()), 50000.0, 100.0);
-}
-
-TEST(ArrivalEstimator, BurstyLossRaisesToleratedLosses) {
-  ArrivalEstimator estimator(trusting(), Source::teleop);
-  feed_regular(estimator, 10, 20000, 200);
-  // 20000 slots one by one, every 100th starting a burst of 2 losses: burst start -> ~1 % (a
-  // saw-tooth between 0.9 % and 1.1 %), mean length 2: q = 0.5;
-  // L = log(1e-3 / (0.01 * 50)) / log(0.5) = 8.97 (8.8..9.1 along the saw-tooth).
-  for (int i = 0; i < 20000; ++i) estimator.on_resolved(1, i % 100 == 0 ? 1 : 0, i % 100 == 0 ? 2 : 0);
-  EXPECT_NEAR(estimator.burst_start_probability(), 0.01, 0.0012);
-  EXPECT_NEAR(estimator.mean_burst_length(), 2.0, 1e-6);
-  EXPECT_NEAR(estimator.tolerated_losses(), 8.97, 0.2);
-  // Longer bursts (mean 4, q = 0.75): L = log(2e-3) / log(0.75) = 21.6 -> clamped to 12;
-  // window (1 + 12 + 0.5) * 20 = 270 ms -> source ceiling 250 ms.
-  for (int i = 0; i < 20000; ++i) estimator.on_resolved(1, i % 100 == 0 ? 1 : 0, i % 100 == 0 ? 4 : 0);
-  EXPECT_DOUBLE_EQ(estimator.tolerated_losses(), 12.0);
+TEST(ArrivalEstimator, InitialWindowUntilWarm) {
+  AdaptiveConfig config;
+  ArrivalEstimator estimator(config, Source::teleop);
+  EXPECT_EQ(estimator.window_us(), 250000);  // teleop initial_us
+  feed_regular(estimator, 4, 20000, 1000);   // 4 packets = 3 period samples < warmup 4
+  EXPECT_FALSE(estimator.warm());
   EXPECT_EQ(estimator.window_us(), 250000);
-  // Isolated single losses only (mean length 1, q = 0): one tolerated loss is enough.
-  ArrivalEstimator single(trusting(), Source::teleop);
-  feed_regular(single, 10, 20000, 200);
-  for (int i = 0; i < 200; ++i) single.on_resolved(100, 1, 1);
-  EXPECT_DOUBLE_EQ(single.tolerated_losses(), 1.0);
+  // Until warm, the deadline is the arrival plus initial_us (the send time does not count).
+  EXPECT_EQ(estimator.deadline_us(60000, 61000), 61000 + 250000);
+  ArrivalEstimator pickup(config, Source::pickup);
+  EXPECT_EQ(pickup.window_us(), 1000000);  // pickup initial_us
+}
+
+// A clean 50 Hz link (constant 0.2 ms delay, exact cadence) from a cold start. The pessimistic prior,
+// 1 % of packets starting bursts, halves every 40 resolved slots; the budget per packet is
+// 1e-3 /s * 0.7 * 20 ms = 1.4e-5.
+// * After 250 packets (5 s): 186 slots resolved, prior 0.01 * 2^(-4.65) = 4e-4, far over 1.4e-5,
+//   so the window still rides through several lost packets (over 100 ms).
+// * After 500 packets (10 s; last refresh at packet 484, 420 slots resolved): prior 0.01 *
+//   2^(-10.5) = 6.9e-6. The cadence spread (a pessimistic T/4 at the start, gain 1/16) has decayed to
+//   nothing, the delay is constant: the spread is the 100 us floor. A window between T and 2 T is
+//   silent if packet n+1 is lost (6.9e-6) or late: Q(z) <= 1.4e-5 - 6.9e-6 = 7.1e-6 gives z = 4.34,
+//   send window 20 + 0.2 + 0.434 = 20.63 ms, window after the mean delay 20.43 ms: one period plus
+//   half a millisecond, the oracle's window on lan.
+TEST(ArrivalEstimator, CleanFiftyHertzSettlesWithinTenSeconds) {
+  ArrivalEstimator estimator(AdaptiveConfig{}, Source::teleop);
+  feed_regular(estimator, 250, 20000, 200, true);
+  EXPECT_GT(estimator.window_us(), 100000);
+  ArrivalEstimator settled(AdaptiveConfig{}, Source::teleop);
+  feed_regular(settled, 500, 20000, 200, true);
+  EXPECT_NEAR(settled.model().spread_us, 100.0, 1e-6);
+  EXPECT_NEAR(static_cast<double>(settled.send_window_us()), 20634.0, 30.0);
+  EXPECT_NEAR(static_cast<double>(settled.window_us()), 20434.0, 30.0);
+}
+
+TEST(ArrivalEstimator, PriorHalvesEveryHalfLife) {
+  ArrivalEstimator estimator(AdaptiveConfig{}, Source::teleop);
+  EXPECT_DOUBLE_EQ(estimator.burst_start_probability(), 0.01);
+  estimator.on_resolved(40, 0, 0);
+  EXPECT_DOUBLE_EQ(estimator.burst_start_probability(), 0.005);
+  estimator.on_resolved(40, 0, 0);
+  EXPECT_DOUBLE_EQ(estimator.burst_start_probability(), 0.0025);
+}
+
+// 10000 resolved slots holding 100 bursts of 150 lost slots in all, in one batch on a new estimator.
+// Burst start per slot after an arrival = 100 / (10000 - 150) = 0.010152 (the batch's decay weight
+// cancels in the ratio; the prior is 0.01 * 2^-250 by now). The batch's slots count with their mean
+// decay (1 - (1 - 1/65536)^10000) / (10000 / 65536) = 0.92745. Continuation posterior: the prior
+// counts as 8 bursts of 2 (8 continuations, 8 ends); the data add (150 - 100) * 0.92738 = 46.37
+// continuations and 92.74 ends: mean 54.37 / 155.12 = 0.35052, weight 155.12.
+TEST(ArrivalEstimator, LossCountsGiveTheChain) {
+  ArrivalEstimator estimator(AdaptiveConfig{}, Source::teleop);
+  feed_regular(estimator, 10, 20000, 200);
+  estimator.on_resolved(10000, 100, 150);
+  const ArrivalModel model = estimator.model();
+  const double w = -std::expm1(10000.0 * std::log1p(-1.0 / 65536.0)) / (10000.0 / 65536.0);
+  EXPECT_NEAR(w, 0.92745, 1e-5);
+  EXPECT_NEAR(model.burst_start, 100.0 / 9850.0, 1e-9);
+  EXPECT_NEAR(model.burst_continue, (50.0 * w + 8.0) / (150.0 * w + 16.0), 1e-9);
+  EXPECT_NEAR(model.burst_continue, 0.35052, 1e-4);
+  EXPECT_NEAR(model.burst_continue_weight, 150.0 * w + 16.0, 1e-9);
+  EXPECT_NEAR(estimator.mean_burst_length(), (150.0 * w + 16.0) / (100.0 * w + 8.0), 1e-9);
+}
+
+// A link that was clean for 60000 slots and turns bad: one burst every 20 slots for 512 slots. The
+// long memory (1/65536 per slot) sees 25.6 bursts in ~57000 slots, 4.5e-4; the fast one (1/512) holds
+// 25.6 * (1 - e^-1) = 16.2 of them within its ~512 slots, and counts 16.2 - 2 sqrt(16.2) = 8.1 beyond
+// its noise: 8.1 / (512 - 16) = 0.016 per slot, which the model takes at once.
+TEST(ArrivalEstimator, FastCountsCatchALinkTurningWorse) {
+  ArrivalEstimator estimator(AdaptiveConfig{}, Source::teleop);
+  estimator.on_resolved(60000, 0, 0);
+  for (int i = 0; i < 512; ++i) estimator.on_resolved(1, i % 20 == 0 ? 1 : 0, i % 20 == 0 ? 1 : 0);
+  EXPECT_NEAR(estimator.burst_start_probability(), 0.016, 0.003);
 }
 
 TEST(ArrivalEstimator, LossBurstDoesNotInflatePeriod) {
   ArrivalEstimator estimator(trusting(), Source::teleop);
   feed_regular(estimator, 100, 20000, 1000);
-  const int64_t before = estimator.window_us();
   // A burst of 10 lost packets: next seq gap 11, sent span 220 ms -> period sample 220/11 = 20 ms.
   int64_t sent = 99 * 20000 + 11 * 20000;
   estimator.on_packet(sent, sent + 1000, 11);
@@ -99,21 +111,19 @@ TEST(ArrivalEstimator, LossBurstDoesNotInflatePeriod) {
   sent += 41 * 20000;
   estimator.on_packet(sent, sent + 1000, 41);
   EXPECT_NEAR(estimator.period_us(), 20000.0, 1.0);
-  EXPECT_NEAR(static_cast<double>(estimator.window_us()), static_cast<double>(before), 10.0);
 }
 
 TEST(ArrivalEstimator, IdleGapBetweenHoldsIsNotAPeriod) {
   ArrivalEstimator estimator(AdaptiveConfig{}, Source::teleop);
   feed_regular(estimator, 50, 20000, 1000);
-  // 2 s idle with consecutive seq (the console stopped sending): span 2 s > ceiling 250 ms, ignored.
+  // 2 s idle with consecutive seq (the console stopped sending): span 2 s > ceiling 600 ms, ignored.
   const int64_t sent = 49 * 20000 + 2000000;
   estimator.on_packet(sent, sent + 1000, 1);
   EXPECT_NEAR(estimator.period_us(), 20000.0, 1.0);
 }
 
 TEST(ArrivalEstimator, SingleOutlierIgnoredRunReseeds) {
-  AdaptiveConfig config;
-  ArrivalEstimator estimator(config, Source::pickup);
+  ArrivalEstimator estimator(AdaptiveConfig{}, Source::pickup);
   feed_regular(estimator, 50, 50000, 1000);  // 20 Hz
   int64_t sent = 49 * 50000;
   // One 250 ms gap (> 4 * 50 ms): ignored.
@@ -128,25 +138,73 @@ TEST(ArrivalEstimator, SingleOutlierIgnoredRunReseeds) {
   EXPECT_NEAR(estimator.period_us(), 250000.0, 1.0);
 }
 
-TEST(ArrivalEstimator, JitterWidensWindow) {
+// Delays N(50 ms, 20 ms), 2000 packets: the mean and the upper spread are learnt (gain 1/256, so
+// about 256 samples in memory: a few per cent of noise), and the model widens the spread by
+// 1 + 1 / sqrt(256) = 1.0625 for that noise: ~21.3 ms.
+TEST(ArrivalEstimator, LearnsDelayMeanAndUpperSpread) {
   std::mt19937_64 rng(7);
-  std::normal_distribution<double> jitter(0.0, 20000.0);
+  std::normal_distribution<double> delay(50000.0, 20000.0);
   ArrivalEstimator estimator(trusting(), Source::teleop);
-  for (int i = 0; i < 500; ++i) {
+  for (int i = 0; i < 2000; ++i) {
     const int64_t sent = i * 20000;
-    const int64_t delay = 50000 + static_cast<int64_t>(jitter(rng));
-    estimator.on_packet(sent, sent + delay, i == 0 ? 0 : 1);
+    estimator.on_packet(sent, sent + static_cast<int64_t>(delay(rng)), i == 0 ? 0 : 1);
   }
-  // The mean deviation of N(0, 20 ms) is 0.8 * 20 = 16 ms: window 50 + 4 * 16 = 114 ms.
-  // The EWMA (gain 1/16) fluctuates, so accept [80, 150] ms.
-  EXPECT_GE(estimator.window_us(), 80000);
-  EXPECT_LE(estimator.window_us(), 150000);
-  EXPECT_GT(estimator.delay_dev_us(), 8000.0);
+  EXPECT_NEAR(estimator.delay_mean_us(), 50000.0, 3000.0);
+  EXPECT_NEAR(estimator.model().spread_us, 21250.0, 3000.0);
+}
+
+// Early packets (a reordered packet that skipped the queue arrives at once) do not widen the spread:
+// only the upper side of the delay can make a window expire.
+TEST(ArrivalEstimator, EarlyPacketsDoNotWidenTheSpread) {
+  std::mt19937_64 rng(8);
+  std::normal_distribution<double> delay(50000.0, 5000.0);
+  ArrivalEstimator estimator(trusting(), Source::teleop);
+  for (int i = 0; i < 600; ++i) {
+    const int64_t sent = i * 20000;
+    estimator.on_packet(sent, sent + static_cast<int64_t>(delay(rng)), i == 0 ? 0 : 1);
+  }
+  const double before = estimator.model().spread_us;
+  ASSERT_GT(before, 4000.0);
+  for (int i = 0; i < 20; ++i) estimator.on_delay_only(0, 0);  // delay 0: 50 ms early
+  EXPECT_LE(estimator.model().spread_us, before);
+}
+
+// The deadline counts from the send time: after a clean 50 Hz run (send window W, delay 1 ms), a
+// packet sent at s gets s + W whether it arrived after 1 ms or after 15 ms; one that arrives later
+// than W - floor still gets the floor (6 ms) after its arrival; one stamped in the future (a clock
+// mapping error, tolerated up to 50 ms) gets no more than the ceiling (600 ms) after its arrival.
+TEST(ArrivalEstimator, DeadlineFromSendTimeWithinFloorAndCeiling) {
+  ArrivalEstimator estimator(trusting(), Source::teleop);
+  feed_regular(estimator, 600, 20000, 1000);
+  const int64_t w = estimator.send_window_us();
+  ASSERT_GT(w, 20000);
+  ASSERT_LT(w, 23000);
+  const int64_t s = 20000000;
+  EXPECT_EQ(estimator.deadline_us(s, s + 1000), s + w);
+  EXPECT_EQ(estimator.deadline_us(s, s + 15000), s + w);
+  EXPECT_EQ(estimator.deadline_us(s, s + w), s + w + 6000);
+  ArrivalEstimator slow(trusting(), Source::teleop);
+  // 300 bursts of mean length 12 in 10000 slots: q ~ 0.92, so p q^(k-1) <= 1.4e-5 needs k ~ 100: the
+  // model wants more than the ceiling.
+  slow.on_resolved(10000, 300, 3600);
+  feed_regular(slow, 600, 20000, 1000);
+  ASSERT_EQ(slow.send_window_us(), 600000);  // the ceiling
+  EXPECT_EQ(slow.deadline_us(s + 40000, s), s + 600000);
+}
+
+// With min_tolerated_losses 1 the send window covers at least one lost packet: >= 2 periods.
+TEST(ArrivalEstimator, MinimumToleratedLosses) {
+  AdaptiveConfig config = trusting();
+  config.min_tolerated_losses = 1.0;
+  ArrivalEstimator estimator(config, Source::teleop);
+  feed_regular(estimator, 600, 20000, 200);
+  EXPECT_GE(estimator.send_window_us(), 40000);
+  EXPECT_LE(estimator.send_window_us(), 40100);
 }
 
 TEST(ArrivalEstimator, RejectsBadConfig) {
   AdaptiveConfig config;
-  config.min_periods = 0.5;
+  config.model_budget_fraction = 0.0;
   EXPECT_THROW(ArrivalEstimator(config, Source::teleop), std::invalid_argument);
 }
 

@@ -144,5 +144,31 @@ TEST(SourceChannel, LatePacketAfterDeadlineReportsExpiry) {
   EXPECT_TRUE(result.switched_on);
 }
 
+// Adaptive mode counts the deadline from the send time: after a clean 50 Hz run (delay 1 ms, prior
+// off) the send window W is one period plus a margin (~21 ms). A packet 14 ms late (arrival 15 ms
+// after its send time) does not buy a fresh window from its arrival: its deadline is still s + W, and
+// the duplicate of it that arrives later moves nothing.
+TEST(SourceChannel, AdaptiveDeadlineCountsFromTheSendTime) {
+  EdgeConfig config;
+  config.adaptive.prior_burst_start = 0.0;
+  SourceChannel channel(Source::teleop, config);
+  uint64_t seq = 0;
+  // 98 packets, so that the late one (the 99th) falls between two refreshes of the send window
+  // (at warm-up, packet 5, then every 16th: 85, 101).
+  for (int64_t sent = 0; sent < 1960000; sent += 20000) {
+    channel.on_drive(drive(Source::teleop, ++seq, sent, 0.3F), sent + 1000, false);
+  }
+  const int64_t s = 1960000;
+  ASSERT_EQ(channel.on_drive(drive(Source::teleop, ++seq, s, 0.3F), s + 15000, false).verdict,
+            DriveVerdict::accepted);
+  const int64_t deadline = channel.deadline_us();
+  EXPECT_GT(deadline, s + 20000);
+  EXPECT_LT(deadline, s + 23000);
+  // The window after the mean delay (1 ms, moved by 14 ms / 99 by the late packet).
+  EXPECT_NEAR(static_cast<double>(channel.status().window_us), static_cast<double>(deadline - s - 1141), 2.0);
+  channel.on_drive(drive(Source::teleop, seq, s, 0.3F), s + 19000, false);  // its duplicate
+  EXPECT_EQ(channel.deadline_us(), deadline);
+}
+
 }  // namespace
 }  // namespace fogbot::edge
