@@ -62,6 +62,12 @@ double ArrivalEstimator::burst_start_probability() const {
   return std::min(1.0, std::max({slow, fast, prior}));
 }
 
+uint64_t ArrivalEstimator::longest_burst_slots() const {
+  if (!warm() || !(period_us_ > 0.0)) return config_.max_seq_gap;
+  const double slots = std::floor(static_cast<double>(config_.outage_us) / period_us_);
+  return std::max(config_.max_seq_gap, static_cast<uint64_t>(std::clamp(slots, 1.0, 1e6)));
+}
+
 double ArrivalEstimator::mean_burst_length() const {
   return (burst_losses_ + config_.prior_burst_length * config_.prior_burst_count) /
          (bursts_ + config_.prior_burst_count);

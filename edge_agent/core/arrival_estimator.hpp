@@ -55,6 +55,10 @@ class ArrivalEstimator {
   double burst_start_probability() const;
   /// Mean loss burst length, with the prior counted as prior_burst_count bursts of prior_burst_length.
   double mean_burst_length() const;
+  /// The longest run of lost packets that counts as a loss burst: max_seq_gap packets or outage_us,
+  /// whichever is longer (max_seq_gap until the period is known). A longer run is an outage, a link
+  /// failure the robot should stop for, and is left out of the loss model.
+  uint64_t longest_burst_slots() const;
   /// Slots resolved since construction (the prior's clock).
   double resolved_slots() const { return resolved_slots_; }
 

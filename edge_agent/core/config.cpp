@@ -74,6 +74,7 @@ void AdaptiveConfig::validate() const {
           "adaptive.outlier_factor must be > 1");
   require(outlier_reset >= 1, "adaptive.outlier_reset must be >= 1");
   require(max_seq_gap >= 1, "adaptive.max_seq_gap must be >= 1");
+  require(outage_us > 0, "adaptive.outage_us must be > 0");
   windows[0].validate(to_string(Source::teleop));
   windows[1].validate(to_string(Source::pickup));
 }

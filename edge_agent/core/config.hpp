@@ -72,8 +72,9 @@ struct AdaptiveConfig {
   uint32_t refresh_packets = 16;   ///< the send window is recomputed every this many packets
   double outlier_factor = 4.0;     ///< a period sample over this many periods is an outlier ...
   uint32_t outlier_reset = 3;      ///< ... and this many in a row re-seed the estimate (slower source)
-  uint64_t max_seq_gap = 16;       ///< no period sample across a larger sequence gap; longer loss
-                                   ///< runs are outages, kept out of the loss model
+  uint64_t max_seq_gap = 16;       ///< no period sample across a larger sequence gap
+  int64_t outage_us = 250000;      ///< a loss run longer than this and than max_seq_gap packets is
+                                   ///< an outage, left out of the loss model
   /// Per source, indexed by Source: teleop (50 to 200 Hz console) and pickup (3 to 5 Hz IBVS).
   std::array<SourceWindowConfig, kSourceCount> windows{
       SourceWindowConfig{250000, 6000, 600000}, SourceWindowConfig{1000000, 100000, 1500000}};

@@ -24,6 +24,9 @@ class SequenceTracker {
   /// resolved counters (as the estimator leaves inter-arrivals across them out).
   explicit SequenceTracker(uint64_t max_burst = 16) : max_burst_(max_burst) {}
 
+  /// Changes the longest run that still counts as a burst (for the runs that end from now on).
+  void set_max_burst(uint64_t max_burst) { max_burst_ = max_burst; }
+
   /// Classifies seq and records it. When `count` is false the counters are left alone (used for the
   /// redundant copies of a stop, which are deliberate and share one seq).
   SeqVerdict record(uint64_t seq, bool count = true);

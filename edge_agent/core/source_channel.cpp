@@ -52,6 +52,7 @@ SourceChannel::DriveResult SourceChannel::on_drive(const DriveCommand& command, 
   // Written as comparisons against now_us - ttl (ttl <= 65.5 s) so a wild sent_us cannot overflow.
   const int64_t ttl_us = int64_t{command.ttl_ms} * 1000;
   const bool within_ttl = command.sent_us >= now_us - ttl_us;
+  sequence_.set_max_burst(estimator_.longest_burst_slots());
   const SeqVerdict seq = sequence_.record(command.seq);
   if (sequence_.resolved_slots() != fed_slots_) {
     estimator_.on_resolved(sequence_.resolved_slots() - fed_slots_, sequence_.resolved_bursts() - fed_bursts_,

@@ -30,7 +30,10 @@ json() {  # json FILE EXPRESSION: evaluates a JavaScript expression on the parse
 "$BIN/fogbot-console" --no-such-flag >out.txt 2>err.txt; rc=$?
 [ $rc -eq 2 ] && grep -q "no-such-flag" err.txt && pass "bad flag: exit 2" || fail "bad flag: rc $rc"
 "$BIN/fogbot-console" --help >help.txt 2>&1; rc=$?
-[ $rc -eq 0 ] && grep -q -- "--script" help.txt && grep -q -- "--joystick" help.txt && pass "help" || fail "help rc $rc"
+[ $rc -eq 0 ] && grep -q -- "--script" help.txt && grep -q -- "--joystick" help.txt && grep -q -- "--send-hz" help.txt &&
+  pass "help" || fail "help rc $rc"
+"$BIN/fogbot-console" --key op.key --robot 1001 --send-hz 500 >out.txt 2>err.txt; rc=$?
+[ $rc -eq 2 ] && grep -q -- "--send-hz" err.txt && pass "bad --send-hz: exit 2" || fail "bad --send-hz: rc $rc"
 
 # 2. A bad script is rejected before anything is sent: file:line:column: reason, exit 2.
 printf 'stop\ndrive 0.3 fast for 2s\nwait until pickup done\n' > bad.fbs

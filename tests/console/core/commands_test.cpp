@@ -1,5 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
 #include "console/core/commands.hpp"
 
 namespace fogbot::console {
@@ -152,6 +156,52 @@ TEST(CommandSender, QueueIsBoundedAndOverflowCounted) {
   EXPECT_EQ(sender.tick().size(), 2U);
 }
 
+// --send-hz: the tick is the send rate; copies stay 20 ms apart and a pickup start's resends 200 ms
+// apart, in whole ticks: 50 Hz -> 20 ms tick, 1 and 10 ticks (the defaults); 100 Hz -> 10 ms, 2 and
+// 20; 200 Hz -> 5 ms, 4 and 40; 30 Hz -> 33.333 ms, round(0.6) = 1 and round(6) = 6.
+TEST(SenderConfigAt, TimingsStayInMilliseconds) {
+  const SenderConfig at50 = sender_config_at(50.0);
+  EXPECT_EQ(at50.tick_us, SenderConfig{}.tick_us);
+  EXPECT_EQ(at50.copy_spacing_ticks, SenderConfig{}.copy_spacing_ticks);
+  EXPECT_EQ(at50.start_resend_ticks, SenderConfig{}.start_resend_ticks);
+  EXPECT_EQ(sender_config_at(100.0).tick_us, 10'000);
+  EXPECT_EQ(sender_config_at(100.0).copy_spacing_ticks, 2);
+  EXPECT_EQ(sender_config_at(100.0).start_resend_ticks, 20);
+  EXPECT_EQ(sender_config_at(200.0).tick_us, 5'000);
+  EXPECT_EQ(sender_config_at(200.0).copy_spacing_ticks, 4);
+  EXPECT_EQ(sender_config_at(200.0).start_resend_ticks, 40);
+  EXPECT_EQ(sender_config_at(30.0).tick_us, 33'333);
+  EXPECT_EQ(sender_config_at(30.0).copy_spacing_ticks, 1);
+  EXPECT_EQ(sender_config_at(30.0).start_resend_ticks, 6);
+  for (const double bad : {9.9, 201.0, -50.0, std::nan("")}) {
+    try {
+      (void)sender_config_at(bad);
+      ADD_FAILURE() << "accepted " << bad;
+    } catch (const std::invalid_argument& error) {
+      EXPECT_NE(std::string(error.what()).find("--send-hz"), std::string::npos);
+    }
+  }
+}
+
+// At 200 Hz a drive goes out every 5 ms tick, and the stop's 3 copies on release still span 40 ms:
+// ticks 0, 4 and 8 after the release (a burst of loss that takes 4 consecutive packets at 200 Hz
+// cannot take them all).
+TEST(CommandSender, StopCopiesTwentyMillisecondsApartAt200Hz) {
+  CommandSender sender(sender_config_at(200.0));
+  sender.set_drive(DriveSetpoint{0.3, 0.0, 0.0});
+  for (int i = 0; i < 4; ++i) ASSERT_EQ(kinds(sender.tick()), std::vector<CommandKind>{CommandKind::drive});
+  sender.set_drive(std::nullopt);
+  std::vector<int> stop_ticks;
+  for (int t = 0; t < 20; ++t) {
+    for (const Command& c : sender.tick()) {
+      EXPECT_EQ(c.kind, CommandKind::stop);
+      EXPECT_EQ(c.copy, stop_ticks.size());
+      stop_ticks.push_back(t);
+    }
+  }
+  EXPECT_EQ(stop_ticks, (std::vector<int>{0, 4, 8}));
+}
+
 TEST(CommandSender, RejectsBadConfig) {
   SenderConfig config;
   config.stop_copies = 0;
@@ -167,6 +217,9 @@ TEST(CommandSender, RejectsBadConfig) {
   EXPECT_THROW(CommandSender{config}, std::invalid_argument);
   config = SenderConfig{};
   config.start_resend_ticks = 0;
+  EXPECT_THROW(CommandSender{config}, std::invalid_argument);
+  config = SenderConfig{};
+  config.copy_spacing_ticks = 0;
   EXPECT_THROW(CommandSender{config}, std::invalid_argument);
 }
 

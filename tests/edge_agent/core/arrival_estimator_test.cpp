@@ -202,6 +202,18 @@ TEST(ArrivalEstimator, MinimumToleratedLosses) {
   EXPECT_LE(estimator.send_window_us(), 40100);
 }
 
+// Runs longer than max(16 packets, 250 ms) are outages: 16 packets at 50 Hz (12.5 would be 250 ms),
+// 50 packets at 200 Hz (a 17-packet burst, 85 ms, is ordinary bursty loss there).
+TEST(ArrivalEstimator, OutagesAreLongerThanSixteenPacketsAndAQuarterSecond) {
+  ArrivalEstimator estimator(AdaptiveConfig{}, Source::teleop);
+  EXPECT_EQ(estimator.longest_burst_slots(), 16U);  // not warm yet
+  feed_regular(estimator, 10, 20000, 200);
+  EXPECT_EQ(estimator.longest_burst_slots(), 16U);
+  ArrivalEstimator fast(AdaptiveConfig{}, Source::teleop);
+  feed_regular(fast, 10, 5000, 200);
+  EXPECT_EQ(fast.longest_burst_slots(), 50U);
+}
+
 TEST(ArrivalEstimator, RejectsBadConfig) {
   AdaptiveConfig config;
   config.model_budget_fraction = 0.0;

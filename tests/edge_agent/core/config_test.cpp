@@ -53,6 +53,7 @@ TEST(EdgeConfig, RejectsBadFields) {
       {"adaptive.refresh_packets", [](EdgeConfig& c) { c.adaptive.refresh_packets = 0; }},
       {"adaptive.outlier_factor", [](EdgeConfig& c) { c.adaptive.outlier_factor = 1.0; }},
       {"adaptive.max_seq_gap", [](EdgeConfig& c) { c.adaptive.max_seq_gap = 0; }},
+      {"adaptive.outage_us", [](EdgeConfig& c) { c.adaptive.outage_us = 0; }},
       {"adaptive.warmup_samples", [](EdgeConfig& c) { c.adaptive.warmup_samples = 0; }},
       {"adaptive.min_tolerated_losses", [](EdgeConfig& c) { c.adaptive.min_tolerated_losses = -1.0; }},
       {"adaptive.false_stop_budget_per_s", [](EdgeConfig& c) { c.adaptive.false_stop_budget_per_s = 0.0; }},

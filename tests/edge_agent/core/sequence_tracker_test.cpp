@@ -89,5 +89,16 @@ TEST(SequenceTracker, OutageIsNotABurst) {
   EXPECT_EQ(tracker.lost(), 100U);  // but the plain loss counter still says 100
 }
 
+// The same 100-slot run with the limit raised to 128 (a 200 Hz source: 100 slots = 500 ms) is a burst.
+TEST(SequenceTracker, RaisedLimitCountsALongRunAsABurst) {
+  SequenceTracker tracker(16);
+  tracker.set_max_burst(128);
+  for (uint64_t seq = 1; seq <= 100; ++seq) tracker.record(seq);
+  for (uint64_t seq = 201; seq <= 400; ++seq) tracker.record(seq);
+  EXPECT_EQ(tracker.resolved_bursts(), 1U);
+  EXPECT_EQ(tracker.resolved_burst_losses(), 100U);
+  EXPECT_EQ(tracker.resolved_slots(), 336U);
+}
+
 }  // namespace
 }  // namespace fogbot::edge
