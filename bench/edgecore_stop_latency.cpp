@@ -36,6 +36,7 @@
 #include "bench/stop_latency_oracle.hpp"
 #include "bench/stop_latency_sim.hpp"
 #include "common/percentiles.hpp"
+#include "edge_agent/core/false_stop_model.hpp"
 #include "protocol/codec.hpp"
 
 namespace {
@@ -256,7 +257,25 @@ json tick_cost() {
     per_tick_ns.push_back(
         static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(elapsed).count()) / 1000.0);
   }
-  return json{{"tick_plus_drive_ns", summary(per_tick_ns)}};
+  // The heaviest refresh of the send window: a 200 Hz source under lte-bad-like statistics, whose
+  // window spans ~48 packets (every refresh_packets packets, not every tick).
+  fogbot::edge::ArrivalModel model;
+  model.period_us = 5000.0;
+  model.delay_mean_us = 150000.0;
+  model.spread_us = 64000.0;
+  model.burst_start = 0.034;
+  model.burst_continue = 0.7;
+  model.burst_continue_weight = 2000.0;
+  std::vector<double> refresh_us;
+  double sink = 0.0;
+  for (int i = 0; i < 200; ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    sink += fogbot::edge::shortest_window_us(model, 5e-6 * (1.0 + 1e-3 * i), 5000.0, 600000.0, 25.0);
+    const auto elapsed = std::chrono::steady_clock::now() - start;
+    refresh_us.push_back(static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(elapsed).count()) * 1e-3);
+  }
+  if (!(sink > 0.0)) std::abort();
+  return json{{"tick_plus_drive_ns", summary(per_tick_ns)}, {"send_window_refresh_200hz_lte_bad_us", summary(refresh_us)}};
 }
 
 std::vector<std::string> split(const std::string& list) {

@@ -80,8 +80,9 @@ void ConsoleApp::begin_shutdown(std::int64_t now_us) {
   for (const PlayerAction& action : arbiter_.begin_shutdown(sender_.estop_latched())) {
     sender_.push(action.kind, action.arm, action.tag_id);
   }
-  // Let the stop's copies drain for a few ticks.
-  stop_at_us_ = now_us + 4 * config_.sender.tick_us;
+  // Let the stop's copies drain: one copy spacing more than their span, at any send rate.
+  const SenderConfig& sender = config_.sender;
+  stop_at_us_ = now_us + (sender.stop_copies + 1) * sender.copy_spacing_ticks * sender.tick_us;
 }
 
 void ConsoleApp::close() {

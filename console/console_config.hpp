@@ -49,7 +49,7 @@ struct ConsoleConfig {
   std::string joystick_path;
   KeyboardConfig keyboard;
   JoystickConfig joystick;
-  SenderConfig sender;  // its tick_us is the console's tick (50 Hz)
+  SenderConfig sender;  // its tick_us is the console's tick and send rate (--send-hz, 50 Hz)
   LinkStatsConfig link = default_link_config();
   protocol::SessionKeeperConfig session = default_session_config();
   std::int64_t draw_period_us = 50'000;

@@ -20,7 +20,7 @@ struct Flags {
   std::string report_path, command_log_path, joystick_path;
   std::uint32_t robot_id = 0, server_id = 1;
   bool headless = false, latched = false, mono = false;
-  double rate = 1.0, ttl_ms = 500, duration_s = 0, start_timeout_s = 10, record_max_mb = 1024;
+  double rate = 1.0, ttl_ms = 500, duration_s = 0, start_timeout_s = 10, record_max_mb = 1024, send_hz = 50;
   double hold_first_ms = 600, hold_repeat_ms = 120, deadzone = 0.06, expo = 0.3, max_speed_mps = 0.45;
 };
 
@@ -51,6 +51,10 @@ void add_flags(CLI::App& app, Flags& f) {
   app.add_option("--command-log", f.command_log_path, "write the operator's commands as a script here at exit");
   app.add_option("--joystick", f.joystick_path, "a joystick device (/dev/input/jsN) or a js_event replay file");
   app.add_option("--report", f.report_path, "write a JSON summary here at exit");
+  app.add_option("--send-hz", f.send_hz,
+                 "drive packets a second while a drive is held, 10..200: faster stops at the robot when "
+                 "every stop copy is lost, for more bandwidth (docs/console.md)")
+      ->check(kFinite);
   app.add_option("--ttl-ms", f.ttl_ms, "drive commands older than this at the edge are dropped, 1..60000")
       ->check(kFinite);
   app.add_option("--duration-s", f.duration_s, "exit after this long (0: until the script ends, q or a signal)")
@@ -101,6 +105,7 @@ console::ConsoleConfig build_config(const Flags& f) {
   config.command_log_path = f.command_log_path;
   config.joystick_path = f.joystick_path;
   config.script_run.player.rate = f.rate;
+  config.sender = console::sender_config_at(f.send_hz);
   if (!(f.ttl_ms >= 1 && f.ttl_ms <= 60000)) throw std::invalid_argument("--ttl-ms must be 1..60000");
   config.ttl_ms = static_cast<std::uint16_t>(f.ttl_ms);
   config.duration_s = f.duration_s;
@@ -122,8 +127,8 @@ int run(int argc, char** argv) {
       "fogbot-console",
       "The operator console: keyboard or joystick teleoperation in a full-screen terminal interface,\n"
       "scripted command playback (docs/console.md) and the headless driver of CI runs. Sends the\n"
-      "current command at 50 Hz; exit status 0 iff the script's expectations held (2: bad flag or\n"
-      "bad script).");
+      "current command at --send-hz (50 by default); exit status 0 iff the script's expectations held\n"
+      "(2: bad flag or bad script).");
   add_flags(program.app, flags);
   if (const auto status = program.parse(argc, argv)) return *status;
 

@@ -1,5 +1,7 @@
 #include "console/core/commands.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace fogbot::console {
@@ -41,9 +43,22 @@ void SenderConfig::validate() const {
     throw std::invalid_argument("SenderConfig: discrete_copies must be at least 1");
   }
   if (max_pending == 0) throw std::invalid_argument("SenderConfig: max_pending must be at least 1");
+  if (copy_spacing_ticks == 0) throw std::invalid_argument("SenderConfig: copy_spacing_ticks must be at least 1");
   if (start_resends > 0 && start_resend_ticks == 0) {
     throw std::invalid_argument("SenderConfig: start_resend_ticks must be at least 1");
   }
+}
+
+SenderConfig sender_config_at(double send_hz) {
+  if (!(send_hz >= 10.0 && send_hz <= 200.0)) throw std::invalid_argument("--send-hz must be 10..200");
+  SenderConfig config;
+  config.tick_us = std::llround(1e6 / send_hz);
+  auto ticks = [&](double us) {
+    return static_cast<std::uint16_t>(std::max(1.0, std::round(us / static_cast<double>(config.tick_us))));
+  };
+  config.copy_spacing_ticks = ticks(20'000.0);
+  config.start_resend_ticks = ticks(200'000.0);
+  return config;
 }
 
 CommandSender::CommandSender(SenderConfig config) : config_(config) { config_.validate(); }
@@ -136,14 +151,16 @@ std::vector<Command> CommandSender::tick() {
     enqueue(stop, config_.stop_copies);
   }
   was_driving_ = driving;
-  // One copy of each pending action per tick, then the spaced resends of a pickup start.
+  // The quick copies of each pending action, copy_spacing_ticks apart, then the spaced resends of a
+  // pickup start.
   for (auto it = pending_.begin(); it != pending_.end();) {
     bool send = false;
-    if (it->remaining > 0) {
-      send = true;
-      if (--it->remaining == 0) it->wait_ticks = config_.start_resend_ticks;
-    } else if (it->wait_ticks > 1) {
+    if (it->wait_ticks > 1) {
       --it->wait_ticks;
+    } else if (it->remaining > 0) {
+      send = true;
+      --it->remaining;
+      it->wait_ticks = it->remaining > 0 ? config_.copy_spacing_ticks : config_.start_resend_ticks;
     } else {
       send = true;
       --it->resends;

@@ -49,9 +49,10 @@ struct Command {
 
 /// Configuration of the sending path.
 struct SenderConfig {
-  std::int64_t tick_us = 20'000;        // 50 Hz: the console's tick
+  std::int64_t tick_us = 20'000;        // 50 Hz: the console's tick, which is its send rate
   std::uint8_t stop_copies = 3;         // teleop_twist_joy users found single stops lost over Wi-Fi
   std::uint8_t discrete_copies = 3;     // arm / pickup / release copies (same command_id)
+  std::uint16_t copy_spacing_ticks = 1;   // ticks between two copies of one action (20 ms at 50 Hz)
   // A pickup start has no backstop on the robot's side (a lost stop has the liveness window; a lost
   // start has nothing), so after its quick copies it is repeated every start_resend_ticks ticks,
   // start_resends times, until acknowledge(pickup_start) (the server's "pickup started").
@@ -60,6 +61,12 @@ struct SenderConfig {
   std::size_t max_pending = 32;         // queued discrete commands; more are dropped and counted
   void validate() const;                // throws std::invalid_argument
 };
+
+/// The sending path at `send_hz` packets a second (10 to 200; throws std::invalid_argument naming
+/// --send-hz otherwise): the tick is the send rate, while what an operator feels stays in
+/// milliseconds whatever the rate: copies of one action 20 ms apart, a pickup start resent every
+/// 200 ms (both rounded to whole ticks).
+SenderConfig sender_config_at(double send_hz);
 
 /// The single sending path. Inputs set the held drive set-point and push discrete actions; tick()
 /// returns what to send this tick: the drive (while held), then pending copies, one copy of each
@@ -88,9 +95,9 @@ class CommandSender {
  private:
   struct Pending {
     Command command;
-    std::uint8_t remaining = 0;       // quick copies, one per tick
+    std::uint8_t remaining = 0;       // quick copies, every copy_spacing_ticks ticks
     std::uint8_t resends = 0;         // then this many, every start_resend_ticks ticks
-    std::uint16_t wait_ticks = 0;     // ticks until the next resend
+    std::uint16_t wait_ticks = 0;     // ticks until the next copy or resend (0 or 1: this tick)
     std::uint8_t sent_copies = 0;
   };
   void enqueue(Command command, std::uint8_t copies);
