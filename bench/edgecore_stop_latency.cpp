@@ -153,7 +153,10 @@ NoStop no_stop(const std::string& profile, int64_t period_us, int holds, uint64_
   const RunResult adaptive = fogbot::bench::run(spec);
   const Oracles o = fogbot::bench::oracles(adaptive, kBudgetPerS);
   spec.edge = edge_config(LivenessMode::fixed);
-  spec.edge.fixed_window_us = std::max<int64_t>(kTickUs + 1, static_cast<int64_t>(std::ceil(o.fresh_arrivals.window_ms * 1e3)));
+  // One microsecond over the oracle's window: the core expires a window whose next packet arrives
+  // exactly at the deadline, the oracle counts only gaps longer than the window.
+  spec.edge.fixed_window_us =
+      std::max<int64_t>(kTickUs + 1, static_cast<int64_t>(std::ceil(o.fresh_arrivals.window_ms * 1e3)) + 1);
   const RunResult best_fixed = fogbot::bench::run(spec);
 
   const double fixed_detect = median_of(fixed.detect_fresh_ms);
