@@ -51,7 +51,8 @@ TEST(CommandUnit, HoldDrivesThenSilenceRampsDown) {
   EXPECT_FLOAT_EQ(rig.out.setpoint.linear_mps, 0.5F);
   EXPECT_EQ(rig.out.active_source, Source::teleop);
   const int64_t last_packet = 1000000;
-  // Adaptive window after 50 clean packets: 2.5 * 20 ms + margin ~ 50 ms. Run 2 s more in silence.
+  // Adaptive window after 50 clean packets (prior off): one period plus the 100 us spread floor's
+  // tail, ~20.4 ms after the mean delay (1 ms). Run 2 s more in silence.
   bool saw_ramp = false;
   float previous = rig.out.setpoint.linear_mps;
   int64_t ramp_start = -1;

@@ -52,9 +52,10 @@ TEST(Scenario, FiftyHertzWifiNoFalseStops) {
   const Network wifi{20.0, 10.0, 0.005, 0.01};
   const std::vector<Delivery> deliveries = stream(Source::teleop, 0, 60000000, 20000, wifi, 11);
   const Trace trace = replay(unit, deliveries, 0, 60000000);
-  // After 60 s the loss model sees ~0.25 bursts/s of mean length ~1.4 (the prior of 2 is still
-  // fading: 15 bursts at gain 1/16), q ~ 0.28: L = log(1e-3 / 0.25) / log(0.28) ~ 4.3;
-  // window ~ (1 + 4.3 + 0.5) * 20 + 4 * 8 = ~150 ms. Expect no false stop, and a window under 200 ms.
+  // 0.5 % independent loss: bursts start in ~0.5 % of slots (0.25/s), mostly single losses; the
+  // burst length's prior (8 bursts of 2) still weighs against the ~15 bursts seen. The send window
+  // has to ride through a few losses plus the 10 ms jitter's tail: ~100 to 150 ms after the mean
+  // delay. Expect no false stop, and a window under 200 ms.
   EXPECT_EQ(trace.count(EdgeEvent::window_expired), 0);
   const SourceStatus status = unit.source_status(Source::teleop);
   EXPECT_LT(status.window_us, 200000);
@@ -71,12 +72,13 @@ TEST(Scenario, FiftyHertzLteWithinCeilingNoFalseStops) {
   // lte-like: 50 ms +- 20 ms, 2 % loss, 30 s held.
   const Network lte{50.0, 20.0, 0.02, 0.0};
   const Trace trace = replay(unit, stream(Source::teleop, 0, 30000000, 20000, lte, 12), 0, 30000000);
-  // 2 % independent loss at 50 Hz: 1 burst/s, mean length ~1.02 after 30 s... the burst-length
-  // prior (2) is still fading, so L is several packets; window = (1 + L + 0.5) * 20 + 4 * 16.
-  // Expect no false stop, a window over the lossless 50 ms + 64 ms jitter margin, within the ceiling.
+  // 2 % independent loss at 50 Hz: 1 burst/s of mean length ~1.02 (the prior of 8 bursts of 2 still
+  // counts against ~30 seen). The send window rides through a lost packet and the 20 ms jitter's
+  // tail: 2 T + 4.3 sigma ~ 40 + 90 = 130 ms after the mean delay. Expect no false stop, a window
+  // over 114 ms (one lost packet and 3.5 sigma), within the 600 ms ceiling.
   EXPECT_EQ(trace.count(EdgeEvent::window_expired), 0);
   EXPECT_GT(unit.source_status(Source::teleop).window_us, 114000);
-  EXPECT_LE(unit.source_status(Source::teleop).window_us, 250000);
+  EXPECT_LE(unit.source_status(Source::teleop).window_us, 600000);
   EXPECT_GT(unit.source_status(Source::teleop).lost, 0U);
 }
 
@@ -86,8 +88,9 @@ TEST(Scenario, FourHertzIbvsNoFalseStopsAdaptiveButFixedFails) {
   const std::vector<Delivery> deliveries = stream(Source::pickup, 0, 60000000, 250000, lte, 13, 0.2F);
   CommandUnit adaptive{EdgeConfig{}};
   const Trace good = replay(adaptive, deliveries, 0, 60000000);
-  // Window >= 2.5 * 250 + 4 * ~16 = ~690 ms (> period, <= ceiling 1.5 s): a lost packet (500 ms
-  // gap) survives; in 60 s at 4 Hz the pessimistic prior is still there, so L is larger. No expiry.
+  // The send window covers at least one lost packet at 4 Hz (500 ms) plus the jitter's tail, within
+  // the 1.5 s ceiling: in 60 s at 4 Hz (240 packets) little loss has been seen and the prior's
+  // burst length still counts. No expiry.
   EXPECT_EQ(good.count(EdgeEvent::window_expired), 0);
   const int64_t window = adaptive.source_status(Source::pickup).window_us;
   EXPECT_GT(window, 500000);
@@ -114,8 +117,9 @@ TEST(Scenario, LossBurstStopsThenResumesWithoutInflatedWindow) {
   const Trace trace = replay(unit, deliveries, 0, 10000000, [&](int64_t now) {
     if (now == 4995000) window_before = unit.source_status(Source::teleop).window_us;
   });
-  // The burst is longer than the ~50 ms window: exactly one (true) expiry, then motion resumes. A
-  // 20-slot run exceeds max_seq_gap 16: an outage, kept out of both the period and the loss model.
+  // The burst is longer than the ~21 ms window: exactly one (true) expiry, then motion resumes. A
+  // 20-slot run (400 ms) is over max(16 packets, 250 ms): an outage, kept out of both the period and
+  // the loss model, so the window after it is the one before.
   EXPECT_EQ(trace.count(EdgeEvent::window_expired), 1);
   EXPECT_EQ(trace.count(EdgeEvent::source_on), 2);
   EXPECT_EQ(unit.source_status(Source::teleop).lost, 20U);
