@@ -46,6 +46,7 @@ void ArrivalEstimator::on_delay_only(int64_t sent_us, int64_t arrival_us) {
 
 void ArrivalEstimator::on_resolved(uint64_t slots, uint64_t bursts, uint64_t burst_losses) {
   if (slots == 0) return;
+  if (bursts > 0) burst_seen_ = true;
   decay_and_add(config_.loss_gain, slots, bursts, burst_losses, slots_, bursts_, burst_losses_);
   decay_and_add(config_.loss_gain_fast, slots, bursts, burst_losses, fast_slots_, fast_bursts_,
                 fast_burst_losses_);
@@ -97,7 +98,9 @@ void ArrivalEstimator::refresh() {
   const ArrivalModel now = model();
   const double per_packet =
       config_.false_stop_budget_per_s * config_.model_budget_fraction * period_us_ * 1e-6;
-  const double high = static_cast<double>(bounds_.ceiling_us);
+  // A window longer than initial_us is earned by losses seen, not by the prior: until the first loss
+  // burst the pessimistic prior may keep the window at initial_us (the paper's 250 ms), no longer.
+  const double high = static_cast<double>(burst_seen_ ? bounds_.ceiling_us : bounds_.initial_us);
   const double low = std::min(high, (1.0 + config_.min_tolerated_losses) * period_us_);
   send_window_us_ = static_cast<int64_t>(std::llround(shortest_window_us(now, per_packet, low, high, kResolutionUs)));
 }

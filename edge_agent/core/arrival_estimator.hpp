@@ -5,7 +5,8 @@
 // from these it chooses the send window: the shortest time after a packet's send time within which a
 // later packet arrives often enough that the modelled false stops stay within the budget
 // (false_stop_model.hpp). A deadline counts from the send time, so a late packet buys less time and
-// an early one no more than the window; it is kept within [floor, ceiling] of the arrival.
+// an early one no more than the window; it is kept within [floor, ceiling] of the arrival. A window
+// longer than initial_us needs a loss burst seen: the prior alone never takes it past the paper's.
 // See docs/edge_core.md for the choice and the numbers.
 
 #include <cstdint>
@@ -41,7 +42,8 @@ class ArrivalEstimator {
   /// The window after a packet of mean delay (send window minus mean delay, within [floor,
   /// ceiling]); initial_us until warm.
   int64_t window_us() const;
-  /// The model's send window (ceiling at most); initial_us until warm.
+  /// The model's send window: at most initial_us until a loss burst has been seen, at most the
+  /// ceiling after; initial_us until warm.
   int64_t send_window_us() const { return send_window_us_; }
 
   bool warm() const { return period_samples_ >= config_.warmup_samples; }
@@ -82,6 +84,7 @@ class ArrivalEstimator {
   double slots_ = 0.0, bursts_ = 0.0, burst_losses_ = 0.0;
   double fast_slots_ = 0.0, fast_bursts_ = 0.0, fast_burst_losses_ = 0.0;
   double resolved_slots_ = 0.0;
+  bool burst_seen_ = false;
   uint32_t packets_since_refresh_ = 0;
   bool refreshed_ = false;
   int64_t send_window_us_;

@@ -60,9 +60,10 @@ TEST_F(EdgeSystem, SilentOperatorStopsTheRobotWhichKeepsBalancing) {
   EXPECT_FALSE(op->telemetry()->fell);
   const auto report = sys.stop_edge();
   ASSERT_TRUE(report["stops"].contains("window")) << report.dump(2);
-  // The window expired no later than the paper's fixed 250 ms window (plus two 5 ms ticks): the adaptive
-  // window follows the measured cadence and jitter of the 50 Hz source, capped at 250 ms. How much
-  // sooner it detects the loss than the fixed window is measured by bench/edgecore_stop_latency.
+  // The window expired no later than the paper's fixed 250 ms window (plus two 5 ms ticks): after
+  // under a second of driving the adaptive window still rests on its pessimistic prior, which without
+  // a loss burst seen never takes it past 250 ms. How much sooner it detects the loss once it has
+  // learnt the link is measured by bench/edgecore_stop_latency.
   EXPECT_LE(report["stops"]["window"]["to_ramp_ms"]["max"].get<double>(), 260.0) << report.dump(2);
   EXPECT_FALSE(report["fell"].get<bool>());
 }

@@ -61,6 +61,19 @@ TEST(ArrivalEstimator, CleanFiftyHertzSettlesWithinTenSeconds) {
   EXPECT_NEAR(static_cast<double>(settled.window_us()), 20434.0, 30.0);
 }
 
+// From a cold start the prior (1 % of packets starting bursts of mean 2) wants more than 250 ms at
+// 50 Hz (0.01 * P(run >= k) <= 1.4e-5 needs k ~ 14 packets), but without a burst seen the send window
+// stays at initial_us, the paper's 250 ms. 300 bursts of mean 12 in 10000 slots then make the model
+// want more than the ceiling, which it now gets (at the next refresh, 16 packets on).
+TEST(ArrivalEstimator, LongerThanInitialOnlyAfterABurstIsSeen) {
+  ArrivalEstimator estimator(AdaptiveConfig{}, Source::teleop);
+  feed_regular(estimator, 10, 20000, 200);
+  EXPECT_EQ(estimator.send_window_us(), 250000);
+  estimator.on_resolved(10000, 300, 3600);
+  for (int i = 10; i < 30; ++i) estimator.on_packet(i * 20000, i * 20000 + 200, 1);
+  EXPECT_EQ(estimator.send_window_us(), 600000);
+}
+
 TEST(ArrivalEstimator, PriorHalvesEveryHalfLife) {
   ArrivalEstimator estimator(AdaptiveConfig{}, Source::teleop);
   EXPECT_DOUBLE_EQ(estimator.burst_start_probability(), 0.01);
