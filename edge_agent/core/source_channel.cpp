@@ -52,6 +52,7 @@ SourceChannel::DriveResult SourceChannel::on_drive(const DriveCommand& command, 
   // Written as comparisons against now_us - ttl (ttl <= 65.5 s) so a wild sent_us cannot overflow.
   const int64_t ttl_us = int64_t{command.ttl_ms} * 1000;
   const bool within_ttl = command.sent_us >= now_us - ttl_us;
+  sequence_.set_max_burst(estimator_.longest_burst_slots());
   const SeqVerdict seq = sequence_.record(command.seq);
   if (sequence_.resolved_slots() != fed_slots_) {
     estimator_.on_resolved(sequence_.resolved_slots() - fed_slots_, sequence_.resolved_bursts() - fed_bursts_,
@@ -97,7 +98,8 @@ SourceChannel::DriveResult SourceChannel::on_drive(const DriveCommand& command, 
     result.switched_on = !on_;
     on_ = true;
     fresh_ = true;
-    deadline_us_ = now_us + current_window_us();
+    deadline_us_ = config_.mode == LivenessMode::fixed ? now_us + config_.fixed_window_us
+                                                       : estimator_.deadline_us(command.sent_us, now_us);
   } else {
     result.deadman_released = on_;
     on_ = false;
@@ -147,7 +149,7 @@ SourceStatus SourceChannel::status() const {
   status.fenced = fenced_;
   status.invalid = invalid_;
   status.period_us = static_cast<int64_t>(std::llround(estimator_.period_us()));
-  status.spread_us = static_cast<int64_t>(std::llround(estimator_.period_dev_us() + estimator_.delay_dev_us()));
+  status.spread_us = static_cast<int64_t>(std::llround(estimator_.model().spread_us));
   status.on = on_;
   return status;
 }
