@@ -23,3 +23,14 @@ target_link_libraries(fogbot_cli PUBLIC fogbot::root_include fogbot::cli11 PRIVA
 add_library(fogbot_tick_schedule tick_schedule.cpp)
 add_library(fogbot::tick_schedule ALIAS fogbot_tick_schedule)
 target_link_libraries(fogbot_tick_schedule PUBLIC fogbot::root_include PRIVATE fogbot::warnings)
+
+# fogbot::camera_model: the one definition of a camera's intrinsics, distortion and pickup geometry
+# (pure), shared by the renderer, the protocol, the edge and the server; fogbot::camera_model_file,
+# its calibration file (JSON).
+add_library(fogbot_camera_model camera_model.cpp)
+add_library(fogbot::camera_model ALIAS fogbot_camera_model)
+target_link_libraries(fogbot_camera_model PUBLIC fogbot::root_include PRIVATE fogbot::warnings)
+
+add_library(fogbot_camera_model_file camera_model_file.cpp)
+add_library(fogbot::camera_model_file ALIAS fogbot_camera_model_file)
+target_link_libraries(fogbot_camera_model_file PUBLIC fogbot_camera_model PRIVATE fogbot::json fogbot::warnings)

@@ -196,6 +196,7 @@ bool World::camera_due() const { return renderer_ != nullptr && time_us_ >= next
 
 CameraFrame World::render() {
   if (renderer_ == nullptr) return CameraFrame{};
+  renderer_->set_camera_motion(world_internal::camera_motion(parts_->ode, config_.controller.model));
   CameraFrame frame = renderer_->capture(time_us_, camera_pose(), scene_view());
   ++counters_.frames_rendered;
   const auto period_us = static_cast<int64_t>(std::llround(1e6 / config_.camera_rate_hz));

@@ -4,4 +4,4 @@ add_library(fogbot_ibvs
   pickup_phase.cpp pickup_config.cpp reverse_by_odometry.cpp target_estimator.cpp three_phase_law.cpp
   grasp_supervisor.cpp tag_search.cpp pickup_controller.cpp)
 add_library(fogbot::ibvs ALIAS fogbot_ibvs)
-target_link_libraries(fogbot_ibvs PUBLIC fogbot::root_include Eigen3::Eigen PRIVATE fogbot::warnings)
+target_link_libraries(fogbot_ibvs PUBLIC fogbot::root_include Eigen3::Eigen fogbot::camera_model PRIVATE fogbot::warnings)

@@ -8,16 +8,9 @@
 namespace fogbot::server::ibvs {
 
 void validate(const CameraModel& camera) {
-  if (!(camera.fx_px > 0) || !(camera.fy_px > 0) || !std::isfinite(camera.fx_px) ||
-      !std::isfinite(camera.fy_px)) {
-    throw std::invalid_argument("CameraModel: fx_px and fy_px must be finite and > 0");
-  }
-  if (camera.width_px <= 0 || camera.height_px <= 0) {
-    throw std::invalid_argument("CameraModel: width_px and height_px must be > 0");
-  }
-  if (!(camera.cx_px >= 0 && camera.cx_px < camera.width_px) ||
-      !(camera.cy_px >= 0 && camera.cy_px < camera.height_px)) {
-    throw std::invalid_argument("CameraModel: principal point (cx_px, cy_px) must lie in the image");
+  camera.validate();
+  if (camera.distorted()) {
+    throw std::invalid_argument("CameraModel: the controller takes undistorted features: its model has no distortion");
   }
 }
 

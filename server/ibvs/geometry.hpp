@@ -11,19 +11,16 @@
 
 #include <Eigen/Core>
 
+#include "common/camera_model.hpp"
+
 namespace fogbot::server::ibvs {
 
-/// Pinhole intrinsics of the robot camera (pixel centres at integer coordinates, OpenCV convention).
-struct CameraModel {
-  double fx_px = 600;
-  double fy_px = 600;
-  double cx_px = 319.5;
-  double cy_px = 239.5;
-  int width_px = 640;
-  int height_px = 480;
-};
+/// The robot camera's intrinsics (common/camera_model.hpp, the project's one camera model). The
+/// controller works on undistorted features, so the model it is given has no distortion: the server
+/// undistorts tag corners before they reach it (server/vision/corner_undistortion.hpp).
+using CameraModel = camera::CameraModel;
 
-/// Throws std::invalid_argument unless focal lengths are positive and the centre lies in the image.
+/// Throws std::invalid_argument unless the model is valid (CameraModel::problem) and has no distortion.
 void validate(const CameraModel& camera);
 
 /// One detection of the target tag (or its absence) in one frame. capture_us is the frame's capture

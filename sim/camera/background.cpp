@@ -1,5 +1,7 @@
 #include "sim/camera/background.hpp"
 
+#include "sim/camera/tag_texture.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -81,10 +83,28 @@ std::vector<WallPanel> make_panels(double circumference_m, uint64_t seed) {
   return panels;
 }
 
+struct WallSticker {  // a tag-like distractor on the wall: its printed square's lower-left corner
+  double s0_m, z0_m, size_m;
+  cv::Mat bitmap;  // 10x10 cells, 0 black, 255 white
+};
+
+std::vector<WallSticker> make_stickers(const CameraRealism& realism, double circumference_m, uint64_t seed) {
+  std::vector<WallSticker> stickers;
+  if (realism.distractors <= 0) return stickers;
+  const std::vector<cv::Mat> patterns =
+      distractor_patterns(realism.distractors, realism.valid_distractors, realism.exclude_tag_id, seed);
+  for (std::size_t i = 0; i < patterns.size(); ++i) {
+    const auto n = static_cast<int64_t>(i);
+    const double size_m = 0.18 + 0.17 * hash01(n, 11, seed);
+    stickers.push_back({circumference_m * hash01(n, 12, seed), 0.3 + 1.5 * hash01(n, 13, seed), size_m, patterns[i]});
+  }
+  return stickers;
+}
+
 // Reflectance (BGR) seen along the direction (cos az, sin az, t) from the nominal camera.
 cv::Vec3d scene_reflectance(double cos_az, double sin_az, double az, double t, double camera_height_m,
                             double wall_distance_m, double focal_px, const std::vector<WallPanel>& panels,
-                            uint64_t seed) {
+                            const std::vector<WallSticker>& stickers, uint64_t seed) {
   if (t < 0.0 && camera_height_m / -t < wall_distance_m) {
     const double range_m = camera_height_m / -t;
     const double gx = range_m * cos_az;
@@ -119,6 +139,16 @@ cv::Vec3d scene_reflectance(double cos_az, double sin_az, double az, double t, d
   if (wall_z_m < 0.10) {  // skirting board
     return {0.30, 0.32, 0.34};
   }
+  for (const WallSticker& sticker : stickers) {
+    if (s_m >= sticker.s0_m && s_m < sticker.s0_m + sticker.size_m && wall_z_m >= sticker.z0_m &&
+        wall_z_m < sticker.z0_m + sticker.size_m) {
+      // Arc length grows to the image's left: the printed column counts from the other end.
+      const int column = std::min(9, static_cast<int>((sticker.s0_m + sticker.size_m - s_m) / sticker.size_m * 10.0));
+      const int row = std::min(9, static_cast<int>((sticker.z0_m + sticker.size_m - wall_z_m) / sticker.size_m * 10.0));
+      const double value = sticker.bitmap.at<uint8_t>(row, column) != 0 ? 0.90 : 0.05;
+      return {value, value, value};
+    }
+  }
   for (const WallPanel& panel : panels) {
     if (s_m >= panel.s0_m && s_m < panel.s1_m && wall_z_m >= panel.z0_m && wall_z_m < panel.z1_m) {
       const double texture = 0.9 + 0.2 * value_noise(s_m * 8.0, wall_z_m * 8.0, seed + 4);
@@ -142,6 +172,8 @@ std::shared_ptr<const BackgroundMaps> build(const CameraConfig& config) {
   const int cols = maps->period_px + k.width_px;
   const uint64_t seed = config.seed * 0x2545F4914F6CDD1DULL + 7;
   const std::vector<WallPanel> panels = make_panels(kTwoPi * config.background_wall_distance_m, seed);
+  const std::vector<WallSticker> stickers =
+      make_stickers(config.realism, kTwoPi * config.background_wall_distance_m, seed);
 
   // Half-resolution column j (one extra each side for the upsampling) is full-resolution column
   // u = 2 j + 0.5, which looks at azimuth -2 pi u / period (azimuth grows to the left).
@@ -164,7 +196,7 @@ std::shared_ptr<const BackgroundMaps> build(const CameraConfig& config) {
       const auto index = static_cast<std::size_t>(column);
       const cv::Vec3d reflectance =
           scene_reflectance(cos_az[index], sin_az[index], az[index], t, config.background_camera_height_m,
-                            config.background_wall_distance_m, 0.5 * k.fx_px, panels, seed);
+                            config.background_wall_distance_m, 0.5 * k.fx_px, panels, stickers, seed);
       row[column] = cv::Vec3b(cv::saturate_cast<uint8_t>(reflectance[0] * kWhiteRadianceLevels),
                               cv::saturate_cast<uint8_t>(reflectance[1] * kWhiteRadianceLevels),
                               cv::saturate_cast<uint8_t>(reflectance[2] * kWhiteRadianceLevels));
@@ -189,12 +221,24 @@ std::shared_ptr<const BackgroundMaps> build(const CameraConfig& config) {
   return maps;
 }
 
-using Key = std::tuple<int, int, double, double, double, double, bool, double, double, double, uint64_t>;
+using Key = std::tuple<int, int, double, double, double, double, bool, double, double, double, uint64_t, int, int, int>;
 
 Key key_of(const CameraConfig& config) {
   const CameraIntrinsics& k = config.intrinsics;
-  return {k.width_px, k.height_px, k.fx_px, k.fy_px, k.cx_px, k.cy_px, config.color, config.blur_px,
-          config.background_camera_height_m, config.background_wall_distance_m, config.seed};
+  return {k.width_px,
+          k.height_px,
+          k.fx_px,
+          k.fy_px,
+          k.cx_px,
+          k.cy_px,
+          config.color,
+          config.blur_px,
+          config.background_camera_height_m,
+          config.background_wall_distance_m,
+          config.seed,
+          config.realism.distractors,
+          config.realism.valid_distractors,
+          config.realism.exclude_tag_id};
 }
 
 }  // namespace

@@ -40,8 +40,8 @@ bool valid_person(const PersonView& person) {
 }  // namespace
 
 cv::Rect paint_scene(const CameraConfig& config, double exposure_gain, const Pose3& world_from_camera,
-                     const SceneView& scene, TagTextures& tags, TagScratch& scratch, cv::Mat& canvas,
-                     InvalidObjects& invalid) {
+                     const SceneView& scene, PaintResources& resources, cv::Mat& canvas, InvalidObjects& invalid) {
+  TagTextures& tags = resources.tags;
   const Pose3 camera_from_world = world_from_camera.inverse();
   SurfaceCanvas surfaces{config, exposure_gain, camera_from_world, canvas, cv::Rect()};
   const Eigen::Vector3d camera_position = world_from_camera.translation_m;
@@ -107,7 +107,7 @@ cv::Rect paint_scene(const CameraConfig& config, double exposure_gain, const Pos
       case PieceKind::kBox: {
         const BoxView& box = *scene.box;
         surfaces.cuboid(box.world_from_box, Eigen::Vector3d::Zero(), 0.5 * box.size_m, box.albedo * kCardboardTint);
-        paint_tag(surfaces, tags, scratch, box);
+        paint_tag(surfaces, tags, resources.scratch, box);
         break;
       }
       case PieceKind::kTableTop:
@@ -137,6 +137,10 @@ cv::Rect paint_scene(const CameraConfig& config, double exposure_gain, const Pos
     }
   }
 
+  if (scene.board) {
+    invalid.board = !valid_board(*scene.board);
+    if (!invalid.board) paint_board(surfaces, resources.boards, resources.scratch, *scene.board);
+  }
   return surfaces.dirty;
 }
 

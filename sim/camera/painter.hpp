@@ -6,6 +6,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "sim/camera/board_warp.hpp"
 #include "sim/camera/renderer.hpp"
 #include "sim/camera/tag_texture.hpp"
 #include "sim/camera/tag_warp.hpp"
@@ -17,12 +18,19 @@ struct InvalidObjects {
   bool box = false;
   bool table = false;
   bool person = false;
+  bool board = false;
 };
 
-/// Paints the scene's objects over canvas, which holds the background. Returns the rectangle covering
-/// every painted pixel (empty when nothing was painted).
+/// The painter's textures and scratch buffers, reused between frames.
+struct PaintResources {
+  TagTextures tags;
+  BoardTextures boards;
+  WarpScratch scratch;
+};
+
+/// Paints the scene's objects over canvas, which holds the background (the board last, over
+/// everything). Returns the rectangle covering every painted pixel (empty when nothing was painted).
 cv::Rect paint_scene(const CameraConfig& config, double exposure_gain, const Pose3& world_from_camera,
-                     const SceneView& scene, TagTextures& tags, TagScratch& scratch, cv::Mat& canvas,
-                     InvalidObjects& invalid);
+                     const SceneView& scene, PaintResources& resources, cv::Mat& canvas, InvalidObjects& invalid);
 
 }  // namespace fogbot::sim::camera_internal

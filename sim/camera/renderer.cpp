@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "sim/camera/background.hpp"
+#include "sim/camera/lens_effects.hpp"
 #include "sim/camera/painter.hpp"
 
 namespace fogbot::sim {
@@ -25,6 +26,7 @@ bool finite_positive(double value) { return std::isfinite(value) && value > 0.0;
 
 void validate_config(const CameraConfig& config) {
   config.intrinsics.validate();
+  if (const char* why = config.realism.problem()) reject(std::string("realism.") + why);
   if (!std::isfinite(config.noise_sigma) || config.noise_sigma < 0.0 || config.noise_sigma > 50.0) {
     reject("noise_sigma must be in [0, 50] grey levels");
   }
@@ -47,20 +49,6 @@ void validate_config(const CameraConfig& config) {
 }
 
 }  // namespace
-
-void CameraIntrinsics::validate() const {
-  auto fail = [](const std::string& message) { throw std::invalid_argument("CameraIntrinsics: " + message); };
-  if (width_px < 16 || width_px > 8192 || height_px < 16 || height_px > 8192) {
-    fail("width_px and height_px must be in [16, 8192]");
-  }
-  if (!finite_positive(fx_px) || !finite_positive(fy_px) || fx_px > 1e5 || fy_px > 1e5) {
-    fail("fx_px and fy_px must be finite, positive and at most 1e5");
-  }
-  if (!std::isfinite(cx_px) || !std::isfinite(cy_px) || cx_px < -0.5 || cx_px > width_px - 0.5 || cy_px < -0.5 ||
-      cy_px > height_px - 0.5) {
-    fail("the principal point (cx_px, cy_px) must lie inside the image");
-  }
-}
 
 Eigen::Matrix3d forward_left_up_from_optical() {
   Eigen::Matrix3d rotation;
@@ -94,7 +82,12 @@ bool write_png(const cv::Mat& image, const std::string& path) {
 
 struct CameraRenderer::Impl {
   explicit Impl(const CameraConfig& config)
-      : background(ci::background_maps(config)), rng(config.seed) {
+      : lens(ci::make_lens_map(config.intrinsics)),
+        ideal_config(ideal_of(config, lens)),
+        background(ci::background_maps(ideal_config)),
+        shading(ci::make_shading(config.intrinsics, config.realism, config.seed, config.color)),
+        exposure(config.realism, config.seed),
+        rng(config.seed) {
     if (config.noise_sigma <= 0.0) {
       return;
     }
@@ -120,15 +113,28 @@ struct CameraRenderer::Impl {
     }
   }
 
+  // The configuration the painter draws with: the ideal pinhole image (grown when the lens pulls
+  // pixels in from outside it).
+  static CameraConfig ideal_of(CameraConfig config, const ci::LensMap& lens) {
+    config.intrinsics = lens.ideal;
+    return config;
+  }
+
+  ci::LensMap lens;
+  CameraConfig ideal_config;
   std::shared_ptr<const ci::BackgroundMaps> background;
+  cv::Mat shading;
+  ci::ExposureState exposure;
+  ci::MotionBlur motion_blur;
+  CameraMotion motion;
   cv::Mat noise_positive;
   cv::Mat noise_negative;
   std::mt19937_64 rng;
-  ci::TagTextures tags;
+  ci::PaintResources paint;
   // Scratch buffers, reused between frames.
+  cv::Mat ideal;
   cv::Mat canvas;
   cv::Mat blurred;
-  ci::TagScratch tag_scratch;
 };
 
 CameraRenderer::CameraRenderer(const CameraConfig& config) : config_(config) {
@@ -147,10 +153,15 @@ void CameraRenderer::set_exposure_gain(double exposure_gain) {
   config_.exposure_gain = exposure_gain;
 }
 
+void CameraRenderer::set_camera_motion(const CameraMotion& motion) {
+  impl_->motion = motion.linear_mps.allFinite() && motion.angular_radps.allFinite() ? motion : CameraMotion{};
+}
+
 TagCorners CameraRenderer::project_tag(const Pose3& world_from_camera, const BoxView& box) const {
   TagCorners result;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   result.corners_px.fill(Eigen::Vector2d(nan, nan));
+  result.distorted_px.fill(Eigen::Vector2d(nan, nan));
   result.centre_px = Eigen::Vector2d(nan, nan);
   const Pose3 camera_from_box = world_from_camera.inverse() * box.world_from_box;
   const ci::TagFrame tag = ci::tag_frame_in_box(box);
@@ -173,12 +184,29 @@ TagCorners CameraRenderer::project_tag(const Pose3& world_from_camera, const Box
   const CameraIntrinsics& k = config_.intrinsics;
   for (std::size_t i = 0; i < 4; ++i) {
     result.corners_px[i] = project(k, corners_camera[i]);
-    const Eigen::Vector2d& p = result.corners_px[i];
+    const camera::Point2 d = camera::distort_pixel(k, {result.corners_px[i].x(), result.corners_px[i].y()});
+    result.distorted_px[i] = Eigen::Vector2d(d.x, d.y);
+    const Eigen::Vector2d& p = result.distorted_px[i];
     result.in_image = result.in_image && p.x() >= -0.5 && p.x() <= k.width_px - 0.5 && p.y() >= -0.5 &&
                       p.y() <= k.height_px - 0.5;
   }
   result.centre_px = project(k, camera_from_box.transform(tag.centre));
   return result;
+}
+
+std::vector<Eigen::Vector2d> CameraRenderer::project_board(const Pose3& world_from_camera,
+                                                           const BoardView& board) const {
+  std::vector<Eigen::Vector2d> out;
+  if (!ci::valid_board(board)) return out;
+  const Pose3 camera_from_board = world_from_camera.inverse() * board.world_from_board;
+  for (const Eigen::Vector3d& corner : ci::board_inner_corners(board)) {
+    const Eigen::Vector3d p = camera_from_board.transform(corner);
+    if (!(p.z() > config_.near_plane_m)) return {};
+    const Eigen::Vector2d pinhole = project(config_.intrinsics, p);
+    const camera::Point2 d = camera::distort_pixel(config_.intrinsics, {pinhole.x(), pinhole.y()});
+    out.emplace_back(d.x, d.y);
+  }
+  return out;
 }
 
 cv::Mat CameraRenderer::render(const Pose3& world_from_camera, const SceneView& scene) {
@@ -205,45 +233,67 @@ void CameraRenderer::render_into(cv::Mat& image, const Pose3& world_from_camera,
     image.setTo(cv::Scalar::all(0));
     return;
   }
+  Impl& impl = *impl_;
+  // With distortion the scene is painted into the ideal (pinhole) image and remapped through the lens.
+  const bool lens = !impl.lens.map_xy.empty();
+  const CameraIntrinsics& ideal_k = impl.ideal_config.intrinsics;
+  cv::Mat& target = lens ? impl.ideal : image;
+  target.create(ideal_k.height_px, ideal_k.width_px, type);
 
   const bool blur = config_.blur_px > 0.0;
-  const double gain = config_.exposure_gain;
+  const double gain = config_.exposure_gain * impl.exposure.gain();
   if (blur) {
     // Objects are drawn over the sharp background, then blurred and pasted over the pre-blurred one.
-    impl_->canvas.create(k.height_px, k.width_px, type);
-    ci::draw_background(*impl_->background, k, world_from_camera, gain, false, impl_->canvas);
-    ci::draw_background(*impl_->background, k, world_from_camera, gain, true, image);
+    impl.canvas.create(ideal_k.height_px, ideal_k.width_px, type);
+    ci::draw_background(*impl.background, ideal_k, world_from_camera, gain, false, impl.canvas);
+    ci::draw_background(*impl.background, ideal_k, world_from_camera, gain, true, target);
   } else {
-    ci::draw_background(*impl_->background, k, world_from_camera, gain, false, image);
+    ci::draw_background(*impl.background, ideal_k, world_from_camera, gain, false, target);
   }
-  cv::Mat& canvas = blur ? impl_->canvas : image;
+  cv::Mat& canvas = blur ? impl.canvas : target;
   ci::InvalidObjects invalid;
-  const cv::Rect dirty =
-      ci::paint_scene(config_, gain, world_from_camera, scene, impl_->tags, impl_->tag_scratch, canvas, invalid);
+  const cv::Rect dirty = ci::paint_scene(impl.ideal_config, gain, world_from_camera, scene, impl.paint, canvas, invalid);
   counters_.invalid_boxes += invalid.box ? 1U : 0U;
   counters_.invalid_tables += invalid.table ? 1U : 0U;
   counters_.invalid_people += invalid.person ? 1U : 0U;
-
+  counters_.invalid_boards += invalid.board ? 1U : 0U;
 
   if (blur && dirty.area() > 0) {
     const int margin = static_cast<int>(std::ceil(3.0 * config_.blur_px)) + 1;
     const cv::Rect grown = cv::Rect(dirty.x - margin, dirty.y - margin, dirty.width + 2 * margin,
                                     dirty.height + 2 * margin) &
-                           cv::Rect(0, 0, k.width_px, k.height_px);
-    cv::GaussianBlur(canvas(grown), impl_->blurred, cv::Size(0, 0), config_.blur_px);
+                           cv::Rect(0, 0, ideal_k.width_px, ideal_k.height_px);
+    cv::GaussianBlur(canvas(grown), impl.blurred, cv::Size(0, 0), config_.blur_px);
     const cv::Rect inner = dirty - grown.tl();
-    impl_->blurred(inner).copyTo(image(dirty));
+    impl.blurred(inner).copyTo(target(dirty));
   }
+
+  if (config_.realism.exposure_time_s > 0.0) {
+    // The smear of the point that matters, the box's centre (else a point 2 m ahead), stands for the
+    // whole frame's: exact for the camera's rotation, which moves every point alike.
+    Eigen::Vector3d point(0.0, 0.0, 2.0);
+    if (scene.box && scene.box->world_from_box.translation_m.allFinite()) {
+      const Eigen::Vector3d box_camera = world_from_camera.inverse().transform(scene.box->world_from_box.translation_m);
+      if (box_camera.z() > config_.near_plane_m) point = box_camera;
+    }
+    impl.motion_blur.apply(target, ci::exposure_smear_px(ideal_k, impl.motion, config_.realism.exposure_time_s, point));
+  }
+  if (lens) {
+    cv::remap(impl.ideal, image, impl.lens.map_xy, impl.lens.map_fraction, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  }
+  if (!impl.shading.empty()) {
+    cv::multiply(image, impl.shading, image, 1.0 / 255.0);
+  }
+  impl.exposure.advance();
 
   if (config_.noise_sigma > 0.0) {
     std::uniform_int_distribution<int> offset(0, kNoisePaddingPx);
-    const int dx = offset(impl_->rng);
-    const int dy = offset(impl_->rng);
+    const int dx = offset(impl.rng);
+    const int dy = offset(impl.rng);
     const cv::Rect window(dx, dy, k.width_px, k.height_px);
-    cv::add(image, impl_->noise_positive(window), image);
-    cv::subtract(image, impl_->noise_negative(window), image);
+    cv::add(image, impl.noise_positive(window), image);
+    cv::subtract(image, impl.noise_negative(window), image);
   }
 }
-
 
 }  // namespace fogbot::sim

@@ -16,29 +16,22 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
+#include "common/camera_model.hpp"
+#include "sim/camera/camera_realism.hpp"
 #include "sim/scene_geometry.hpp"
 
 namespace fogbot::sim {
 
-/// Pinhole intrinsics without distortion, by default the phone camera's (scene_geometry.hpp).
-/// Validated by CameraRenderer (and validate()).
-struct CameraIntrinsics {
-  int width_px = scene::kImageWidthPx;
-  int height_px = scene::kImageHeightPx;
-  double fx_px = scene::kFocalPx;
-  double fy_px = scene::kFocalPx;
-  double cx_px = scene::kPrincipalXPx;  ///< principal point, OpenCV pixel-centre convention
-  double cy_px = scene::kPrincipalYPx;
-
-  /// Throws std::invalid_argument when a size is outside [16, 8192], a focal length is not finite and
-  /// positive, or the principal point lies outside the image.
-  void validate() const;
-};
+/// The camera's intrinsics and lens distortion: the project's one camera model (common/camera_model.hpp),
+/// by default the phone camera's (scene_geometry.hpp) without distortion. With distortion the
+/// renderer draws the image the lens makes (docs/camera.md, "Realism"). Validated by CameraRenderer.
+using CameraIntrinsics = camera::CameraModel;
 
 /// A rigid transform parent_from_child: p_parent = rotation * p_child + translation_m.
 struct Pose3 {
@@ -83,6 +76,15 @@ struct CameraConfig {
   /// this height above the floor, with the wall this far ahead of it.
   double background_camera_height_m = 0.5;  ///< (0, 10]
   double background_wall_distance_m = 4.0;  ///< (0.5, 100]
+  /// Motion blur, uneven lighting, auto exposure, distractors: all off by default (camera_realism.hpp).
+  CameraRealism realism{};
+};
+
+/// The camera's own motion during a frame's exposure, in the camera (optical) frame: what motion
+/// blur smears the image along (CameraRealism::exposure_time_s).
+struct CameraMotion {
+  Eigen::Vector3d linear_mps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d angular_radps = Eigen::Vector3d::Zero();
 };
 
 /// The box as the camera sees it. The box frame is at the box's geometric centre; size_m is its full
@@ -115,21 +117,38 @@ struct PersonView {
   double radius_m = 0.20;  ///< torso radius
 };
 
+/// A flat chessboard (a calibration target): squares_x by squares_y squares of square_m, the
+/// top-left one black, on white paper with a margin of one square. The frame is at the board's
+/// centre; the board lies in its x-y plane (x to the right of the printed board, y down), its
+/// printed side facing the frame's -z. Drawn over everything else (calibration scenes hold nothing
+/// in front of it).
+struct BoardView {
+  Pose3 world_from_board;
+  int squares_x = 10;  ///< [3, 64]; the inner corners are (squares_x - 1) x (squares_y - 1)
+  int squares_y = 7;   ///< [3, 64]
+  double square_m = 0.03;  ///< (0, 1]
+};
+
 /// Everything in view besides the static floor and wall.
 struct SceneView {
   std::optional<BoxView> box;
   std::optional<TableView> table;
   std::optional<PersonView> person;
+  std::optional<BoardView> board;
 };
 
 /// Ground-truth projection of the tag's black square.
 /// Corner order is libapriltag's detection order p[0..3]: looking at the upright tag, bottom-left,
 /// bottom-right, top-right, top-left (counter-clockwise on screen). Verified against libapriltag in
 /// tests/sim/camera/renderer_detection_test.cpp.
+/// corners_px are pinhole projections: with lens distortion they are where the corners lie in the
+/// undistorted image (the pixels a detection is compared in after undistortion); distorted_px are
+/// where they appear in the rendered (distorted) image.
 struct TagCorners {
   bool in_front = false;  ///< all four corners lie beyond the near plane (else corners_px are NaN)
-  bool in_image = false;  ///< in_front and all four corners lie inside the image
+  bool in_image = false;  ///< in_front and all four distorted corners lie inside the image
   std::array<Eigen::Vector2d, 4> corners_px{};
+  std::array<Eigen::Vector2d, 4> distorted_px{};
   Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();  ///< projection of the tag's centre
 };
 
@@ -149,6 +168,7 @@ struct RenderCounters {
   uint64_t invalid_boxes = 0;
   uint64_t invalid_tables = 0;
   uint64_t invalid_people = 0;
+  uint64_t invalid_boards = 0;
 };
 
 /// Renders the scene from a camera pose. Not thread safe (one renderer per thread); the constructor
@@ -177,6 +197,13 @@ class CameraRenderer {
   /// Exposure changes at run time (auto-exposure steps, lighting changes); gain in (0, 8], else
   /// std::invalid_argument.
   void set_exposure_gain(double exposure_gain);
+  /// The camera's motion during the next frames' exposure (motion blur); a non-finite motion counts
+  /// as none.
+  void set_camera_motion(const CameraMotion& motion);
+  /// The inner corners of a board in the rendered (distorted) image, row by row from the printed
+  /// top-left (OpenCV's findChessboardCorners order for an upright board); empty when a corner is
+  /// not in front of the camera or the board is invalid.
+  std::vector<Eigen::Vector2d> project_board(const Pose3& world_from_camera, const BoardView& board) const;
 
   const CameraConfig& config() const { return config_; }
   const RenderCounters& counters() const { return counters_; }

@@ -1,6 +1,9 @@
 #include "sim/camera/tag_texture.hpp"
 
+#include <algorithm>
+#include <bit>
 #include <cassert>
+#include <random>
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
@@ -58,6 +61,65 @@ const TagPyramid& TagTextures::pyramid(int tag_id) {
     cache_.pop_back();
   }
   return cache_.front();
+}
+
+namespace {
+
+// The 6x6 data bits of a 10x10 bitmap (rows 2..7, columns 2..7), row-major from the top-left.
+uint64_t data_bits(const cv::Mat& bitmap) {
+  uint64_t bits = 0;
+  for (int r = 2; r < 8; ++r) {
+    for (int c = 2; c < 8; ++c) bits = (bits << 1) | (bitmap.at<uint8_t>(r, c) != 0 ? 1U : 0U);
+  }
+  return bits;
+}
+
+// The 36 bits turned by a quarter: the bit at (r, c) moves to (c, 5 - r).
+uint64_t quarter_turn(uint64_t bits) {
+  uint64_t out = 0;
+  for (int r = 0; r < 6; ++r) {
+    for (int c = 0; c < 6; ++c) {
+      const uint64_t bit = (bits >> (35 - (6 * r + c))) & 1U;
+      out |= bit << (35 - (6 * c + (5 - r)));
+    }
+  }
+  return out;
+}
+
+cv::Mat bordered(uint64_t bits) {
+  cv::Mat bitmap(kTagTotalCells, kTagTotalCells, CV_8UC1, cv::Scalar(255));
+  bitmap(cv::Rect(1, 1, 8, 8)).setTo(0);
+  for (int r = 0; r < 6; ++r) {
+    for (int c = 0; c < 6; ++c) {
+      if ((bits >> (35 - (6 * r + c))) & 1U) bitmap.at<uint8_t>(r + 2, c + 2) = 255;
+    }
+  }
+  return bitmap;
+}
+
+}  // namespace
+
+std::vector<cv::Mat> distractor_patterns(int count, int valid, int exclude_id, uint64_t seed) {
+  TagTextures textures;
+  std::vector<uint64_t> codes;  // every code in every rotation
+  for (int id = 0; id < textures.code_count(); ++id) {
+    uint64_t bits = data_bits(textures.pyramid(id).levels[0]);
+    for (int turn = 0; turn < 4; ++turn, bits = quarter_turn(bits)) codes.push_back(bits);
+  }
+  std::mt19937_64 rng(seed ^ 0x3C6EF372FE94F82BULL);
+  std::vector<cv::Mat> out;
+  for (int i = 0; i < count && i < valid; ++i) {
+    int id = exclude_id;
+    while (id == exclude_id) id = std::uniform_int_distribution<int>(0, textures.code_count() - 1)(rng);
+    out.push_back(textures.pyramid(id).levels[0].clone());
+  }
+  while (static_cast<int>(out.size()) < count) {
+    const uint64_t bits = rng() & ((uint64_t{1} << 36) - 1);
+    const bool near_a_code = std::any_of(codes.begin(), codes.end(),
+                                         [bits](uint64_t code) { return std::popcount(code ^ bits) < 4; });
+    if (!near_a_code) out.push_back(bordered(bits));
+  }
+  return out;
 }
 
 }  // namespace fogbot::sim::camera_internal

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <list>
 #include <memory>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -48,5 +49,11 @@ class TagTextures {
   std::unique_ptr<apriltag_family, FamilyDeleter> family_;
   std::list<TagPyramid> cache_;
 };
+
+/// Tag-like wall stickers for the cluttered background (CameraRealism::distractors): `count` 10x10
+/// CV_8UC1 bitmaps (0 black, 255 white) with tag36h11's white and black borders, the first `valid` of
+/// them codes of seeded ids other than exclude_id, the others random 6x6 bits at least 4 bits away
+/// from every tag36h11 code in every rotation (so a detector correcting 2 bits decodes none of them).
+std::vector<cv::Mat> distractor_patterns(int count, int valid, int exclude_id, uint64_t seed);
 
 }  // namespace fogbot::sim::camera_internal

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include "sim/camera/plane_warp.hpp"
 #include "sim/camera/renderer.hpp"
 #include "sim/camera/surface_canvas.hpp"
 #include "sim/camera/tag_texture.hpp"
@@ -22,13 +23,7 @@ struct TagFrame {
 };
 TagFrame tag_frame_in_box(const BoxView& box);
 
-/// Buffers reused between frames by the tag warp.
-struct TagScratch {
-  cv::Mat scaled;
-  cv::Mat colour;
-  cv::Mat patch;
-  cv::Mat mask;
-};
+using TagScratch = WarpScratch;
 
 /// Paints the box's tag when its face looks at the camera (the box's faces already painted).
 void paint_tag(SurfaceCanvas& surfaces, TagTextures& tags, TagScratch& scratch, const BoxView& box);

@@ -51,4 +51,9 @@ SceneConfig make_scene(const std::string& name, std::uint64_t seed) {
   return config;
 }
 
+void use_camera_preset(SceneConfig& scene, CameraPreset preset) {
+  scene.camera_config = with_camera_preset(scene.camera_config, preset, scene.tag_id);
+  scene.camera_config.realism.frame_period_s = 1.0 / scene.camera_rate_hz;
+}
+
 }  // namespace fogbot::sim

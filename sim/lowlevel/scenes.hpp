@@ -15,4 +15,9 @@ namespace fogbot::sim {
 /// "empty": no box, no table. Throws std::invalid_argument for another name.
 SceneConfig make_scene(const std::string& name, std::uint64_t seed);
 
+/// The scene's camera with a preset's effects (camera_realism.hpp), seeded by the scene's seed (World
+/// seeds its renderer), the box's tag kept out of the distractors, the light steps timed by the
+/// scene's camera rate.
+void use_camera_preset(SceneConfig& scene, CameraPreset preset);
+
 }  // namespace fogbot::sim

@@ -17,6 +17,18 @@ Pose3 camera_pose(const OdeScene& o, const RobotModel& m) {
   return world_from_chassis * chassis_from_camera;
 }
 
+CameraMotion camera_motion(const OdeScene& o, const RobotModel& m) {
+  const Pose3 world_from_camera = camera_pose(o, m);
+  dVector3 linear;
+  const Eigen::Vector3d& p = world_from_camera.translation_m;
+  dBodyGetPointVel(o.chassis, p.x(), p.y(), p.z(), linear);
+  const Eigen::Matrix3d camera_from_world = world_from_camera.rotation.transpose();
+  CameraMotion motion;
+  motion.linear_mps = camera_from_world * Eigen::Vector3d(linear[0], linear[1], linear[2]);
+  motion.angular_radps = camera_from_world * body_angular_velocity(o.chassis);
+  return motion;
+}
+
 SceneView scene_view(const OdeScene& o, const SceneConfig& config, const CarriedBox* carried) {
   SceneView view;
   if (o.box != nullptr) {

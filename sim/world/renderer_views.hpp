@@ -14,6 +14,9 @@ namespace fogbot::sim::world_internal {
 /// camera_z_m on the chassis, looking along the chassis's +x.
 Pose3 camera_pose(const OdeScene& scene, const RobotModel& model);
 
+/// The phone camera's motion (linear and angular velocity in its optical frame), for motion blur.
+CameraMotion camera_motion(const OdeScene& scene, const RobotModel& model);
+
 /// The box (size and tag from config), the table top and the carrier's person, when present.
 SceneView scene_view(const OdeScene& scene, const SceneConfig& config, const CarriedBox* carried);
 
