@@ -30,7 +30,7 @@ const char* to_string(MessageType type) {
                                           "mode",      "telemetry",  "detections",     "frame_fragment",
                                           "ping",      "pong",       "pickup_status",  "event",
                                           "balancer_command", "balancer_state", "list_request",
-                                          "robot_list"};
+                                          "robot_list", "camera_info", "camera_info_ack"};
   auto i = static_cast<std::size_t>(type);
   return i < std::size(names) ? names[i] : "?";
 }

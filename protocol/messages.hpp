@@ -8,6 +8,8 @@
 #include <string>
 #include <variant>
 
+#include "common/camera_model.hpp"
+
 namespace fogbot::protocol {
 
 inline constexpr std::uint16_t kMagic = 0x4246;  // bytes 'F' 'B' on the wire
@@ -39,6 +41,8 @@ enum class MessageType : std::uint8_t {
   balancer_state = 17,
   list_request = 18,
   robot_list = 19,
+  camera_info = 20,
+  camera_info_ack = 21,
 };
 const char* to_string(MessageType type);
 
@@ -342,9 +346,25 @@ struct RobotList {
   bool operator==(const RobotList&) const = default;
 };
 
+/// The robot's camera model and pickup geometry (common/camera_model.hpp); edge -> server after each
+/// registration, repeated until a CameraInfoAck with its revision comes back. The decoder refuses a
+/// model or geometry that RobotCamera::problem() refuses (bad_value). Floats on the wire: the model
+/// arrives rounded to binary32.
+struct CameraInfo {
+  std::uint32_t revision = 0;  // the edge's: changes whenever the contents change
+  camera::RobotCamera camera;
+  bool operator==(const CameraInfo&) const = default;
+};
+
+/// The server took the CameraInfo of this revision; server -> edge.
+struct CameraInfoAck {
+  std::uint32_t revision = 0;
+  bool operator==(const CameraInfoAck&) const = default;
+};
+
 using Message = std::variant<Hello, HelloAck, Drive, Stop, EStop, EStopRelease, Arm, Mode, Telemetry,
                              Detections, FrameFragment, Ping, Pong, PickupStatus, Event,
-                             BalancerCommand, BalancerState, ListRequest, RobotList>;
+                             BalancerCommand, BalancerState, ListRequest, RobotList, CameraInfo, CameraInfoAck>;
 
 MessageType type_of(const Message& message);
 

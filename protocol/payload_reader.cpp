@@ -281,6 +281,26 @@ Reject read_payload(MessageType type, WireReader& r, Message& out) {
       out = m;
       break;
     }
+    case MessageType::camera_info: {
+      CameraInfo m;
+      camera::CameraModel& k = m.camera.model;
+      camera::PickupGeometry& g = m.camera.pickup;
+      m.revision = f.get<std::uint32_t>();
+      k.width_px = f.get<std::uint16_t>();
+      k.height_px = f.get<std::uint16_t>();
+      for (double* v : {&k.fx_px, &k.fy_px, &k.cx_px, &k.cy_px, &k.k1, &k.k2, &k.p1, &k.p2, &k.k3}) *v = f.finite();
+      g.box_tag_id = f.get<std::int32_t>();
+      for (double* v : {&g.tag_size_m, &g.target_size_px, &g.grasp_height_m}) *v = f.finite();
+      // Finite, positive and bounded, a principal point in the image, a lens that does not fold, a
+      // grasp distance that makes sense: the same judgement as the edge's at its start.
+      if (!f.bad_value && m.camera.problem() != nullptr) f.bad_value = true;
+      out = m;
+      break;
+    }
+    case MessageType::camera_info_ack: {
+      out = CameraInfoAck{f.get<std::uint32_t>()};
+      break;
+    }
     default:
       return Reject::unknown_type;
   }

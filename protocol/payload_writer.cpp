@@ -167,6 +167,17 @@ struct PayloadWriter {
       w.put(e.heard_age_ms);
     }
   }
+  void operator()(const CameraInfo& m) {
+    const camera::CameraModel& k = m.camera.model;
+    const camera::PickupGeometry& g = m.camera.pickup;
+    w.put(m.revision);
+    w.put(static_cast<std::uint16_t>(k.width_px));
+    w.put(static_cast<std::uint16_t>(k.height_px));
+    for (double v : {k.fx_px, k.fy_px, k.cx_px, k.cy_px, k.k1, k.k2, k.p1, k.p2, k.k3}) w.put(static_cast<float>(v));
+    w.put(static_cast<std::int32_t>(g.box_tag_id));
+    for (double v : {g.tag_size_m, g.target_size_px, g.grasp_height_m}) w.put(static_cast<float>(v));
+  }
+  void operator()(const CameraInfoAck& m) { w.put(m.revision); }
 };
 
 }  // namespace

@@ -21,6 +21,25 @@ constexpr std::uint32_t kSender = 42;
 
 Header header(std::uint64_t seq = 7) { return Header{MessageType::hello, kSender, seq, 123456789}; }
 
+// A calibrated webcam; every value exact in binary32, so that the round trip compares equal.
+CameraInfo camera_info() {
+  CameraInfo info;
+  info.revision = 0xA1B2C3D4;
+  camera::CameraModel& k = info.camera.model;
+  k.width_px = 640;
+  k.height_px = 480;
+  k.fx_px = 612.5;
+  k.fy_px = 611.75;
+  k.cx_px = 321.25;
+  k.cy_px = 238.5;
+  k.k1 = -0.25;
+  k.k2 = 0.0625;
+  k.p1 = 0.0009765625;
+  k.p2 = -0.00048828125;
+  info.camera.pickup = camera::PickupGeometry{0, 0.15625, 200.5, 0.375};  // grasp 612.5 * 0.156 / 200.5 = 0.48 m
+  return info;
+}
+
 std::vector<Message> one_of_each() {
   Telemetry t;
   t.robot_time_us = 5'000'000;
@@ -85,15 +104,17 @@ std::vector<Message> one_of_each() {
           BalancerCommand{0.1f, 0.2f, 0.45f, ArmActionKind::grasp, 3},
           BalancerState{10, 0.1f, 0.0f, 0.45f, 0.02f, 0.01f, 1.0f, 2.0f, 0.5f, false, ArmPhase::closing, true},
           ListRequest{9, 64},
-          list};
+          list,
+          camera_info(),
+          CameraInfoAck{0xC0FFEE}};
 }
 
 TEST(Codec, EveryMessageRoundTrips) {
   const Key key = fixed_key();
   const Keyring ring = ring_with(kSender, key);
   const auto messages = one_of_each();
-  // 19 message types, one of each, in MessageType order.
-  ASSERT_EQ(messages.size(), 19u);
+  // 21 message types, one of each, in MessageType order.
+  ASSERT_EQ(messages.size(), 21u);
   for (std::size_t i = 0; i < messages.size(); ++i) {
     const auto bytes = encode_vec(header(), messages[i], key);
     ASSERT_GT(bytes.size(), kHeaderBytes + kTagBytes) << i;
@@ -284,6 +305,28 @@ TEST_F(Rejects, ARobotListNeverClaimsMoreEntriesThanAPageHolds) {
   // A full page fits a datagram: 9 bytes + 64 entries of 17 bytes = 1097 <= 1142.
   list.count = kMaxListEntries;
   EXPECT_EQ(verdict(encode_vec(header(), list, key)), Reject::none);
+}
+
+TEST_F(Rejects, ACameraInfoTheServerCouldNotUseIsABadValue) {
+  // Each is refused by RobotCamera::problem(): a negative focal length, a NaN coefficient, a lens
+  // that folds within the image (k1 = -2: see camera_model_test), a principal point outside the
+  // image, a target size that puts the grasp 612.5 * 0.156 / 5 = 19 m away.
+  const CameraInfo good_info = camera_info();
+  EXPECT_EQ(verdict(encode_vec(header(), good_info, key)), Reject::none);
+  auto refused = [&](auto change) {
+    CameraInfo info = good_info;
+    change(info);
+    return verdict(encode_vec(header(), info, key));
+  };
+  EXPECT_EQ(refused([](CameraInfo& i) { i.camera.model.fx_px = -1; }), Reject::bad_value);
+  EXPECT_EQ(refused([](CameraInfo& i) { i.camera.model.k2 = std::nan(""); }), Reject::bad_value);
+  EXPECT_EQ(refused([](CameraInfo& i) { i.camera.model.k1 = -2; }), Reject::bad_value);
+  EXPECT_EQ(refused([](CameraInfo& i) { i.camera.model.cx_px = 1000; }), Reject::bad_value);
+  EXPECT_EQ(refused([](CameraInfo& i) { i.camera.pickup.target_size_px = 5; }), Reject::bad_value);
+  EXPECT_EQ(refused([](CameraInfo& i) { i.camera.pickup.box_tag_id = 600; }), Reject::bad_value);
+  // 60 bytes of payload: one byte short is a length error, not a value error.
+  auto b = encode_vec(header(), good_info, key);
+  EXPECT_EQ(b[24], 60);
 }
 
 TEST_F(Rejects, FragmentOutsideItsFrame) {
