@@ -16,7 +16,7 @@ target_link_libraries(fogbot_asio INTERFACE Boost::boost Threads::Threads)
 target_compile_definitions(fogbot_asio INTERFACE BOOST_ASIO_NO_DEPRECATED BOOST_ASIO_DISABLE_CO_AWAIT)
 
 # Debian's per-module OpenCV packages ship no CMake config (only the umbrella libopencv-dev does, and it
-# pulls in every module), so the four modules we use are found by hand as fogbot::opencv.
+# pulls in every module), so the four modules every OpenCV user needs are found by hand as fogbot::opencv.
 find_path(FOGBOT_OPENCV_INCLUDE opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
 add_library(fogbot_opencv INTERFACE)
 add_library(fogbot::opencv ALIAS fogbot_opencv)
@@ -25,6 +25,13 @@ foreach(module core imgproc imgcodecs videoio)
   find_library(FOGBOT_OPENCV_${module} opencv_${module} REQUIRED)
   target_link_libraries(fogbot_opencv INTERFACE ${FOGBOT_OPENCV_${module}})
 endforeach()
+
+# calib3d (libopencv-calib3d-dev: chessboard detection, calibration, undistorting points), for the
+# few targets that need it: the server's corner undistortion, fogbot-calibrate and its test.
+find_library(FOGBOT_OPENCV_calib3d opencv_calib3d REQUIRED)
+add_library(fogbot_opencv_calib3d INTERFACE)
+add_library(fogbot::opencv_calib3d ALIAS fogbot_opencv_calib3d)
+target_link_libraries(fogbot_opencv_calib3d INTERFACE fogbot_opencv ${FOGBOT_OPENCV_calib3d})
 
 pkg_check_modules(APRILTAG REQUIRED IMPORTED_TARGET apriltag)
 add_library(fogbot::apriltag ALIAS PkgConfig::APRILTAG)

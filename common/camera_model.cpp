@@ -116,8 +116,8 @@ Point2 undistort_pixel(const CameraModel& m, Point2 px) {
 const char* PickupGeometry::problem(const CameraModel& camera) const {
   if (box_tag_id < -1 || box_tag_id > 586) return "box_tag_id must be -1 (any) or a tag36h11 id, 0..586";
   if (!finite_positive(tag_size_m) || tag_size_m > 2.0) return "tag_size_m must be in (0, 2] metres";
-  if (!finite_positive(target_size_px) || target_size_px > std::min(camera.width_px, camera.height_px)) {
-    return "target_size_px must be positive and fit the image's shorter side";
+  if (!finite_positive(target_size_px) || target_size_px >= std::min(camera.width_px, camera.height_px)) {
+    return "target_size_px must be positive and smaller than the image's shorter side";
   }
   const double distance_m = grasp_distance_m(camera);
   if (!(distance_m >= 0.1 && distance_m <= 5.0)) {

@@ -81,7 +81,7 @@ struct PickupGeometry {
   double grasp_height_m = 0.339278;  ///< hip-to-axle height of the grasp
 
   /// Nullptr when usable with `camera`, else a sentence naming the field: tag id in [-1, 586], tag
-  /// size in (0, 2] m, the target size positive and within the image's shorter side, the grasp
+  /// size in (0, 2] m, the target size positive and below the image's shorter side, the grasp
   /// distance it implies (fx * tag / target) in [0.1, 5] m, the grasp height in [0, 3] m.
   [[nodiscard]] const char* problem(const CameraModel& camera) const;
   /// Throws std::invalid_argument("PickupGeometry: " + problem(camera)) when it is not null.

@@ -8,7 +8,8 @@ packages=(
   libeigen3-dev          # IBVS pseudo-inverse, sim geometry
   libapriltag-dev        # tag36h11 detection (server, tests)
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev
-                         # only the OpenCV modules we use: not the whole libopencv-dev tree
+  libopencv-calib3d-dev  # only the OpenCV modules we use: not the whole libopencv-dev tree
+                         # (calib3d: camera calibration and undistorting tag corners)
   libncurses-dev         # operator console
   libboost-dev           # Boost.Asio (header-only in Boost 1.74)
   libode-dev             # rigid-body simulation

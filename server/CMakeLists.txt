@@ -4,7 +4,7 @@
 # schedule, report and trace records). Pure: no sockets, no Asio, no clock.
 add_library(fogbot_server_core
   sessions.cpp relay.cpp pickup_session.cpp detection_mapping.cpp ping_schedule.cpp server_report.cpp
-  server_trace.cpp)
+  server_trace.cpp robot_camera_config.cpp)
 add_library(fogbot::server_core ALIAS fogbot_server_core)
 target_link_libraries(fogbot_server_core
   PUBLIC fogbot::protocol fogbot::vision fogbot::ibvs fogbot::json

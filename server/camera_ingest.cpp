@@ -63,6 +63,10 @@ bool CameraIngest::detector_ready(Camera& camera) {
   if (!camera.detector && camera.detector_coming.valid() &&
       camera.detector_coming.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
     camera.detector = camera.detector_coming.get();
+    if (camera.model) {
+      camera.detector->set_camera(*camera.model);
+      camera.model.reset();
+    }
     if (camera.restore) {
       camera.detector->restore_tracking(std::move(*camera.restore));
       camera.restore.reset();
@@ -93,6 +97,15 @@ vision::TrackingState CameraIngest::tracking_state(std::uint32_t robot_id) const
   if (it == cameras_.end()) return {};
   if (it->second->detector) return it->second->detector->tracking_state();
   return it->second->restore.value_or(vision::TrackingState{});
+}
+
+void CameraIngest::set_camera(std::uint32_t robot_id, const camera::CameraModel& model) {
+  Camera& camera = camera_of(robot_id);
+  if (camera.detector) {
+    camera.detector->set_camera(model);
+  } else {
+    camera.model = model;
+  }
 }
 
 void CameraIngest::restore_tracking(std::uint32_t robot_id, const vision::TrackingState& state) {

@@ -61,6 +61,10 @@ class CameraIngest {
   /// Robots whose worker has started.
   [[nodiscard]] std::vector<CameraReport> report() const;
 
+  /// The camera model robot_id's detection undistorts tag corners with (its CameraInfo), applied
+  /// now or when its worker has started.
+  void set_camera(std::uint32_t robot_id, const camera::CameraModel& model);
+
   /// The search state of robot_id's detection (RobotCloudState::roi).
   [[nodiscard]] vision::TrackingState tracking_state(std::uint32_t robot_id) const;
   /// Continues robot_id's detection from a snapshot (applied when its worker has started).
@@ -72,6 +76,7 @@ class CameraIngest {
     std::unique_ptr<vision::DetectionWorker> detector;
     std::future<std::unique_ptr<vision::DetectionWorker>> detector_coming;
     std::optional<vision::TrackingState> restore;  // for the worker, once it has started
+    std::optional<camera::CameraModel> model;      // likewise
     std::uint64_t frames = 0, frames_before_detector = 0;
     std::int64_t last_view_us = 0;
   };

@@ -12,9 +12,10 @@ ibvs::Features target_features(const vision::DetectionResult& result, int target
     if (target_tag_id >= 0 && tag.id != target_tag_id) continue;
     f.visible = true;
     f.tag_id = tag.id;
-    f.centre_x_px = tag.centre_px.x;
-    f.centre_y_px = tag.centre_px.y;
-    f.size_px = tag.size_px;
+    // The controller's pinhole model: the geometry in undistorted pixels.
+    f.centre_x_px = tag.undistorted.centre_px.x;
+    f.centre_y_px = tag.undistorted.centre_px.y;
+    f.size_px = tag.undistorted.size_px;
     break;
   }
   return f;

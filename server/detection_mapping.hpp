@@ -12,7 +12,8 @@
 namespace fogbot::server {
 
 /// The first detected tag with target_tag_id (any tag when it is negative), or !visible when there
-/// is none. The capture time is brought to the server's clock through robot_clock when it is synced;
+/// is none; its centre and size in undistorted pixels (TagDetection::undistorted), which the
+/// controller's pinhole model takes. The capture time is brought to the server's clock through robot_clock when it is synced;
 /// otherwise it is now_us (the controller is not fed unsynced frames, but operators and the trace
 /// still see them).
 ibvs::Features target_features(const vision::DetectionResult& result, int target_tag_id,

@@ -61,7 +61,23 @@ void PickupSessionConfig::validate() const {
 PickupSession::PickupSession(std::uint32_t robot_id, const PickupSessionConfig& config)
     : robot_id_(robot_id), config_((config.validate(), config)), controller_(config.controller, config.camera) {}
 
+void PickupSession::reconfigure(const PickupSessionConfig& config) {
+  config.validate();
+  if (active_) {
+    next_config_ = config;
+    return;
+  }
+  config_ = config;
+  controller_ = ibvs::PickupController(config_.controller, config_.camera);
+  next_config_.reset();
+}
+
 void PickupSession::start(std::int64_t now_us, PickupOutput& out) {
+  if (next_config_) {
+    config_ = *next_config_;
+    controller_ = ibvs::PickupController(config_.controller, config_.camera);
+    next_config_.reset();
+  }
   final_status_.reset();  // an earlier run's outcome must not be repeated into this one
   controller_.start(now_us);
   active_ = true;

@@ -85,6 +85,11 @@ class PickupSession {
   /// The robot's measured round trip.
   void on_round_trip(std::int64_t rtt_us);
 
+  /// A new configuration for this robot (its own camera: config_for_camera). Applied now when no
+  /// pickup is active, else at the next start, so that a running pickup never changes its geometry
+  /// mid-way. Validates (std::invalid_argument); the request and command sequences carry on.
+  void reconfigure(const PickupSessionConfig& config);
+
   /// One cloud-loop step. Active: the controller's command as a pickup-source Drive; a grasp request
   /// as stop_copies Arm copies, then repeated each step with the same id until telemetry shows the
   /// arms moving (the edge acts once per id); a release on abort; the status to the operators; at
@@ -113,6 +118,7 @@ class PickupSession {
   std::uint64_t arm_seq_ = 0;                   // one per grasp or release request
   bool grasp_sent_ = false;
   bool grasp_acted_ = false;  // telemetry shows the arms left idle after the grasp was sent
+  std::optional<PickupSessionConfig> next_config_;  // for the next start (reconfigure while active)
   std::optional<protocol::PickupStatus> final_status_;
   std::int64_t final_status_until_us_ = 0;
 };

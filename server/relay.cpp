@@ -6,6 +6,7 @@
 #include <variant>
 
 #include "server/detection_mapping.hpp"
+#include "server/robot_camera_config.hpp"
 
 namespace fogbot::server {
 namespace {
@@ -136,6 +137,8 @@ void Relay::from_robot(Session& robot, const protocol::Message& message, std::in
     std::optional<std::int64_t> on_server_clock;
     if (robot.clock.valid()) on_server_clock = robot.clock.to_local(tel->robot_time_us);
     pickup_of(robot.id).on_telemetry(*tel, on_server_clock, now_us);
+  } else if (const auto* info = std::get_if<protocol::CameraInfo>(&message)) {
+    on_camera_info(robot, *info, out);
   } else if (const auto* ev = std::get_if<protocol::Event>(&message)) {
     if (ev->code == EventCode::pickup_cancelled_by_operator) {
       if (pickup_of(robot.id).on_operator_drove(now_us, pickup_out_)) ++counters_.pickups_cancelled;
@@ -210,8 +213,43 @@ void Relay::to_operators(std::uint32_t robot_id, const protocol::Message& messag
   });
 }
 
+void Relay::on_camera_info(const Session& robot, const protocol::CameraInfo& info, Outbox& out) {
+  PickupSessionConfig config;
+  try {
+    config = config_for_camera(config_.pickup, info.camera);
+  } catch (const std::invalid_argument& e) {
+    // Not acknowledged: the edge keeps asking and reports it, and the robot's pickups keep the
+    // configuration they had.
+    ++counters_.camera_infos_refused;
+    out.log.push_back("robot " + std::to_string(robot.id) + ": camera refused: " + e.what());
+    return;
+  }
+  ++counters_.camera_infos;
+  const auto known = cameras_.find(robot.id);
+  if (known == cameras_.end() || !(known->second == info.camera)) {
+    cameras_.insert_or_assign(robot.id, info.camera);
+    pickup_of(robot.id).reconfigure(config);
+    out.log.push_back("robot " + std::to_string(robot.id) + " camera: " + camera::describe(info.camera));
+  }
+  out.send(robot.id, protocol::CameraInfoAck{info.revision});
+}
+
+const camera::RobotCamera* Relay::robot_camera(std::uint32_t robot_id) const {
+  const auto it = cameras_.find(robot_id);
+  return it == cameras_.end() ? nullptr : &it->second;
+}
+
+std::map<std::string, std::string> Relay::robot_camera_lines() const {
+  std::map<std::string, std::string> lines;
+  for (const auto& [id, camera] : cameras_) lines.emplace(std::to_string(id), camera::describe(camera));
+  return lines;
+}
+
 PickupSession& Relay::pickup_of(std::uint32_t robot_id) {
-  return pickups_.try_emplace(robot_id, robot_id, config_.pickup).first->second;
+  if (const auto it = pickups_.find(robot_id); it != pickups_.end()) return it->second;
+  const camera::RobotCamera* camera = robot_camera(robot_id);
+  return pickups_.try_emplace(robot_id, robot_id, camera ? config_for_camera(config_.pickup, *camera) : config_.pickup)
+      .first->second;
 }
 
 void Relay::deliver(std::uint32_t robot_id, Outbox& out) {
@@ -225,8 +263,11 @@ void Relay::deliver(std::uint32_t robot_id, Outbox& out) {
 
 RobotCloudState Relay::export_robot(std::uint32_t robot_id) const {
   const auto it = pickups_.find(robot_id);
-  RobotCloudState state{robot_id, {}, it != pickups_.end() ? it->second : PickupSession(robot_id, config_.pickup), {}};
+  const camera::RobotCamera* camera = robot_camera(robot_id);
+  const PickupSessionConfig config = camera ? config_for_camera(config_.pickup, *camera) : config_.pickup;
+  RobotCloudState state{robot_id, {}, it != pickups_.end() ? it->second : PickupSession(robot_id, config), {}, {}};
   if (const Session* robot = sessions_.find(robot_id)) state.route.robot = *robot;
+  if (camera) state.camera = *camera;
   sessions_.for_each_operator_of(robot_id, [&](const Session& op) {
     const auto seq = last_mode_seq_.find(op.id);
     state.route.operators.push_back(OperatorRoute{op, seq == last_mode_seq_.end() ? 0 : seq->second});
@@ -247,7 +288,8 @@ bool Relay::adopt_robot(const RobotCloudState& state) {
       all = false;
     }
   }
-  pickups_.insert_or_assign(state.robot_id, state.pickup);
+  pickups_.insert_or_assign(state.robot_id, state.pickup);  // configured for the robot's camera already
+  if (state.camera) cameras_.insert_or_assign(state.robot_id, *state.camera);
   return all;
 }
 

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "common/camera_model.hpp"
 #include "protocol/keys.hpp"
 #include "protocol/messages.hpp"
 #include "server/outbox.hpp"
@@ -45,6 +46,8 @@ struct RelayCounters {
   std::uint64_t detections_sent = 0;
   std::uint64_t pickups_started = 0, pickups_done = 0, pickups_failed = 0, pickups_cancelled = 0;
   std::uint64_t sessions_expired = 0;
+  std::uint64_t camera_infos = 0;           // robots' CameraInfo taken (and acknowledged)
+  std::uint64_t camera_infos_refused = 0;   // ... refused: the pickup configuration would not validate
 };
 
 /// What became of a verified datagram that is not a hello.
@@ -107,6 +110,11 @@ class Relay {
   /// (SessionTable::adopt); the rest is adopted all the same.
   bool adopt_robot(const RobotCloudState& state);
 
+  /// The camera and pickup geometry robot_id sent (CameraInfo), or nullptr: the server's defaults.
+  [[nodiscard]] const camera::RobotCamera* robot_camera(std::uint32_t robot_id) const;
+  /// One line per robot that sent its camera (camera::describe), for the report.
+  [[nodiscard]] std::map<std::string, std::string> robot_camera_lines() const;
+
   [[nodiscard]] const RelayCounters& counters() const { return counters_; }
   [[nodiscard]] const ReportSamples& pickup_times_s() const { return pickup_times_s_; }
   [[nodiscard]] const SessionTable& sessions() const { return sessions_; }
@@ -116,6 +124,8 @@ class Relay {
   void from_operator(Session& op, const protocol::Message& message, std::int64_t now_us, Outbox& out);
   void from_robot(Session& robot, const protocol::Message& message, std::int64_t now_us, Outbox& out);
   void expire(std::int64_t now_us, Outbox& out);
+  /// A robot's camera: stored, its pickup session reconfigured, acknowledged.
+  void on_camera_info(const Session& robot, const protocol::CameraInfo& info, Outbox& out);
   PickupSession& pickup_of(std::uint32_t robot_id);
   /// Sends what a pickup session decided (to_robot only while the robot has a session) and clears it.
   void deliver(std::uint32_t robot_id, Outbox& out);
@@ -124,6 +134,7 @@ class Relay {
   SessionTable sessions_;
   PingSchedule pings_;
   std::map<std::uint32_t, PickupSession> pickups_;
+  std::map<std::uint32_t, camera::RobotCamera> cameras_;  // the robots that sent a CameraInfo
   std::map<std::uint32_t, std::uint64_t> last_mode_seq_;  // per operator: copies of one mode request
   PickupOutput pickup_out_;                                // reused
   std::vector<StepRecord> steps_;                          // reused

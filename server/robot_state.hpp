@@ -9,6 +9,7 @@
 #include <optional>
 #include <vector>
 
+#include "common/camera_model.hpp"
 #include "server/pickup_session.hpp"
 #include "server/sessions.hpp"
 #include "server/vision/frame_pipeline.hpp"
@@ -33,6 +34,9 @@ struct RobotCloudState {
   std::uint32_t robot_id = 0;
   RobotRoute route;
   PickupSession pickup;
+  /// The robot's camera model and pickup geometry from its CameraInfo (nothing until it sent one:
+  /// the server's defaults, the simulated robot's, apply). The pickup session is configured for it.
+  std::optional<camera::RobotCamera> camera;
   /// The detection worker's search state (the worker lives on its own thread; ServerNode fills this
   /// in, the Relay leaves it empty).
   vision::TrackingState roi;

@@ -111,6 +111,9 @@ void ServerNode::on_packet(const protocol::Packet& packet, const transport::udp:
     return;
   }
   flush();
+  if (std::holds_alternative<protocol::CameraInfo>(packet.message)) {
+    if (const camera::RobotCamera* camera = relay_.robot_camera(id)) cameras_.set_camera(id, camera->model);
+  }
   if (std::holds_alternative<protocol::Drive>(packet.message) || std::holds_alternative<protocol::Stop>(packet.message)) {
     measured_.relay_us.add(static_cast<double>(transport::now_us() - now_us));
   }
@@ -183,6 +186,7 @@ bool ServerNode::adopt_robot(const RobotCloudState& state) {
   };
   if (state.route.robot) learn(*state.route.robot);
   for (const OperatorRoute& op : state.route.operators) learn(op.session);
+  if (state.camera) cameras_.set_camera(state.robot_id, state.camera->model);
   cameras_.restore_tracking(state.robot_id, state.roi);
   return adopted;
 }

@@ -6,8 +6,10 @@ add_library(fogbot_vision
   jpeg_probe.cpp
   frame_pipeline.cpp
   detection_worker.cpp
-  thread_priority.cpp)
+  thread_priority.cpp
+  corner_undistortion.cpp)
 add_library(fogbot::vision ALIAS fogbot_vision)
 target_link_libraries(fogbot_vision
-  PUBLIC fogbot::opencv fogbot::root_include Threads::Threads
+  PUBLIC fogbot::opencv fogbot::root_include fogbot::camera_model Threads::Threads
+  PRIVATE fogbot::opencv_calib3d
   PRIVATE fogbot::apriltag fogbot::warnings)

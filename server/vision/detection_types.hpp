@@ -9,6 +9,14 @@
 
 namespace fogbot::server::vision {
 
+/// A tag's geometry in the undistorted (pinhole) image of the robot's camera: what the IBVS
+/// controller takes (CornerUndistortion). For a camera without distortion, the raw geometry.
+struct UndistortedTag {
+  std::array<cv::Point2f, 4> corners_px{};
+  cv::Point2f centre_px{};  // where the diagonals cross
+  float size_px = 0;        // mean length of the four edges
+};
+
 /// One decoded tag in full-frame coordinates.
 struct TagDetection {
   int id = -1;
@@ -19,6 +27,7 @@ struct TagDetection {
   float size_px = 0;        // mean length of the four edges
   float decision_margin = 0;
   int hamming = 0;
+  UndistortedTag undistorted;  // filled by FramePipeline from its camera model
 };
 
 /// Wall time spent on one frame, measured with std::chrono::steady_clock.

@@ -58,6 +58,12 @@ void DetectionWorker::restore_tracking(TrackingState state) {
   restore_ = std::move(state);
 }
 
+void DetectionWorker::set_camera(const camera::CameraModel& model) {
+  model.validate();
+  const std::lock_guard lock(mutex_);
+  camera_ = model;
+}
+
 DetectionWorker::Stats DetectionWorker::stats() const {
   const std::lock_guard lock(mutex_);
   return stats_;
@@ -78,6 +84,7 @@ void DetectionWorker::run(ThreadPriority priority) {
   for (;;) {
     std::optional<Job> job;
     std::optional<TrackingState> restore;
+    std::optional<camera::CameraModel> camera;
     {
       std::unique_lock lock(mutex_);
       work_ready_.wait(lock, [this] { return stop_ || !pending_.empty(); });
@@ -85,8 +92,11 @@ void DetectionWorker::run(ThreadPriority priority) {
       job = pending_.take();
       restore = std::move(restore_);
       restore_.reset();
+      camera = std::move(camera_);
+      camera_.reset();
       busy_ = true;
     }
+    if (camera) pipeline_.set_camera(*camera);
     if (restore) pipeline_.restore_tracking(*restore);
     const auto started = std::chrono::steady_clock::now();
     std::optional<DetectionResult> result = pipeline_.process(job->frame_id, job->capture_us, job->jpeg);

@@ -56,6 +56,10 @@ class DetectionWorker {
   /// Continues from a snapshot: applied by the worker thread before it searches its next frame.
   void restore_tracking(TrackingState state);
 
+  /// The robot camera's model, applied by the worker thread before its next frame (results carry
+  /// undistorted tag geometry in it: FramePipeline::set_camera). Validates (std::invalid_argument).
+  void set_camera(const camera::CameraModel& model);
+
   Stats stats() const;
   /// False when the kernel refused `priority` (the thread then runs at normal priority).
   bool priority_applied() const;
@@ -79,6 +83,7 @@ class DetectionWorker {
   LatestSlot<DetectionResult> results_;
   TrackingState tracking_;                  // published by the worker after each frame
   std::optional<TrackingState> restore_;    // taken by the worker before its next frame
+  std::optional<camera::CameraModel> camera_;  // likewise
   Stats stats_;
   bool busy_ = false;
   bool priority_applied_ = false;

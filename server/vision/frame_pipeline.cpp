@@ -58,6 +58,11 @@ const char* to_string(FrameError error) {
 FramePipeline::FramePipeline(const DetectorConfig& config)
     : config_(config), detector_(config), tracker_(tracker_config(config)) {}
 
+void FramePipeline::set_camera(const camera::CameraModel& model) {
+  undistortion_ = CornerUndistortion(model);
+  if (model.width_px != last_size_.width || model.height_px != last_size_.height) reset_tracking();
+}
+
 void FramePipeline::reset_tracking() {
   tracker_.reset();
   frames_since_full_ = 0;
@@ -201,6 +206,7 @@ DetectionResult FramePipeline::search(uint32_t frame_id, int64_t capture_us, con
     tags.resize(config_.max_tags_per_frame);
   }
   std::sort(tags.begin(), tags.end(), [](const TagDetection& a, const TagDetection& b) { return a.id < b.id; });
+  undistortion_.apply(tags);
   timings.detect_ms = elapsed_ms(detect_start, Clock::now());
   if (config_.use_roi) tracker_.update(capture_us, tags);
   return result;

@@ -9,6 +9,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "server/vision/corner_undistortion.hpp"
 #include "server/vision/detection_types.hpp"
 #include "server/vision/detector_config.hpp"
 #include "server/vision/roi_tracker.hpp"
@@ -59,6 +60,11 @@ class FramePipeline {
   /// The search on an already decoded grey frame (CV_8UC1). decode_ms is 0.
   DetectionResult process_gray(uint32_t frame_id, int64_t capture_us, const cv::Mat& gray);
 
+  /// The robot camera's model: every result's tags carry their undistorted geometry in it
+  /// (CornerUndistortion). Until called: the simulator's pinhole camera. Validates (std::invalid_argument).
+  void set_camera(const camera::CameraModel& model);
+  const camera::CameraModel& camera() const { return undistortion_.model(); }
+
   FrameError last_error() const { return last_error_; }
   const Stats& stats() const { return stats_; }
   const RoiTracker& tracker() const { return tracker_; }
@@ -76,6 +82,7 @@ class FramePipeline {
   DetectorConfig config_;
   TagDetector detector_;
   RoiTracker tracker_;
+  CornerUndistortion undistortion_;
   Stats stats_;
   FrameError last_error_ = FrameError::none;
   cv::Size last_size_{0, 0};

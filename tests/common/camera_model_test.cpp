@@ -102,7 +102,7 @@ TEST(PickupGeometry, DefaultsAreTheSimulatedGraspSpotAndBadFieldsAreNamed) {
   g.tag_size_m = 0;
   EXPECT_NE(std::string(g.problem(camera)).find("tag_size_m"), std::string::npos);
   g = PickupGeometry{};
-  g.target_size_px = 481;  // the image is 480 px high
+  g.target_size_px = 480;  // the image is 480 px high
   EXPECT_NE(std::string(g.problem(camera)).find("target_size_px"), std::string::npos);
   g = PickupGeometry{};
   g.target_size_px = 10;  // 600 * 0.16 / 10 = 9.6 m

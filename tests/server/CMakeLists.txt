@@ -2,7 +2,7 @@
 # folders.
 fogbot_add_test(fogbot_server_unit_tests
   SOURCES sessions_test.cpp ping_schedule_test.cpp detection_mapping_test.cpp pickup_session_test.cpp
-          relay_test.cpp robot_state_test.cpp server_report_test.cpp
+          relay_test.cpp robot_state_test.cpp server_report_test.cpp robot_camera_test.cpp
   LIBS fogbot::server_core)
 
 # The configuration and the adapter (ServerNode on loopback sockets).

@@ -28,6 +28,20 @@ TEST(TargetFeatures, TheTargetTagIsPickedOthersIgnored) {
   EXPECT_DOUBLE_EQ(f.size_px, 96);
 }
 
+TEST(TargetFeatures, TheControllerGetsTheUndistortedGeometryOperatorsTheImagesCorners) {
+  auto tag = square_tag(7, 300, 200, 96);
+  tag.undistorted.centre_px = {305, 198};  // where a lens had moved it from
+  tag.undistorted.size_px = 101;
+  const auto result = detection(1, 0, {tag});
+  const ibvs::Features f = target_features(result, 7, protocol::ClockSync{}, 5);
+  EXPECT_DOUBLE_EQ(f.centre_x_px, 305);
+  EXPECT_DOUBLE_EQ(f.centre_y_px, 198);
+  EXPECT_DOUBLE_EQ(f.size_px, 101);
+  const protocol::Detections d = operator_detections(result);
+  EXPECT_FLOAT_EQ(d.tags[0].centre_x_px, 300);  // the view shows the image as it is
+  EXPECT_FLOAT_EQ(d.tags[0].size_px, 96);
+}
+
 TEST(TargetFeatures, AnyTagTakesTheFirstAndAMissingTargetIsNotVisible) {
   const auto result = detection(1, 0, {square_tag(3, 10, 20, 30), square_tag(7, 300, 200, 96)});
   EXPECT_EQ(target_features(result, -1, protocol::ClockSync{}, 5).tag_id, 3);

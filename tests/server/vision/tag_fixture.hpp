@@ -16,6 +16,7 @@ inline TagDetection square_tag(int id, float cx, float cy, float size_px, float 
   tag.centre_px = {cx, cy};
   tag.size_px = size_px;
   tag.decision_margin = margin;
+  tag.undistorted = UndistortedTag{tag.corners_px, tag.centre_px, tag.size_px};  // a pinhole camera's
   return tag;
 }
 

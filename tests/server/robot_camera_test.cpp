@@ -1,0 +1,131 @@
+// A robot's own camera at the server: its CameraInfo stored, acknowledged and applied to its pickup
+// (config_for_camera), deferred while a pickup runs, carried in its cloud-side state.
+#include <gtest/gtest.h>
+
+#include "server/robot_camera_config.hpp"
+#include "tests/server/relay_rig.hpp"
+
+namespace fogbot::server {
+namespace {
+
+using testing::all_of;
+using testing::kRobot;
+using testing::kOperator;
+using testing::kOtherRobot;
+using testing::RelayRig;
+
+// A webcam at 1280x720 with f = 900 px and a barrel lens, a 0.10 m tag grasped from 0.5 m:
+// 900 * 0.10 / 0.5 = 180 px.
+camera::RobotCamera webcam() {
+  camera::RobotCamera c;
+  c.model.width_px = 1280;
+  c.model.height_px = 720;
+  c.model.fx_px = 900;
+  c.model.fy_px = 901;
+  c.model.cx_px = 645;
+  c.model.cy_px = 355;
+  c.model.k1 = -0.2;
+  c.model.k2 = 0.05;
+  c.pickup = camera::PickupGeometry{3, 0.10, 180, 0.30};
+  return c;
+}
+
+TEST(ConfigForCamera, ThePinholeModelTheRobotsGeometryAndTheTargetAtTheImageCentre) {
+  PickupSessionConfig base;
+  base.controller.target_size_px = 200;
+  base.controller.tolerance_size_px = 8;  // 4 % of 200
+  const PickupSessionConfig c = config_for_camera(base, webcam());
+  EXPECT_FALSE(c.camera.distorted());
+  EXPECT_EQ(c.camera.fx_px, 900);
+  EXPECT_EQ(c.camera.width_px, 1280);
+  EXPECT_EQ(c.controller.tag_size_m, 0.10);
+  EXPECT_EQ(c.controller.target_size_px, 180);
+  EXPECT_EQ(c.controller.target_tag_id, 3);
+  EXPECT_DOUBLE_EQ(c.controller.tolerance_size_px, 7.2);  // 4 % of 180
+  // The default target is the 640x480 image's centre (319.5, 239.5): now 1280x720's, (639.5, 359.5).
+  EXPECT_DOUBLE_EQ(c.controller.target_x_px, 639.5);
+  EXPECT_DOUBLE_EQ(c.controller.target_y_px, 359.5);
+  // The server's own tunables stay.
+  EXPECT_EQ(c.controller.lambda_per_s, base.controller.lambda_per_s);
+  EXPECT_EQ(c.pickup_ttl_ms, base.pickup_ttl_ms);
+}
+
+TEST(RobotCamera, ACameraInfoIsAcknowledgedStoredLoggedOnceAndConfiguresThePickup) {
+  RelayRig rig;
+  rig.robot(kRobot);
+  EXPECT_EQ(rig.relay.robot_camera(kRobot), nullptr);
+  EXPECT_EQ(rig.deliver(kRobot, protocol::CameraInfo{42, webcam()}), Delivery::handled);
+  EXPECT_EQ(rig.out.log.size(), 1u);  // "robot 10 camera: 1280x720 ..."
+  const auto sent = rig.take();
+  const auto acks = all_of<protocol::CameraInfoAck>(sent, kRobot);
+  ASSERT_EQ(acks.size(), 1u);
+  EXPECT_EQ(acks[0].revision, 42u);
+  ASSERT_NE(rig.relay.robot_camera(kRobot), nullptr);
+  EXPECT_EQ(*rig.relay.robot_camera(kRobot), webcam());
+  EXPECT_EQ(rig.relay.counters().camera_infos, 1u);
+  const RobotCloudState state = rig.relay.export_robot(kRobot);
+  EXPECT_EQ(state.pickup.config().controller.target_size_px, 180);
+  EXPECT_EQ(state.pickup.config().camera.fx_px, 900);
+  // The repeat (the edge sends until the ack arrives) is acknowledged again but changes nothing.
+  rig.deliver(kRobot, protocol::CameraInfo{42, webcam()});
+  EXPECT_EQ(all_of<protocol::CameraInfoAck>(rig.out.messages, kRobot).size(), 1u);
+  EXPECT_TRUE(rig.out.log.empty());
+  // The other robot keeps the server's defaults.
+  EXPECT_EQ(rig.relay.export_robot(kOtherRobot).pickup.config().camera.fx_px, 600);
+}
+
+TEST(RobotCamera, ACameraTheServerCannotUseIsRefusedUnacknowledgedAndCounted) {
+  // The server's target sits 280.5 px right of its 640 px image's centre (319.5 + 280.5 = 600); a
+  // 320x240 camera (which the decoder takes: 300 * 0.16 / 100 = 0.48 m) would put it at 159.5 +
+  // 280.5 = 440, outside its image: the controller refuses, so the relay does.
+  RelayConfig config;
+  config.pickup.controller.target_x_px = 600;
+  RelayRig rig(AccessList{}, config);
+  rig.robot(kRobot);
+  camera::RobotCamera small;
+  small.model.width_px = 320;
+  small.model.height_px = 240;
+  small.model.fx_px = small.model.fy_px = 300;
+  small.model.cx_px = 159.5;
+  small.model.cy_px = 119.5;
+  small.pickup.target_size_px = 100;
+  ASSERT_EQ(small.problem(), nullptr);
+  rig.deliver(kRobot, protocol::CameraInfo{7, small});
+  ASSERT_EQ(rig.out.log.size(), 1u);
+  EXPECT_NE(rig.out.log[0].find("camera refused"), std::string::npos) << rig.out.log[0];
+  EXPECT_TRUE(all_of<protocol::CameraInfoAck>(rig.take(), kRobot).empty());
+  EXPECT_EQ(rig.relay.counters().camera_infos_refused, 1u);
+  EXPECT_EQ(rig.relay.robot_camera(kRobot), nullptr);
+  EXPECT_EQ(rig.relay.export_robot(kRobot).pickup.config().camera.fx_px, 600);
+}
+
+TEST(RobotCamera, ARunningPickupKeepsItsGeometryUntilTheNextStart) {
+  RelayRig rig;
+  rig.robot(kRobot);
+  rig.op(kOperator, kRobot);
+  rig.deliver(kOperator, protocol::Mode{protocol::ModeKind::start_pickup, -1, 1});
+  rig.take();
+  ASSERT_TRUE(rig.relay.export_robot(kRobot).pickup.active());
+  rig.deliver(kRobot, protocol::CameraInfo{1, webcam()});
+  rig.take();
+  EXPECT_EQ(rig.relay.export_robot(kRobot).pickup.config().camera.fx_px, 600);  // still the one it started with
+  rig.deliver(kOperator, protocol::Mode{protocol::ModeKind::start_pickup, -1, 2});  // a restart
+  rig.take();
+  EXPECT_EQ(rig.relay.export_robot(kRobot).pickup.config().camera.fx_px, 900);
+}
+
+TEST(RobotCamera, TheCameraMovesWithTheRobotsCloudState) {
+  RelayRig first;
+  first.robot(kRobot);
+  first.deliver(kRobot, protocol::CameraInfo{5, webcam()});
+  const RobotCloudState state = first.relay.export_robot(kRobot);
+  ASSERT_TRUE(state.camera.has_value());
+  RelayRig second;
+  EXPECT_TRUE(second.relay.adopt_robot(state));
+  ASSERT_NE(second.relay.robot_camera(kRobot), nullptr);
+  EXPECT_EQ(*second.relay.robot_camera(kRobot), webcam());
+  EXPECT_EQ(second.relay.export_robot(kRobot).pickup.config().controller.target_size_px, 180);
+}
+
+}  // namespace
+}  // namespace fogbot::server
