@@ -6,11 +6,11 @@ target_link_libraries(fogbot_edge_wire PUBLIC fogbot::edge_core fogbot::protocol
 
 add_library(fogbot_edge_node
   edge_node.cpp edge_report.cpp edge_trace.cpp stop_meter.cpp box_clear_record.cpp sim_balancer.cpp udp_balancer.cpp
-  jpeg_encoder.cpp edge_program.cpp)
+  jpeg_encoder.cpp edge_program.cpp camera_capture.cpp camera_info_sender.cpp edge_camera_options.cpp)
 add_library(fogbot::edge_node ALIAS fogbot_edge_node)
 target_link_libraries(fogbot_edge_node
   PUBLIC fogbot::edge_core fogbot::edge_wire fogbot::transport fogbot::sim_scenes fogbot::json fogbot::cli
-         fogbot::json_lines
+         fogbot::json_lines fogbot::camera_model_file
   PRIVATE fogbot::stats_json fogbot::opencv fogbot::warnings)
 
 add_executable(fogbot-edge main.cpp)

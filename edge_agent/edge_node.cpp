@@ -49,14 +49,17 @@ bool logged(EdgeEvent kind) {
 
 }  // namespace
 
-EdgeNode::EdgeNode(transport::asio::io_context& io, const EdgeNodeConfig& config, Balancer& balancer)
+EdgeNode::EdgeNode(transport::asio::io_context& io, const EdgeNodeConfig& config, Balancer& balancer,
+                   CameraCapture* camera)
     : config_(config),
       balancer_(balancer),
+      camera_(camera),
       unit_(with_robot_heights(config.core, balancer.height_range())),
       session_(config.session, protocol::Hello{protocol::PeerRole::robot, 0, "edge-" + std::to_string(config.key.id)},
                now()),
       start_us_(now()),
       tick_(io, config.core.tick_us, [this](std::int64_t t) { tick(t); }) {
+  if (config.camera_info) camera_info_.emplace(*config.camera_info);
   keys_.add(config.server_id, protocol::PeerRole::server, config.key.key);
   endpoint_ = std::make_unique<transport::Endpoint>(
       io, config.bind, keys_, config.key.id,
@@ -124,6 +127,11 @@ void EdgeNode::on_packet(const protocol::Packet& packet) {
           session_.on_hello_ack(m);
           if (!was_registered) {
             log(session_.registered() ? "registered with the server" : "the server refused registration");
+            if (session_.registered() && camera_info_) camera_info_->on_registered(t);
+          }
+        } else if constexpr (std::is_same_v<M, protocol::CameraInfoAck>) {
+          if (camera_info_ && !camera_info_->acknowledged() && camera_info_->on_ack(m)) {
+            log("the server took the camera: " + camera::describe(camera_info_->info().camera));
           }
         }
       },
@@ -146,11 +154,23 @@ void EdgeNode::tick(std::int64_t t) {
   raise_events(out);
   balancer_.command(BalancerSetpoint{out.setpoint, out.arm}, t);
 
-  if (auto frame = balancer_.take_frame()) send_frame(*frame);
+  if (camera_ != nullptr) {
+    if (auto frame = camera_->take()) send_frame(*frame);
+    if (camera_->stopped() && !camera_stop_logged_) {
+      camera_stop_logged_ = true;
+      log("camera stopped: " + camera_->status().why_stopped + " (the robot keeps running; the pickup sees no frames)");
+    }
+  } else if (auto frame = balancer_.take_frame()) {
+    send_frame(*frame);
+  }
+  if (camera_info_ && session_.registered()) {
+    if (auto info = camera_info_->due(t)) send(*info);
+  }
   if (t >= next_telemetry_us_) {
     next_telemetry_us_ = t + config_.telemetry_period_us;
     const TelemetryFacts facts{t, unit_.estop_latched(), unit_.source_status(Source::teleop),
-                               unit_.source_status(Source::pickup), endpoint_->receiver().rejected_total()};
+                               unit_.source_status(Source::pickup), endpoint_->receiver().rejected_total(),
+                               camera_ != nullptr && camera_->stopped()};
     send(to_telemetry(out, balancer_.report(), facts));
     ++counters_.telemetry_sent;
   }

@@ -7,10 +7,13 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
 #include "edge_agent/balancer.hpp"
+#include "edge_agent/camera_capture.hpp"
+#include "edge_agent/camera_info_sender.hpp"
 #include "edge_agent/core/command_unit.hpp"
 #include "edge_agent/stop_meter.hpp"
 #include "protocol/keys.hpp"
@@ -31,6 +34,9 @@ struct EdgeNodeConfig {
   /// (--link-timeout-ms) and the link counts as lost.
   protocol::SessionKeeperConfig session{500'000, 250'000, 1'000'000};
   double duration_s = 0;  // 0: run until signalled
+  /// The robot's camera and pickup geometry, told to the server after every registration until it
+  /// acknowledges (CameraInfoSender); nothing: not told (the server keeps its defaults).
+  std::optional<camera::RobotCamera> camera_info;
   /// Called every 100 ms with one trace record (docs/design.md, "Traces"); empty: no trace.
   std::function<void(const nlohmann::json&)> trace;
 };
@@ -39,8 +45,10 @@ class EdgeNode {
  public:
   /// Binds the socket and starts the tick. Throws std::invalid_argument for a configuration the
   /// command unit or the session keeper refuses, boost::system::system_error for an address that
-  /// cannot be bound.
-  EdgeNode(transport::asio::io_context& io, const EdgeNodeConfig& config, Balancer& balancer);
+  /// cannot be bound. camera: the robot's own camera (--camera), whose frames replace the
+  /// balancer's; nullptr: the balancer's frames. Both must outlive the node.
+  EdgeNode(transport::asio::io_context& io, const EdgeNodeConfig& config, Balancer& balancer,
+           CameraCapture* camera = nullptr);
   /// Stops the tick and closes the socket; the io_context then runs out of work.
   void shutdown();
   /// The --report summary (docs/edge_core.md, "The edge report").
@@ -59,6 +67,9 @@ class EdgeNode {
 
   EdgeNodeConfig config_;
   Balancer& balancer_;
+  CameraCapture* camera_;
+  std::optional<CameraInfoSender> camera_info_;
+  bool camera_stop_logged_ = false;
   protocol::Keyring keys_;
   CommandUnit unit_;
   protocol::SessionKeeper session_;

@@ -65,6 +65,7 @@ void add_edge_options(CLI::App& app, EdgeOptions& o) {
       ->check(at_least(50));
   app.add_option("--duration-s", o.duration_s, "exit after this long (0: run until SIGINT/SIGTERM)")
       ->check(at_least(0));
+  add_camera_options(app, o.camera);
   app.add_option("--report", o.report_path, "write a JSON summary here at exit");
   app.add_option("--trace", o.trace_path,
                  "write a JSON line every 100 ms here: set-point, source, link, simulation truth");
@@ -96,6 +97,9 @@ EdgeProgramConfig build_edge_config(const EdgeOptions& o) {
     sim.scene = for_flag("--scene", [&] { return sim::make_scene(o.scene, o.seed); });
     config.balancer = sim;
   }
+  EdgeCameraSetup camera = build_camera_setup(o.camera, std::get_if<SimBalancerConfig>(&config.balancer));
+  node.camera_info = camera.camera;
+  config.camera = camera.capture;
   config.report_path = o.report_path;
   if (!o.trace_path.empty()) {
     config.trace_file = for_flag("--trace", [&] { return std::make_shared<JsonLinesFile>(o.trace_path); });
@@ -110,8 +114,12 @@ EdgeProgram::EdgeProgram(EdgeProgramConfig config) : config_(std::move(config)) 
   } else {
     balancer_ = std::make_unique<UdpBalancer>(io_, std::get<UdpBalancerConfig>(config_.balancer));
   }
+  if (config_.camera) {
+    camera_ = std::make_unique<CameraCapture>(*config_.camera, &transport::now_us);  // a missing device: refused
+    check_frame_size(config_.node.camera_info->model, camera_->width_px(), camera_->height_px());
+  }
   try {
-    node_ = std::make_unique<EdgeNode>(io_, config_.node, *balancer_);
+    node_ = std::make_unique<EdgeNode>(io_, config_.node, *balancer_, camera_.get());
   } catch (const boost::system::system_error& e) {
     throw std::invalid_argument("--bind " + transport::to_string(config_.node.bind) + ": " + e.what());
   }

@@ -4,11 +4,13 @@
 // value that cannot run is refused before anything starts (exit 2).
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <variant>
 
 #include "common/cli.hpp"
 #include "common/json_lines.hpp"
+#include "edge_agent/edge_camera_options.hpp"
 #include "edge_agent/edge_node.hpp"
 #include "edge_agent/sim_balancer.hpp"
 #include "edge_agent/udp_balancer.hpp"
@@ -32,6 +34,7 @@ struct EdgeOptions {
   double duration_s = 0;
   std::string report_path;
   std::string trace_path;
+  EdgeCameraOptions camera;  // the camera flags, in their own block (edge_camera_options.hpp)
 };
 
 /// Adds every fogbot-edge flag to `app`, bound to `options`, with the checks that need no file.
@@ -41,6 +44,7 @@ void add_edge_options(CLI::App& app, EdgeOptions& options);
 struct EdgeProgramConfig {
   EdgeNodeConfig node;
   std::variant<SimBalancerConfig, UdpBalancerConfig> balancer;
+  std::optional<CameraCaptureConfig> camera;  // --camera: frames from a real camera
   std::string report_path;                  // empty: no report
   std::shared_ptr<JsonLinesFile> trace_file;  // node.trace writes here; null: no trace
 };
@@ -63,6 +67,7 @@ class EdgeProgram {
   EdgeProgramConfig config_;
   transport::asio::io_context io_;
   std::unique_ptr<Balancer> balancer_;
+  std::unique_ptr<CameraCapture> camera_;
   std::unique_ptr<EdgeNode> node_;
 };
 

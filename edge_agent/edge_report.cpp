@@ -79,6 +79,13 @@ nlohmann::json EdgeNode::report() const {
       {"drives_before_clock_sync", counters_.drives_unsynced},
       {"arm_requests", counters_.arm_requests},
       {"frames_sent", counters_.frames_sent},
+      {"camera", camera_ != nullptr ? camera_->report() : nlohmann::json({{"source", "balancer"}})},
+      {"camera_info",
+       camera_info_ ? nlohmann::json({{"revision", camera_info_->info().revision},
+                                      {"sent", camera_info_->sent()},
+                                      {"acknowledged", camera_info_->acknowledged()},
+                                      {"camera", camera::describe(camera_info_->info().camera)}})
+                    : nlohmann::json()},
       {"ticks", schedule.ticks()},
       {"late_ticks", schedule.late_ticks()},
       {"max_tick_late_ms", static_cast<double>(schedule.max_late_us()) / 1000.0},

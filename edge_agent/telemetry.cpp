@@ -32,6 +32,7 @@ protocol::Telemetry to_telemetry(const TickOutput& out, const std::optional<Robo
   m.liveness_state = to_wire(out.state);
   if (out.active_source) m.active_source = to_wire(*out.active_source);
   m.estopped = facts.estop_latched;
+  m.camera_stopped = facts.camera_stopped;
   m.pickup_active = out.pickup_active;
   if (robot) {
     m.fell = robot->fell;

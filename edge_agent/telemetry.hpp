@@ -17,6 +17,7 @@ struct TelemetryFacts {
   SourceStatus teleop;
   SourceStatus pickup;
   std::uint64_t rejected = 0;  ///< datagrams the edge's receiver rejected, every reason
+  bool camera_stopped = false;  ///< the robot's own camera (--camera) stopped delivering
 };
 
 /// The telemetry message. Without a robot report (the low-level controller has not been heard yet)

@@ -175,6 +175,7 @@ struct Telemetry {
   bool pickup_active = false;
   ArmPhase arm_phase = ArmPhase::idle;
   bool box_grasped = false;
+  bool camera_stopped = false;  // the robot's own camera (fogbot-edge --camera) stopped delivering
   float linear_mps = 0;
   float yaw_rate_radps = 0;
   float height_m = 0;

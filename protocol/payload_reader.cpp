@@ -140,11 +140,12 @@ Reject read_payload(MessageType type, WireReader& r, Message& out) {
         m.active_source = static_cast<CommandSource>(source);
       }
       auto flags = f.get<std::uint8_t>();
-      if (flags > 15) f.bad_value = true;
+      if (flags > 31) f.bad_value = true;
       m.estopped = flags & 1;
       m.fell = flags & 2;
       m.pickup_active = flags & 4;
       m.box_grasped = flags & 8;
+      m.camera_stopped = flags & 16;
       m.arm_phase = f.last_is<ArmPhase>(kLastArmPhase);
       for (float* p : {&m.linear_mps, &m.yaw_rate_radps, &m.height_m, &m.lean_rad, &m.pitch_rad, &m.odom_x_m,
                        &m.odom_y_m, &m.odom_heading_rad, &m.setpoint_linear_mps, &m.setpoint_yaw_rate_radps}) {

@@ -72,7 +72,8 @@ struct PayloadWriter {
     w.put(m.liveness_state);
     w.put(m.active_source ? static_cast<std::uint8_t>(*m.active_source) : kNoSource);
     std::uint8_t flags = static_cast<std::uint8_t>((m.estopped ? 1 : 0) | (m.fell ? 2 : 0) |
-                                                   (m.pickup_active ? 4 : 0) | (m.box_grasped ? 8 : 0));
+                                                   (m.pickup_active ? 4 : 0) | (m.box_grasped ? 8 : 0) |
+                                                   (m.camera_stopped ? 16 : 0));
     w.put(flags);
     w.put(m.arm_phase);
     for (float f : {m.linear_mps, m.yaw_rate_radps, m.height_m, m.lean_rad, m.pitch_rad, m.odom_x_m,

@@ -53,7 +53,7 @@ void add_options(CLI::App& app, Flags& f) {
   app.add_option("--max-sessions", f.max_sessions, "registered robots and operators at most (1..100000)");
   app.add_option("--session-timeout-ms", f.session_timeout_ms, "a silent session expires after this long (>= 100)")->check(kFinite);
   app.add_option("--ibvs-rate-hz", f.ibvs_rate_hz, "the cloud controller's loop rate, 0.5..50 (the paper: 3 to 5 Hz)")->check(kFinite);
-  app.add_option("--target-size-px", f.target_size_px, "the tag's size at the grasp spot (0: the simulated robot's)")->check(kFinite);
+  app.add_option("--target-size-px", f.target_size_px, "the tag's size at the grasp spot for robots that do not send their camera (0: the simulated robot's; a robot's camera_info overrides it)")->check(kFinite);
   app.add_option("--lambda", f.lambda, "IBVS gain per second before scheduling (0: the default)")->check(kFinite);
   app.add_flag("--no-predict", f.no_predict, "disable delay compensation and target prediction (for comparison)");
   app.add_flag("--no-gain-schedule", f.no_schedule, "disable gain scheduling against the round trip (for comparison)");

@@ -4,5 +4,5 @@ fogbot_add_test(fogbot_edge_wire_tests
   SOURCES wire_mapping_test.cpp telemetry_test.cpp
   LIBS fogbot::edge_wire)
 fogbot_add_test(fogbot_edge_node_tests
-  SOURCES box_clear_record_test.cpp edge_program_test.cpp
-  LIBS fogbot::edge_node)
+  SOURCES box_clear_record_test.cpp edge_program_test.cpp camera_info_sender_test.cpp camera_capture_test.cpp
+  LIBS fogbot::edge_node fogbot::opencv)

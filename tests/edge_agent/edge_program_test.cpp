@@ -5,10 +5,12 @@
 #include <stdlib.h>
 
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "common/camera_model_file.hpp"
 #include "protocol/keys.hpp"
 
 namespace fogbot::edge {
@@ -145,6 +147,60 @@ TEST_F(EdgeProgramTest, HelpListsEveryFlag) {
                            "--report", "--trace"}) {
     EXPECT_NE(out_.str().find(flag), std::string::npos) << flag;
   }
+}
+
+TEST_F(EdgeProgramTest, TheSimulatedRobotTellsItsCameraAndTheRealisticPresetReachesTheScene) {
+  ASSERT_FALSE(parse({"--key", path("robot.key")}));
+  EdgeProgramConfig config = build_edge_config(options_);
+  ASSERT_TRUE(config.node.camera_info.has_value());
+  const camera::RobotCamera& c = *config.node.camera_info;
+  EXPECT_EQ(c.model, camera::CameraModel{});  // the simulated phone camera
+  EXPECT_EQ(c.pickup.box_tag_id, 0);          // the scene's tag
+  EXPECT_NEAR(c.pickup.target_size_px, 600 * 0.16 / 0.45, 1e-9);
+  EXPECT_FALSE(config.camera.has_value());
+  ASSERT_FALSE(parse({"--key", path("robot.key"), "--camera-realism", "real"}));
+  config = build_edge_config(options_);
+  const auto& scene = std::get<SimBalancerConfig>(config.balancer).scene;
+  EXPECT_TRUE(scene.camera_config.intrinsics.distorted());
+  EXPECT_GT(scene.camera_config.realism.exposure_time_s, 0);
+  EXPECT_DOUBLE_EQ(scene.camera_config.realism.frame_period_s, 1.0 / scene.camera_rate_hz);
+  // The server is told the distorting model the frames are rendered through.
+  EXPECT_EQ(config.node.camera_info->model, scene.camera_config.intrinsics);
+}
+
+TEST_F(EdgeProgramTest, ARealCameraTakesItsModelFileAndGeometry) {
+  camera::CameraModel lens;
+  lens.fx_px = lens.fy_px = 500;
+  lens.k1 = -0.1;
+  ASSERT_TRUE(camera::write_camera_model_file(path("cam.json"), lens, {}));
+  ASSERT_FALSE(parse({"--key", path("robot.key"), "--balancer", "udp", "--lowlevel-key", path("link.key"), "--camera",
+                      path("frames/%04d.png"), "--camera-model", path("cam.json"), "--tag-size-m", "0.1",
+                      "--grasp-distance-m", "0.5", "--camera-rate-hz", "10"}));
+  const EdgeProgramConfig config = build_edge_config(options_);
+  ASSERT_TRUE(config.camera.has_value());
+  EXPECT_EQ(config.camera->source, path("frames/%04d.png"));
+  EXPECT_EQ(config.camera->rate_hz, 10);
+  EXPECT_EQ(config.node.camera_info->model, lens);
+  EXPECT_EQ(config.node.camera_info->pickup.box_tag_id, -1);  // no scene: any tag
+  EXPECT_NEAR(config.node.camera_info->pickup.target_size_px, 100, 1e-9);  // 500 * 0.1 / 0.5
+}
+
+TEST_F(EdgeProgramTest, CameraFlagsTheServerCouldNotUseAreRefusedByName) {
+  const std::string key = path("robot.key");
+  EXPECT_NE(refusal({"--key", key, "--camera-model", path("none.json")}).find("none.json: cannot be read"),
+            std::string::npos);
+  std::ofstream(path("bad.json")) << "{\"format\": \"fogbot-camera-model\", \"version\": 1}";
+  EXPECT_NE(refusal({"--key", key, "--camera-model", path("bad.json")}).find("width_px"), std::string::npos);
+  EXPECT_NE(refusal({"--key", key, "--balancer", "udp", "--lowlevel-key", path("link.key"), "--camera-realism", "real"})
+                .find("--camera-realism real needs the simulated camera"),
+            std::string::npos);
+  EXPECT_NE(refusal({"--key", key, "--camera", "0", "--camera-size", "640by480"}).find("--camera-size"),
+            std::string::npos);
+  // A 640x480 model asked for 320x240 frames: the server would undistort with the wrong intrinsics.
+  EXPECT_NE(refusal({"--key", key, "--camera", "0", "--camera-size", "320x240"}).find("the camera model is 640x480"),
+            std::string::npos);
+  // 600 * 0.16 / 0.1 = 960 px: more than the image.
+  EXPECT_NE(refusal({"--key", key, "--grasp-distance-m", "0.1"}).find("target_size_px"), std::string::npos);
 }
 
 }  // namespace
