@@ -10,7 +10,7 @@ function(fogbot_add_test name)
 endfunction()
 
 foreach(area common protocol edge_agent/core sim/camera sim sim/network server/vision server/ibvs console/core
-             protocol/transport edge_agent server console system soak)
+             protocol/transport edge_agent edge_agent/calibrate server console system soak)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt AND (FOGBOT_AREAS STREQUAL "all" OR area IN_LIST FOGBOT_AREAS))
     add_subdirectory(${area})
   endif()

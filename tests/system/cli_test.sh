@@ -3,7 +3,7 @@
 set -u
 bin=$1
 status=0
-for p in fogbot-keygen fogbot-server fogbot-edge fogbot-console fogbot-sim fogbot-scenario fogbot-netem; do
+for p in fogbot-keygen fogbot-server fogbot-edge fogbot-console fogbot-sim fogbot-scenario fogbot-netem fogbot-calibrate; do
   help=$("$bin/$p" --help 2>&1)
   rc=$?
   if [[ $rc -ne 0 ]] || ! grep -q -- '--' <<<"$help"; then
@@ -24,5 +24,16 @@ tmp=$(mktemp -d)
 chmod 644 "$tmp/r.key"
 err=$("$bin/fogbot-edge" --key "$tmp/r.key" --duration-s 1 2>&1); rc=$?
 [[ $rc -ne 0 ]] && grep -q 'chmod 600' <<<"$err" || { echo "FAIL edge accepted a world-readable key: $rc $err"; status=1; }
+# A missing camera device, an unreadable camera model, calibration without a board: exit 2 with the reason.
+chmod 600 "$tmp/r.key"
+err=$("$bin/fogbot-edge" --key "$tmp/r.key" --camera /dev/video97 --duration-s 1 2>&1); rc=$?
+[[ $rc -eq 2 ]] && grep -q 'cannot be opened' <<<"$err" || { echo "FAIL edge with a missing camera: $rc $err"; status=1; }
+err=$("$bin/fogbot-edge" --key "$tmp/r.key" --camera-model "$tmp/none.json" --duration-s 1 2>&1); rc=$?
+[[ $rc -eq 2 ]] && grep -q 'none.json: cannot be read' <<<"$err" || { echo "FAIL edge with a missing model: $rc $err"; status=1; }
+mkdir "$tmp/empty"
+err=$("$bin/fogbot-calibrate" --images "$tmp/empty" --out "$tmp/cam.json" 2>&1); rc=$?
+[[ $rc -eq 2 ]] && grep -q 'no .png' <<<"$err" || { echo "FAIL calibrate on an empty folder: $rc $err"; status=1; }
+err=$("$bin/fogbot-calibrate" --images "$tmp/nowhere" --out "$tmp/cam.json" 2>&1); rc=$?
+[[ $rc -eq 2 ]] && grep -q 'not a folder' <<<"$err" || { echo "FAIL calibrate on a missing folder: $rc $err"; status=1; }
 rm -rf "$tmp"
 exit $status
