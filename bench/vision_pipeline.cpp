@@ -3,8 +3,11 @@
 // 0.5 m with sway and up to 20 degrees of yaw. Prints JSON: per-frame detection time (median, p90,
 // spread over repeats), recall, corner error, and the ratio of each baseline to the pipeline.
 //
+// Then, under "camera_effects", the same sequence through each effect of the realistic camera alone
+// and all together (bench/vision_effects.hpp); --effects 0 leaves that out.
+//
 //   fogbot-bench-vision [--frames N] [--repeats R] [--threads T] [--jpeg-quality Q] [--noise SIGMA]
-//                       [--blur SIGMA_PX] [--start-m M] [--end-m M]
+//                       [--blur SIGMA_PX] [--start-m M] [--end-m M] [--effects 0|1]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -16,6 +19,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "bench/vision_effects.hpp"
 #include "common/percentiles.hpp"
 #include "server/vision/frame_pipeline.hpp"
 #include "server/vision/tag_detector.hpp"
@@ -44,6 +48,7 @@ struct Options {
   double blur_px = 0.0;      // Gaussian defocus sigma
   double start_m = 6.0;      // the approach starts here ...
   double end_m = 0.5;        // ... and ends here
+  bool effects = true;       // the realistic camera's conditions too
 };
 
 Options parse(int argc, char** argv) {
@@ -59,6 +64,7 @@ Options parse(int argc, char** argv) {
     else if (flag == "--blur") options.blur_px = std::clamp(std::atof(argv[i + 1]), 0.0, 10.0);
     else if (flag == "--start-m") options.start_m = std::clamp(std::atof(argv[i + 1]), 0.3, 30.0);
     else if (flag == "--end-m") options.end_m = std::clamp(std::atof(argv[i + 1]), 0.3, 30.0);
+    else if (flag == "--effects") options.effects = value != 0;
   }
   return options;
 }
@@ -212,6 +218,10 @@ int main(int argc, char** argv) {
         }
         if (total > 0) out["recall_by_distance"][key][m.name] = static_cast<double>(found) / total;
       }
+    }
+    if (options.effects) {
+      out["camera_effects"] = fogbot::bench::measure_camera_effects(fogbot::bench::EffectsOptions{
+          options.frames, options.repeats, options.threads, options.jpeg_quality, options.start_m, options.end_m});
     }
     std::cout << out.dump(2) << std::endl;
     return 0;

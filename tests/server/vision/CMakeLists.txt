@@ -8,5 +8,6 @@ fogbot_add_test(fogbot_vision_unit_tests
 if(TARGET fogbot::sim_camera)
   fogbot_add_test(fogbot_vision_detection_tests
     SOURCES vision_scene.cpp tag_detector_test.cpp frame_pipeline_test.cpp detection_worker_test.cpp
+            undistortion_test.cpp
     LIBS fogbot::vision fogbot::sim_camera fogbot::opencv)
 endif()

@@ -27,6 +27,8 @@ cv::Point2f to_cv(const Eigen::Vector2d& p) { return {static_cast<float>(p.x()),
 Scene::Scene(double noise_sigma, uint64_t seed, double blur_px)
     : renderer_(camera_config(noise_sigma, seed, blur_px)) {}
 
+Scene::Scene(const sim::CameraConfig& config) : renderer_(config) {}
+
 sim::Pose3 Scene::camera_pose() const {
   sim::Pose3 pose;
   pose.rotation = sim::forward_left_up_from_optical();

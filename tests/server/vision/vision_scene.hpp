@@ -24,7 +24,7 @@ struct TagPlacement {
 struct RenderedTag {
   cv::Mat gray;                                // 640x480 CV_8UC1
   bool visible = false;                        // all four corners in the image
-  std::array<cv::Point2f, 4> truth_px{};       // libapriltag corner order, OpenCV pixel centres
+  std::array<cv::Point2f, 4> truth_px{};       // libapriltag corner order, OpenCV pixel centres, undistorted
   cv::Point2f truth_centre_px{};
 };
 
@@ -33,6 +33,12 @@ class Scene {
   /// noise_sigma: grey levels of sensor noise (the renderer's default is 2); blur_px: Gaussian
   /// defocus sigma in pixels (0 = sharp).
   explicit Scene(double noise_sigma = 2.0, uint64_t seed = 1, double blur_px = 0.0);
+  /// Any camera, e.g. with the realistic preset's effects (its lens included: truth_px stays in
+  /// undistorted pixels, the frame is what the lens makes).
+  explicit Scene(const sim::CameraConfig& config);
+  /// The camera's own motion during the next frames' exposure (motion blur).
+  void set_motion(const sim::CameraMotion& motion) { renderer_.set_camera_motion(motion); }
+  const sim::CameraConfig& config() const { return renderer_.config(); }
   RenderedTag render(const TagPlacement& placement);
   /// A frame with no box in view.
   cv::Mat render_empty();
