@@ -1,7 +1,7 @@
 // fogbot-bench-camera: per-frame cost of CameraRenderer::render (box on a table, a person behind,
 // noise on) with the tag 2 m and 0.5 m away, against a naive renderer's core step measured in the same
 // run: cv::warpPerspective of the tag texture over the whole 640x480 frame (about 1.5 ms full frame
-// vs 0.26 ms for the tag's box only). Prints JSON.
+// vs 0.26 ms for the tag's box only), and the cost of each effect of the realistic camera. Prints JSON.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -140,6 +140,26 @@ int main() {
                    {"simulated_seconds_per_wall_second_at_15hz_camera_only", 1000.0 / (15.0 * render.median_ms)}};
   }
   }
+  // The realistic camera (docs/camera.md, "Realism"): each effect alone and all together, tag 2 m,
+  // OpenCV on one thread, the camera turning at 0.5 rad/s and rocking at 0.2 rad/s (motion blur).
+  cv::setNumThreads(1);
+  const Scene scene = make_scene(2.0);
+  fogbot::sim::CameraMotion motion;
+  motion.angular_radps = Eigen::Vector3d(0.2, -0.5, 0.0);
+  auto realism_case = [&](const CameraConfig& camera) {
+    CameraRenderer realistic(camera);
+    cv::Mat frame;
+    realistic.set_camera_motion(motion);
+    for (int i = 0; i < kWarmup; ++i) realistic.render_into(frame, scene.camera, scene.view);
+    return to_json(time_each(kIterations, [&] { realistic.render_into(frame, scene.camera, scene.view); }));
+  };
+  report["realism_tag_2m_1_thread"]["clean"] = realism_case(config);
+  for (const fogbot::sim::CameraEffect effect : fogbot::sim::kAllCameraEffects) {
+    report["realism_tag_2m_1_thread"][fogbot::sim::to_string(effect)] =
+        realism_case(fogbot::sim::with_camera_effect(config, effect));
+  }
+  report["realism_tag_2m_1_thread"]["all"] =
+      realism_case(fogbot::sim::with_camera_preset(config, fogbot::sim::CameraPreset::realistic, 3));
   cv::setNumThreads(default_threads);
   std::cout << report.dump(2) << std::endl;
   return 0;

@@ -131,6 +131,9 @@ class CommandLine {
                    "fogbot-server --worker-priority (normal: the trials share the cores with each other's "
                    "simulators)")
         ->check(CLI::IsMember({"idle", "low", "normal"}));
+    app.add_option("--camera-realism", h.camera_realism,
+                   "fogbot-edge --camera-realism: clean or real (noise, motion blur, lighting, lens, clutter)")
+        ->check(CLI::IsMember({"clean", "real"}));
   }
 
   std::optional<int> parse(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {

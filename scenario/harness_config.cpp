@@ -60,6 +60,7 @@ void validate(const HarnessConfig& config, bool check_programs) {
                 " (net.ipv4.ip_local_port_range), where other processes' sockets can take them: choose a "
                 "--base-port below " + std::to_string(range->first - config.jobs * kPortsPerSlot + 1));
   }
+  require(config.camera_realism == "clean" || config.camera_realism == "real", "--camera-realism must be clean or real");
   require(config.server_worker_priority == "idle" || config.server_worker_priority == "low" ||
               config.server_worker_priority == "normal",
           "--server-worker-priority must be idle, low or normal");

@@ -39,6 +39,8 @@ struct HarnessConfig {
   /// simulators: idle-priority detection (the server's default, right for a machine of its own)
   /// would get almost no CPU here.
   std::string server_worker_priority = "normal";
+  /// fogbot-edge --camera-realism: clean (the renderer's defaults) or real (docs/camera.md).
+  std::string camera_realism = "clean";
 };
 
 /// Throws std::invalid_argument for bad values (trials/jobs < 1, a bad profile, ports that would

@@ -99,7 +99,7 @@ void TrialProcesses::start_edge() {
   spawn("edge", "fogbot-edge",
         {"--server", address(ports_.edge_proxy), "--key", robot_key().string(), "--scene",
          std::string(edge_scene(config_.kind)), "--seed", std::to_string(seed_), "--duration-s",
-         std::to_string(static_cast<int>(duration_s))});
+         std::to_string(static_cast<int>(duration_s)), "--camera-realism", config_.camera_realism});
 }
 
 void TrialProcesses::start_console(const std::string& role, const std::string& script, uint16_t port,

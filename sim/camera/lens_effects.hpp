@@ -52,6 +52,8 @@ class ExposureState {
   ExposureState(const CameraRealism& realism, uint64_t seed);
   /// What the frame being rendered is multiplied by (1 without light steps).
   [[nodiscard]] double gain() const { return light_ * camera_gain_; }
+  /// The room's light level (1 until the first step).
+  [[nodiscard]] double light() const { return light_; }
   /// After each frame: advances one frame period.
   void advance();
 

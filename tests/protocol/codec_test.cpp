@@ -47,6 +47,7 @@ std::vector<Message> one_of_each() {
   t.active_source = protocol::CommandSource::teleop;
   t.estopped = true;
   t.box_grasped = true;
+  t.camera_stopped = true;
   t.linear_mps = 0.25f;
   t.lean_rad = -0.01f;
   t.teleop = SourceLink{41.5f, 100, 2, 1, 0, 3};

@@ -44,6 +44,7 @@ TEST(Cli, TheDefaultsAreTheHarnessConfigsAndTheWorkDirIsANewTempFolder) {
   EXPECT_TRUE(h.verbose);
   EXPECT_FALSE(h.trace);
   EXPECT_EQ(h.server_worker_priority, "normal");
+  EXPECT_EQ(h.camera_realism, "clean");
   EXPECT_EQ(h.criteria.stop_bound_ms, defaults.criteria.stop_bound_ms);
   EXPECT_EQ(h.criteria.default_stop_bound_ms, 1000);
   EXPECT_NE(h.work_dir.find("fogbot-scenario-"), std::string::npos) << h.work_dir;
@@ -57,7 +58,7 @@ TEST(Cli, EveryFlagReachesTheConfiguration) {
                         "--base-port", "24500", "--timeout-s", "200", "--pickup-timeout-s", "90", "--stop-bound-ms",
                         "explicit=300,*=900", "--grace-s", "2", "--time-scale", "0.5", "--memory-warmup-s", "8",
                         "--report", "r.json", "--table", "t.txt", "--quiet", "--trace", "--server-worker-priority",
-                        "low"});
+                        "low", "--camera-realism", "real"});
   ASSERT_FALSE(p.cli.exit_status.has_value()) << p.err;
   const HarnessConfig& h = p.cli.options.harness;
   EXPECT_EQ(h.kind, Kind::faults);
@@ -83,6 +84,7 @@ TEST(Cli, EveryFlagReachesTheConfiguration) {
   EXPECT_FALSE(h.verbose);
   EXPECT_TRUE(h.trace);
   EXPECT_EQ(h.server_worker_priority, "low");
+  EXPECT_EQ(h.camera_realism, "real");
 }
 
 TEST(Cli, HelpListsEveryFlagAndExitsZero) {
@@ -91,7 +93,7 @@ TEST(Cli, HelpListsEveryFlagAndExitsZero) {
   for (const char* flag : {"--scenario", "--profile", "--trials", "--jobs", "--seed", "--first-trial", "--bin-dir",
                            "--work-dir", "--base-port", "--timeout-s", "--pickup-timeout-s", "--stop-bound-ms",
                            "--grace-s", "--time-scale", "--memory-warmup-s", "--report", "--table", "--quiet",
-                           "--trace", "--server-worker-priority", "Exit status"}) {
+                           "--trace", "--server-worker-priority", "--camera-realism", "Exit status"}) {
     EXPECT_NE(p.out.find(flag), std::string::npos) << flag;
   }
   EXPECT_NE(p.out.find("link_lost=1500,window_pickup=2000,*=1000"), std::string::npos);  // the default bounds
@@ -109,7 +111,8 @@ TEST(Cli, ABadFlagOrValueExitsTwoNamingTheFlag) {
            {{"--profile", "lte-worst"}, "--profile"},
            {{"--stop-bound-ms", "explicit"}, "--stop-bound-ms"},
            {{"--stop-bound-ms", "explicit=0"}, "--stop-bound-ms"},
-           {{"--server-worker-priority", "realtime"}, "--server-worker-priority"}}) {
+           {{"--server-worker-priority", "realtime"}, "--server-worker-priority"},
+           {{"--camera-realism", "blurry"}, "--camera-realism"}}) {
     const auto p = parse(args);
     ASSERT_EQ(p.cli.exit_status, 2) << named;
     EXPECT_NE(p.err.find(named), std::string::npos) << p.err;

@@ -124,5 +124,32 @@ TEST(PickupSystem, OperatorTakesOverThenRestartsAtOnce) {
   EXPECT_EQ(server["pickups"]["done"].get<int>(), 1) << server.dump(2);
 }
 
+// The same pickup seen through the realistic camera (docs/camera.md, "Realism": noise, motion blur
+// from the robot's own motion, lighting and auto exposure, a webcam's lens, tag-like clutter): the
+// edge tells the server the distorting model, the server undistorts and servos on the pinhole one.
+TEST(PickupSystem, StaticBoxIsPickedUpThroughTheRealisticCamera) {
+  System sys("pickup-real");
+  sys.start_server();
+  sys.start_edge("static", {"--camera-realism", "real"});
+  TestOperator op(sys.keys.op, sys.server_addr, 100);
+  ASSERT_TRUE(op.run_until([&] { return op.accepted() && op.synced() && op.detections() > 3; }, 15s))
+      << "no detections reached the operator\n" << sys.logs();
+  op.send(protocol::Mode{protocol::ModeKind::start_pickup, -1, 1});
+  const bool ended = op.run_until(
+      [&] { return op.pickup() && (op.pickup()->phase == kPhaseDone || op.pickup()->phase == kPhaseFailed); }, 60s);
+  op.run_for(3s);
+  const auto edge = sys.stop_edge();
+  const auto server = sys.stop_server();
+  ASSERT_TRUE(ended) << "pickup did not end; last reason: " << (op.pickup() ? op.pickup()->reason : "none") << "\n"
+                     << sys.logs();
+  EXPECT_EQ(op.pickup()->phase, kPhaseDone) << op.pickup()->reason << "\n" << sys.logs();
+  ASSERT_TRUE(edge.is_object()) << sys.logs();
+  EXPECT_TRUE(pickup_succeeded(edge)) << edge.dump(2);
+  EXPECT_EQ(edge["camera_info"]["acknowledged"], true);
+  ASSERT_TRUE(server.is_object());
+  EXPECT_NE(server["vision"]["robot_cameras"]["100"].get<std::string>().find("k1 -0.2"), std::string::npos)
+      << server["vision"].dump(2);
+}
+
 }  // namespace
 }  // namespace fogbot::systest

@@ -129,6 +129,9 @@ class TestOperator {
   [[nodiscard]] const std::vector<protocol::Event>& events() const { return events_; }
   [[nodiscard]] const std::optional<protocol::PickupStatus>& pickup() const { return pickup_; }
   [[nodiscard]] std::uint64_t detections() const { return detections_; }
+  /// The first kMaxKeptDetections detections received, in order.
+  [[nodiscard]] const std::vector<protocol::Detections>& detection_log() const { return detection_log_; }
+  static constexpr std::size_t kMaxKeptDetections = 512;
   /// Pickup statuses received with a final phase (done or failed).
   [[nodiscard]] std::uint64_t final_pickup_statuses() const { return final_pickup_statuses_; }
 
@@ -148,7 +151,10 @@ class TestOperator {
       pickup_ = *s;
       if (s->phase == protocol::PickupPhase::done || s->phase == protocol::PickupPhase::failed) ++final_pickup_statuses_;
     }
-    if (std::holds_alternative<protocol::Detections>(p.message)) ++detections_;
+    if (const auto* d = std::get_if<protocol::Detections>(&p.message)) {
+      ++detections_;
+      if (detection_log_.size() < kMaxKeptDetections) detection_log_.push_back(*d);
+    }
   }
 
   transport::asio::io_context io_;
@@ -168,6 +174,7 @@ class TestOperator {
   std::vector<protocol::Event> events_;
   std::optional<protocol::PickupStatus> pickup_;
   std::uint64_t detections_ = 0;
+  std::vector<protocol::Detections> detection_log_;
   std::uint64_t final_pickup_statuses_ = 0;
 };
 

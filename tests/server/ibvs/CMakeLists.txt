@@ -11,5 +11,5 @@ fogbot_add_test(fogbot_ibvs_tests
 get_target_property(fogbot_ibvs_sources fogbot_ibvs SOURCES)
 get_target_property(fogbot_ibvs_dir fogbot_ibvs SOURCE_DIR)
 list(TRANSFORM fogbot_ibvs_sources PREPEND ${fogbot_ibvs_dir}/)
-fogbot_add_test(fogbot_ibvs_alloc_tests SOURCES alloc_test.cpp ${fogbot_ibvs_sources} LIBS Eigen3::Eigen)
+fogbot_add_test(fogbot_ibvs_alloc_tests SOURCES alloc_test.cpp ${fogbot_ibvs_sources} LIBS Eigen3::Eigen fogbot::camera_model)
 target_compile_definitions(fogbot_ibvs_alloc_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC)

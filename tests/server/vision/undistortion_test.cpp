@@ -44,7 +44,9 @@ TEST(CornerUndistortion, UndistortedCornersLieOnThePinholeTruthAcrossTheImage) {
     const double raw_error = worst_corner_px(tag.corners_px, rendered.truth_px);
     const double undistorted_error = worst_corner_px(tag.undistorted.corners_px, rendered.truth_px);
     EXPECT_LT(undistorted_error, 0.6) << placement.lateral_m << " " << placement.vertical_m;
-    if (placement.lateral_m != 0) EXPECT_GT(raw_error, 4.0);  // the lens moved the corners
+    if (placement.lateral_m != 0) {
+      EXPECT_GT(raw_error, 4.0);  // the lens moved the corners
+    }
     // The centre where the diagonals cross, on the truth's centre; the size the mean edge.
     EXPECT_NEAR(tag.undistorted.centre_px.x, rendered.truth_centre_px.x, 0.5);
     EXPECT_NEAR(tag.undistorted.centre_px.y, rendered.truth_centre_px.y, 0.5);

@@ -33,12 +33,14 @@ SceneView box_ahead(double distance_m) {
   return scene;
 }
 
-// The mean absolute horizontal and vertical gradient inside `roi`.
-std::pair<double, double> gradients(const cv::Mat& image, const cv::Rect& roi) {
+// The mean squared horizontal and vertical gradient inside `roi`. Squared, because a linear blur
+// keeps the mean absolute gradient across an isolated edge (the step is spread, not lowered) but
+// divides its energy by the smear's width: a step H over w pixels has w gradients of H / w.
+std::pair<double, double> gradient_energy(const cv::Mat& image, const cv::Rect& roi) {
   cv::Mat dx, dy;
   cv::Sobel(image(roi), dx, CV_32F, 1, 0);
   cv::Sobel(image(roi), dy, CV_32F, 0, 1);
-  return {cv::mean(cv::abs(dx))[0], cv::mean(cv::abs(dy))[0]};
+  return {cv::mean(dx.mul(dx))[0], cv::mean(dy.mul(dy))[0]};
 }
 
 TEST(CameraRealism, MotionBlurSmearsAlongTheImageMotionOfTheCamerasOwnTurn) {
@@ -61,8 +63,10 @@ TEST(CameraRealism, MotionBlurSmearsAlongTheImageMotionOfTheCamerasOwnTurn) {
   const cv::Mat a = sharp.render(camera, box_ahead(1.0));
   const cv::Mat b = blurred.render(camera, box_ahead(1.0));
   const cv::Rect tag(260, 180, 120, 120);  // the 96 px tag at 1 m, centred
-  const auto [sharp_dx, sharp_dy] = gradients(a, tag);
-  const auto [blur_dx, blur_dy] = gradients(b, tag);
+  // A 7.2 px smear leaves about a quarter of the horizontal gradient's energy (the tag's 12 px bits
+  // are wider than the smear); the vertical one loses only at the ends of the horizontal edges.
+  const auto [sharp_dx, sharp_dy] = gradient_energy(a, tag);
+  const auto [blur_dx, blur_dy] = gradient_energy(b, tag);
   EXPECT_LT(blur_dx, 0.5 * sharp_dx);   // smeared across
   EXPECT_GT(blur_dy, 0.75 * sharp_dy);  // but hardly along
   // A still camera is not blurred, and a non-finite motion counts as none.
@@ -95,25 +99,32 @@ TEST(CameraRealism, AutoExposureBringsALightStepBackWithItsTimeConstant) {
   r.auto_exposure_s = 0.5;
   r.frame_period_s = 0.1;
   camera_internal::ExposureState exposure(r, 7);
-  // Until the first step the gain is 1; at a step to light L the image jumps to L, then the camera's
-  // gain g follows 1 / L: g += (1/L - g)(1 - e^-0.2) per frame, so the error L g - 1 shrinks by e^-0.2
-  // = 0.819 each frame.
-  double previous = exposure.gain();
+  // Between steps the camera's gain g follows 1 / L: g += (1/L - g)(1 - e^-0.2) per frame, so the
+  // error L g - 1 shrinks by exactly e^-0.2 = 0.819 each frame. At a step the light jumps to a new L
+  // in [0.65, 1.35] while g is still between 1 / 1.35 and 1 / 0.65, so the error is at most
+  // 1.35 / 0.65 - 1 = 1.08 (and at least 0.65 / 1.35 - 1 = -0.52).
+  EXPECT_EQ(exposure.gain(), 1.0);  // until the first step
+  double previous_light = exposure.light();
+  double previous_error = exposure.gain() - 1.0;
   int decaying = 0, steps = 0;
   for (int frame = 0; frame < 300; ++frame) {
     exposure.advance();
-    const double error = std::abs(exposure.gain() - 1.0), before = std::abs(previous - 1.0);
-    if (error > 1e-9 && before > 1e-9 && error < before) {
-      EXPECT_NEAR(error / before, std::exp(-0.2), 1e-9);
-      ++decaying;
-    } else if (error > before) {
-      EXPECT_LE(error, 0.35 + 1e-9);
+    const double error = exposure.gain() - 1.0;
+    if (exposure.light() != previous_light) {
+      EXPECT_GE(exposure.light(), 0.65);
+      EXPECT_LE(exposure.light(), 1.35);
+      EXPECT_LE(error, 1.35 / 0.65 - 1.0 + 1e-9);
+      EXPECT_GE(error, 0.65 / 1.35 - 1.0 - 1e-9);
       ++steps;
+    } else if (std::abs(previous_error) > 1e-9) {
+      EXPECT_NEAR(error / previous_error, std::exp(-0.2), 1e-9);
+      ++decaying;
     }
-    previous = exposure.gain();
+    previous_light = exposure.light();
+    previous_error = error;
   }
-  EXPECT_GT(steps, 5);  // about one a second over 30 s
-  EXPECT_GT(decaying, 100);
+  EXPECT_GT(steps, 15);  // about one a second over 30 s (the draw gives 20 to 40)
+  EXPECT_GT(decaying, 200);
 }
 
 TEST(CameraRealism, DistractorsLookLikeTagsButOnlyTheValidOnesDecode) {
