@@ -23,24 +23,37 @@ bool pickup_succeeded(const nlohmann::json& edge) {
   return trial.pickup_succeeded;
 }
 
+// Waits for detections at the operator, starts a pickup of any tag, waits up to 60 s for its end
+// and 3 s more (the box must stay held clear for 2 s). False, with the reason reported, when no
+// detections came or the pickup did not end.
+bool pickup_ends(System& sys, TestOperator& op) {
+  if (!op.run_until([&] { return op.accepted() && op.synced() && op.detections() > 3; }, 15s)) {
+    ADD_FAILURE() << "no detections reached the operator\n" << sys.logs();
+    return false;
+  }
+  op.send(protocol::Mode{protocol::ModeKind::start_pickup, -1, 1});
+  // The paper needs 46 s for this; we expect well under 60 s even on a loaded machine.
+  const bool ended = op.run_until(
+      [&] { return op.pickup() && (op.pickup()->phase == kPhaseDone || op.pickup()->phase == kPhaseFailed); }, 60s);
+  op.run_for(3s);
+  if (!ended) {
+    ADD_FAILURE() << "pickup did not end; last reason: " << (op.pickup() ? op.pickup()->reason : "none") << "\n"
+                  << sys.logs();
+  }
+  return ended;
+}
+
 TEST(PickupSystem, StaticBoxTwoMetresAheadIsPickedUp) {
   System sys("pickup");
   sys.start_server({"--trace", sys.keys.path("server.trace.jsonl")});
   sys.start_edge("static", {"--trace", sys.keys.path("edge.trace.jsonl")});
   TestOperator op(sys.keys.op, sys.server_addr, 100);
-  ASSERT_TRUE(op.run_until([&] { return op.accepted() && op.synced() && op.detections() > 3; }, 15s))
-      << "no detections reached the operator\n" << sys.logs();
-  op.send(protocol::Mode{protocol::ModeKind::start_pickup, -1, 1});
-  // The paper needs 46 s for this; we expect well under 60 s even on a loaded machine.
-  const bool ended = op.run_until(
-      [&] { return op.pickup() && (op.pickup()->phase == kPhaseDone || op.pickup()->phase == kPhaseFailed); }, 60s);
-  op.run_for(3s);  // the box must stay held clear for 2 s
+  const bool ended = pickup_ends(sys, op);
   // The outcome is repeated for 2 s at the 5 Hz cloud rate, so one lost datagram cannot hide it.
   EXPECT_GE(op.final_pickup_statuses(), 8u);
   const auto edge = sys.stop_edge();
   const auto server = sys.stop_server();
-  ASSERT_TRUE(ended) << "pickup did not end; last reason: " << (op.pickup() ? op.pickup()->reason : "none") << "\n"
-                     << sys.logs();
+  ASSERT_TRUE(ended);
   EXPECT_EQ(op.pickup()->phase, kPhaseDone) << op.pickup()->reason << "\n" << sys.logs();
   ASSERT_TRUE(edge.is_object()) << sys.logs();
   EXPECT_FALSE(edge["fell"].get<bool>());
@@ -132,16 +145,10 @@ TEST(PickupSystem, StaticBoxIsPickedUpThroughTheRealisticCamera) {
   sys.start_server();
   sys.start_edge("static", {"--camera-realism", "real"});
   TestOperator op(sys.keys.op, sys.server_addr, 100);
-  ASSERT_TRUE(op.run_until([&] { return op.accepted() && op.synced() && op.detections() > 3; }, 15s))
-      << "no detections reached the operator\n" << sys.logs();
-  op.send(protocol::Mode{protocol::ModeKind::start_pickup, -1, 1});
-  const bool ended = op.run_until(
-      [&] { return op.pickup() && (op.pickup()->phase == kPhaseDone || op.pickup()->phase == kPhaseFailed); }, 60s);
-  op.run_for(3s);
+  const bool ended = pickup_ends(sys, op);
   const auto edge = sys.stop_edge();
   const auto server = sys.stop_server();
-  ASSERT_TRUE(ended) << "pickup did not end; last reason: " << (op.pickup() ? op.pickup()->reason : "none") << "\n"
-                     << sys.logs();
+  ASSERT_TRUE(ended);
   EXPECT_EQ(op.pickup()->phase, kPhaseDone) << op.pickup()->reason << "\n" << sys.logs();
   ASSERT_TRUE(edge.is_object()) << sys.logs();
   EXPECT_TRUE(pickup_succeeded(edge)) << edge.dump(2);
