@@ -140,11 +140,12 @@ Reject read_payload(MessageType type, WireReader& r, Message& out) {
         m.active_source = static_cast<CommandSource>(source);
       }
       auto flags = f.get<std::uint8_t>();
-      if (flags > 15) f.bad_value = true;
+      if (flags > 31) f.bad_value = true;
       m.estopped = flags & 1;
       m.fell = flags & 2;
       m.pickup_active = flags & 4;
       m.box_grasped = flags & 8;
+      m.camera_stopped = flags & 16;
       m.arm_phase = f.last_is<ArmPhase>(kLastArmPhase);
       for (float* p : {&m.linear_mps, &m.yaw_rate_radps, &m.height_m, &m.lean_rad, &m.pitch_rad, &m.odom_x_m,
                        &m.odom_y_m, &m.odom_heading_rad, &m.setpoint_linear_mps, &m.setpoint_yaw_rate_radps}) {
@@ -279,6 +280,26 @@ Reject read_payload(MessageType type, WireReader& r, Message& out) {
         e.heard_age_ms = f.finite();
       }
       out = m;
+      break;
+    }
+    case MessageType::camera_info: {
+      CameraInfo m;
+      camera::CameraModel& k = m.camera.model;
+      camera::PickupGeometry& g = m.camera.pickup;
+      m.revision = f.get<std::uint32_t>();
+      k.width_px = f.get<std::uint16_t>();
+      k.height_px = f.get<std::uint16_t>();
+      for (double* v : {&k.fx_px, &k.fy_px, &k.cx_px, &k.cy_px, &k.k1, &k.k2, &k.p1, &k.p2, &k.k3}) *v = f.finite();
+      g.box_tag_id = f.get<std::int32_t>();
+      for (double* v : {&g.tag_size_m, &g.target_size_px, &g.grasp_height_m}) *v = f.finite();
+      // Finite, positive and bounded, a principal point in the image, a lens that does not fold, a
+      // grasp distance that makes sense: the same judgement as the edge's at its start.
+      if (!f.bad_value && m.camera.problem() != nullptr) f.bad_value = true;
+      out = m;
+      break;
+    }
+    case MessageType::camera_info_ack: {
+      out = CameraInfoAck{f.get<std::uint32_t>()};
       break;
     }
     default:
