@@ -23,3 +23,8 @@ target_link_libraries(fogbot_cli PUBLIC fogbot::root_include fogbot::cli11 PRIVA
 add_library(fogbot_tick_schedule tick_schedule.cpp)
 add_library(fogbot::tick_schedule ALIAS fogbot_tick_schedule)
 target_link_libraries(fogbot_tick_schedule PUBLIC fogbot::root_include PRIVATE fogbot::warnings)
+
+# fogbot::relay_rotation: which relay node of a list a client talks to, and when it moves on (pure).
+add_library(fogbot_relay_rotation relay_rotation.cpp)
+add_library(fogbot::relay_rotation ALIAS fogbot_relay_rotation)
+target_link_libraries(fogbot_relay_rotation PUBLIC fogbot::root_include PRIVATE fogbot::warnings)

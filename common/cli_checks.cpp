@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <stdexcept>
 #include <system_error>
 
 namespace fogbot::cli {
@@ -60,6 +61,19 @@ CLI::Validator not_negative() {
   return CLI::Validator(
       [](const std::string& text) { return !text.empty() && text.front() == '-' ? "must not be negative" : ""; }, "",
       "not negative");
+}
+
+CLI::Validator parsed_by(std::function<void(const std::string&)> parse, const std::string& name) {
+  return CLI::Validator(
+      [parse = std::move(parse)](const std::string& text) -> std::string {
+        try {
+          parse(text);
+        } catch (const std::invalid_argument& e) {
+          return e.what();
+        }
+        return {};
+      },
+      name, name);
 }
 
 }  // namespace fogbot::cli

@@ -5,6 +5,7 @@
 // unsigned integers, which CLI11 would otherwise read "-3" into as 2^64 - 3.
 #include <CLI/CLI.hpp>
 
+#include <functional>
 #include <string>
 
 namespace fogbot::cli {
@@ -23,5 +24,10 @@ CLI::Validator writable_directory();
 
 /// Refuses a value written with a leading minus sign, for unsigned options.
 CLI::Validator not_negative();
+
+/// A value that `parse` accepts: what it throws (std::invalid_argument) is the refusal's text, so a
+/// value's owner checks it once and the command line refuses it with the owner's words. `name` is the
+/// value's type in --help ("ID[,ID...]").
+CLI::Validator parsed_by(std::function<void(const std::string&)> parse, const std::string& name);
 
 }  // namespace fogbot::cli

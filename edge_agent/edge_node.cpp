@@ -47,22 +47,38 @@ bool logged(EdgeEvent kind) {
   return false;
 }
 
+AttachConfig attach_config(const EdgeNodeConfig& config) {
+  AttachConfig attach;
+  attach.node_ids.clear();
+  for (const transport::RelayNode& node : config.nodes) attach.node_ids.push_back(node.id);
+  attach.silence_us = config.session.silence_us;
+  attach.refusal_wait_us = config.session.hello_period_us;
+  attach.first_epoch = config.first_epoch != 0 ? config.first_epoch : transport::wall_us();
+  return attach;
+}
+
 }  // namespace
 
 EdgeNode::EdgeNode(transport::asio::io_context& io, const EdgeNodeConfig& config, Balancer& balancer)
     : config_(config),
       balancer_(balancer),
+      attach_(attach_config(config), now()),
       unit_(with_robot_heights(config.core, balancer.height_range())),
-      session_(config.session, protocol::Hello{protocol::PeerRole::robot, 0, "edge-" + std::to_string(config.key.id)},
-               now()),
+      session_(config.session, hello(attach_.epoch()), now()),
       start_us_(now()),
       tick_(io, config.core.tick_us, [this](std::int64_t t) { tick(t); }) {
-  keys_.add(config.server_id, protocol::PeerRole::server, config.key.key);
+  // Every node of the fleet shares this robot's key; the node's id says which one sent a datagram.
+  for (const transport::RelayNode& node : config.nodes) keys_.add(node.id, protocol::PeerRole::server, config.key.key);
   endpoint_ = std::make_unique<transport::Endpoint>(
       io, config.bind, keys_, config.key.id,
-      [this](const protocol::Packet& p, const transport::udp::endpoint&) { on_packet(p); });
+      [this](const protocol::Packet& p, const transport::udp::endpoint& from) { on_packet(p, from); });
   log("robot " + std::to_string(config.key.id) + " on " + transport::to_string(endpoint_->local_endpoint()) +
-      ", server " + transport::to_string(config.server) + ", liveness " + to_string(config.core.mode));
+      ", relay node(s) " + transport::to_string(config.nodes) + ", epoch " + std::to_string(attach_.epoch()) +
+      ", liveness " + to_string(config.core.mode));
+}
+
+protocol::Hello EdgeNode::hello(std::uint64_t epoch) const {
+  return protocol::Hello{protocol::PeerRole::robot, 0, "edge-" + std::to_string(config_.key.id), epoch};
 }
 
 void EdgeNode::shutdown() {
@@ -71,10 +87,19 @@ void EdgeNode::shutdown() {
   endpoint_->close();
 }
 
-void EdgeNode::send(const protocol::Message& message) { endpoint_->send(config_.server, config_.key.key, message); }
+void EdgeNode::send(const protocol::Message& message) {
+  endpoint_->send(config_.nodes[attach_.attached()].address, config_.key.key, message);
+}
 
-void EdgeNode::on_packet(const protocol::Packet& packet) {
+void EdgeNode::on_packet(const protocol::Packet& packet, const transport::udp::endpoint& from) {
   const std::int64_t t = now();
+  // The attached node alone is obeyed: nothing of another node reaches the session or the unit.
+  switch (attach_.admit(packet.header.sender_id, transport::node_at(config_.nodes, from), t)) {
+    case Admission::obey: break;
+    case Admission::other_node:
+    case Admission::wrong_address: return;  // counted per node by the policy
+    case Admission::unknown_node: ++counters_.dropped_unknown_node; return;
+  }
   if (session_.on_datagram(t) == SessionKeeper::Change::heard_again) unit_.on_link_state(true, t);
   const protocol::ClockSync& clock = session_.clock();
   std::visit(
@@ -95,26 +120,34 @@ void EdgeNode::on_packet(const protocol::Packet& packet) {
           c.height_rate_mps = m.height_rate_mps;
           c.deadman = m.deadman;
           c.ttl_ms = m.ttl_ms;
-          if (unit_.on_drive(c, t) == DriveVerdict::accepted) stops_.on_command_sent(c.sent_us);
+          if (unit_.on_drive(c, t) == DriveVerdict::accepted) {
+            stops_.on_command_sent(c.sent_us);
+            attach_.on_command_obeyed(true, t);
+          }
         } else if constexpr (std::is_same_v<M, protocol::Stop>) {
           ++counters_.stops;
           if (clock.valid()) stops_.on_stop_sent(clock.to_local(m.origin_time_us));
           unit_.on_stop(source_of(m.source), m.origin_seq, t);
+          attach_.on_command_obeyed(false, t);
         } else if constexpr (std::is_same_v<M, protocol::EStop>) {
           ++counters_.estops;
           if (!unit_.estop_latched() && clock.valid()) stops_.on_stop_sent(clock.to_local(m.origin_time_us));
           unit_.on_estop(t);
+          attach_.on_command_obeyed(false, t);
         } else if constexpr (std::is_same_v<M, protocol::EStopRelease>) {
           unit_.on_estop_release(t);
+          attach_.on_command_obeyed(false, t);
         } else if constexpr (std::is_same_v<M, protocol::Arm>) {
           if (unit_.on_arm(arm_request_of(m.action), m.origin_seq)) {
             ++counters_.arm_requests;
             log(std::string("arm action ") + protocol::to_string(m.action));
           }
+          attach_.on_command_obeyed(false, t);
         } else if constexpr (std::is_same_v<M, protocol::Mode>) {
           // A start fences the pickup commands sent before it: the relay's send time, mapped to ours.
           const std::int64_t sent_us = clock.valid() ? clock.to_local(packet.header.send_time_us) : t;
           unit_.on_mode(mode_request_of(m.mode), m.origin_seq, sent_us, t);
+          attach_.on_command_obeyed(false, t);
         } else if constexpr (std::is_same_v<M, protocol::Ping>) {
           send(protocol::Pong{m.ping_id, packet.header.send_time_us, t});
         } else if constexpr (std::is_same_v<M, protocol::Pong>) {
@@ -122,8 +155,10 @@ void EdgeNode::on_packet(const protocol::Packet& packet) {
         } else if constexpr (std::is_same_v<M, protocol::HelloAck>) {
           const bool was_registered = session_.registered();
           session_.on_hello_ack(m);
+          attach_.on_hello_result(m.result == protocol::HelloResult::accepted, t);
           if (!was_registered) {
-            log(session_.registered() ? "registered with the server" : "the server refused registration");
+            log(std::string(session_.registered() ? "registered with" : "refused by") + " relay node " +
+                std::to_string(attach_.attached_id()) + " (epoch " + std::to_string(attach_.epoch()) + ")");
           }
         }
       },
@@ -136,6 +171,7 @@ void EdgeNode::tick(std::int64_t t) {
     start_us_ = t;
     next_telemetry_us_ = next_trace_us_ = t;
   }
+  if (const auto move = attach_.tick(t)) move_to(*move, t);
   const SessionKeeper::Due due = session_.tick(t);
   if (due.change == SessionKeeper::Change::went_silent) {
     unit_.on_link_state(false, t);
@@ -164,6 +200,15 @@ void EdgeNode::tick(std::int64_t t) {
     log("duration reached");
     shutdown();
   }
+}
+
+void EdgeNode::move_to(const AttachMove& move, std::int64_t t) {
+  // The robot has stopped by its own liveness by now (the teleop window, then the link time-out);
+  // the move takes the link down in the unit as well, whatever the session noticed first.
+  unit_.on_relay_moved(t);
+  session_.move_to(hello(move.epoch), t);
+  log("attaching to relay node " + std::to_string(move.node_id) + " at " +
+      transport::to_string(config_.nodes[move.index].address) + " (epoch " + std::to_string(move.epoch) + ")");
 }
 
 void EdgeNode::raise_events(const TickOutput& out) {

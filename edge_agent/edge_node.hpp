@@ -1,30 +1,38 @@
 #pragma once
-// fogbot-edge's network side: one authenticated UDP endpoint to the server and the 200 Hz tick. It
-// decodes messages into calls on the pure parts and sends what they decide: the CommandUnit (whether
-// and how the robot moves, which arm and mode requests act), the SessionKeeper (hello, ping, clock
-// sync, link time-out), to_telemetry() (the telemetry message), and the Balancer it drives. It holds
-// no policy of its own.
+// fogbot-edge's network side: one authenticated UDP endpoint to the relay and the 200 Hz tick. It
+// decodes messages into calls on the pure parts and sends what they decide: the AttachPolicy (which
+// relay node of the list it obeys, and when it moves to the next), the CommandUnit (whether and how
+// the robot moves, which arm and mode requests act), the SessionKeeper (hello, ping, clock sync, link
+// time-out), to_telemetry() (the telemetry message), and the Balancer it drives. It holds no policy
+// of its own.
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "edge_agent/balancer.hpp"
+#include "edge_agent/core/attach_policy.hpp"
 #include "edge_agent/core/command_unit.hpp"
 #include "edge_agent/stop_meter.hpp"
 #include "protocol/keys.hpp"
 #include "protocol/session_keeper.hpp"
 #include "protocol/transport/endpoint.hpp"
 #include "protocol/transport/fixed_tick.hpp"
+#include "protocol/transport/relay_nodes.hpp"
 
 namespace fogbot::edge {
 
 struct EdgeNodeConfig {
-  transport::udp::endpoint server;
+  /// The relay nodes in the order the edge tries them (--server, --server-id): the first is attached
+  /// at start. One node is the single-server system: it is never left, only said hello to again.
+  std::vector<transport::RelayNode> nodes;
   transport::udp::endpoint bind;
-  protocol::KeyFile key;  // this robot's key, shared with the server
-  std::uint32_t server_id = 1;
+  protocol::KeyFile key;  // this robot's key, shared with every relay node
+  /// The first attachment's epoch (Hello::epoch); 0: the wall time at start in microseconds, so that
+  /// a restarted edge asks for a higher one.
+  std::uint64_t first_epoch = 0;
   EdgeConfig core;
   std::int64_t telemetry_period_us = 50'000;
   /// Hellos, pings, and the link time-out: no datagram from the server for session.silence_us
@@ -48,8 +56,11 @@ class EdgeNode {
   [[nodiscard]] bool stopped() const { return stopping_; }
 
  private:
-  void on_packet(const protocol::Packet& packet);
+  void on_packet(const protocol::Packet& packet, const transport::udp::endpoint& from);
   void tick(std::int64_t now_us);
+  void move_to(const AttachMove& move, std::int64_t now_us);
+  [[nodiscard]] protocol::Hello hello(std::uint64_t epoch) const;
+  [[nodiscard]] nlohmann::json relay_report() const;
   void send(const protocol::Message& message);
   void send_frame(const CameraImage& image);
   void raise_events(const TickOutput& out);
@@ -60,6 +71,7 @@ class EdgeNode {
   EdgeNodeConfig config_;
   Balancer& balancer_;
   protocol::Keyring keys_;
+  AttachPolicy attach_;
   CommandUnit unit_;
   protocol::SessionKeeper session_;
   std::unique_ptr<transport::Endpoint> endpoint_;
@@ -72,7 +84,8 @@ class EdgeNode {
 
   struct Counters {
     std::uint64_t drives = 0, drives_unsynced = 0, stops = 0, estops = 0, frames_sent = 0, fragments_sent = 0,
-                  telemetry_sent = 0, window_expiries = 0, pickup_cancels_by_operator = 0, arm_requests = 0;
+                  telemetry_sent = 0, window_expiries = 0, pickup_cancels_by_operator = 0, arm_requests = 0,
+                  dropped_unknown_node = 0;
   } counters_;
   transport::FixedTick tick_;  // last: it starts ticking once everything above exists
 };

@@ -5,6 +5,7 @@
 #include <iostream>
 #include <stdexcept>
 
+#include "common/cli_checks.hpp"
 #include "protocol/transport/run_loop.hpp"
 
 namespace fogbot::edge {
@@ -45,10 +46,14 @@ CLI::Validator at_least(double min) {
 void add_edge_options(CLI::App& app, EdgeOptions& o) {
   // A flag given twice takes its last value, so that a wrapper can append to a command line.
   app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-  app.add_option("--server", o.server, "the server's HOST:PORT");
+  app.add_option("--server", o.server,
+                 "the relay node's HOST:PORT, or several, comma-separated: the edge obeys one at a time and "
+                 "moves to the next after a link time-out or a refusal (docs/fleet.md)");
   app.add_option("--bind", o.bind, "local HOST:PORT to send from (port 0: any)");
   app.add_option("--key", o.key_path, "this robot's key file (fogbot-keygen --role robot)")->required();
-  app.add_option("--server-id", o.server_id, "the server's sender id");
+  app.add_option("--server-id", o.server_id,
+                 "the relay node's sender id, or one per --server address, comma-separated in the same order")
+      ->check(cli::parsed_by([](const std::string& ids) { transport::parse_relay_node_ids(ids); }, "ID[,ID...]"));
   app.add_option("--balancer", o.balancer, "sim (in-process simulation) or udp (external low-level controller)")
       ->check(CLI::IsMember({"sim", "udp"}));
   app.add_option("--scene", o.scene, "with --balancer sim: static, carrier or empty");
@@ -73,10 +78,9 @@ void add_edge_options(CLI::App& app, EdgeOptions& o) {
 EdgeProgramConfig build_edge_config(const EdgeOptions& o) {
   EdgeProgramConfig config;
   EdgeNodeConfig& node = config.node;
-  node.server = for_flag("--server", [&] { return transport::parse_endpoint(o.server); });
+  node.nodes = transport::parse_relay_nodes(o.server, o.server_id);  // names the flag at fault
   node.bind = for_flag("--bind", [&] { return transport::parse_endpoint(o.bind); });
   node.key = read_key("--key", o.key_path, protocol::PeerRole::robot);
-  node.server_id = o.server_id;
   node.core.mode = o.liveness == "fixed" ? LivenessMode::fixed : LivenessMode::adaptive;
   node.core.fixed_window_us = static_cast<std::int64_t>(o.window_ms * 1000);
   node.core.validate();

@@ -17,10 +17,10 @@ namespace fogbot::edge {
 
 /// The command line as given, every flag at its default until parsed.
 struct EdgeOptions {
-  std::string server = "127.0.0.1:47100";
+  std::string server = "127.0.0.1:47100";  // H:P[,H:P...]: the relay nodes in order
   std::string bind = "127.0.0.1:0";
   std::string key_path;
-  std::uint32_t server_id = 1;
+  std::string server_id = "1";  // ID[,ID...]: the i-th is the i-th node's sender id
   std::string balancer = "sim";
   std::string scene = "static";
   std::uint64_t seed = 0;

@@ -1,6 +1,7 @@
 // EdgeNode's --report summary (docs/edge_core.md, "The edge report"): the product's own facts (stops,
 // sources, datagrams, ticks, pickup starts) and, under "truth", what the balancer alone can know.
 // Whether a pickup succeeded is not the edge's to say: a scenario judges it from these facts.
+#include <optional>
 #include <vector>
 
 #include "common/percentiles_json.hpp"
@@ -47,7 +48,40 @@ nlohmann::json source_json(const SourceStatus& st) {
           {"invalid", st.invalid}};
 }
 
+// A time on the edge's monotonic clock as the seconds every program's trace and report share, or null.
+nlohmann::json mono_s(std::optional<std::int64_t> t_us) {
+  return t_us ? nlohmann::json(static_cast<double>(*t_us) * 1e-6) : nlohmann::json();
+}
+
 }  // namespace
+
+nlohmann::json EdgeNode::relay_report() const {
+  nlohmann::json nodes = nlohmann::json::array();
+  for (std::size_t i = 0; i < config_.nodes.size(); ++i) {
+    const NodeCounts& c = attach_.counts(i);
+    nodes.push_back({{"id", config_.nodes[i].id},
+                     {"address", transport::to_string(config_.nodes[i].address)},
+                     {"admitted", c.admitted},
+                     {"dropped", {{"other_node", c.other_node}, {"wrong_address", c.wrong_address}}},
+                     {"commands", c.commands},
+                     {"last_command_mono_s", mono_s(c.last_command_us)}});
+  }
+  nlohmann::json attachments = nlohmann::json::array();
+  for (const Attachment& a : attach_.attachments()) {
+    attachments.push_back({{"node", a.node_id},
+                           {"epoch", a.epoch},
+                           {"started_mono_s", mono_s(a.started_us)},
+                           {"accepted_mono_s", mono_s(a.accepted_us)},
+                           {"first_drive_mono_s", mono_s(a.first_drive_us)}});
+  }
+  return {{"attached", attach_.attached_id()},
+          {"epoch", attach_.epoch()},
+          {"moves", attach_.moves()},
+          {"nodes", nodes},
+          {"attachments", attachments},
+          {"attachments_total", attach_.attachments_total()},
+          {"dropped_unknown_node", counters_.dropped_unknown_node}};
+}
 
 nlohmann::json EdgeNode::report() const {
   const PickupActivity& pickup = unit_.pickup_activity();
@@ -70,6 +104,7 @@ nlohmann::json EdgeNode::report() const {
       {"sources",
        {{"teleop", source_json(unit_.source_status(Source::teleop))},
         {"pickup", source_json(unit_.source_status(Source::pickup))}}},
+      {"relay", relay_report()},
       {"datagrams",
        {{"received", endpoint_->receiver().accepted()},
         {"rejected", rejects_json(endpoint_->receiver())},

@@ -8,6 +8,7 @@ void EdgeNode::write_trace(const TickOutput& out, std::int64_t t) {
   nlohmann::json record = {{"t_s", run_s(t)},
                            {"mono_s", static_cast<double>(t) * 1e-6},
                            {"link_up", session_.hearing()},
+                           {"node", attach_.attached_id()},
                            {"liveness", to_string(out.state)},
                            {"source", out.active_source ? to_string(*out.active_source) : "none"},
                            {"linear_mps", out.setpoint.linear_mps},

@@ -60,4 +60,15 @@ void SessionKeeper::reset(std::int64_t now_us) {
   next_hello_us_ = now_us;
 }
 
+void SessionKeeper::move_to(Hello hello, std::int64_t now_us) {
+  hello_ = std::move(hello);
+  clock_ = ClockSync{};
+  registered_ = false;
+  hearing_ = false;
+  last_result_.reset();
+  last_heard_us_ = now_us;
+  next_hello_us_ = now_us;
+  next_ping_us_ = now_us;
+}
+
 }  // namespace fogbot::protocol

@@ -49,6 +49,12 @@ class SessionKeeper {
   Due tick(std::int64_t now_us);
   /// Forgets the registration (hellos start at the next tick), e.g. for a new server.
   void reset(std::int64_t now_us);
+  /// Another relay node from now on (docs/fleet.md): `hello` is what is said to it; the registration
+  /// and the clock sync start over (the new node may run on another machine's clock); hellos and a
+  /// ping are due at once; and its first datagram counts as heard again (Change::heard_again), as
+  /// after a silence. While it has not answered, no silence is reported again: RelayRotation decides
+  /// when to give up on it.
+  void move_to(Hello hello, std::int64_t now_us);
 
   [[nodiscard]] bool registered() const { return registered_; }
   /// Heard within silence_us (as of the last tick).

@@ -102,6 +102,14 @@ void CommandUnit::on_link_state(bool up, int64_t now_us) {
   }
 }
 
+void CommandUnit::on_relay_moved(int64_t now_us) {
+  on_link_state(false, now_us);
+  for (auto& source : channels_) {
+    source.restart_sequence();
+    source.fence(now_us);
+  }
+}
+
 bool CommandUnit::on_arm(ArmRequest request, uint64_t origin_seq) {
   return requests_.on_arm(request, origin_seq, estop_latched_);
 }

@@ -43,6 +43,15 @@ class CommandUnit {
   /// The adapter's view of the server link. Down: every source off, ramp down. Up again: only
   /// commands sent after now_us may move the robot.
   void on_link_state(bool up, int64_t now_us);
+  /// The edge attached to another relay node (docs/fleet.md). The link is down (as on_link_state),
+  /// every source is fenced at now_us, and each source's sequence state starts over: the new node's
+  /// pickup commands carry its own sequence, which may be lower than the old node's (a checkpoint
+  /// is up to one controller period old; a pickup started anew counts from 1) and would otherwise
+  /// look reordered or fall under the old node's last stop. The request gate is kept: a grasp the
+  /// new node repeats from a checkpoint is the request that acted already. Nothing of the old node
+  /// can act afterwards: the adapter admits only the attached node's datagrams, and what the new
+  /// node relays was sent after the fence or is refused by it.
+  void on_relay_moved(int64_t now_us);
   /// Any copy of an arm request (copies share origin_seq). Returns whether it acted: the first copy
   /// of a request starts one action (TickOutput::arm), never while the e-stop is latched.
   bool on_arm(ArmRequest request, uint64_t origin_seq);

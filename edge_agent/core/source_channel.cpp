@@ -115,6 +115,17 @@ bool SourceChannel::on_stop(uint64_t seq) {
   return true;
 }
 
+void SourceChannel::restart_sequence() {
+  lost_before_ += sequence_.lost();
+  reordered_before_ += sequence_.reordered();
+  duplicated_before_ += sequence_.duplicated();
+  sequence_ = SequenceTracker(config_.adaptive.max_seq_gap);
+  fed_slots_ = fed_bursts_ = fed_burst_losses_ = 0;
+  has_fed_ = false;
+  has_stop_ = false;
+  on_ = false;
+}
+
 void SourceChannel::fence(int64_t time_us) {
   fence_us_ = has_fence_ ? std::max(fence_us_, time_us) : time_us;
   has_fence_ = true;
@@ -140,9 +151,9 @@ SourceStatus SourceChannel::status() const {
   SourceStatus status;
   status.window_us = current_window_us();
   status.received = received_;
-  status.lost = sequence_.lost();
-  status.reordered = sequence_.reordered();
-  status.duplicated = sequence_.duplicated();
+  status.lost = lost_before_ + sequence_.lost();
+  status.reordered = reordered_before_ + sequence_.reordered();
+  status.duplicated = duplicated_before_ + sequence_.duplicated();
   status.stale = stale_;
   status.fenced = fenced_;
   status.invalid = invalid_;

@@ -47,6 +47,12 @@ class SourceChannel {
   /// Switches the source off without fencing (e-stop, link loss).
   void force_off() { on_ = false; }
 
+  /// The commands come from another relay node from now on: the sequence state (newest seq, the
+  /// last stop's seq) starts over, since the new node's pickup commands carry its own sequence, and
+  /// the counts so far are kept for the status. The caller fences the source as well; commands of
+  /// the old node can no longer arrive (the edge admits only its attached node's).
+  void restart_sequence();
+
   /// Checks the window at a tick; returns true when it expired now (the switch turns off).
   bool expire(int64_t now_us);
 
@@ -84,6 +90,10 @@ class SourceChannel {
   uint64_t fed_slots_ = 0;
   uint64_t fed_bursts_ = 0;
   uint64_t fed_burst_losses_ = 0;
+  // Counts of the sequence trackers of earlier relay nodes.
+  uint64_t lost_before_ = 0;
+  uint64_t reordered_before_ = 0;
+  uint64_t duplicated_before_ = 0;
 };
 
 }  // namespace fogbot::edge

@@ -99,5 +99,23 @@ TEST(CliChecks, AnUnsignedOptionRefusesAMinusSign) {
   EXPECT_EQ(seed, 18446744073709551615ULL);
 }
 
+TEST(CliChecks, AValueIsCheckedByItsOwnersParserAndRefusedInItsWords) {
+  const auto parse = [](const std::string& text) {
+    if (text != "good") throw std::invalid_argument("'" + text + "' is not good");
+  };
+  Program program("prog", "A test program.");
+  std::string value;
+  program.app.add_option("--value", value, "value")->check(parsed_by(parse, "GOOD"));
+  const char* bad[] = {"prog", "--value", "bad"};
+  std::ostringstream out, err;
+  EXPECT_EQ(program.parse(3, bad, out, err), kBadUsage);
+  EXPECT_TRUE(contains(err.str(), "--value: 'bad' is not good")) << err.str();
+  Program again("prog", "A test program.");
+  again.app.add_option("--value", value, "value")->check(parsed_by(parse, "GOOD"));
+  const char* good[] = {"prog", "--value", "good"};
+  EXPECT_EQ(again.parse(3, good, out, err), std::nullopt);
+  EXPECT_EQ(value, "good");
+}
+
 }  // namespace
 }  // namespace fogbot::cli

@@ -60,9 +60,12 @@ class EdgeProgramTest : public ::testing::Test {
 TEST_F(EdgeProgramTest, DefaultsBuildTheDocumentedConfiguration) {
   ASSERT_FALSE(parse({"--key", path("robot.key")}));
   const EdgeProgramConfig config = build_edge_config(options_);
-  EXPECT_EQ(transport::to_string(config.node.server), "127.0.0.1:47100");
+  // One relay node, id 1 at 127.0.0.1:47100: the single-server system.
+  ASSERT_EQ(config.node.nodes.size(), 1U);
+  EXPECT_EQ(transport::to_string(config.node.nodes[0].address), "127.0.0.1:47100");
+  EXPECT_EQ(config.node.nodes[0].id, 1U);
+  EXPECT_EQ(config.node.first_epoch, 0U);  // the node takes its start wall time
   EXPECT_EQ(config.node.key.id, 1001U);
-  EXPECT_EQ(config.node.server_id, 1U);
   EXPECT_EQ(config.node.core.mode, LivenessMode::adaptive);
   EXPECT_EQ(config.node.core.fixed_window_us, 250'000);
   // The link time-out of 1 s is the session's silence; pings every 250 ms, hellos every 500 ms.
@@ -83,6 +86,17 @@ TEST_F(EdgeProgramTest, AShortLinkTimeoutPingsTwicePerTimeout) {
   EXPECT_EQ(config.node.session.ping_period_us, 50'000);  // 100 ms / 2
   EXPECT_EQ(config.node.core.mode, LivenessMode::fixed);
   EXPECT_EQ(config.node.core.fixed_window_us, 100'000);
+}
+
+TEST_F(EdgeProgramTest, TheServerFlagsTakeOneNodePerAddressInOrder) {
+  ASSERT_FALSE(parse({"--key", path("robot.key"), "--server", "127.0.0.1:47101,127.0.0.1:47102,127.0.0.1:47103",
+                      "--server-id", "3,1,2"}));
+  const EdgeProgramConfig config = build_edge_config(options_);
+  ASSERT_EQ(config.node.nodes.size(), 3U);
+  EXPECT_EQ(config.node.nodes[0].id, 3U);
+  EXPECT_EQ(transport::to_string(config.node.nodes[0].address), "127.0.0.1:47101");
+  EXPECT_EQ(config.node.nodes[2].id, 2U);
+  EXPECT_EQ(transport::to_string(config.node.nodes[2].address), "127.0.0.1:47103");
 }
 
 TEST_F(EdgeProgramTest, TheUdpBalancerTakesItsPeerAndLinkKey) {
@@ -112,6 +126,9 @@ TEST_F(EdgeProgramTest, BadFlagsAndValuesExitTwoNamingTheFlag) {
       {{"--key", "k", "--liveness", "psychic"}, "--liveness"},
       {{"--key", "k", "--balancer", "hydraulic"}, "--balancer"},
       {{"--key", "k", "--server-id", "-3"}, "--server-id"},
+      {{"--key", "k", "--server-id", "1,0"}, "--server-id: '0' is not an id in 1..4294967295"},
+      {{"--key", "k", "--server-id", "1,1"}, "--server-id: id 1 is repeated"},
+      {{"--key", "k", "--server-id", "1,"}, "--server-id: an empty element"},
   };
   for (const auto& [args, flag] : cases) {
     EXPECT_EQ(parse(args), 2) << args.size();
@@ -130,6 +147,10 @@ TEST_F(EdgeProgramTest, RefusedConfigurationsNameTheFlagOrFile) {
                 .find("--lowlevel"),
             std::string::npos);
   EXPECT_NE(refusal({"--key", key, "--server", "localhost"}).find("--server"), std::string::npos);
+  EXPECT_EQ(refusal({"--key", key, "--server", "127.0.0.1:1,127.0.0.1:2"}),
+            "--server-id: 1 id(s) for 2 address(es) in --server");
+  EXPECT_EQ(refusal({"--key", key, "--server", "127.0.0.1:1,127.0.0.1:1", "--server-id", "1,2"}),
+            "--server: address 127.0.0.1:1 is repeated");
   EXPECT_NE(refusal({"--key", key, "--bind", "1.2.3.4"}).find("--bind"), std::string::npos);
   EXPECT_NE(refusal({"--key", key, "--scene", "moon"}).find("--scene"), std::string::npos);
   EXPECT_NE(refusal({"--key", key, "--trace", path("no/such/dir/trace.jsonl")}).find("--trace"), std::string::npos);

@@ -94,6 +94,27 @@ TEST(SessionKeeper, ResetForgetsTheRegistration) {
   EXPECT_TRUE(k.tick(300'000).hello.has_value());
 }
 
+TEST(SessionKeeper, MoveToAnotherNodeStartsTheSessionAndTheClockOver) {
+  SessionKeeper k(config(), kHello, 0);
+  k.tick(0);
+  k.on_datagram(10'000);
+  k.on_hello_ack(HelloAck{HelloResult::accepted, 0, 0});
+  ASSERT_TRUE(k.on_pong(Pong{1, 1000, 5600}, 5700, 2200));
+  const Hello next{PeerRole::robot, 0, "edge-7", 43};
+  k.move_to(next, 2'000'000);
+  EXPECT_FALSE(k.registered());
+  EXPECT_FALSE(k.clock().valid());  // the old node's offset says nothing of the new node's clock
+  EXPECT_FALSE(k.last_result().has_value());
+  const auto due = k.tick(2'000'000);
+  ASSERT_TRUE(due.hello.has_value());
+  EXPECT_EQ(*due.hello, next);  // the new hello, with its epoch
+  EXPECT_TRUE(due.ping.has_value());
+  // Not heard from the new node yet: no silence is reported for it (the rotation decides), and its
+  // first datagram is "heard again", so that the edge's link comes back up through the usual path.
+  EXPECT_EQ(k.tick(5'000'000).change, Change::none);
+  EXPECT_EQ(k.on_datagram(5'100'000), Change::heard_again);
+}
+
 TEST(SessionKeeper, RefusesAConfigurationWhereOneLostPongWouldLookLikeSilence) {
   auto c = config();
   c.silence_us = 400'000;  // under two ping periods

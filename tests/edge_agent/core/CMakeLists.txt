@@ -1,7 +1,9 @@
 fogbot_add_test(fogbot_edge_core_tests
   SOURCES
     arrival_estimator_test.cpp
+    attach_policy_test.cpp
     command_mux_test.cpp
+    command_unit_relay_move_test.cpp
     command_unit_requests_test.cpp
     command_unit_test.cpp
     config_test.cpp
