@@ -58,13 +58,14 @@ inline nlohmann::json read_json(const std::string& path) {
   return nlohmann::json::parse(in, nullptr, false);
 }
 
-/// An operator in the test process: registers with the server, keeps clock sync, sends commands with
-/// the console's conventions, and records the latest telemetry of its robot.
+/// An operator in the test process: registers with the server (sender `server_id`), keeps clock sync,
+/// sends commands with the console's conventions, and records the latest telemetry of its robot.
 class TestOperator {
  public:
-  TestOperator(const protocol::KeyFile& key, const std::string& server, std::uint32_t robot_id)
+  TestOperator(const protocol::KeyFile& key, const std::string& server, std::uint32_t robot_id,
+               std::uint32_t server_id = 1)
       : key_(key), server_(transport::parse_endpoint(server)), robot_id_(robot_id) {
-    keys_.add(1, protocol::PeerRole::server, key.key);
+    keys_.add(server_id, protocol::PeerRole::server, key.key);
     endpoint_ = std::make_unique<transport::Endpoint>(
         io_, transport::parse_endpoint("127.0.0.1:0"), keys_, key.id,
         [this](const protocol::Packet& p, const transport::udp::endpoint&) { on_packet(p); });
