@@ -4,6 +4,14 @@
 
 namespace fogbot {
 
+const char* to_string(RelayMoveCause cause) {
+  switch (cause) {
+    case RelayMoveCause::silence: return "silence";
+    case RelayMoveCause::refusal: return "refusal";
+  }
+  return "unknown";
+}
+
 void RelayRotationConfig::validate() const {
   if (nodes == 0) throw std::invalid_argument("relay rotation: the node list is empty");
   if (silence_us <= 0) throw std::invalid_argument("relay rotation: silence_us must be positive");
@@ -31,6 +39,7 @@ std::optional<std::size_t> RelayRotation::tick(std::int64_t now_us) {
   const bool silent = now_us - last_heard_us_ > config_.silence_us;
   const bool refused = refused_at_us_ && now_us - *refused_at_us_ >= config_.refusal_wait_us;
   if (!silent && !refused) return std::nullopt;
+  last_cause_ = silent ? RelayMoveCause::silence : RelayMoveCause::refusal;
   current_ = (current_ + 1) % config_.nodes;
   ++moves_;
   last_heard_us_ = now_us;  // the new node has a whole silence to answer

@@ -10,6 +10,11 @@
 
 namespace fogbot {
 
+/// Why the rotation left a node.
+enum class RelayMoveCause : std::uint8_t { silence, refusal };
+/// "silence", "refusal".
+const char* to_string(RelayMoveCause cause);
+
 struct RelayRotationConfig {
   std::size_t nodes = 1;                // how many relay nodes the list holds
   std::int64_t silence_us = 1'000'000;  // a node silent this long is left (the session's silence)
@@ -36,6 +41,8 @@ class RelayRotation {
 
   [[nodiscard]] std::size_t current() const { return current_; }
   [[nodiscard]] std::uint64_t moves() const { return moves_; }
+  /// Why the last move left its node (silence before any move).
+  [[nodiscard]] RelayMoveCause last_cause() const { return last_cause_; }
   [[nodiscard]] const RelayRotationConfig& config() const { return config_; }
 
  private:
@@ -44,6 +51,7 @@ class RelayRotation {
   std::int64_t last_heard_us_;
   std::optional<std::int64_t> refused_at_us_;
   std::uint64_t moves_ = 0;
+  RelayMoveCause last_cause_ = RelayMoveCause::silence;
 };
 
 }  // namespace fogbot

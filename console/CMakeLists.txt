@@ -11,6 +11,7 @@ add_library(fogbot_console_app
   console_config.cpp
   console_report.cpp
   joystick_source.cpp
+  list_app.cpp
   protocol_mapping.cpp
   recording_file.cpp
   screen.cpp)
@@ -18,7 +19,7 @@ add_library(fogbot::console_app ALIAS fogbot_console_app)
 target_include_directories(fogbot_console_app SYSTEM PRIVATE ${FOGBOT_NCURSESW_INCLUDE})
 target_compile_definitions(fogbot_console_app PRIVATE NCURSES_WIDECHAR=1)
 target_link_libraries(fogbot_console_app
-  PUBLIC fogbot::console_core fogbot::transport fogbot::opencv fogbot::json
+  PUBLIC fogbot::console_core fogbot::transport fogbot::relay_rotation fogbot::opencv fogbot::json
   PRIVATE ${FOGBOT_NCURSESW} fogbot::warnings)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   # GCC 12 false positives on std::string appends at -O3 (see console/core/CMakeLists.txt).

@@ -22,6 +22,18 @@ InputArbiterConfig arbiter_config(const ConsoleConfig& config) {
   return arbiter;
 }
 
+RelayRotationConfig rotation_config(const ConsoleConfig& config) {
+  RelayRotationConfig rotation;
+  rotation.nodes = config.nodes.size();
+  rotation.silence_us = config.session.silence_us;
+  rotation.refusal_wait_us = config.session.hello_period_us;
+  return rotation;
+}
+
+std::string node_text(const transport::RelayNode& node) {
+  return "node " + std::to_string(node.id) + " " + transport::to_string(node.address);
+}
+
 protocol::Hello hello_for(const ConsoleConfig& config) {
   return protocol::Hello{protocol::PeerRole::operator_console, config.robot_id,
                          "console-" + std::to_string(config.key.id)};
@@ -40,24 +52,25 @@ ConsoleApp::ConsoleApp(transport::asio::io_context& io, ConsoleConfig config)
       arbiter_(arbiter_config(config_)),
       sender_(config_.sender),
       encoder_(transport::wall_us(), config_.ttl_ms),
+      rotation_(rotation_config(config_), now()),
       session_(config_.session, hello_for(config_), now()),
       link_(config_.link),
       camera_(!config_.headless),
       recording_(config_.record_path, static_cast<std::uint64_t>(config_.record_max_mb * 1024.0 * 1024.0)),
       start_us_(now()) {
-  keys_.add(config_.server_id, protocol::PeerRole::server, config_.key.key);
+  for (const transport::RelayNode& n : config_.nodes) keys_.add(n.id, protocol::PeerRole::server, config_.key.key);
   endpoint_ = std::make_unique<transport::Endpoint>(
       io, config_.bind, keys_, config_.key.id,
-      [this](const protocol::Packet& p, const transport::udp::endpoint&) { on_packet(p); },
+      [this](const protocol::Packet& p, const transport::udp::endpoint& from) { on_packet(p, from); },
       [this](protocol::Reject, const transport::udp::endpoint&) { ++view_.link.local_rejects; });
   if (!config_.joystick_path.empty()) joystick_source_ = std::make_unique<JoystickSource>(config_.joystick_path);
   if (config_.script) script_.emplace(std::move(*config_.script), config_.script_run, start_us_);
-  view_.link.server = config_.server_text;
+  view_.link.server = node_text(node());
   view_.robot.input = to_string(arbiter_.main_input());
   if (!config_.headless) screen_ = std::make_unique<Screen>(config_.colour);
   next_draw_us_ = start_us_;
   std::cerr << "fogbot-console: operator " << config_.key.id << " for robot " << config_.robot_id
-            << " via " << config_.server_text << " from "
+            << " via relay node(s) " << transport::to_string(config_.nodes) << " from "
             << transport::to_string(endpoint_->local_endpoint()) << "\n";
   tick_.emplace(io, config_.sender.tick_us, [this](std::int64_t now_us) { tick(now_us); });
 }
@@ -95,11 +108,17 @@ void ConsoleApp::close() {
 }
 
 void ConsoleApp::send(const protocol::Message& message) {
-  if (!endpoint_->send(config_.server, config_.key.key, message)) ++send_failures_;
+  if (!endpoint_->send(node().address, config_.key.key, message)) ++send_failures_;
 }
 
-void ConsoleApp::on_packet(const protocol::Packet& packet) {
+void ConsoleApp::on_packet(const protocol::Packet& packet, const transport::udp::endpoint& from) {
   const std::int64_t t = now();
+  // What a node we left sends (it may be alive, only cut off) is not shown as the robot's state.
+  if (packet.header.sender_id != node().id || from != node().address) {
+    ++other_node_datagrams_;
+    return;
+  }
+  rotation_.on_heard(t);
   session_.on_datagram(t);
   // The server's header sequence is shared by everything it sends to every peer, so its gaps are
   // not our loss; loss is measured on our own ping ids as their pongs return (round trip).
@@ -136,6 +155,7 @@ void ConsoleApp::on_packet(const protocol::Packet& packet) {
 }
 
 void ConsoleApp::on_hello_ack(const protocol::HelloAck& ack) {
+  rotation_.on_hello_result(ack.result == protocol::HelloResult::accepted, now());
   switch (session_.on_hello_ack(ack)) {
     case protocol::SessionKeeper::Change::accepted: event("session up: the server accepted us"); break;
     case protocol::SessionKeeper::Change::refused:
@@ -150,6 +170,7 @@ void ConsoleApp::on_hello_ack(const protocol::HelloAck& ack) {
 
 void ConsoleApp::on_robot_event(const protocol::Event& robot_event) {
   if (robot_event.code == protocol::EventCode::pickup_started) sender_.acknowledge(CommandKind::pickup_start);
+  if (robot_event.code == protocol::EventCode::relay_moved) ++relay_moved_events_;
   const std::string line = apply_event(robot_event, view_.robot.status);
   recording_.robot_event(robot_event);
   view_.add_event(line);
@@ -220,7 +241,16 @@ void ConsoleApp::send_commands(std::int64_t t) {
   view_.robot.estop_latched = sender_.estop_latched();
 }
 
+void ConsoleApp::move_relay(std::size_t from_index, std::int64_t t) {
+  session_.move_to(hello_for(config_), t);
+  view_.link.server = node_text(node());
+  event(relay_move_line(config_.robot_id, config_.nodes[from_index].id, to_string(rotation_.last_cause()), node().id,
+                        transport::to_string(node().address)));
+}
+
 void ConsoleApp::keep_session(std::int64_t t) {
+  const std::size_t before = rotation_.current();
+  if (rotation_.tick(t)) move_relay(before, t);
   const bool was_registered = session_.registered();
   const protocol::SessionKeeper::Due due = session_.tick(t);
   if (due.ping) send(*due.ping);
@@ -262,6 +292,7 @@ nlohmann::json ConsoleApp::report() const {
       .commands = commands_sent_,
       .commands_dropped = sender_.dropped(),
       .send_failures = send_failures_,
+      .relay = RelayFacts{node().id, rotation_.moves(), other_node_datagrams_, relay_moved_events_},
       .telemetry_received = telemetry_received_,
       .frames_completed = camera_.completed(),
       .frames_decoded = camera_.decoded(),

@@ -2,7 +2,8 @@
 // The console program's wiring around its pure parts: the socket, the 50 Hz tick, the terminal and
 // the joystick device, and dispatch. Each tick hands the inputs to the InputArbiter (who drives,
 // what to push), plays the script (ScriptRun), sends what the one CommandSender gives, asks the
-// SessionKeeper for hello and ping, and refreshes the view. Packets from the server update the
+// RelayRotation which relay node to talk to and the SessionKeeper for hello and ping, and refreshes
+// the view. Packets from the server update the
 // robot status and the view (protocol_mapping), the link statistics, the camera (CameraFeed) and the
 // recording (RecordingFile); console_report() writes the summary.
 #include <cstdint>
@@ -12,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/relay_rotation.hpp"
 #include "console/camera_feed.hpp"
 #include "console/console_config.hpp"
 #include "console/console_report.hpp"
@@ -51,7 +53,7 @@ class ConsoleApp {
   [[nodiscard]] int exit_status() const;
 
  private:
-  void on_packet(const protocol::Packet& packet);
+  void on_packet(const protocol::Packet& packet, const transport::udp::endpoint& from);
   void on_hello_ack(const protocol::HelloAck& ack);
   void on_robot_event(const protocol::Event& event);
   void tick(std::int64_t now_us);
@@ -59,6 +61,8 @@ class ConsoleApp {
   void run_script(std::int64_t now_us);
   void send_commands(std::int64_t now_us);
   void keep_session(std::int64_t now_us);
+  void move_relay(std::size_t from_index, std::int64_t now_us);
+  [[nodiscard]] const transport::RelayNode& node() const { return config_.nodes[rotation_.current()]; }
   void update_link_view(std::int64_t now_us);
   void draw(std::int64_t now_us);
   void begin_shutdown(std::int64_t now_us);
@@ -76,6 +80,7 @@ class ConsoleApp {
   std::optional<ScriptRun> script_;
   CommandSender sender_;
   CommandEncoder encoder_;
+  RelayRotation rotation_;
   protocol::SessionKeeper session_;
   LinkStats link_;
   CameraFeed camera_;
@@ -91,6 +96,8 @@ class ConsoleApp {
   std::uint64_t telemetry_received_ = 0;
   CommandCounts commands_sent_;
   std::uint64_t send_failures_ = 0;
+  std::uint64_t other_node_datagrams_ = 0;  // from a node of the list we do not talk to now
+  std::uint64_t relay_moved_events_ = 0;    // EventCode::relay_moved from our node
   std::optional<transport::FixedTick> tick_;  // last: it calls into everything above
 };
 

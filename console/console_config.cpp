@@ -9,7 +9,9 @@ void ConsoleConfig::validate() const {
   if (key.role != protocol::PeerRole::operator_console) {
     throw std::invalid_argument("the key file is not an operator key (fogbot-keygen --role operator)");
   }
-  if (robot_id == 0) throw std::invalid_argument("--robot ID is required");
+  if (nodes.empty()) throw std::invalid_argument("--server: no relay node");
+  if (robot_id == 0 && !list) throw std::invalid_argument("--robot ID is required");
+  if (robot_id != 0 && list) throw std::invalid_argument("--list takes no --robot: it lists every robot");
   if (ttl_ms == 0) throw std::invalid_argument("--ttl-ms must be positive");
   if (draw_period_us <= 0) throw std::invalid_argument("draw_period_us must be positive");
   if (!(duration_s >= 0) || !std::isfinite(duration_s)) throw std::invalid_argument("--duration-s must be >= 0");

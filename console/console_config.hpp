@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "console/core/commands.hpp"
 #include "console/core/joystick.hpp"
@@ -13,6 +14,7 @@
 #include "protocol/keys.hpp"
 #include "protocol/session_keeper.hpp"
 #include "protocol/transport/endpoint.hpp"
+#include "protocol/transport/relay_nodes.hpp"
 
 namespace fogbot::console {
 
@@ -34,12 +36,14 @@ inline protocol::SessionKeeperConfig default_session_config() {
 }
 
 struct ConsoleConfig {
-  transport::udp::endpoint server;
+  /// The relay nodes in order (--server, --server-id): the console talks to one at a time and moves
+  /// to the next after a silence (session.silence_us) or a refused hello. One: the single server.
+  std::vector<transport::RelayNode> nodes;
   transport::udp::endpoint bind;
-  std::string server_text;
   protocol::KeyFile key;
-  std::uint32_t server_id = 1;
   std::uint32_t robot_id = 0;
+  /// --list: ask the relay for the fleet's robots, print them and exit (robot_id is then 0).
+  bool list = false;
   std::optional<Script> script;
   ScriptRunConfig script_run;  // the player's rate and the start timeout
   bool headless = false;

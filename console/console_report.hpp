@@ -26,6 +26,14 @@ class CommandCounts {
   std::array<std::uint64_t, 7> counts_{};  // one per CommandKind
 };
 
+/// The relay node the console talks to, and what its moves left.
+struct RelayFacts {
+  std::uint32_t node_id = 0;                 // the node talked to now
+  std::uint64_t moves = 0;                   // moves to the next node of the list
+  std::uint64_t other_node_datagrams = 0;    // dropped: from a node not talked to now
+  std::uint64_t relay_moved_events = 0;      // the robot's node moved, as our node told us
+};
+
 /// Everything the report is made of, gathered by ConsoleApp.
 struct ReportInputs {
   const ScriptRun* script;                  // nullptr without a script
@@ -35,6 +43,7 @@ struct ReportInputs {
   const CommandCounts& commands;
   std::uint64_t commands_dropped = 0;
   std::uint64_t send_failures = 0;
+  RelayFacts relay{};
   std::uint64_t telemetry_received = 0;
   std::uint64_t frames_completed = 0;
   std::uint64_t frames_decoded = 0;

@@ -7,7 +7,9 @@
 #include <sstream>
 
 #include "common/cli.hpp"
+#include "common/cli_checks.hpp"
 #include "console/console_app.hpp"
+#include "console/list_app.hpp"
 #include "protocol/transport/run_loop.hpp"
 
 namespace {
@@ -16,10 +18,10 @@ using namespace fogbot;
 
 /// The flags as typed, with their defaults.
 struct Flags {
-  std::string server = "127.0.0.1:47100", bind = "127.0.0.1:0", key_path, script_path, record_path;
+  std::string server = "127.0.0.1:47100", server_id = "1", bind = "127.0.0.1:0", key_path, script_path, record_path;
   std::string report_path, command_log_path, joystick_path;
-  std::uint32_t robot_id = 0, server_id = 1;
-  bool headless = false, latched = false, mono = false;
+  std::uint32_t robot_id = 0;
+  bool headless = false, latched = false, mono = false, list = false;
   double rate = 1.0, ttl_ms = 500, duration_s = 0, start_timeout_s = 10, record_max_mb = 1024;
   double hold_first_ms = 600, hold_repeat_ms = 120, deadzone = 0.06, expo = 0.3, max_speed_mps = 0.45;
 };
@@ -34,13 +36,19 @@ const CLI::Validator kFinite(
     "", "FINITE");
 
 void add_flags(CLI::App& app, Flags& f) {
-  app.add_option("--server", f.server, "the server's HOST:PORT");
+  app.add_option("--server", f.server,
+                 "the relay node's HOST:PORT, or several, comma-separated: the console talks to one at a time "
+                 "and moves to the next after a second of silence or a refusal (docs/fleet.md)");
   app.add_option("--bind", f.bind, "local HOST:PORT to send from (port 0: any)");
   app.add_option("--key", f.key_path, "this operator's key file (fogbot-keygen --role operator)")->required();
-  app.add_option("--server-id", f.server_id, "the server's sender id");
-  app.add_option("--robot", f.robot_id, "the id of the robot to drive, 1..4294967295")
-      ->required()
+  app.add_option("--server-id", f.server_id,
+                 "the relay node's sender id, or one per --server address, comma-separated in the same order")
+      ->check(cli::parsed_by([](const std::string& ids) { transport::parse_relay_node_ids(ids); }, "ID[,ID...]"));
+  app.add_option("--robot", f.robot_id, "the id of the robot to drive, 1..4294967295 (required unless --list)")
       ->check(CLI::Range(std::uint32_t{1}, std::numeric_limits<std::uint32_t>::max()));
+  app.add_flag("--list", f.list,
+               "print the fleet's robots (robot, node, state, round trip, last heard) and exit: 0 with the table, "
+               "1 if no relay node answered");
   app.add_option("--script", f.script_path, "play this script (docs/console.md) instead of live driving");
   app.add_flag("--headless", f.headless, "no screen: progress on stderr, a JSON summary on stdout");
   app.add_option("--rate", f.rate, "script playback rate: divides drive and wait durations (0 < rate <= 100)")
@@ -88,12 +96,11 @@ std::optional<console::Script> read_script(const std::string& path, std::ostream
 /// std::invalid_argument naming the bad flag.
 console::ConsoleConfig build_config(const Flags& f) {
   console::ConsoleConfig config;
-  config.server = transport::parse_endpoint(f.server);
+  config.nodes = transport::parse_relay_nodes(f.server, f.server_id);
   config.bind = transport::parse_endpoint(f.bind);
-  config.server_text = f.server;
   config.key = protocol::read_key_file(f.key_path);
-  config.server_id = f.server_id;
   config.robot_id = f.robot_id;
+  config.list = f.list;
   config.headless = f.headless;
   config.colour = !f.mono;
   config.record_path = f.record_path;
@@ -140,6 +147,11 @@ int run(int argc, char** argv) {
   }
 
   transport::asio::io_context io;
+  if (config.list) {
+    console::ListApp list(io, config, std::cout, std::cerr);
+    transport::run_until_stopped(io, list);
+    return list.exit_status();
+  }
   console::ConsoleApp app(io, std::move(config));
   transport::run_until_stopped(io, app);
   app.close();

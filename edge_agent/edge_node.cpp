@@ -171,7 +171,8 @@ void EdgeNode::tick(std::int64_t t) {
     start_us_ = t;
     next_telemetry_us_ = next_trace_us_ = t;
   }
-  if (const auto move = attach_.tick(t)) move_to(*move, t);
+  const std::size_t previous = attach_.attached();
+  if (const auto move = attach_.tick(t)) move_to(*move, previous, t);
   const SessionKeeper::Due due = session_.tick(t);
   if (due.change == SessionKeeper::Change::went_silent) {
     unit_.on_link_state(false, t);
@@ -202,12 +203,13 @@ void EdgeNode::tick(std::int64_t t) {
   }
 }
 
-void EdgeNode::move_to(const AttachMove& move, std::int64_t t) {
+void EdgeNode::move_to(const AttachMove& move, std::size_t previous, std::int64_t t) {
   // The robot has stopped by its own liveness by now (the teleop window, then the link time-out);
   // the move takes the link down in the unit as well, whatever the session noticed first.
   unit_.on_relay_moved(t);
   session_.move_to(hello(move.epoch), t);
-  log("attaching to relay node " + std::to_string(move.node_id) + " at " +
+  log(std::string("leaving relay node ") + std::to_string(config_.nodes[previous].id) + " (" + to_string(attach_.last_cause()) +
+      "): attaching to relay node " + std::to_string(move.node_id) + " at " +
       transport::to_string(config_.nodes[move.index].address) + " (epoch " + std::to_string(move.epoch) + ")");
 }
 

@@ -58,7 +58,7 @@ class EdgeNode {
  private:
   void on_packet(const protocol::Packet& packet, const transport::udp::endpoint& from);
   void tick(std::int64_t now_us);
-  void move_to(const AttachMove& move, std::int64_t now_us);
+  void move_to(const AttachMove& move, std::size_t previous, std::int64_t now_us);
   [[nodiscard]] protocol::Hello hello(std::uint64_t epoch) const;
   [[nodiscard]] nlohmann::json relay_report() const;
   void send(const protocol::Message& message);

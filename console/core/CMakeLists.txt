@@ -10,6 +10,7 @@ add_library(fogbot_console_core
   link_stats.cpp
   mcap_writer.cpp
   recording.cpp
+  robot_listing.cpp
   script_parser.cpp
   script_player.cpp
   script_run.cpp

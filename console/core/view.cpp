@@ -37,6 +37,13 @@ std::optional<std::string> link_health_event(LinkHealth before, const LinkSnapsh
   return std::nullopt;
 }
 
+std::string relay_move_line(std::uint32_t robot_id, std::uint32_t left_node, const std::string& cause,
+                            std::uint32_t node, const std::string& address) {
+  std::string line = "relay moved: robot " + std::to_string(robot_id) + " now via node " + std::to_string(node);
+  line += " at " + address + " (left node " + std::to_string(left_node) + ": " + cause + ")";
+  return line;
+}
+
 Layout compute_layout(int cols, int rows) {
   Layout l;
   cols = std::max(cols, 1);

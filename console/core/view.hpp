@@ -66,6 +66,11 @@ std::string link_warning(const LinkSnapshot& stats);
 /// warning), or good again (but not the first good after unknown). nullopt when nothing changed.
 std::optional<std::string> link_health_event(LinkHealth before, const LinkSnapshot& now);
 
+/// The event line when the console itself moves to another relay node: which node it left and why
+/// (`cause`: "silence" or "refusal"), and where it talks now.
+std::string relay_move_line(std::uint32_t robot_id, std::uint32_t left_node, const std::string& cause,
+                            std::uint32_t node, const std::string& address);
+
 struct Rect {
   int x = 0, y = 0, width = 0, height = 0;
   [[nodiscard]] bool empty() const { return width <= 0 || height <= 0; }

@@ -88,6 +88,8 @@ class AttachPolicy {
   [[nodiscard]] uint32_t attached_id() const { return config_.node_ids[rotation_.current()]; }
   [[nodiscard]] uint64_t epoch() const { return epoch_; }
   [[nodiscard]] std::uint64_t moves() const { return rotation_.moves(); }
+  /// Why the last move left its node.
+  [[nodiscard]] RelayMoveCause last_cause() const { return rotation_.last_cause(); }
   [[nodiscard]] const std::vector<Attachment>& attachments() const { return attachments_; }
   [[nodiscard]] std::uint64_t attachments_total() const { return attachments_total_; }
   [[nodiscard]] const NodeCounts& counts(std::size_t index) const { return counts_.at(index); }

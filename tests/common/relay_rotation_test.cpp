@@ -25,6 +25,7 @@ TEST(RelayRotation, MovesToTheNextNodeAfterASilenceOfTheCurrentOne) {
   EXPECT_EQ(*moved, 1u);
   EXPECT_EQ(r.current(), 1u);
   EXPECT_EQ(r.moves(), 1u);
+  EXPECT_EQ(r.last_cause(), RelayMoveCause::silence);
 }
 
 TEST(RelayRotation, ANodeThatNeverAnswersIsLeftOneSilenceAfterTheMoveToIt) {
@@ -58,6 +59,8 @@ TEST(RelayRotation, ARefusalMovesOnAfterTheWaitEvenWhileTheNodeAnswers) {
   r.on_hello_result(false, 400'000);
   EXPECT_FALSE(r.tick(599'999));
   EXPECT_EQ(r.tick(600'000), std::optional<std::size_t>(1));
+  EXPECT_EQ(r.last_cause(), RelayMoveCause::refusal);
+  EXPECT_STREQ(to_string(r.last_cause()), "refusal");
   // The refusal belonged to node 0: node 1 starts with none pending.
   r.on_heard(700'000);
   EXPECT_FALSE(r.tick(1'200'000));

@@ -12,6 +12,7 @@ ConsoleConfig good() {
   ConsoleConfig config;
   config.key = protocol::KeyFile{2001, protocol::PeerRole::operator_console, {}};
   config.robot_id = 1001;
+  config.nodes = {transport::RelayNode{1, transport::parse_endpoint("127.0.0.1:47100")}};
   return config;
 }
 
@@ -40,6 +41,16 @@ TEST(ConsoleConfig, RejectsEachBadFieldNamingIt) {
   c = good();
   c.robot_id = 0;
   refused(c, "--robot");
+  c = good();
+  c.nodes.clear();
+  refused(c, "--server");
+  c = good();
+  c.list = true;  // --list lists every robot: a --robot with it is a mistake
+  refused(c, "--list");
+  c = good();
+  c.robot_id = 0;
+  c.list = true;
+  EXPECT_NO_THROW(c.validate());
   c = good();
   c.duration_s = std::nan("");
   refused(c, "--duration-s");

@@ -2,8 +2,11 @@
 // robot that follows the console's commands (drive -> active and moving, stop -> stopped, e-stop ->
 // latched, pickup start -> a pickup that succeeds after --pickup-s), sends telemetry at 20 Hz and a
 // synthetic camera frame with a tag detection at 5 Hz. At exit (SIGINT/SIGTERM or --duration-s) it
-// writes the commands it received as JSON to --report.
+// writes the commands it received as JSON to --report. As a relay node of a fleet: its sender id
+// (--id), the robots it lists to an operator bound to no robot (--robots, for --list), and a
+// relay_moved event some time after the first hello (--relay-moved-after-s).
 //   fake_server --listen 127.0.0.1:PORT --key OPERATOR.key [--report FILE] [--pickup-s 1] [--port-file F]
+//               [--id 1] [--robots 0] [--relay-moved-after-s 0]
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -26,12 +29,18 @@ using namespace fogbot;
 
 class FakeServer {
  public:
+  struct Fleet {
+    std::uint32_t id = 1;               // this node's sender id
+    std::uint16_t robots = 0;           // robots 1001.. listed as attached here
+    double relay_moved_after_s = 0;     // 0: never
+  };
+
   FakeServer(transport::asio::io_context& io, const transport::udp::endpoint& listen,
-             const protocol::KeyFile& key, double pickup_s, double duration_s)
-      : key_(key), timer_(io), pickup_s_(pickup_s), duration_s_(duration_s) {
+             const protocol::KeyFile& key, double pickup_s, double duration_s, Fleet fleet)
+      : key_(key), timer_(io), pickup_s_(pickup_s), duration_s_(duration_s), fleet_(fleet) {
     keys_.add(key.id, key.role, key.key);
     endpoint_ = std::make_unique<transport::Endpoint>(
-        io, listen, keys_, 1,
+        io, listen, keys_, fleet.id,
         [this](const protocol::Packet& p, const transport::udp::endpoint& from) { on_packet(p, from); });
     start_us_ = transport::now_us();
     std::cerr << "fake_server: listening on " << transport::to_string(endpoint_->local_endpoint()) << "\n";
@@ -49,7 +58,7 @@ class FakeServer {
   nlohmann::json report() const {
     return {{"received", counts_}, {"stop_copies_max", stop_copies_max_},
             {"estop_latched", estopped_}, {"drive_max_linear_mps", drive_max_},
-            {"hello", hello_}, {"pongs", pongs_}};
+            {"hello", hello_}, {"pongs", pongs_}, {"list_requests", list_requests_}};
   }
 
  private:
@@ -67,7 +76,11 @@ class FakeServer {
           using M = std::decay_t<decltype(m)>;
           if constexpr (std::is_same_v<M, protocol::Hello>) {
             ++hello_;
+            if (!first_hello_us_) first_hello_us_ = t;
             send(protocol::HelloAck{protocol::HelloResult::accepted, m.robot_id, 5000});
+          } else if constexpr (std::is_same_v<M, protocol::ListRequest>) {
+            ++list_requests_;
+            send(list_page(m));
           } else if constexpr (std::is_same_v<M, protocol::Ping>) {
             send(protocol::Pong{m.ping_id, packet.header.send_time_us, t});
           } else if constexpr (std::is_same_v<M, protocol::Pong>) {
@@ -101,6 +114,19 @@ class FakeServer {
           }
         },
         packet.message);
+  }
+
+  // Robots 1001.. from m.first on, a page of at most kMaxListEntries.
+  protocol::RobotList list_page(const protocol::ListRequest& m) const {
+    protocol::RobotList list;
+    list.request_id = m.request_id;
+    list.first = m.first;
+    list.total = fleet_.robots;
+    for (std::uint32_t i = m.first; i < fleet_.robots && list.count < protocol::kMaxListEntries; ++i) {
+      list.entries[list.count++] =
+          protocol::RobotListEntry{1001 + i, fleet_.id, protocol::RobotLinkState::online, 10.0F, 20.0F};
+    }
+    return list;
   }
 
   void schedule() {
@@ -145,6 +171,11 @@ class FakeServer {
       }
     }
     if (ticks_ % 4 == 0) send_frame(t);
+    if (fleet_.relay_moved_after_s > 0 && first_hello_us_ && !relay_moved_sent_ &&
+        static_cast<double>(t - *first_hello_us_) * 1e-6 >= fleet_.relay_moved_after_s) {
+      relay_moved_sent_ = true;
+      send(protocol::Event{protocol::EventCode::relay_moved, "robot 1001 on node 3"});
+    }
     if (ticks_ % 20 == 0) send(protocol::Ping{++ping_id_});
     if (duration_s_ > 0 && static_cast<double>(t - start_us_) * 1e-6 > duration_s_) stop();
   }
@@ -189,6 +220,10 @@ class FakeServer {
   double drive_max_ = 0;
   int hello_ = 0;
   int pongs_ = 0;
+  Fleet fleet_;
+  std::optional<std::int64_t> first_hello_us_;
+  bool relay_moved_sent_ = false;
+  int list_requests_ = 0;
 };
 
 }  // namespace
@@ -196,6 +231,7 @@ class FakeServer {
 int main(int argc, char** argv) {
   std::string listen = "127.0.0.1:0", key_path, report_path, port_file;
   double pickup_s = 1.0, duration_s = 0;
+  FakeServer::Fleet fleet;
   fogbot::cli::Program program("fake_server", "A fake server + robot for fogbot-console's tests.");
   auto& app = program.app;
   app.add_option("--listen", listen, "HOST:PORT to listen on");
@@ -204,6 +240,11 @@ int main(int argc, char** argv) {
   app.add_option("--port-file", port_file, "write the bound port here once listening");
   app.add_option("--pickup-s", pickup_s, "a started pickup succeeds after this long")->check(CLI::Range(0.0, 3600.0));
   app.add_option("--duration-s", duration_s, "exit after this long (0: until a signal)")->check(CLI::Range(0.0, 86400.0));
+  app.add_option("--id", fleet.id, "this node's sender id")->check(CLI::Range(1U, 4294967295U));
+  app.add_option("--robots", fleet.robots, "robots listed to an operator's ListRequest (ids 1001..)");
+  app.add_option("--relay-moved-after-s", fleet.relay_moved_after_s,
+                 "send a relay_moved event this long after the first hello (0: never)")
+      ->check(CLI::Range(0.0, 3600.0));
   if (const auto status = program.parse(argc, argv)) return *status;
   transport::udp::endpoint listen_at;
   protocol::KeyFile key;
@@ -215,7 +256,7 @@ int main(int argc, char** argv) {
   }
   try {
     transport::asio::io_context io;
-    FakeServer server(io, listen_at, key, pickup_s, duration_s);
+    FakeServer server(io, listen_at, key, pickup_s, duration_s, fleet);
     if (!port_file.empty()) {
       std::ofstream(port_file + ".tmp") << server.port() << "\n";
       std::rename((port_file + ".tmp").c_str(), port_file.c_str());  // appears complete

@@ -140,5 +140,55 @@ else
   fail "recording: @mcap/core is not installed (NODE_PATH)"
 fi
 
+# 9. --list: the fleet's robots as a table on stdout, exit 0; 100 robots come in two pages of 64 and 36.
+start_fake list --id 4 --robots 100
+"$BIN/fogbot-console" --server 127.0.0.1:$PORT --server-id 4 --key op.key --list >list.txt 2>list.err; rc=$?
+stop_fake
+if [ $rc -eq 0 ] && [ "$(grep -c ' online ' list.txt)" = 100 ] && head -1 list.txt | grep -q "^robot  *node  *state  *rtt_ms  *last heard" &&
+   grep -q "^1100  *4  *online  *10.0  *0.02 s ago" list.txt && [ "$(json list.fake.json 'r.list_requests >= 2')" = true ]; then
+  pass "--list printed 100 robots"
+else
+  fail "--list: rc $rc"; cat list.err; head -3 list.txt
+fi
+# No node answers: exit 1 after each node of the list had its second, saying so.
+"$BIN/fogbot-console" --server 127.0.0.1:9,127.0.0.1:19 --server-id 1,2 --key op.key --list >list.txt 2>list.err; rc=$?
+if [ $rc -eq 1 ] && grep -q "relay node 1 at 127.0.0.1:9: no answer" list.err &&
+   grep -q "relay node 2 at 127.0.0.1:19: no answer" list.err && grep -q "no relay node answered" list.err && [ ! -s list.txt ]; then
+  pass "--list with no node: exit 1"
+else
+  fail "--list with no node: rc $rc"; cat list.err
+fi
+# Bad relay lists and --list with --robot: exit 2 with the reason.
+"$BIN/fogbot-console" --server 127.0.0.1:9,127.0.0.1:19 --key op.key --robot 1001 --headless --duration-s 1 \
+  >out.txt 2>err.txt; rc=$?
+[ $rc -eq 2 ] && grep -q "1 id(s) for 2 address(es)" err.txt && pass "two addresses, one id: exit 2" || fail "address/id count: rc $rc"
+"$BIN/fogbot-console" --server-id 1,0 --key op.key --robot 1001 >out.txt 2>err.txt; rc=$?
+[ $rc -eq 2 ] && grep -q -- "--server-id: '0' is not an id" err.txt && pass "id 0: exit 2" || fail "id 0: rc $rc"
+"$BIN/fogbot-console" --key op.key --robot 1001 --list >out.txt 2>err.txt; rc=$?
+[ $rc -eq 2 ] && grep -q -- "--list takes no --robot" err.txt && pass "--list --robot: exit 2" || fail "--list --robot: rc $rc"
+"$BIN/fogbot-console" --key op.key --headless --duration-s 1 >out.txt 2>err.txt; rc=$?
+[ $rc -eq 2 ] && grep -q -- "--robot ID is required" err.txt && pass "no --robot: exit 2" || fail "no --robot: rc $rc"
+
+# 10. Two relay nodes, the first silent: the console moves to the second after its second of silence,
+# says so, the script passes there, and the node's relay_moved event is shown.
+cat > moved.fbs <<'SCRIPT'
+wait until state stopped within 5s
+drive 0.3 0 for 500ms
+expect speed above 0.2 within 1s
+stop
+wait 1500ms
+SCRIPT
+start_fake moved --id 2 --relay-moved-after-s 1
+"$BIN/fogbot-console" --server 127.0.0.1:9,127.0.0.1:$PORT --server-id 1,2 --key op.key --robot 1001 --script moved.fbs \
+  --headless --report moved.json >out.txt 2>moved.err; rc=$?
+stop_fake
+if [ $rc -eq 0 ] && grep -q "relay moved: robot 1001 now via node 2 at 127.0.0.1:$PORT (left node 1: silence)" moved.err &&
+   grep -q "relay moved: robot 1001 on node 3" moved.err &&
+   [ "$(json moved.json 'r.relay.node == 2 && r.relay.moves == 1 && r.relay.relay_moved_events == 1')" = true ]; then
+  pass "moved to the second node"
+else
+  fail "move to the second node: rc $rc"; cat moved.err
+fi
+
 echo "$failures failure(s)"
 [ $failures -eq 0 ]

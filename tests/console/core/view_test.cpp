@@ -72,6 +72,11 @@ TEST(LinkWarning, SaysWhatIsWrong) {
   EXPECT_EQ(link_warning(s), "LINK DEGRADED: loss 12% p99 350 ms silent 40 ms");
 }
 
+TEST(RelayMoveLine, NamesTheRobotTheNodesAndTheCause) {
+  EXPECT_EQ(relay_move_line(10, 1, "silence", 2, "127.0.0.1:47101"),
+            "relay moved: robot 10 now via node 2 at 127.0.0.1:47101 (left node 1: silence)");
+}
+
 TEST(LinkHealthEvent, SpeaksOnChangesOnly) {
   LinkSnapshot s;
   s.health = LinkHealth::good;

@@ -123,6 +123,7 @@ TEST(AttachPolicy, ARefusalMovesOnAfterTheWait) {
   const auto move = p.tick(510'000);
   ASSERT_TRUE(move);
   EXPECT_EQ(move->node_id, 12u);
+  EXPECT_EQ(p.last_cause(), RelayMoveCause::refusal);
   EXPECT_FALSE(p.attachments()[0].accepted_us.has_value());
 }
 
