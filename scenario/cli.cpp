@@ -83,9 +83,15 @@ class CommandLine {
     auto& app = program.app;
     app.footer("Exit status: 0 all trials passed, 1 a trial failed or the run was interrupted, 2 bad command\n"
                "line. The report schema, the scenarios and the pass criteria: docs/scenario.md.");
-    app.add_option("--scenario", kind_, "what to run: a pickup of a box at rest or carried by a walking person, the teleop course, or the "
-                   "fault timeline over a drive loop")
-        ->check(CLI::IsMember({"static", "carrier", "teleop", "faults"}));
+    app.add_option("--scenario", kind_, "what to run: a pickup of a box at rest or carried by a walking person, the teleop course, the "
+                   "fault timeline over a drive loop, or a relay fleet losing the robot's node (failover)")
+        ->check(CLI::IsMember({"static", "carrier", "teleop", "faults", "failover"}));
+    app.add_option("--failover-variant", variant_,
+                   "failover: drive (the robot's node killed while driving), pickup (killed during a pickup's "
+                   "phase 1 or 2), partition (the robot's hop to its node cut), or mixed (trial i: the i-th of "
+                   "the three in turn)")
+        ->check(CLI::IsMember({"drive", "pickup", "partition", "mixed"}));
+    app.add_option("--nats-server", h.nats_server, "failover: the NATS server program (looked up on PATH, then /usr/sbin)");
     app.add_option("--profile", h.profile_spec,
                    "network: lan|wifi|lte|lte-bad|satellite-ish|none or key=value,... (fogbot-netem syntax), "
                    "both directions of both hops")
@@ -106,11 +112,11 @@ class CommandLine {
                    "folders of its trials that an earlier run made")
         ->default_str("a new temp folder");
     app.add_option("--base-port", h.base_port,
-                   "first port; trial slot k uses P+10k..P+10k+3 (must stay below the ephemeral range, "
-                   "net.ipv4.ip_local_port_range)");
+                   "first port; trial slot k uses P+20k..P+20k+3 (failover: ..P+20k+13; all must stay below the "
+                   "ephemeral range, net.ipv4.ip_local_port_range)");
     app.add_option("--timeout-s", h.timeout_s,
-                   "per trial; 0: static 120, carrier 180, teleop 90, faults 120 times --time-scale when that is "
-                   "over 1");
+                   "per trial; 0: static 120, carrier 180, teleop 90, faults and failover 120 times --time-scale "
+                   "when that is over 1");
     app.add_option("--pickup-timeout-s", h.pickup_timeout_s, "the console's pickup expectation");
     app.add_option("--stop-bound-ms", stop_bounds_,
                    "CAUSE=MS,... bounds on stop latency, added to the defaults; '*' for any other cause")
@@ -139,6 +145,7 @@ class CommandLine {
     if (auto status = program.parse(static_cast<int>(argv.size()), argv.data(), out, err)) return status;
     auto& h = options_.harness;
     h.kind = parse_kind(kind_);
+    if (variant_ != "mixed") h.failover_variant = parse_failover_variant(variant_);
     if (!stop_bounds_.empty()) parse_stop_bounds(stop_bounds_, h.criteria);
     h.verbose = !quiet_;
     if (!report_.empty()) options_.report_path = report_;
@@ -153,11 +160,13 @@ class CommandLine {
 
   cli::Program program{"fogbot-scenario",
                        "Runs fogbot-server, fogbot-edge (simulated robot) and fogbot-console (headless) on loopback\n"
-                       "with impairment proxies in between, injects the scenario's faults, and judges each trial."};
+                       "with impairment proxies in between, injects the scenario's faults, and judges each trial.\n"
+                       "The failover scenario runs a fleet: three nats-server processes and three relay nodes."};
 
  private:
   CliOptions options_;
   std::string kind_ = "static";
+  std::string variant_ = "mixed";
   std::string stop_bounds_, report_, table_;
   bool quiet_ = false;
 };

@@ -29,6 +29,32 @@ void plan_faults(FaultPlan& plan) {
   plan.recovery_window_s = 17 - 5;
 }
 
+// The failover scenario (docs/fleet.md). The operator drives in a slow circle for 16 s from about
+// 1 s after its start; the robot's node is killed (or its hop cut) 6 s in, mid-drive. A pickup's
+// node is killed 4 to 10 s after the console started (the seed says when): the pickup starts about
+// 1 s in and its approach (phase 1) and height alignment (phase 2) last 12 s or more. A cut hop comes
+// back after 2 s: the edge has moved after its 1 s link time-out, the old node still holds the
+// robot's session (3 s), so what it relays then reaches the edge, which must not obey it.
+void plan_failover(FaultPlan& plan, FailoverVariant variant, uint64_t trial_seed) {
+  plan.server_settle_s = 1.0;  // the nodes connect to the NATS cluster and read their buckets
+  switch (variant) {
+    case FailoverVariant::drive:
+      plan.drive_s = 16;
+      plan.faults = {{6, FaultAction::kill_robot_node}};
+      break;
+    case FailoverVariant::pickup: {
+      const double at_s = 4.0 + static_cast<double>((trial_seed * 0x9E3779B97F4A7C15ULL) >> 40U) /
+                                    static_cast<double>(1ULL << 24U) * 6.0;
+      plan.faults = {{at_s, FaultAction::kill_robot_node}};
+      break;
+    }
+    case FailoverVariant::partition:
+      plan.drive_s = 16;
+      plan.faults = {{6, FaultAction::cut_robot_hop}, {8, FaultAction::restore_robot_hop}};
+      break;
+  }
+}
+
 }  // namespace
 
 std::string_view to_string(FaultAction action) {
@@ -46,11 +72,14 @@ std::string_view to_string(FaultAction action) {
     case FaultAction::restart_edge: return "restart_edge";
     case FaultAction::kill_console: return "kill_console";
     case FaultAction::restart_console: return "restart_console";
+    case FaultAction::kill_robot_node: return "kill_robot_node";
+    case FaultAction::cut_robot_hop: return "cut_robot_hop";
+    case FaultAction::restore_robot_hop: return "restore_robot_hop";
   }
   return "?";
 }
 
-FaultPlan make_fault_plan(Kind kind, uint64_t trial_seed, double time_scale) {
+FaultPlan make_fault_plan(Kind kind, uint64_t trial_seed, double time_scale, FailoverVariant variant) {
   if (!(time_scale > 0) || !std::isfinite(time_scale)) {
     throw std::invalid_argument("time_scale must be a positive number");
   }
@@ -64,11 +93,13 @@ FaultPlan make_fault_plan(Kind kind, uint64_t trial_seed, double time_scale) {
     case Kind::carrier_pickup: break;
     case Kind::teleop: plan_link_cut(plan); break;
     case Kind::faults: plan_faults(plan); break;
+    case Kind::failover: plan_failover(plan, variant, trial_seed); break;
   }
   plan.server_settle_s *= time_scale;
   plan.edge_settle_s *= time_scale;
   plan.recovery_window_s *= time_scale;
   for (auto& step : plan.faults) step.at_s *= time_scale;
+  if (plan.drive_s > 0) plan.drive_s = static_cast<int>(std::max(5.0, plan.drive_s * time_scale));
   if (plan.drive_loop_s > 0) {
     plan.drive_loop_s = static_cast<int>(std::max(5.0, plan.drive_loop_s * time_scale));
   }

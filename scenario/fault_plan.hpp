@@ -26,6 +26,9 @@ enum class FaultAction {
   restart_edge,          ///< a new edge agent (edge#2)
   kill_console,          ///< kill -9 of the operator console
   restart_console,       ///< a new console with the recovery script; it runs the judged script
+  kill_robot_node,       ///< failover: kill -9 of the relay node the robot is attached to
+  cut_robot_hop,         ///< failover: both directions of the robot's hop to its node go silent
+  restore_robot_hop,     ///< and speak again (the node never died)
 };
 
 /// The action's name as the report's "faults[].what" spells it ("kill_server").
@@ -45,13 +48,16 @@ struct FaultPlan {
   int drive_loop_s = 0;           ///< faults: the first console's drive loop (background traffic)
   double recovery_window_s = 0;   ///< faults: from restart_server to check_recovery
   uint64_t garbage_seed = 0;      ///< seeds the garbage bursts' bytes
+  int drive_s = 0;                ///< failover drive and partition: the operator's one long drive
   std::vector<PlannedFault> faults;  ///< in time order (steps at the same time keep their order)
 };
 
 /// The plan of one trial. Every time (gaps, steps, the drive loop, the recovery window) is the
 /// scenario's time at scale 1 multiplied by `time_scale`; the drive loop lasts at least 5 s.
-/// Throws std::invalid_argument when time_scale is not a positive finite number.
-FaultPlan make_fault_plan(Kind kind, uint64_t trial_seed, double time_scale);
+/// `variant` matters for the failover scenario only. Throws std::invalid_argument when time_scale is
+/// not a positive finite number.
+FaultPlan make_fault_plan(Kind kind, uint64_t trial_seed, double time_scale,
+                          FailoverVariant variant = FailoverVariant::drive);
 
 /// Whether the plan has a step with this action (the trial prepares what that step needs).
 bool contains(const FaultPlan& plan, FaultAction action);

@@ -36,13 +36,19 @@ class Trial {
       : config_(config),
         seed_(trial_seed(config.seed, index)),
         index_(index),
+        variant_(failover_variant(config, index)),
         ports_(trial_ports(config, slot)),
         log_(index, config.verbose),
         result_(new_trial_result(index, seed_, config.kind, config.profile_spec)) {}
 
   TrialResult run() {
     try {
-      plan_ = make_fault_plan(config_.kind, seed_, config_.time_scale);
+      plan_ = make_fault_plan(config_.kind, seed_, config_.time_scale, variant_);
+      if (config_.kind == Kind::failover) {
+        result_.failover = FailoverOutcome{};
+        result_.failover->variant = std::string(to_string(variant_));
+        result_.failover->node_id = 1;  // the robot attaches to the first node of its list
+      }
       start();
       play();
     } catch (const std::exception& error) {
@@ -58,8 +64,12 @@ class Trial {
   // the plan's time to settle before the next.
   void start() {
     const auto folder = prepare_trial_folder(config_.work_dir, index_);
-    processes_ = std::make_unique<TrialProcesses>(config_, folder, ports_, seed_, log_);
+    processes_ = std::make_unique<TrialProcesses>(config_, folder, ports_, seed_, log_, variant_);
     processes_->make_keys();
+    if (config_.kind == Kind::failover) {
+      start_fleet();
+      return;
+    }
     const bool wrong_key = contains(plan_, FaultAction::wrong_key);
     if (wrong_key) wrong_key_ = make_wrong_key(*processes_);
     network_ = std::make_unique<TrialNetwork>(ports_, netsim::parse_profile(config_.profile_spec), seed_, wrong_key);
@@ -76,14 +86,42 @@ class Trial {
     console_started_s_ = log_.elapsed_s();
   }
 
+  // The failover scenario's fleet (docs/fleet.md): the NATS cluster, then the relay nodes on it,
+  // then the edge with the node list and the operator's console on the last node.
+  void start_fleet() {
+    processes_->make_node_keys();
+    network_ = std::make_unique<TrialNetwork>(ports_, netsim::parse_profile(config_.profile_spec), seed_, false, true);
+    log_.restart_clock();
+    log_.line("fleet: nodes on ports " + std::to_string(ports_.nodes[0]) + ".." + std::to_string(ports_.nodes[2]) +
+              ", NATS on " + std::to_string(ports_.nats_client[0]) + ".." + std::to_string(ports_.nats_client[2]) +
+              "; variant " + std::string(to_string(variant_)) + "; profile " + config_.profile_spec);
+    for (std::size_t i = 0; i < kFleetNodes; ++i) processes_->start_nats(i);
+    processes_->wait_for_nats_cluster(15.0 * std::max(1.0, config_.time_scale));
+    for (std::size_t i = 0; i < kFleetNodes; ++i) processes_->start_node(i);
+    std::this_thread::sleep_for(std::chrono::duration<double>(plan_.server_settle_s));
+    processes_->start_edge();
+    std::this_thread::sleep_for(std::chrono::duration<double>(plan_.edge_settle_s));
+    processes_->start_console("console", first_script(), ports_.console_proxy, processes_->operator_key(), true);
+    console_started_s_ = log_.elapsed_s();
+  }
+
   std::string first_script() const {
     switch (config_.kind) {
       case Kind::static_pickup:
       case Kind::carrier_pickup: return pickup_script(config_.pickup_timeout_s);
       case Kind::teleop: return teleop_course_script();
       case Kind::faults: return drive_loop_script(plan_.drive_loop_s);
+      case Kind::failover:
+        return variant_ == FailoverVariant::pickup ? pickup_script(config_.pickup_timeout_s)
+                                                   : circle_drive_script(plan_.drive_s);
     }
     return "";
+  }
+
+  // The failover fault's time on the monotonic clock every program's report uses.
+  void mark_failover_fault() {
+    const double mono_s = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    if (result_.failover && !result_.failover->fault_mono_s) result_.failover->fault_mono_s = mono_s;
   }
 
   // Runs the plan's steps as they fall due, samples memory and reaps exits, until the plan is done
@@ -184,6 +222,24 @@ class Trial {
                                   true);
         note(action, "recovery script");
         break;
+      case FaultAction::kill_robot_node:
+        if (auto* node = processes_->node(0)) {
+          processes_->kill(*node);
+          mark_failover_fault();
+          note(action, "kill -9 of relay node 1 (the robot's)");
+        }
+        break;
+      case FaultAction::cut_robot_hop:
+        network_->edge_proxy().set_paused(Direction::forward, true);
+        network_->edge_proxy().set_paused(Direction::back, true);
+        mark_failover_fault();
+        note(action, "the robot's hop to relay node 1 blackholed both ways; the node stays up");
+        break;
+      case FaultAction::restore_robot_hop:
+        network_->edge_proxy().set_paused(Direction::forward, false);
+        network_->edge_proxy().set_paused(Direction::back, false);
+        note(action, "");
+        break;
     }
   }
 
@@ -227,6 +283,7 @@ class Trial {
   const HarnessConfig& config_;
   const uint64_t seed_;
   const int index_;
+  const FailoverVariant variant_;
   const TrialPorts ports_;
   TrialLog log_;
   TrialResult result_;

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -16,6 +17,26 @@ const char* const kPrograms[] = {"fogbot-keygen", "fogbot-server", "fogbot-edge"
 
 }  // namespace
 
+std::string find_program(const std::string& name) {
+  if (name.find('/') != std::string::npos) return access(name.c_str(), X_OK) == 0 ? name : "";
+  const char* path = std::getenv("PATH");
+  std::string dirs = path ? path : "/usr/local/bin:/usr/bin:/bin";
+  for (std::size_t start = 0; start <= dirs.size();) {
+    const std::size_t colon = dirs.find(':', start);
+    const std::string dir = dirs.substr(start, colon == std::string::npos ? std::string::npos : colon - start);
+    const std::string candidate = (dir.empty() ? std::string(".") : dir) + "/" + name;
+    if (access(candidate.c_str(), X_OK) == 0) return candidate;
+    if (colon == std::string::npos) break;
+    start = colon + 1;
+  }
+  // Debian installs nats-server in /usr/sbin, which a user's PATH may lack.
+  for (const char* dir : {"/usr/sbin", "/usr/local/sbin"}) {
+    const std::string candidate = std::string(dir) + "/" + name;
+    if (access(candidate.c_str(), X_OK) == 0) return candidate;
+  }
+  return "";
+}
+
 std::optional<std::pair<int, int>> ephemeral_port_range() {
   std::ifstream in("/proc/sys/net/ipv4/ip_local_port_range");
   int lo = 0, hi = 0;
@@ -25,7 +46,8 @@ std::optional<std::pair<int, int>> ephemeral_port_range() {
 
 double trial_timeout_s(const HarnessConfig& config) {
   if (config.timeout_s > 0) return config.timeout_s;
-  const double scale = config.kind == Kind::faults ? std::max(1.0, config.time_scale) : 1.0;
+  const double scale =
+      config.kind == Kind::faults || config.kind == Kind::failover ? std::max(1.0, config.time_scale) : 1.0;
   return default_timeout_s(config.kind) * scale;
 }
 
@@ -36,10 +58,20 @@ uint64_t trial_seed(uint64_t run_seed, int index) {
   return (x ^ (x >> 31U)) % 1'000'000'000ULL;  // small enough for any --seed parser
 }
 
+FailoverVariant failover_variant(const HarnessConfig& config, int index) {
+  return config.failover_variant ? *config.failover_variant : failover_variant_of_trial(index);
+}
+
 TrialPorts trial_ports(const HarnessConfig& config, int slot) {
   const int base = config.base_port + slot * kPortsPerSlot;
-  return {static_cast<uint16_t>(base), static_cast<uint16_t>(base + 1), static_cast<uint16_t>(base + 2),
-          static_cast<uint16_t>(base + 3)};
+  const auto port = [base](int offset) { return static_cast<uint16_t>(base + offset); };
+  TrialPorts ports{port(0), port(1), port(2), port(3), {}, {}, {}, {}};
+  // Base + 4 .. 13: nodes 2 and 3, the edge's proxies to them, the NATS client and route ports.
+  ports.nodes = {port(0), port(4), port(5)};
+  ports.edge_node_proxies = {port(2), port(6), port(7)};
+  ports.nats_client = {port(8), port(9), port(10)};
+  ports.nats_route = {port(11), port(12), port(13)};
+  return ports;
 }
 
 void validate(const HarnessConfig& config, bool check_programs) {
@@ -51,7 +83,7 @@ void validate(const HarnessConfig& config, bool check_programs) {
   require(config.jobs >= 1 && config.jobs <= 64, "--jobs must be in 1..64");
   require(config.base_port >= 1024, "--base-port must be >= 1024");
   require(static_cast<int>(config.base_port) + config.jobs * kPortsPerSlot <= 65535,
-          "--base-port + 10 * --jobs must stay below 65536");
+          "--base-port + 20 * --jobs must stay below 65536");
   if (const auto range = ephemeral_port_range()) {
     const int first = config.base_port, last = config.base_port + config.jobs * kPortsPerSlot - 1;
     require(last < range->first || first > range->second,
@@ -70,10 +102,15 @@ void validate(const HarnessConfig& config, bool check_programs) {
   require(config.pickup_timeout_s >= 1, "pickup timeout must be >= 1 s");
   require(!config.work_dir.empty(), "a work dir is needed");
   netsim::parse_profile(config.profile_spec);  // throws with the profile's own message
+  require(!config.nats_server.empty(), "--nats-server must name a program");
   if (check_programs) {
     for (const char* p : kPrograms) {
       std::filesystem::path path = std::filesystem::path(config.bin_dir) / p;
       require(access(path.c_str(), X_OK) == 0, "no executable " + path.string() + " (see --bin-dir)");
+    }
+    if (config.kind == Kind::failover) {
+      require(!find_program(config.nats_server).empty(),
+              "no executable " + config.nats_server + " (see --nats-server; Debian's package nats-server)");
     }
   }
 }

@@ -3,6 +3,7 @@
 // for each trial: its seed, its time-out and its ports.
 
 #include <cstdint>
+#include <array>
 #include <optional>
 #include <string>
 #include <utility>
@@ -12,8 +13,11 @@
 
 namespace fogbot::scenario {
 
-/// Ports one trial slot takes: base_port + kPortsPerSlot * slot and the next ones.
-inline constexpr int kPortsPerSlot = 10;
+/// Ports one trial slot takes: base_port + kPortsPerSlot * slot and the next ones (the failover
+/// scenario's fleet takes 14 of them).
+inline constexpr int kPortsPerSlot = 20;
+/// Relay nodes (and NATS servers) of the failover scenario's fleet.
+inline constexpr int kFleetNodes = 3;
 
 struct HarnessConfig {
   Kind kind = Kind::static_pickup;
@@ -39,7 +43,14 @@ struct HarnessConfig {
   /// simulators: idle-priority detection (the server's default, right for a machine of its own)
   /// would get almost no CPU here.
   std::string server_worker_priority = "normal";
+  /// failover: the variant of every trial; nullopt: trial i runs failover_variant_of_trial(i).
+  std::optional<FailoverVariant> failover_variant;
+  /// failover: the NATS server program (a name is looked up on PATH).
+  std::string nats_server = "nats-server";
 };
+
+/// The variant trial `index` of the run runs (failover scenario).
+FailoverVariant failover_variant(const HarnessConfig& config, int index);
 
 /// Throws std::invalid_argument for bad values (trials/jobs < 1, a bad profile, ports that would
 /// pass 65535 or overlap the ephemeral port range, non-positive scale or periods, a bin dir without
@@ -47,6 +58,10 @@ struct HarnessConfig {
 /// net.ipv4.ip_local_port_range, 32768..60999 by default); a fixed trial port inside that range can
 /// be taken by another trial's process, and the server then fails with "address already in use".
 void validate(const HarnessConfig& config, bool check_programs = true);
+
+/// The path of an executable `name` (a path, or a name looked up on PATH, then /usr/sbin and
+/// /usr/local/sbin), or "" when there is none.
+std::string find_program(const std::string& name);
 
 /// The kernel's ephemeral port range (/proc/sys/net/ipv4/ip_local_port_range); nullopt if unreadable.
 std::optional<std::pair<int, int>> ephemeral_port_range();
@@ -60,13 +75,16 @@ uint64_t trial_seed(uint64_t run_seed, int index);
 
 /// The ports of one trial slot.
 struct TrialPorts {
-  uint16_t server = 0;          ///< fogbot-server listens here
-  uint16_t console_proxy = 0;   ///< the console's proxy to the server
-  uint16_t edge_proxy = 0;      ///< the edge's proxy to the server
+  uint16_t server = 0;          ///< fogbot-server listens here (failover: relay node 1, the robot's)
+  uint16_t console_proxy = 0;   ///< the console's proxy to the server (failover: to the operator's node)
+  uint16_t edge_proxy = 0;      ///< the edge's proxy to the server (failover: to node 1)
   uint16_t intruder_proxy = 0;  ///< the wrong-key console's proxy (no impairment)
+  /// failover: the relay nodes' UDP ports (node i + 1 at index i; [0] is `server`), the edge's
+  /// proxies to them ([0] is `edge_proxy`), and the NATS servers' client and route ports.
+  std::array<uint16_t, kFleetNodes> nodes{}, edge_node_proxies{}, nats_client{}, nats_route{};
 };
 
-/// Slot k: base_port + 10 k, + 1, + 2, + 3 (validate keeps them below 65536).
+/// Slot k: base_port + 20 k .. + 13 (validate keeps them below 65536).
 TrialPorts trial_ports(const HarnessConfig& config, int slot);
 
 }  // namespace fogbot::scenario

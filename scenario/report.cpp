@@ -58,6 +58,53 @@ std::string format_double(double v, int precision) {
   return buffer;
 }
 
+// The failover criteria (docs/fleet.md): the edge moved off the hit node, control came back through
+// the new one within the bound, and nothing of the hit node acted after the move.
+template <typename Fail>
+void evaluate_failover(const FailoverOutcome& f, const Criteria& criteria, Fail&& fail) {
+  const std::string node = "node " + std::to_string(f.node_id);
+  if (!f.fault_mono_s) {
+    fail("the failover fault was never injected");
+    return;
+  }
+  if (!f.edge_relay_seen) {
+    fail("the edge report has no relay section");
+    return;
+  }
+  if (f.attached_at_fault != f.node_id) {
+    fail("the robot was attached to " +
+         (f.attached_at_fault ? "node " + std::to_string(*f.attached_at_fault) : std::string("no node")) +
+         ", not " + node + ", when the fault came");
+  }
+  if (!f.moved_to) {
+    fail("the edge never attached to another node after the fault on " + node);
+    return;
+  }
+  if (!f.control_back_s) {
+    fail("control never came back through node " + std::to_string(*f.moved_to));
+  } else if (*f.control_back_s > criteria.control_back_bound_s) {
+    fail("control came back " + format_double(*f.control_back_s, 2) + " s after the fault (bound " +
+         format_double(criteria.control_back_bound_s, 1) + " s)");
+  }
+  if (f.old_node_obeyed_after_move_s) {
+    fail(node + "'s command was obeyed " + format_double(*f.old_node_obeyed_after_move_s, 3) +
+         " s after the edge moved off it");
+  }
+}
+
+json failover_json(const FailoverOutcome& f) {
+  const auto opt = [](const auto& v) { return v ? json(*v) : json(nullptr); };
+  return {{"variant", f.variant},
+          {"node", f.node_id},
+          {"fault_mono_s", opt(f.fault_mono_s)},
+          {"attached_at_fault", opt(f.attached_at_fault)},
+          {"moved_to", opt(f.moved_to)},
+          {"moved_mono_s", opt(f.moved_mono_s)},
+          {"control_back_s", opt(f.control_back_s)},
+          {"old_node_obeyed_after_move_s", opt(f.old_node_obeyed_after_move_s)},
+          {"old_node_dropped", f.old_node_dropped}};
+}
+
 }  // namespace
 
 std::map<std::string, uint64_t> unexplained_rejections(const std::map<std::string, uint64_t>& rejected,
@@ -151,6 +198,40 @@ void absorb_edge_report(TrialResult& trial, const json& report, const std::strin
   absorb_rejections(trial, report, process);
 }
 
+void absorb_failover_report(TrialResult& trial, const json& report) {
+  if (!trial.failover || !trial.failover->fault_mono_s) return;
+  FailoverOutcome& f = *trial.failover;
+  if (!report.is_object() || !report.contains("relay") || !report["relay"].is_object()) return;
+  const json& relay = report["relay"];
+  f.edge_relay_seen = true;
+  // The first attachment the edge began after the fault is the move it caused.
+  if (relay.contains("attachments") && relay["attachments"].is_array()) {
+    for (const json& a : relay["attachments"]) {
+      const auto started = number_at(a, "started_mono_s");
+      if (!started) continue;
+      if (*started < *f.fault_mono_s) {
+        f.attached_at_fault = static_cast<uint32_t>(number_at(a, "node").value_or(0));
+        continue;
+      }
+      f.moved_to = static_cast<uint32_t>(number_at(a, "node").value_or(0));
+      f.moved_mono_s = started;
+      if (const auto drive = number_at(a, "first_drive_mono_s")) f.control_back_s = *drive - *f.fault_mono_s;
+      break;
+    }
+  }
+  if (relay.contains("nodes") && relay["nodes"].is_array()) {
+    for (const json& n : relay["nodes"]) {
+      if (number_at(n, "id").value_or(0) != f.node_id) continue;
+      if (n.contains("dropped") && n["dropped"].is_object()) {
+        f.old_node_dropped = static_cast<uint64_t>(number_at(n["dropped"], "other_node").value_or(0) +
+                                                   number_at(n["dropped"], "wrong_address").value_or(0));
+      }
+      const auto last = number_at(n, "last_command_mono_s");
+      if (last && f.moved_mono_s && *last >= *f.moved_mono_s) f.old_node_obeyed_after_move_s = *last - *f.moved_mono_s;
+    }
+  }
+}
+
 void absorb_console_report(TrialResult& trial, const json& report, const std::string& process,
                            bool main_script) {
   if (main_script && report.contains("expectations") && report["expectations"].is_object()) {
@@ -206,6 +287,7 @@ void evaluate(TrialResult& trial, const Criteria& criteria) {
     }
   }
   if (criteria.require_pickup && !trial.pickup_succeeded) fail("no successful pickup");
+  if (trial.failover) evaluate_failover(*trial.failover, criteria, fail);
 }
 
 json to_json(const TrialResult& t) {
@@ -261,6 +343,7 @@ json to_json(const TrialResult& t) {
   }
   j["faults"] = json::array();
   for (const auto& f : t.faults) j["faults"].push_back({{"at_s", f.at_s}, {"what", f.what}, {"detail", f.detail}});
+  if (t.failover) j["failover"] = failover_json(*t.failover);
   return j;
 }
 
@@ -285,7 +368,22 @@ json run_report(const RunInfo& info, const std::vector<TrialResult>& trials) {
   std::map<std::string, HopCounters> hops;
   std::map<std::string, std::map<std::string, uint64_t>> rejected;
   std::map<std::string, int64_t> peak_memory, max_growth;
+  std::vector<double> control_back;
+  int failover_trials = 0, not_back = 0, violations = 0, failover_pickups = 0, failover_pickups_done = 0;
   for (const auto& t : trials) {
+    if (t.failover) {
+      ++failover_trials;
+      if (t.failover->control_back_s) {
+        control_back.push_back(*t.failover->control_back_s);
+      } else {
+        ++not_back;
+      }
+      violations += t.failover->old_node_obeyed_after_move_s ? 1 : 0;
+      if (t.failover->variant == "pickup") {
+        ++failover_pickups;
+        failover_pickups_done += t.pickup_succeeded ? 1 : 0;
+      }
+    }
     passed += t.passed() ? 1 : 0;
     falls += t.fell ? 1 : 0;
     pickups += t.pickup_succeeded ? 1 : 0;
@@ -332,6 +430,13 @@ json run_report(const RunInfo& info, const std::vector<TrialResult>& trials) {
   for (const auto& [process, reasons] : rejected) summary["rejected"][process] = reasons;
   summary["peak_vm_hwm_kib"] = peak_memory;
   summary["max_rss_growth_kib"] = max_growth;
+  if (failover_trials > 0) {
+    summary["failover"] = {{"trials", failover_trials},
+                           {"control_back_s", percentiles_json(summarize(control_back))},
+                           {"not_back", not_back},
+                           {"old_node_obeyed_after_move", violations},
+                           {"pickups", {{"trials", failover_pickups}, {"succeeded", failover_pickups_done}}}};
+  }
   j["summary"] = summary;
   j["passed"] = passed == static_cast<int>(trials.size()) && !trials.empty();
   j["trials"] = json::array();
@@ -370,6 +475,27 @@ std::string run_table(const RunInfo& info, const std::vector<TrialResult>& trial
       std::snprintf(line, sizeof line, "  %-24s %-6zu %-8.1f %-8.1f %-8.1f %-8.1f\n", cause.c_str(),
                     p["count"].get<std::size_t>(), p["median"].get<double>(), p["p95"].get<double>(),
                     p["p99"].get<double>(), p["max"].get<double>());
+      out << line;
+    }
+  }
+  if (s.contains("failover")) {
+    const json& f = s["failover"];
+    const json& back = f["control_back_s"];
+    out << "\nfailover: control back after the fault, s: n " << back["count"].get<std::size_t>() << ", median "
+        << format_double(back["median"].get<double>(), 2) << ", p99 " << format_double(back["p99"].get<double>(), 2)
+        << ", max " << format_double(back["max"].get<double>(), 2) << "; not back " << f["not_back"].get<int>()
+        << "; old node obeyed after the move " << f["old_node_obeyed_after_move"].get<int>() << "; pickups "
+        << f["pickups"]["succeeded"].get<int>() << "/" << f["pickups"]["trials"].get<int>() << "\n";
+    std::snprintf(line, sizeof line, "  %-5s %-9s %-5s %-5s %-7s %s\n", "trial", "variant", "node", "to", "back_s",
+                  "old node dropped");
+    out << line;
+    for (const auto& t : trials) {
+      if (!t.failover) continue;
+      const FailoverOutcome& fo = *t.failover;
+      std::snprintf(line, sizeof line, "  %-5d %-9s %-5u %-5s %-7s %llu\n", t.index, fo.variant.c_str(), fo.node_id,
+                    fo.moved_to ? std::to_string(*fo.moved_to).c_str() : "-",
+                    fo.control_back_s ? format_double(*fo.control_back_s, 2).c_str() : "-",
+                    static_cast<unsigned long long>(fo.old_node_dropped));
       out << line;
     }
   }

@@ -63,6 +63,23 @@ struct FaultEvent {
   std::string detail;
 };
 
+/// The failover scenario's facts of one trial (docs/fleet.md): what the fault hit and what the
+/// edge's report says followed. Times are CLOCK_MONOTONIC seconds, as every program's report gives.
+struct FailoverOutcome {
+  std::string variant;                   ///< "drive", "pickup", "partition"
+  uint32_t node_id = 0;                  ///< the robot's node the fault hit
+  std::optional<double> fault_mono_s;    ///< when the harness killed it or cut its hop
+  std::optional<uint32_t> attached_at_fault;  ///< the node the edge was attached to then
+  std::optional<uint32_t> moved_to;      ///< the node the edge attached to after the fault
+  std::optional<double> moved_mono_s;    ///< when the edge's first hello to it went out
+  std::optional<double> control_back_s;  ///< fault to the first drive obeyed through the new node
+  /// When the hit node's last command that acted arrived, after the move (seconds after it): a
+  /// violation of "a robot obeys one node at a time". nullopt: none after the move.
+  std::optional<double> old_node_obeyed_after_move_s;
+  uint64_t old_node_dropped = 0;         ///< datagrams of the hit node the edge dropped
+  bool edge_relay_seen = false;          ///< the edge report had its relay section
+};
+
 struct TrialResult {
   int index = 0;
   uint64_t seed = 0;
@@ -90,6 +107,7 @@ struct TrialResult {
   std::map<std::string, std::map<std::string, uint64_t>> unexplained;  ///< filled by evaluate()
   std::vector<ProcessRecord> processes;
   std::vector<FaultEvent> faults;
+  std::optional<FailoverOutcome> failover;  ///< the failover scenario only
   std::vector<std::string> notes;     ///< harness remarks that are not failures
   std::vector<std::string> failures;  ///< filled by evaluate(); empty = passed
   bool passed() const { return failures.empty(); }
@@ -98,6 +116,9 @@ struct TrialResult {
 /// Reads an edge agent's report (contract in docs/scenario.md) into the trial; several reports (an
 /// edge restarted) accumulate. Missing "fell" or "peak_lean_rad" is noted as a failure by evaluate().
 void absorb_edge_report(TrialResult& trial, const nlohmann::json& report, const std::string& process);
+/// Reads the edge report's relay section into trial.failover (which names the hit node and the
+/// fault's time): the move after the fault, control back, and whether the hit node was obeyed after.
+void absorb_failover_report(TrialResult& trial, const nlohmann::json& edge_report);
 /// Reads a console report (expectations, datagrams.rejected). `main_script`: it ran the trial's script.
 void absorb_console_report(TrialResult& trial, const nlohmann::json& report, const std::string& process,
                            bool main_script);
@@ -114,10 +135,14 @@ struct Criteria {
   /// declares the link lost after 1 s without a datagram from the server (--link-timeout-ms), so
   /// a link-loss stop comes 1 s plus the one-way delay after the last command: bounded at 1.5 s.
   std::map<std::string, double> stop_bound_ms{{"window_pickup", 2000}, {"link_lost", 1500}};
+  /// failover: from the fault to the first drive obeyed through the new node (docs/fleet.md's target).
+  double control_back_bound_s = 2.0;
 };
 
 /// Fills trial.unexplained and trial.failures: any fall, crash, unclean exit, missing report, stop
-/// over its bound, unexplained rejection, growing memory, time-out, failed pickup or script.
+/// over its bound, unexplained rejection, growing memory, time-out, failed pickup or script; and for
+/// the failover scenario no move, control not back within its bound, or the hit node obeyed after
+/// the move.
 void evaluate(TrialResult& trial, const Criteria& criteria);
 
 /// The run as a whole.

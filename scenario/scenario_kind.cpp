@@ -11,15 +11,17 @@ std::string_view to_string(Kind kind) {
     case Kind::carrier_pickup: return "carrier";
     case Kind::teleop: return "teleop";
     case Kind::faults: return "faults";
+    case Kind::failover: return "failover";
   }
   return "?";
 }
 
 Kind parse_kind(std::string_view text) {
-  for (auto k : {Kind::static_pickup, Kind::carrier_pickup, Kind::teleop, Kind::faults}) {
+  for (auto k : {Kind::static_pickup, Kind::carrier_pickup, Kind::teleop, Kind::faults, Kind::failover}) {
     if (text == to_string(k)) return k;
   }
-  throw std::invalid_argument("unknown scenario '" + std::string(text) + "' (static, carrier, teleop, faults)");
+  throw std::invalid_argument("unknown scenario '" + std::string(text) +
+                              "' (static, carrier, teleop, faults, failover)");
 }
 
 double default_timeout_s(Kind kind) {
@@ -28,8 +30,29 @@ double default_timeout_s(Kind kind) {
     case Kind::carrier_pickup: return 180;
     case Kind::teleop: return 90;
     case Kind::faults: return 120;
+    case Kind::failover: return 120;
   }
   return 120;
+}
+
+std::string_view to_string(FailoverVariant variant) {
+  switch (variant) {
+    case FailoverVariant::drive: return "drive";
+    case FailoverVariant::pickup: return "pickup";
+    case FailoverVariant::partition: return "partition";
+  }
+  return "?";
+}
+
+FailoverVariant parse_failover_variant(std::string_view text) {
+  for (auto v : kFailoverVariants) {
+    if (text == to_string(v)) return v;
+  }
+  throw std::invalid_argument("unknown failover variant '" + std::string(text) + "' (drive, pickup, partition)");
+}
+
+FailoverVariant failover_variant_of_trial(int index) {
+  return kFailoverVariants[static_cast<std::size_t>(index < 0 ? 0 : index) % std::size(kFailoverVariants)];
 }
 
 }  // namespace fogbot::scenario

@@ -49,6 +49,15 @@ std::string drive_loop_script(int duration_s) {
   return script;
 }
 
+std::string circle_drive_script(int duration_s) {
+  return "# fogbot-scenario: driving while the robot's relay node fails\n"
+         "wait until link up within 10s\n"
+         "drive 0.15 0.4 for " + std::to_string(duration_s) + "s\n"
+         "stop\n"
+         "expect stopped within 2s\n"
+         "expect not fell\n";
+}
+
 std::string recovery_script() {
   return "# fogbot-scenario: after the console restart\n"
          "wait until link up within 10s\n"

@@ -17,6 +17,10 @@ std::string teleop_course_script();
 /// the background traffic of the fault scenario.
 std::string drive_loop_script(int duration_s);
 
+/// The failover scenario's operator: one slow circle of about duration_s seconds (so the robot is
+/// being driven when its node dies), then a stop.
+std::string circle_drive_script(int duration_s);
+
 /// The short script of the console restarted after the fault scenario's kill: drive, stop.
 std::string recovery_script();
 

@@ -47,6 +47,16 @@ void account_network(TrialResult& trial, const TrialNetwork& network) {
     add_impairment(trial.budgets["server"], forward);
     add_impairment(trial.budgets[client], back);
   }
+  // The fleet's edge hops to nodes 2 and 3 (node 1's is the edge hop above).
+  for (std::size_t i = 1; i < kFleetNodes; ++i) {
+    const netsim::UdpProxy* proxy = network.edge_node_proxy(i);
+    if (!proxy) break;
+    const std::string node = "node" + std::to_string(i + 1);
+    trial.hops["edge_to_" + node] = hop_counters(proxy->stats(Direction::forward));
+    trial.hops[node + "_to_edge"] = hop_counters(proxy->stats(Direction::back));
+    add_impairment(trial.budgets["server"], proxy->stats(Direction::forward));
+    add_impairment(trial.budgets["edge"], proxy->stats(Direction::back));
+  }
   if (const auto* intruder = network.intruder_proxy()) {
     const auto forward = intruder->stats(Direction::forward);
     trial.hops["intruder_to_server"] = hop_counters(forward);
@@ -91,6 +101,7 @@ void account_process(TrialResult& trial, TrialProcess& p, const MemoryTrendConfi
       const nlohmann::json report = nlohmann::json::parse(in);
       if (p.role == "edge") {
         absorb_edge_report(trial, report, record.name);
+        absorb_failover_report(trial, report);
       } else if (p.role == "console") {
         absorb_console_report(trial, report, record.name, p.main_console);
       } else if (p.role == "server") {
@@ -104,7 +115,8 @@ void account_process(TrialResult& trial, TrialProcess& p, const MemoryTrendConfi
 }
 
 void judge(TrialResult& trial, Kind kind, Criteria criteria) {
-  criteria.require_pickup = kind == Kind::static_pickup || kind == Kind::carrier_pickup;
+  criteria.require_pickup = kind == Kind::static_pickup || kind == Kind::carrier_pickup ||
+                            (kind == Kind::failover && trial.failover && trial.failover->variant == "pickup");
   evaluate(trial, criteria);
 }
 

@@ -15,22 +15,30 @@ udp::endpoint loopback(uint16_t port) { return {boost::asio::ip::address_v4::loo
 }  // namespace
 
 TrialNetwork::TrialNetwork(const TrialPorts& ports, const netsim::Profile& profile, uint64_t trial_seed,
-                           bool with_intruder)
+                           bool with_intruder, bool fleet)
     : server_(loopback(ports.server)) {
-  console_proxy_ = make_proxy(ports.console_proxy, profile, trial_seed ^ 0xC0);
-  edge_proxy_ = make_proxy(ports.edge_proxy, profile, trial_seed ^ 0xED);
-  if (with_intruder) intruder_proxy_ = make_proxy(ports.intruder_proxy, netsim::Profile{}, trial_seed);
+  // In the fleet the operator's node is the last: the robot's (the first) is the one that fails.
+  const uint16_t console_upstream = fleet ? ports.nodes[kFleetNodes - 1] : ports.server;
+  console_proxy_ = make_proxy(ports.console_proxy, console_upstream, profile, trial_seed ^ 0xC0);
+  edge_proxy_ = make_proxy(ports.edge_proxy, ports.server, profile, trial_seed ^ 0xED);
+  if (fleet) {
+    for (std::size_t i = 1; i < kFleetNodes; ++i) {
+      edge_node_proxies_.push_back(
+          make_proxy(ports.edge_node_proxies[i], ports.nodes[i], profile, trial_seed ^ (0xED00 + i)));
+    }
+  }
+  if (with_intruder) intruder_proxy_ = make_proxy(ports.intruder_proxy, ports.server, netsim::Profile{}, trial_seed);
   work_.emplace(boost::asio::make_work_guard(io_));
   thread_ = std::thread([this] { io_.run(); });
 }
 
 TrialNetwork::~TrialNetwork() { stop(); }
 
-std::unique_ptr<netsim::UdpProxy> TrialNetwork::make_proxy(uint16_t listen, const netsim::Profile& profile,
-                                                           uint64_t seed) {
+std::unique_ptr<netsim::UdpProxy> TrialNetwork::make_proxy(uint16_t listen, uint16_t upstream,
+                                                           const netsim::Profile& profile, uint64_t seed) {
   netsim::ProxyConfig config;
   config.listen = loopback(listen);
-  config.upstream = server_;
+  config.upstream = loopback(upstream);
   config.forward = profile;
   config.back = profile;
   config.seed = seed;
@@ -38,10 +46,20 @@ std::unique_ptr<netsim::UdpProxy> TrialNetwork::make_proxy(uint16_t listen, cons
   return std::make_unique<netsim::UdpProxy>(io_, config);
 }
 
+netsim::UdpProxy* TrialNetwork::edge_node_proxy(std::size_t index) {
+  if (index == 0) return edge_node_proxies_.empty() ? nullptr : edge_proxy_.get();
+  return index <= edge_node_proxies_.size() ? edge_node_proxies_[index - 1].get() : nullptr;
+}
+
+const netsim::UdpProxy* TrialNetwork::edge_node_proxy(std::size_t index) const {
+  return const_cast<TrialNetwork*>(this)->edge_node_proxy(index);
+}
+
 void TrialNetwork::stop() {
   for (auto* proxy : {console_proxy_.get(), edge_proxy_.get(), intruder_proxy_.get()}) {
     if (proxy) proxy->stop();
   }
+  for (auto& proxy : edge_node_proxies_) proxy->stop();
   work_.reset();
   if (thread_.joinable()) {
     // stop() posts its work; give it a moment before the io_context is stopped.

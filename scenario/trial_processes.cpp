@@ -6,6 +6,7 @@
 #include <chrono>
 #include <fstream>
 #include <stdexcept>
+#include <thread>
 
 namespace fogbot::scenario {
 namespace {
@@ -19,6 +20,47 @@ std::chrono::milliseconds ms(double seconds) {
 
 std::string address(uint16_t port) { return "127.0.0.1:" + std::to_string(port); }
 
+// "a,b,c" of the texts.
+template <typename Range, typename Format>
+std::string joined(const Range& items, Format format) {
+  std::string text;
+  for (const auto& item : items) {
+    if (!text.empty()) text += ",";
+    text += format(item);
+  }
+  return text;
+}
+
+// A NATS server of the fleet's cluster: its client port, routes to every server of the cluster
+// (its own route is ignored), JetStream with a store of its own. Small limits: a trial's buckets
+// hold a few keys.
+std::string nats_config(std::size_t index, const TrialPorts& ports, const fs::path& store) {
+  std::string routes;
+  for (const uint16_t route : ports.nats_route) routes += "    nats-route://127.0.0.1:" + std::to_string(route) + "\n";
+  return "# fogbot-scenario: NATS server " + std::to_string(index + 1) + " of the trial's fleet\n"
+         "server_name: n" + std::to_string(index + 1) + "\n"
+         "listen: 127.0.0.1:" + std::to_string(ports.nats_client[index]) + "\n"
+         "jetstream {\n"
+         "  store_dir: \"" + store.string() + "\"\n"
+         "  max_memory_store: 64MB\n"
+         "  max_file_store: 256MB\n"
+         "}\n"
+         "cluster {\n"
+         "  name: fogbot\n"
+         "  listen: 127.0.0.1:" + std::to_string(ports.nats_route[index]) + "\n"
+         "  routes: [\n" + routes + "  ]\n"
+         "}\n";
+}
+
+bool file_contains(const fs::path& path, const std::string& text) {
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.find(text) != std::string::npos) return true;
+  }
+  return false;
+}
+
 void write_file(const fs::path& path, const std::string& text) {
   std::ofstream out(path);
   out << text;
@@ -27,21 +69,26 @@ void write_file(const fs::path& path, const std::string& text) {
 
 }  // namespace
 
-std::string_view edge_scene(Kind kind) {
+std::string_view edge_scene(Kind kind, FailoverVariant variant) {
   switch (kind) {
     case Kind::static_pickup: return "static";
     case Kind::carrier_pickup: return "carrier";
     case Kind::teleop:
     case Kind::faults: return "empty";
+    case Kind::failover: return variant == FailoverVariant::pickup ? "static" : "empty";
   }
   return "empty";
 }
 
 TrialProcesses::TrialProcesses(const HarnessConfig& config, fs::path folder, TrialPorts ports, uint64_t trial_seed,
-                               const TrialLog& log)
-    : config_(config), folder_(std::move(folder)), ports_(ports), seed_(trial_seed), log_(log) {}
+                               const TrialLog& log, FailoverVariant variant)
+    : config_(config), folder_(std::move(folder)), ports_(ports), seed_(trial_seed), log_(log), variant_(variant) {}
 
 std::string TrialProcesses::program(const char* name) const { return (fs::path(config_.bin_dir) / name).string(); }
+
+std::string TrialProcesses::nats_urls() const {
+  return joined(ports_.nats_client, [](uint16_t port) { return "nats://127.0.0.1:" + std::to_string(port); });
+}
 
 void TrialProcesses::keygen(int id, const char* role, const fs::path& out) {
   fs::create_directories(out.parent_path());
@@ -60,29 +107,37 @@ void TrialProcesses::make_keys() {
   keygen(kOperatorId, "operator", operator_key());
 }
 
+void TrialProcesses::make_node_keys() {
+  for (int id = 1; id <= kFleetNodes; ++id) {
+    keygen(id, "server", folder_ / "keys" / ("node-" + std::to_string(id) + ".key"));
+  }
+}
+
 fs::path TrialProcesses::robot_key() const { return folder_ / "keys" / ("robot-" + std::to_string(kRobotId) + ".key"); }
 
 fs::path TrialProcesses::operator_key() const {
   return folder_ / "keys" / ("operator-" + std::to_string(kOperatorId) + ".key");
 }
 
-TrialProcess& TrialProcesses::spawn(const std::string& role, const char* binary, std::vector<std::string> args,
-                                    bool main_console) {
+TrialProcess& TrialProcesses::spawn(const std::string& role, const std::string& binary, std::vector<std::string> args,
+                                    bool main_console, bool with_report) {
   const int count = ++started_per_role_[role];
   const std::string name = count == 1 ? role : role + "#" + std::to_string(count);
   const std::string stem = count == 1 ? role : role + "-" + std::to_string(count);
   TrialProcess p;
   p.role = role;
   p.main_console = main_console;
-  p.report_path = (folder_ / (stem + ".json")).string();
-  args.push_back("--report");
-  args.push_back(*p.report_path);
+  if (with_report) {
+    p.report_path = (folder_ / (stem + ".json")).string();
+    args.push_back("--report");
+    args.push_back(*p.report_path);
+  }
   if (config_.trace && (role == "server" || role == "edge")) {
     args.push_back("--trace");
     args.push_back((folder_ / (stem + ".trace.jsonl")).string());
   }
-  p.process = std::make_unique<ChildProcess>(
-      SpawnSpec{name, program(binary), std::move(args), (folder_ / (stem + ".log")).string()});
+  const std::string path = binary.find('/') == std::string::npos ? program(binary.c_str()) : binary;
+  p.process = std::make_unique<ChildProcess>(SpawnSpec{name, path, std::move(args), (folder_ / (stem + ".log")).string()});
   log_.line("started " + name + " (pid " + std::to_string(p.process->pid()) + ")");
   processes_.push_back(std::move(p));
   return processes_.back();
@@ -94,22 +149,69 @@ void TrialProcesses::start_server() {
          config_.server_worker_priority});
 }
 
+void TrialProcesses::start_nats(std::size_t index) {
+  const std::string n = std::to_string(index + 1);
+  const fs::path conf = folder_ / ("nats-" + n + ".conf");
+  write_file(conf, nats_config(index, ports_, folder_ / ("nats-" + n + ".store")));
+  // The configuration file says everything; the program is found on PATH (or /usr/sbin).
+  std::string path = find_program(config_.nats_server);
+  if (path.empty()) throw std::runtime_error("no executable " + config_.nats_server);
+  spawn("nats", path, {"-c", conf.string()}, false, false);
+}
+
+void TrialProcesses::wait_for_nats_cluster(double timeout_s) {
+  const auto end = Clock::now() + ms(timeout_s);
+  while (Clock::now() < end) {
+    // One of them logs that it became the JetStream metadata leader: the cluster can serve buckets.
+    for (int i = 1; i <= kFleetNodes; ++i) {
+      const fs::path log = folder_ / (i == 1 ? std::string("nats.log") : "nats-" + std::to_string(i) + ".log");
+      if (file_contains(log, "JetStream cluster new metadata leader") ||
+          file_contains(log, "Self is new JetStream cluster metadata leader")) {
+        return;
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  throw std::runtime_error("the NATS cluster elected no JetStream leader within " + std::to_string(timeout_s) + " s");
+}
+
+void TrialProcesses::start_node(std::size_t index) {
+  std::vector<std::string> args{"--listen", address(ports_.nodes[index]), "--server-id", std::to_string(index + 1),
+                                "--keys", (folder_ / "keys").string(), "--cluster", nats_urls(),
+                                "--cluster-replicas", std::to_string(kFleetNodes), "--worker-priority",
+                                config_.server_worker_priority};
+  nodes_.at(index) = &spawn("server", "fogbot-server", std::move(args));
+}
+
 void TrialProcesses::start_edge() {
   const double duration_s = trial_timeout_s(config_) + 30;  // a safety net: an orphan ends by itself
-  spawn("edge", "fogbot-edge",
-        {"--server", address(ports_.edge_proxy), "--key", robot_key().string(), "--scene",
-         std::string(edge_scene(config_.kind)), "--seed", std::to_string(seed_), "--duration-s",
-         std::to_string(static_cast<int>(duration_s))});
+  std::vector<std::string> args{"--key", robot_key().string(), "--scene", std::string(edge_scene(config_.kind, variant_)),
+                                "--seed", std::to_string(seed_), "--duration-s",
+                                std::to_string(static_cast<int>(duration_s))};
+  if (fleet()) {
+    // Every node through its own impaired hop, the robot's node (1) first.
+    static_assert(kFleetNodes == 3, "the node ids below");
+    args.insert(args.end(), {"--server", joined(ports_.edge_node_proxies, address), "--server-id", "1,2,3"});
+  } else {
+    args.insert(args.end(), {"--server", address(ports_.edge_proxy)});
+  }
+  spawn("edge", "fogbot-edge", std::move(args));
 }
 
 void TrialProcesses::start_console(const std::string& role, const std::string& script, uint16_t port,
                                    const fs::path& key, bool main_console) {
   const fs::path script_path = folder_ / (role + "-" + std::to_string(started_per_role_[role] + 1) + ".script");
   write_file(script_path, script);
-  spawn(role, "fogbot-console",
-        {"--server", address(port), "--key", key.string(), "--robot", std::to_string(kRobotId), "--script",
-         script_path.string(), "--headless"},
-        main_console);
+  std::vector<std::string> args{"--key", key.string(), "--robot", std::to_string(kRobotId), "--script",
+                                script_path.string(), "--headless"};
+  if (fleet()) {
+    // The operator's node (3) through `port`, then the others directly, should it fail.
+    args.insert(args.end(), {"--server", address(port) + "," + address(ports_.nodes[0]) + "," + address(ports_.nodes[1]),
+                             "--server-id", "3,1,2"});
+  } else {
+    args.insert(args.end(), {"--server", address(port)});
+  }
+  spawn(role, "fogbot-console", std::move(args), main_console);
 }
 
 TrialProcess* TrialProcesses::latest(const std::string& role) {
@@ -141,21 +243,27 @@ void TrialProcesses::terminate(TrialProcess& p) {
 }
 
 void TrialProcesses::stop_all() {
-  for (const char* role : {"intruder", "console", "edge", "server"}) {
-    for (auto& p : processes_) {
-      if (p.role == role && p.process->running()) {
-        p.terminated_by_us = true;
-        p.process->send_signal(SIGTERM);
+  // The programs first (consoles first, the server last), the NATS servers after them: a relay node
+  // that stops flushes what it publishes to its cluster.
+  for (const std::vector<const char*>& phase : {std::vector<const char*>{"intruder", "console", "edge", "server"},
+                                                std::vector<const char*>{"nats"}}) {
+    for (const char* role : phase) {
+      for (auto& p : processes_) {
+        if (p.role == role && p.process->running()) {
+          p.terminated_by_us = true;
+          p.process->send_signal(SIGTERM);
+        }
       }
     }
-  }
-  const auto grace_end = Clock::now() + ms(config_.grace_s);
-  for (auto& p : processes_) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(grace_end - Clock::now());
-    if (!p.process->wait_for(std::max(left, std::chrono::milliseconds(0)))) {
-      log_.line(p.process->name() + " ignored SIGTERM for " + std::to_string(config_.grace_s) + " s; SIGKILL");
-      p.process->send_signal(SIGKILL);
-      p.process->wait_for(std::chrono::seconds(5));
+    const auto grace_end = Clock::now() + ms(config_.grace_s);
+    for (auto& p : processes_) {
+      if (std::find(phase.begin(), phase.end(), p.role) == phase.end()) continue;
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(grace_end - Clock::now());
+      if (!p.process->wait_for(std::max(left, std::chrono::milliseconds(0)))) {
+        log_.line(p.process->name() + " ignored SIGTERM for " + std::to_string(config_.grace_s) + " s; SIGKILL");
+        p.process->send_signal(SIGKILL);
+        p.process->wait_for(std::chrono::seconds(5));
+      }
     }
   }
 }
@@ -173,7 +281,7 @@ std::vector<std::string> TrialProcesses::note_exits() {
     p.exit_noted = true;
     log_.line(p.process->name() + " ended: " + describe(*status));
     const bool ours = p.sigkilled_by_us || p.terminated_by_us;
-    if (!ours && (p.role == "server" || p.role == "edge")) {
+    if (!ours && (p.role == "server" || p.role == "edge" || p.role == "nats")) {
       unexpected.push_back(p.process->name() + " ended on its own: " + describe(*status));
     }
   }

@@ -1,10 +1,13 @@
 #pragma once
 // The real programs of one trial: fogbot-keygen makes the keys, then fogbot-server, fogbot-edge
 // (simulated robot) and fogbot-console (headless playback) run as child processes with their files
-// in the trial folder. This is the one place that knows the programs' command lines; it starts,
+// in the trial folder; for the failover scenario a fleet instead: three nats-server processes (a
+// JetStream cluster, its configuration files and stores in the trial folder) and three fogbot-server
+// relay nodes on it. This is the one place that knows the programs' command lines; it starts,
 // watches (exits, memory) and stops them, and remembers which ends the harness caused.
 
 #include <cstdint>
+#include <array>
 #include <deque>
 #include <filesystem>
 #include <map>
@@ -26,7 +29,7 @@ inline constexpr int kOperatorId = 20;
 /// One started program and what the harness did to it.
 struct TrialProcess {
   std::unique_ptr<ChildProcess> process;
-  std::string role;                        ///< "server", "edge", "console", "intruder"
+  std::string role;                        ///< "server", "edge", "console", "intruder", "nats"
   std::optional<std::string> report_path;  ///< its --report file
   bool main_console = false;               ///< runs the script that judges the trial
   bool sigkilled_by_us = false;
@@ -34,15 +37,16 @@ struct TrialProcess {
   bool exit_noted = false;
 };
 
-/// The edge's --scene for a scenario: "static", "carrier", or "empty" (teleop and faults).
-std::string_view edge_scene(Kind kind);
+/// The edge's --scene for a scenario: "static", "carrier", or "empty" (teleop, faults, and the
+/// failover scenario's drive and partition; its pickup variant: "static").
+std::string_view edge_scene(Kind kind, FailoverVariant variant = FailoverVariant::drive);
 
 class TrialProcesses {
  public:
   /// The programs of trial `config`, seeded with `trial_seed`, writing into `folder`, on `ports`.
   /// Starts nothing yet.
   TrialProcesses(const HarnessConfig& config, std::filesystem::path folder, TrialPorts ports, uint64_t trial_seed,
-                 const TrialLog& log);
+                 const TrialLog& log, FailoverVariant variant = FailoverVariant::drive);
 
   /// Runs fogbot-keygen for `id` and `role` into `out` (its directory is created); throws
   /// std::runtime_error when it fails or takes over 10 s.
@@ -52,8 +56,21 @@ class TrialProcesses {
   std::filesystem::path robot_key() const;
   std::filesystem::path operator_key() const;
 
+  /// The fleet's relay node keys (ids 1 .. kFleetNodes, role server) in keys/.
+  void make_node_keys();
+
   /// fogbot-server on the server port, with the trial's keys.
   void start_server();
+  /// Failover: NATS server `index` of the fleet's cluster (JetStream, routes to the others), its
+  /// configuration nats-<index+1>.conf and store folder nats-<index+1>.store in the trial folder.
+  void start_nats(std::size_t index);
+  /// Failover: waits until the NATS cluster has elected its JetStream leader (read from the servers'
+  /// logs); throws std::runtime_error after `timeout_s`.
+  void wait_for_nats_cluster(double timeout_s);
+  /// Failover: relay node `index` (sender id index + 1) on its port and the NATS cluster.
+  void start_node(std::size_t index);
+  /// Failover: the process of relay node `index`, or nullptr before it started.
+  TrialProcess* node(std::size_t index) { return nodes_.at(index); }
   /// fogbot-edge through the edge proxy, with the scenario's scene and the trial seed; it ends by
   /// itself 30 s after the trial's time-out at the latest.
   void start_edge();
@@ -85,16 +102,20 @@ class TrialProcesses {
 
  private:
   std::string program(const char* name) const;
-  TrialProcess& spawn(const std::string& role, const char* binary, std::vector<std::string> args,
-                      bool main_console = false);
+  TrialProcess& spawn(const std::string& role, const std::string& program, std::vector<std::string> args,
+                      bool main_console = false, bool with_report = true);
+  [[nodiscard]] bool fleet() const { return config_.kind == Kind::failover; }
+  [[nodiscard]] std::string nats_urls() const;
 
   const HarnessConfig& config_;
   std::filesystem::path folder_;
   TrialPorts ports_;
   uint64_t seed_;
   const TrialLog& log_;
+  FailoverVariant variant_;
   std::deque<TrialProcess> processes_;  // a deque: pointers to entries stay valid as it grows
   std::map<std::string, int> started_per_role_;
+  std::array<TrialProcess*, kFleetNodes> nodes_{};
 };
 
 }  // namespace fogbot::scenario

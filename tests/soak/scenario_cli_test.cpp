@@ -85,13 +85,28 @@ TEST(Cli, EveryFlagReachesTheConfiguration) {
   EXPECT_EQ(h.server_worker_priority, "low");
 }
 
+TEST(Cli, TheFailoverScenarioTakesItsVariantAndNatsServer) {
+  auto p = parse({"--scenario", "failover", "--failover-variant", "partition", "--nats-server", "/opt/nats/bin/nats-server"});
+  ASSERT_FALSE(p.cli.exit_status.has_value()) << p.err;
+  EXPECT_EQ(p.cli.options.harness.kind, Kind::failover);
+  EXPECT_EQ(p.cli.options.harness.failover_variant, FailoverVariant::partition);
+  EXPECT_EQ(p.cli.options.harness.nats_server, "/opt/nats/bin/nats-server");
+  // By default the variants take turns by trial index, and nats-server comes from PATH.
+  p = parse({"--scenario", "failover"});
+  ASSERT_FALSE(p.cli.exit_status.has_value()) << p.err;
+  EXPECT_FALSE(p.cli.options.harness.failover_variant.has_value());
+  EXPECT_EQ(p.cli.options.harness.nats_server, "nats-server");
+  EXPECT_EQ(failover_variant(p.cli.options.harness, 4), FailoverVariant::pickup);
+}
+
 TEST(Cli, HelpListsEveryFlagAndExitsZero) {
   const auto p = parse({"--help"});
   ASSERT_EQ(p.cli.exit_status, 0);
   for (const char* flag : {"--scenario", "--profile", "--trials", "--jobs", "--seed", "--first-trial", "--bin-dir",
                            "--work-dir", "--base-port", "--timeout-s", "--pickup-timeout-s", "--stop-bound-ms",
                            "--grace-s", "--time-scale", "--memory-warmup-s", "--report", "--table", "--quiet",
-                           "--trace", "--server-worker-priority", "Exit status"}) {
+                           "--trace", "--server-worker-priority", "--failover-variant", "--nats-server",
+                           "Exit status"}) {
     EXPECT_NE(p.out.find(flag), std::string::npos) << flag;
   }
   EXPECT_NE(p.out.find("link_lost=1500,window_pickup=2000,*=1000"), std::string::npos);  // the default bounds
@@ -109,7 +124,8 @@ TEST(Cli, ABadFlagOrValueExitsTwoNamingTheFlag) {
            {{"--profile", "lte-worst"}, "--profile"},
            {{"--stop-bound-ms", "explicit"}, "--stop-bound-ms"},
            {{"--stop-bound-ms", "explicit=0"}, "--stop-bound-ms"},
-           {{"--server-worker-priority", "realtime"}, "--server-worker-priority"}}) {
+           {{"--server-worker-priority", "realtime"}, "--server-worker-priority"},
+           {{"--failover-variant", "flood"}, "--failover-variant"}}) {
     const auto p = parse(args);
     ASSERT_EQ(p.cli.exit_status, 2) << named;
     EXPECT_NE(p.err.find(named), std::string::npos) << p.err;

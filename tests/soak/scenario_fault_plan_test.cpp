@@ -49,6 +49,45 @@ TEST(FaultPlan, TeleopCutsTheConsoleLinkForOneAndAHalfSecondsOfItsFirstLeg) {
   EXPECT_TRUE(plan.first_console_is_main);
 }
 
+TEST(FaultPlan, FailoverKillsOrCutsTheRobotsNodeMidDrive) {
+  const auto drive = make_fault_plan(Kind::failover, 7, 1.0, FailoverVariant::drive);
+  EXPECT_EQ(steps_of(drive), (Steps{{6, FaultAction::kill_robot_node}}));
+  EXPECT_EQ(drive.drive_s, 16);  // the circle drive lasts from about 1 s to 17 s: the kill at 6 s is mid-drive
+  EXPECT_DOUBLE_EQ(drive.server_settle_s, 1.0);
+  EXPECT_TRUE(drive.first_console_is_main);
+  // The cut comes back after 2 s: after the edge's 1 s link time-out, before the node's 3 s session expiry.
+  const auto partition = make_fault_plan(Kind::failover, 7, 1.0, FailoverVariant::partition);
+  EXPECT_EQ(steps_of(partition), (Steps{{6, FaultAction::cut_robot_hop}, {8, FaultAction::restore_robot_hop}}));
+  const auto scaled = make_fault_plan(Kind::failover, 7, 2.0, FailoverVariant::partition);
+  EXPECT_EQ(steps_of(scaled), (Steps{{12, FaultAction::cut_robot_hop}, {16, FaultAction::restore_robot_hop}}));
+  EXPECT_EQ(scaled.drive_s, 32);
+}
+
+TEST(FaultPlan, AFailoverPickupsNodeDiesFourToTenSecondsInAsTheSeedSays) {
+  std::set<double> times;
+  for (uint64_t seed = 0; seed < 200; ++seed) {
+    const auto plan = make_fault_plan(Kind::failover, seed, 1.0, FailoverVariant::pickup);
+    ASSERT_EQ(plan.faults.size(), 1u);
+    EXPECT_EQ(plan.faults[0].action, FaultAction::kill_robot_node);
+    EXPECT_GE(plan.faults[0].at_s, 4.0);
+    EXPECT_LT(plan.faults[0].at_s, 10.0);
+    times.insert(plan.faults[0].at_s);
+    EXPECT_EQ(plan.faults[0].at_s, make_fault_plan(Kind::failover, seed, 1.0, FailoverVariant::pickup).faults[0].at_s);
+  }
+  EXPECT_GT(times.size(), 150u);  // spread over the window, not a handful of values
+  EXPECT_EQ(make_fault_plan(Kind::failover, 7, 1.0, FailoverVariant::pickup).drive_s, 0);
+}
+
+TEST(FaultPlan, FailoverVariantsByNameAndTrial) {
+  for (FailoverVariant v : kFailoverVariants) EXPECT_EQ(parse_failover_variant(to_string(v)), v);
+  EXPECT_THROW(parse_failover_variant("earthquake"), std::invalid_argument);
+  EXPECT_EQ(failover_variant_of_trial(0), FailoverVariant::drive);
+  EXPECT_EQ(failover_variant_of_trial(1), FailoverVariant::pickup);
+  EXPECT_EQ(failover_variant_of_trial(5), FailoverVariant::partition);
+  EXPECT_EQ(parse_kind("failover"), Kind::failover);
+  EXPECT_EQ(default_timeout_s(Kind::failover), 120);
+}
+
 TEST(FaultPlan, FaultsRunTheWholeTimelineAndJudgeTheRestartedConsole) {
   const auto plan = make_fault_plan(Kind::faults, 7, 1.0);
   EXPECT_EQ(steps_of(plan), kFaultTimeline);
@@ -97,13 +136,16 @@ TEST(FaultPlan, EveryActionHasItsOwnName) {
   for (const auto& [at_s, action] : kFaultTimeline) names.insert(std::string(to_string(action)));
   names.insert(std::string(to_string(FaultAction::cut_console_link)));
   names.insert(std::string(to_string(FaultAction::restore_console_link)));
-  EXPECT_EQ(names.size(), 13u);  // 11 in the timeline, 2 in teleop's
+  for (FaultAction a : {FaultAction::kill_robot_node, FaultAction::cut_robot_hop, FaultAction::restore_robot_hop}) {
+    names.insert(std::string(to_string(a)));
+  }
+  EXPECT_EQ(names.size(), 16u);  // 11 in the timeline, 2 in teleop's, 3 in failover's
   EXPECT_EQ(names.count("?"), 0u);
   EXPECT_EQ(to_string(FaultAction::garbage), "garbage");  // the report's "faults[].what"
 }
 
 TEST(ScenarioKind, NamesRoundTripAndUnknownNamesAreRefused) {
-  for (Kind kind : {Kind::static_pickup, Kind::carrier_pickup, Kind::teleop, Kind::faults}) {
+  for (Kind kind : {Kind::static_pickup, Kind::carrier_pickup, Kind::teleop, Kind::faults, Kind::failover}) {
     EXPECT_EQ(parse_kind(to_string(kind)), kind);
   }
   EXPECT_THROW(parse_kind("dance"), std::invalid_argument);

@@ -58,8 +58,8 @@ while true; do sleep 0.2 & wait $!; done
 )");
     write_fake(dir_ / "bin", "fogbot-edge", R"(finish() {
   printf '{"fell":false,"peak_lean_rad":0.05,"pickup":{"attempted":true,"succeeded":true,"time_s":1.5},'\
-'"stops":{"explicit":[40,55]},"false_stops":0,"datagrams":{"received":10,"rejected":{"bad_magic":%s}}}' \
-    "${FAKE_EDGE_REJECTS:-0}" > "$report"; exit 0; }
+'"stops":{"explicit":[40,55]},"false_stops":0,%s"datagrams":{"received":10,"rejected":{"bad_magic":%s}}}' \
+    "${FAKE_EDGE_RELAY:-}" "${FAKE_EDGE_REJECTS:-0}" > "$report"; exit 0; }
 trap finish TERM INT
 while true; do ping; sleep 0.1 & wait $!; done
 )");
@@ -70,7 +70,13 @@ trap finish TERM INT
 for i in $(seq ${FAKE_CONSOLE_LOOPS:-5}); do ping; sleep 0.1 & wait $!; done
 finish
 )");
+    // Logs what the harness waits for (a JetStream leader), then idles until stopped.
+    write_fake(dir_ / "bin", "nats-server", R"(echo "[INF] Self is new JetStream cluster metadata leader"
+trap 'exit 0' TERM INT
+while true; do sleep 0.2 & wait $!; done
+)");
     config_.bin_dir = (dir_ / "bin").string();
+    config_.nats_server = (dir_ / "bin" / "nats-server").string();
     config_.work_dir = (dir_ / "work").string();
     config_.kind = Kind::teleop;
     config_.profile_spec = "delay=2,loss=10";
@@ -84,6 +90,7 @@ finish
     unsetenv("FAKE_EDGE_REJECTS");
     unsetenv("FAKE_CONSOLE_EXIT");
     unsetenv("FAKE_CONSOLE_LOOPS");
+    unsetenv("FAKE_EDGE_RELAY");
   }
   void TearDown() override { fs::remove_all(dir_); }
 
@@ -129,6 +136,39 @@ TEST_F(HarnessWithFakes, UnexplainedRejectionsCrashesAndFailedScriptsFail) {
   EXPECT_TRUE(has_failure(t, "server crashed: signal 11"));
   EXPECT_TRUE(has_failure(t, "server wrote no report"));
   EXPECT_TRUE(has_failure(t, "console script failed"));
+}
+
+TEST_F(HarnessWithFakes, AFailoverTrialRunsTheFleetAndKillsTheRobotsNode) {
+  config_.kind = Kind::failover;
+  config_.failover_variant = FailoverVariant::drive;
+  // The fake edge stays on node 1 (its report has no move after the fault): that must fail the trial.
+  setenv("FAKE_EDGE_RELAY", R"("relay":{"attachments":[{"node":1,"started_mono_s":0.5}],"nodes":[{"id":1}]},)", 1);
+  auto t = run_trial(config_, 0, 0);
+  ASSERT_TRUE(t.failover.has_value());
+  EXPECT_EQ(t.failover->variant, "drive");
+  EXPECT_TRUE(t.failover->fault_mono_s.has_value());
+  std::vector<std::string> seen;
+  for (const auto& f : t.faults) seen.push_back(f.what);
+  EXPECT_NE(std::find(seen.begin(), seen.end(), "kill_robot_node"), seen.end());
+  std::vector<std::string> names;
+  for (const auto& p : t.processes) names.push_back(p.name);
+  for (const char* name : {"nats", "nats#2", "nats#3", "server", "server#2", "server#3", "edge", "console"}) {
+    EXPECT_NE(std::find(names.begin(), names.end(), name), names.end()) << name;
+  }
+  for (const auto& p : t.processes) {
+    EXPECT_FALSE(p.crashed) << p.name;  // node 1's SIGKILL was ours
+    // Node 1 was killed, and nats-server writes no report.
+    if (p.name == "server" || p.name.rfind("nats", 0) == 0) {
+      EXPECT_FALSE(p.report_expected) << p.name;
+    }
+  }
+  const fs::path trial = fs::path(config_.work_dir) / "trial-0";
+  EXPECT_TRUE(fs::exists(trial / "nats-1.conf"));
+  EXPECT_TRUE(fs::exists(trial / "keys" / "node-3.key"));
+  EXPECT_TRUE(t.hops.count("edge_to_node2"));
+  EXPECT_TRUE(t.hops.count("node3_to_edge"));
+  EXPECT_TRUE(has_failure(t, "the edge never attached to another node after the fault on node 1"));
+  EXPECT_EQ(t.failures.size(), 1u) << t.failures.back();
 }
 
 TEST_F(HarnessWithFakes, FaultTimelineRunsEveryFault) {
@@ -249,17 +289,60 @@ TEST(HarnessConfig, RejectsBadValues) {
     rejects([&](HarnessConfig& h) { h.base_port = static_cast<uint16_t>(range->first + 5); });
     HarnessConfig below = c;
     below.jobs = 4;
-    below.base_port = static_cast<uint16_t>(range->first - 40);
+    below.base_port = static_cast<uint16_t>(range->first - 80);  // 4 slots of 20 ports
     EXPECT_NO_THROW(validate(below, false));
-    below.base_port = static_cast<uint16_t>(range->first - 39);  // its last port enters the range
+    below.base_port = static_cast<uint16_t>(range->first - 79);  // its last port enters the range
     EXPECT_THROW(validate(below, false), std::invalid_argument);
   }
   rejects([](HarnessConfig& h) { h.time_scale = 0; });
   rejects([](HarnessConfig& h) { h.profile_spec = "lte-worst"; });
   rejects([](HarnessConfig& h) { h.work_dir.clear(); });
+  rejects([](HarnessConfig& h) { h.nats_server.clear(); });
   HarnessConfig no_programs = c;
   no_programs.bin_dir = "/nonexistent";
   EXPECT_THROW(validate(no_programs, true), std::invalid_argument);
+}
+
+TEST(HarnessConfig, TheFailoverScenarioNeedsANatsServer) {
+  // The fake programs of these tests are enough for every other scenario.
+  const fs::path bin = fs::temp_directory_path() / ("fogbot-harness-nats-" + std::to_string(getpid()));
+  fs::create_directories(bin);
+  for (const char* p : {"fogbot-keygen", "fogbot-server", "fogbot-edge", "fogbot-console"}) {
+    std::ofstream(bin / p) << "#!/bin/sh\n";
+    fs::permissions(bin / p, fs::perms::owner_all);
+  }
+  HarnessConfig c;
+  c.work_dir = "/tmp/x";
+  c.bin_dir = bin.string();
+  c.kind = Kind::failover;
+  c.nats_server = (bin / "no-nats-server").string();
+  try {
+    validate(c, true);
+    ADD_FAILURE() << "accepted a missing NATS server";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("--nats-server"), std::string::npos) << e.what();
+  }
+  c.nats_server = (bin / "fogbot-edge").string();  // any executable will do for the check
+  EXPECT_NO_THROW(validate(c, true));
+  c.kind = Kind::teleop;
+  c.nats_server = (bin / "no-nats-server").string();
+  EXPECT_NO_THROW(validate(c, true));  // only the failover scenario runs one
+  fs::remove_all(bin);
+}
+
+TEST(TrialPorts, TheFleetTakesFourteenPortsOfItsSlot) {
+  HarnessConfig c;
+  c.base_port = 24000;
+  const TrialPorts p = trial_ports(c, 2);  // slot 2: 24040 .. 24053
+  EXPECT_EQ(p.server, 24040);
+  EXPECT_EQ(p.console_proxy, 24041);
+  EXPECT_EQ(p.edge_proxy, 24042);
+  EXPECT_EQ(p.intruder_proxy, 24043);
+  EXPECT_EQ(p.nodes, (std::array<uint16_t, 3>{24040, 24044, 24045}));
+  EXPECT_EQ(p.edge_node_proxies, (std::array<uint16_t, 3>{24042, 24046, 24047}));
+  EXPECT_EQ(p.nats_client, (std::array<uint16_t, 3>{24048, 24049, 24050}));
+  EXPECT_EQ(p.nats_route, (std::array<uint16_t, 3>{24051, 24052, 24053}));
+  EXPECT_LT(24053, 24000 + 3 * kPortsPerSlot);  // inside slot 2, below slot 3
 }
 
 TEST(TrialSeed, DiffersByIndexAndRepeats) {

@@ -319,5 +319,112 @@ TEST(RunReport, SummaryAndTable) {
   EXPECT_NE(table.find("edge_to_server"), std::string::npos);
 }
 
+// An edge report's relay section: attached to node 1 at 100 s, moved to node 2 at 107.02 s (the
+// fault at 106 s, the 1 s link time-out), the first drive obeyed through node 2 at `first_drive_s`;
+// node 1's last command that acted arrived at `node1_last_s`, and 40 of its datagrams were dropped.
+json relay_report(std::optional<double> first_drive_s, double node1_last_s) {
+  json moved = {{"node", 2}, {"epoch", 1001}, {"started_mono_s", 107.02}, {"accepted_mono_s", 107.03},
+                {"first_drive_mono_s", first_drive_s ? json(*first_drive_s) : json(nullptr)}};
+  json report = edge_report(false, 0.05, true, {});
+  report["relay"] = {
+      {"attached", 2},
+      {"moves", 1},
+      {"nodes",
+       {{{"id", 1}, {"dropped", {{"other_node", 38}, {"wrong_address", 2}}}, {"last_command_mono_s", node1_last_s}},
+        {{"id", 2}, {"dropped", {{"other_node", 0}, {"wrong_address", 0}}}, {"last_command_mono_s", 120.0}}}},
+      {"attachments",
+       {{{"node", 1}, {"epoch", 1000}, {"started_mono_s", 100.0}, {"first_drive_mono_s", 101.0}}, moved}}};
+  return report;
+}
+
+TrialResult failover_trial(const json& report) {
+  TrialResult t;
+  t.console_exit_code = 0;
+  t.failover = FailoverOutcome{};
+  t.failover->variant = "drive";
+  t.failover->node_id = 1;
+  t.failover->fault_mono_s = 106.0;
+  absorb_edge_report(t, report, "edge");
+  absorb_failover_report(t, report);
+  t.budgets["edge"].garbage = 4;
+  return t;
+}
+
+TEST(Failover, ControlBackIsTheFirstDriveThroughTheNewNodeAfterTheFault) {
+  auto t = failover_trial(relay_report(107.55, 105.99));
+  evaluate(t, Criteria{});
+  EXPECT_TRUE(t.passed()) << (t.failures.empty() ? "" : t.failures.front());
+  const FailoverOutcome& f = *t.failover;
+  EXPECT_EQ(f.attached_at_fault, 1u);
+  EXPECT_EQ(f.moved_to, 2u);
+  EXPECT_DOUBLE_EQ(*f.moved_mono_s, 107.02);
+  EXPECT_NEAR(*f.control_back_s, 1.55, 1e-9);  // 107.55 - 106.0
+  EXPECT_FALSE(f.old_node_obeyed_after_move_s);  // 105.99 < 107.02
+  EXPECT_EQ(f.old_node_dropped, 40u);            // 38 + 2
+  const json j = to_json(t);
+  EXPECT_NEAR(j["failover"]["control_back_s"].get<double>(), 1.55, 1e-9);
+  EXPECT_EQ(j["failover"]["moved_to"], 2);
+}
+
+TEST(Failover, EachCriterionFails) {
+  auto fails_with = [](TrialResult t, const std::string& needle) {
+    evaluate(t, Criteria{});
+    bool found = false;
+    for (const auto& f : t.failures) found = found || f.find(needle) != std::string::npos;
+    EXPECT_TRUE(found) << needle << "; got: " << (t.failures.empty() ? "(none)" : t.failures.front());
+  };
+  // 2.5 s after the fault: over the 2 s bound.
+  fails_with(failover_trial(relay_report(108.5, 105.99)), "control came back 2.50 s after the fault (bound 2.0 s)");
+  fails_with(failover_trial(relay_report(std::nullopt, 105.99)), "control never came back through node 2");
+  // Node 1's command acted 0.48 s after the edge moved off it (107.5 - 107.02).
+  fails_with(failover_trial(relay_report(107.55, 107.5)), "node 1's command was obeyed 0.480 s after the edge moved off it");
+  // No attachment after the fault: the edge stayed.
+  json stayed = relay_report(107.55, 105.99);
+  stayed["relay"]["attachments"].erase(1);
+  fails_with(failover_trial(stayed), "the edge never attached to another node after the fault on node 1");
+  // The robot had left node 1 before the fault (to node 3 at 103 s): the fault missed it.
+  json elsewhere = relay_report(107.55, 105.99);
+  elsewhere["relay"]["attachments"].insert(elsewhere["relay"]["attachments"].begin() + 1,
+                                           json{{"node", 3}, {"started_mono_s", 103.0}});
+  fails_with(failover_trial(elsewhere), "the robot was attached to node 3, not node 1, when the fault came");
+  json no_relay = relay_report(107.55, 105.99);
+  no_relay.erase("relay");
+  fails_with(failover_trial(no_relay), "the edge report has no relay section");
+  TrialResult never = failover_trial(relay_report(107.55, 105.99));
+  never.failover->fault_mono_s.reset();
+  fails_with(never, "the failover fault was never injected");
+}
+
+TEST(Failover, APickupVariantMustCompleteItsPickup) {
+  auto t = failover_trial(relay_report(107.55, 105.99));
+  t.failover->variant = "pickup";
+  t.pickup_succeeded = false;
+  evaluate(t, Criteria{.require_pickup = true});
+  EXPECT_FALSE(t.passed());
+}
+
+TEST(Failover, TheSummaryPoolsControlBackAndCountsViolations) {
+  auto a = failover_trial(relay_report(107.5, 105.99));  // back 1.5 s
+  a.index = 0;
+  evaluate(a, {});
+  auto b = failover_trial(relay_report(107.2, 107.3));  // back 1.2 s, node 1 obeyed after the move
+  b.index = 1;
+  b.failover->variant = "pickup";
+  evaluate(b, {});
+  RunInfo info{.scenario = "failover", .profile = "lte", .seed = 3, .trials = 2, .jobs = 1};
+  const json r = run_report(info, {a, b});
+  const json& f = r["summary"]["failover"];
+  EXPECT_EQ(f["trials"], 2);
+  // Control back 1.2 and 1.5 s: median (nearest rank 1 of 2) 1.2, max 1.5.
+  EXPECT_NEAR(f["control_back_s"]["median"].get<double>(), 1.2, 1e-9);
+  EXPECT_NEAR(f["control_back_s"]["max"].get<double>(), 1.5, 1e-9);
+  EXPECT_EQ(f["old_node_obeyed_after_move"], 1);
+  EXPECT_EQ(f["pickups"]["trials"], 1);
+  EXPECT_EQ(f["pickups"]["succeeded"], 1);
+  const std::string table = run_table(info, {a, b});
+  EXPECT_NE(table.find("failover: control back after the fault, s: n 2, median 1.20"), std::string::npos) << table;
+  EXPECT_NE(table.find("old node obeyed after the move 1"), std::string::npos) << table;
+}
+
 }  // namespace
 }  // namespace fogbot::scenario
