@@ -1,8 +1,10 @@
 # fogbot-scenario: the harness. fogbot_scenario_report is the part without sockets or a trial
-# clock (scenarios, fault plans, statistics, criteria, report, console scripts, child processes);
+# clock (scenarios, fault plans, statistics, criteria, report, console scripts, child processes, the
+# fleet's command lines);
 # fogbot_scenario adds the trial's folder, network, processes, attacks and accounting, the trial
 # runner and the command line.
-add_library(fogbot_scenario_report scenario_kind.cpp fault_plan.cpp stats.cpp report.cpp process.cpp scripts.cpp)
+add_library(fogbot_scenario_report scenario_kind.cpp fault_plan.cpp stats.cpp report.cpp process.cpp scripts.cpp
+            fleet_commands.cpp)
 add_library(fogbot::scenario_report ALIAS fogbot_scenario_report)
 target_link_libraries(fogbot_scenario_report PUBLIC fogbot::root_include fogbot::json fogbot::stats
                       PRIVATE fogbot::warnings)

@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "scenario/fleet_commands.hpp"
+
 namespace fogbot::scenario {
 namespace {
 
@@ -31,32 +33,11 @@ std::string joined(const Range& items, Format format) {
   return text;
 }
 
-// A NATS server of the fleet's cluster: its client port, routes to every server of the cluster
-// (its own route is ignored), JetStream with a store of its own. Small limits: a trial's buckets
-// hold a few keys.
-std::string nats_config(std::size_t index, const TrialPorts& ports, const fs::path& store) {
-  std::string routes;
-  for (const uint16_t route : ports.nats_route) routes += "    nats-route://127.0.0.1:" + std::to_string(route) + "\n";
-  return "# fogbot-scenario: NATS server " + std::to_string(index + 1) + " of the trial's fleet\n"
-         "server_name: n" + std::to_string(index + 1) + "\n"
-         "listen: 127.0.0.1:" + std::to_string(ports.nats_client[index]) + "\n"
-         "jetstream {\n"
-         "  store_dir: \"" + store.string() + "\"\n"
-         "  max_memory_store: 64MB\n"
-         "  max_file_store: 256MB\n"
-         "}\n"
-         "cluster {\n"
-         "  name: fogbot\n"
-         "  listen: 127.0.0.1:" + std::to_string(ports.nats_route[index]) + "\n"
-         "  routes: [\n" + routes + "  ]\n"
-         "}\n";
-}
-
-bool file_contains(const fs::path& path, const std::string& text) {
+bool file_has_line(const fs::path& path, bool (*matches)(const std::string&)) {
   std::ifstream in(path);
   std::string line;
   while (std::getline(in, line)) {
-    if (line.find(text) != std::string::npos) return true;
+    if (matches(line)) return true;
   }
   return false;
 }
@@ -86,9 +67,7 @@ TrialProcesses::TrialProcesses(const HarnessConfig& config, fs::path folder, Tri
 
 std::string TrialProcesses::program(const char* name) const { return (fs::path(config_.bin_dir) / name).string(); }
 
-std::string TrialProcesses::nats_urls() const {
-  return joined(ports_.nats_client, [](uint16_t port) { return "nats://127.0.0.1:" + std::to_string(port); });
-}
+
 
 void TrialProcesses::keygen(int id, const char* role, const fs::path& out) {
   fs::create_directories(out.parent_path());
@@ -152,11 +131,11 @@ void TrialProcesses::start_server() {
 void TrialProcesses::start_nats(std::size_t index) {
   const std::string n = std::to_string(index + 1);
   const fs::path conf = folder_ / ("nats-" + n + ".conf");
-  write_file(conf, nats_config(index, ports_, folder_ / ("nats-" + n + ".store")));
+  write_file(conf, nats_server_config(index, ports_.nats_client, ports_.nats_route, folder_ / ("nats-" + n + ".store")));
   // The configuration file says everything; the program is found on PATH (or /usr/sbin).
   std::string path = find_program(config_.nats_server);
   if (path.empty()) throw std::runtime_error("no executable " + config_.nats_server);
-  spawn("nats", path, {"-c", conf.string()}, false, false);
+  spawn("nats", path, nats_server_args(conf), false, false);
 }
 
 void TrialProcesses::wait_for_nats_cluster(double timeout_s) {
@@ -165,10 +144,7 @@ void TrialProcesses::wait_for_nats_cluster(double timeout_s) {
     // One of them logs that it became the JetStream metadata leader: the cluster can serve buckets.
     for (int i = 1; i <= kFleetNodes; ++i) {
       const fs::path log = folder_ / (i == 1 ? std::string("nats.log") : "nats-" + std::to_string(i) + ".log");
-      if (file_contains(log, "JetStream cluster new metadata leader") ||
-          file_contains(log, "Self is new JetStream cluster metadata leader")) {
-        return;
-      }
+      if (file_has_line(log, nats_cluster_ready_line)) return;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
@@ -176,10 +152,9 @@ void TrialProcesses::wait_for_nats_cluster(double timeout_s) {
 }
 
 void TrialProcesses::start_node(std::size_t index) {
-  std::vector<std::string> args{"--listen", address(ports_.nodes[index]), "--server-id", std::to_string(index + 1),
-                                "--keys", (folder_ / "keys").string(), "--cluster", nats_urls(),
-                                "--cluster-replicas", std::to_string(kFleetNodes), "--worker-priority",
-                                config_.server_worker_priority};
+  std::vector<std::string> args = relay_node_args(static_cast<uint32_t>(index + 1), ports_.nodes[index],
+                                                  (folder_ / "keys").string(), nats_urls(ports_.nats_client), kFleetNodes);
+  args.insert(args.end(), {"--worker-priority", config_.server_worker_priority});
   nodes_.at(index) = &spawn("server", "fogbot-server", std::move(args));
 }
 

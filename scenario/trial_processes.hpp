@@ -105,7 +105,6 @@ class TrialProcesses {
   TrialProcess& spawn(const std::string& role, const std::string& program, std::vector<std::string> args,
                       bool main_console = false, bool with_report = true);
   [[nodiscard]] bool fleet() const { return config_.kind == Kind::failover; }
-  [[nodiscard]] std::string nats_urls() const;
 
   const HarnessConfig& config_;
   std::filesystem::path folder_;

@@ -7,6 +7,7 @@ fogbot_add_test(scenario_attacks_test SOURCES scenario_attacks_test.cpp LIBS fog
 fogbot_add_test(scenario_accounting_test SOURCES scenario_accounting_test.cpp LIBS fogbot::scenario)
 fogbot_add_test(scenario_cli_test SOURCES scenario_cli_test.cpp LIBS fogbot::scenario)
 fogbot_add_test(scenario_harness_test SOURCES scenario_harness_test.cpp LIBS fogbot::scenario)
+fogbot_add_test(scenario_fleet_commands_test SOURCES scenario_fleet_commands_test.cpp LIBS fogbot::scenario_report)
 
 # The bounded CI soak (about 10 minutes of wall time on 2 cores): the whole system through the real
 # programs under impaired networks and faults. fogbot-scenario fails a run on any fall, crash, stop
