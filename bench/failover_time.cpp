@@ -1,0 +1,300 @@
+// fogbot-bench-failover: how long a robot is without control when its relay node dies (docs/fleet.md),
+// over many kills through the real programs, and the cluster's write stall as the relays report it.
+//
+// It starts three nats-server processes as one JetStream cluster and relay nodes 1, 2 and 3 on it
+// (scenario/fleet_commands.hpp), fogbot-edge (simulated robot, empty scene) with the node list 1,2, and
+// plays an operator on node 3 that turns the robot in place at 50 Hz. Then, `kills` times, it kills -9
+// the node the robot is attached to (1, then 2, then 1 ...: the edge moves to the next of its list),
+// waits for the robot to turn again, and restarts the killed node. Then it kills -9 one NATS server
+// (the first of every node's list) and restarts it, which stalls the cluster's writes for a while.
+// The failover time of a kill runs from the kill to the first drive the edge obeyed through the new
+// node (the edge report's relay attachments, on the machine's monotonic clock).
+//
+//   fogbot-bench-failover [kills=50] [bin_dir=the build's bin/]
+// Prints JSON: the failover time's median, p99 and max (and every sample), the kills after which
+// control did not come back, and each relay node's report "cluster" section (the write stall as the
+// node measured it) with the figures whose names mention a stall gathered under "write_stall";
+// {"error": ...} and exit status 1 when the fleet cannot run.
+#include <signal.h>
+#include <unistd.h>
+
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "common/percentiles_json.hpp"
+#include "protocol/clock_sync.hpp"
+#include "protocol/transport/endpoint.hpp"
+#include "scenario/fleet_commands.hpp"
+#include "scenario/harness_config.hpp"
+#include "scenario/process.hpp"
+
+#ifndef FOGBOT_BIN_DIR
+#error "FOGBOT_BIN_DIR must be defined"
+#endif
+
+namespace {
+
+using namespace fogbot;
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+using transport::udp;
+
+unsigned short free_port() {
+  transport::asio::io_context io;
+  udp::socket s(io, udp::endpoint(transport::asio::ip::make_address("127.0.0.1"), 0));
+  return s.local_endpoint().port();
+}
+
+nlohmann::json read_json(const fs::path& path) {
+  std::ifstream in(path);
+  return in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
+}
+
+int fail(const std::string& why) {
+  std::cout << nlohmann::json{{"bench", "failover"}, {"error", why}}.dump(2) << "\n";
+  return 1;
+}
+
+/// The operator on node 3: hello until accepted, pongs, a turn-in-place drive every 20 ms, and the
+/// robot's last yaw rate from its telemetry.
+class Operator {
+ public:
+  Operator(const protocol::KeyFile& key, const udp::endpoint& node, std::uint32_t node_id, std::uint32_t robot_id)
+      : key_(key), node_(node), robot_id_(robot_id) {
+    ring_.add(node_id, protocol::PeerRole::server, key.key);
+    endpoint_ = std::make_unique<transport::Endpoint>(
+        io_, udp::endpoint(transport::asio::ip::make_address("127.0.0.1"), 0), ring_, key.id,
+        [this](const protocol::Packet& p, const udp::endpoint&) { on_packet(p); });
+  }
+  void run_for(std::chrono::milliseconds d) {
+    const auto end = std::chrono::steady_clock::now() + d;
+    while (std::chrono::steady_clock::now() < end) {
+      const std::int64_t t = transport::now_us();
+      if (!accepted_ && t >= next_hello_us_) {
+        next_hello_us_ = t + 500'000;
+        send(protocol::Hello{protocol::PeerRole::operator_console, robot_id_, "bench-failover"});
+      }
+      if (t >= next_drive_us_) {
+        next_drive_us_ = t + 20'000;
+        send(protocol::Drive{protocol::CommandSource::teleop, true, 300, 0.0F, 0.6F, 0.0F, ++seq_, t});
+      }
+      io_.run_for(2ms);
+      io_.restart();
+    }
+  }
+  bool run_until(const std::function<bool()>& pred, std::chrono::milliseconds limit) {
+    const auto end = std::chrono::steady_clock::now() + limit;
+    while (std::chrono::steady_clock::now() < end) {
+      if (pred()) return true;
+      run_for(10ms);
+    }
+    return pred();
+  }
+  [[nodiscard]] double yaw_radps() const { return yaw_radps_; }
+  [[nodiscard]] std::uint64_t telemetry() const { return telemetry_; }
+
+ private:
+  void send(const protocol::Message& m) { endpoint_->send(node_, key_.key, m); }
+  void on_packet(const protocol::Packet& p) {
+    if (const auto* ack = std::get_if<protocol::HelloAck>(&p.message)) accepted_ = ack->result == protocol::HelloResult::accepted;
+    if (const auto* ping = std::get_if<protocol::Ping>(&p.message)) {
+      send(protocol::Pong{ping->ping_id, p.header.send_time_us, transport::now_us()});
+    }
+    if (const auto* t = std::get_if<protocol::Telemetry>(&p.message)) {
+      yaw_radps_ = t->yaw_rate_radps;
+      ++telemetry_;
+    }
+  }
+  transport::asio::io_context io_;
+  protocol::KeyFile key_;
+  udp::endpoint node_;
+  std::uint32_t robot_id_;
+  protocol::Keyring ring_;
+  std::unique_ptr<transport::Endpoint> endpoint_;
+  bool accepted_ = false;
+  std::uint64_t seq_ = 0;
+  std::int64_t next_hello_us_ = 0, next_drive_us_ = 0;
+  double yaw_radps_ = 0;
+  std::uint64_t telemetry_ = 0;
+};
+
+// Every number under `json` whose key mentions a stall, by its path.
+void gather_stalls(const nlohmann::json& j, const std::string& path, nlohmann::json& out) {
+  if (!j.is_object()) return;
+  for (const auto& [k, v] : j.items()) {
+    const std::string at = path.empty() ? k : path + "." + k;
+    if (k.find("stall") != std::string::npos) out[at] = v;
+    gather_stalls(v, at, out);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int kills = argc > 1 ? std::atoi(argv[1]) : 50;
+  const std::string bin_dir = argc > 2 ? argv[2] : FOGBOT_BIN_DIR;
+  if (kills < 1 || kills > 10000) {
+    std::cerr << "fogbot-bench-failover: kills must be in 1..10000\n";
+    return 2;
+  }
+  const fs::path dir = fs::temp_directory_path() / ("fogbot-bench-failover-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "keys");
+  // The folder goes at exit, unless a failure's message points to its logs.
+  bool keep_folder = false;
+  struct RemoveFolder {
+    const fs::path& dir;
+    const bool& keep;
+    ~RemoveFolder() {
+      if (!keep) fs::remove_all(dir);
+    }
+  } remove_folder{dir, keep_folder};
+  const std::string server = bin_dir + "/fogbot-server";
+  const std::string nats = scenario::find_program("nats-server");
+  if (nats.empty()) return fail("nats-server is not installed");
+  {
+    scenario::ChildProcess help(scenario::SpawnSpec{"help", server, {"--help"}, (dir / "help.txt").string()});
+    help.wait_for(5000ms);
+    std::ifstream in(dir / "help.txt");
+    if (std::string((std::istreambuf_iterator<char>(in)), {}).find("--cluster") == std::string::npos) {
+      return fail(server + " has no --cluster (a relay node needs the fleet's server side)");
+    }
+  }
+  const auto key = [](std::uint32_t id, protocol::PeerRole role) { return protocol::KeyFile{id, role, protocol::generate_key()}; };
+  const protocol::KeyFile robot = key(100, protocol::PeerRole::robot), op = key(200, protocol::PeerRole::operator_console);
+  protocol::write_key_file(dir / "keys/robot.key", robot, true);
+  protocol::write_key_file(dir / "keys/operator.key", op, true);
+  for (std::uint32_t id = 1; id <= 3; ++id) {
+    protocol::write_key_file(dir / "keys" / ("node-" + std::to_string(id) + ".key"), key(id, protocol::PeerRole::server), true);
+  }
+
+  std::array<std::uint16_t, 3> nats_client{}, nats_route{}, node_port{};
+  for (std::size_t i = 0; i < 3; ++i) {
+    nats_client[i] = free_port();
+    nats_route[i] = free_port();
+    node_port[i] = free_port();
+  }
+  std::array<std::unique_ptr<scenario::ChildProcess>, 3> nats_servers, nodes;
+  std::array<int, 3> node_runs{};
+  const auto start_nats = [&](std::size_t i) {
+    const std::string n = std::to_string(i + 1);
+    const fs::path conf = dir / ("nats-" + n + ".conf");
+    std::ofstream(conf) << scenario::nats_server_config(i, nats_client, nats_route, dir / ("nats-" + n + ".store"));
+    nats_servers[i] = std::make_unique<scenario::ChildProcess>(
+        scenario::SpawnSpec{"nats-" + n, nats, scenario::nats_server_args(conf), (dir / ("nats-" + n + ".log")).string()});
+  };
+  const auto node_report = [&](std::size_t i, int run) {
+    return dir / ("node-" + std::to_string(i + 1) + "-" + std::to_string(run) + ".json");
+  };
+  const auto start_node = [&](std::size_t i) {
+    auto args = scenario::relay_node_args(static_cast<std::uint32_t>(i + 1), node_port[i], (dir / "keys").string(),
+                                          scenario::nats_urls(nats_client), 3);
+    ++node_runs[i];
+    args.insert(args.end(), {"--no-view", "--report", node_report(i, node_runs[i]).string()});
+    nodes[i] = std::make_unique<scenario::ChildProcess>(scenario::SpawnSpec{
+        "node-" + std::to_string(i + 1), server, args, (dir / ("node-" + std::to_string(i + 1) + ".log")).string()});
+  };
+  for (std::size_t i = 0; i < 3; ++i) start_nats(i);
+  bool ready = false;
+  for (const auto end = std::chrono::steady_clock::now() + 15s; !ready && std::chrono::steady_clock::now() < end;) {
+    for (std::size_t i = 0; i < 3 && !ready; ++i) {
+      std::ifstream log(dir / ("nats-" + std::to_string(i + 1) + ".log"));
+      for (std::string line; !ready && std::getline(log, line);) ready = scenario::nats_cluster_ready_line(line);
+    }
+    std::this_thread::sleep_for(50ms);
+  }
+  if (!ready) return fail("the NATS cluster elected no JetStream leader within 15 s");
+  for (std::size_t i = 0; i < 3; ++i) start_node(i);
+  std::this_thread::sleep_for(1500ms);
+  const auto address = [&](std::size_t i) { return "127.0.0.1:" + std::to_string(node_port[i]); };
+  scenario::ChildProcess edge(scenario::SpawnSpec{
+      "edge", bin_dir + "/fogbot-edge",
+      {"--server", address(0) + "," + address(1), "--server-id", "1,2", "--key", (dir / "keys/robot.key").string(),
+       "--scene", "empty", "--report", (dir / "edge.json").string()},
+      (dir / "edge.log").string()});
+  Operator driver(op, transport::parse_endpoint(address(2)), 3, robot.id);
+  const auto turning = [&] { return std::abs(driver.yaw_radps()) > 0.3; };
+  if (!driver.run_until(turning, 20s)) {
+    keep_folder = true;
+    return fail("the robot never turned through the fleet (logs in " + dir.string() + ")");
+  }
+
+  std::vector<double> kill_mono_s;
+  int not_turning_again = 0;
+  for (int k = 0; k < kills; ++k) {
+    const std::size_t victim = static_cast<std::size_t>(k % 2);  // the edge moves 1 -> 2 -> 1 ...
+    driver.run_for(1000ms);
+    kill_mono_s.push_back(static_cast<double>(transport::now_us()) * 1e-6);
+    nodes[victim]->send_signal(SIGKILL);
+    nodes[victim]->wait_for(2000ms);
+    driver.run_for(300ms);  // the window expires: it stops turning
+    if (!driver.run_until(turning, 6s)) ++not_turning_again;
+    start_node(victim);
+    driver.run_for(2500ms);  // the restarted node joins the cluster before it is needed again
+  }
+  // The write stall: one NATS server of three dies and comes back.
+  const double nats_kill_mono_s = static_cast<double>(transport::now_us()) * 1e-6;
+  nats_servers[0]->send_signal(SIGKILL);
+  nats_servers[0]->wait_for(2000ms);
+  driver.run_for(6000ms);
+  start_nats(0);
+  driver.run_for(4000ms);
+
+  edge.terminate(5000ms);
+  for (auto& node : nodes) node->terminate(5000ms);
+  for (auto& n : nats_servers) n->terminate(5000ms);
+  const nlohmann::json edge_report = read_json(dir / "edge.json");
+  if (!edge_report.is_object() || !edge_report.contains("relay")) return fail("no edge report with a relay section");
+
+  // Each kill's failover: the first attachment begun after it, to its first obeyed drive.
+  std::vector<double> failover_s;
+  nlohmann::json per_kill = nlohmann::json::array();
+  int not_back = 0;
+  const auto& attachments = edge_report["relay"]["attachments"];
+  for (const double at : kill_mono_s) {
+    nlohmann::json entry = {{"kill_mono_s", at}};
+    for (const auto& a : attachments) {
+      if (!a["started_mono_s"].is_number() || a["started_mono_s"].get<double>() < at) continue;
+      entry["to_node"] = a["node"];
+      if (a["first_drive_mono_s"].is_number()) {
+        entry["failover_s"] = a["first_drive_mono_s"].get<double>() - at;
+        failover_s.push_back(entry["failover_s"].get<double>());
+      }
+      break;
+    }
+    if (!entry.contains("failover_s")) ++not_back;
+    per_kill.push_back(entry);
+  }
+  using stats::Stat;
+  nlohmann::json clusters = nlohmann::json::object(), stalls = nlohmann::json::object();
+  for (std::size_t i = 0; i < 3; ++i) {
+    const nlohmann::json report = read_json(node_report(i, node_runs[i]));
+    const std::string name = "node-" + std::to_string(i + 1);
+    if (!report.is_object() || !report.contains("cluster")) continue;
+    clusters[name] = report["cluster"];
+    nlohmann::json found = nlohmann::json::object();
+    gather_stalls(report["cluster"], "cluster", found);
+    stalls[name] = found;
+  }
+  nlohmann::json out = {
+      {"bench", "failover"},
+      {"kills", kills},
+      {"failover_s", stats::to_json(stats::summarize(failover_s), {Stat::median, Stat::p99, Stat::max})},
+      {"not_back", not_back},
+      {"not_turning_again_within_6s", not_turning_again},
+      {"per_kill", per_kill},
+      {"window_expiries", edge_report.value("window_expiries", 0)},
+      {"fell", edge_report.value("fell", false)},
+      {"nats_server_killed_at_mono_s", nats_kill_mono_s},
+      {"write_stall", stalls},
+      {"cluster", clusters},
+  };
+  std::cout << out.dump(2) << "\n";
+  return 0;
+}

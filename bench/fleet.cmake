@@ -1,0 +1,12 @@
+# The relay fleet's benchmarks (docs/fleet.md): they start nats-server and fogbot-server relay nodes
+# as child processes (scenario/fleet_commands.hpp), so they need the programs of this build.
+if(TARGET fogbot::scenario AND TARGET fogbot-server AND TARGET fogbot-edge)
+  add_executable(fogbot-bench-fleet-latency ${CMAKE_CURRENT_SOURCE_DIR}/fleet_latency.cpp)
+  add_executable(fogbot-bench-failover ${CMAKE_CURRENT_SOURCE_DIR}/failover_time.cpp)
+  foreach(program fogbot-bench-fleet-latency fogbot-bench-failover)
+    target_link_libraries(${program} PRIVATE fogbot::scenario fogbot::transport fogbot::stats_json fogbot::json
+                          fogbot::warnings)
+    target_compile_definitions(${program} PRIVATE FOGBOT_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
+    add_dependencies(${program} fogbot-server fogbot-edge)
+  endforeach()
+endif()
