@@ -1,16 +1,19 @@
 // fogbot-bench-failover: how long a robot is without control when its relay node dies (docs/fleet.md),
 // over many kills through the real programs, and the cluster's write stall as the relays report it.
 //
-// It starts three nats-server processes as one JetStream cluster and relay nodes 1, 2 and 3 on it
-// (scenario/fleet_commands.hpp), fogbot-edge (simulated robot, empty scene) with the node list 1,2, and
-// plays an operator on node 3 that turns the robot in place at 50 Hz. Then, `kills` times, it kills -9
-// the node the robot is attached to (1, then 2, then 1 ...: the edge moves to the next of its list),
-// waits for the robot to turn again, and restarts the killed node. Then it kills -9 one NATS server
-// (the first of every node's list) and restarts it, which stalls the cluster's writes for a while.
-// The failover time of a kill runs from the kill to the first drive the edge obeyed through the new
-// node (the edge report's relay attachments, on the machine's monotonic clock).
+// Mode fleet: it starts three nats-server processes as one JetStream cluster and relay nodes 1, 2 and
+// 3 on it (scenario/fleet_commands.hpp), fogbot-edge (simulated robot, empty scene) with the node list
+// 1,2, and plays an operator on node 3 that turns the robot in place at 50 Hz. Then, `kills` times, it
+// kills -9 the node the robot is attached to (1, then 2, then 1 ...: the edge moves to the next of its
+// list), waits for the robot to turn again, and restarts the killed node. Then it kills -9 one NATS
+// server (the first of every node's list) and restarts it, which stalls the cluster's writes for a
+// while. Mode standalone: no cluster; nodes 1 and 2 are plain fogbot-servers with an operator on each,
+// so a kill measures the edge's side of a failover alone (link time-out, hello, clock sync, the next
+// drive), not the cluster's forwarding. The failover time of a kill runs from the kill to the first
+// drive the edge obeyed through the new node (the edge report's relay attachments, on the machine's
+// monotonic clock).
 //
-//   fogbot-bench-failover [kills=50] [bin_dir=the build's bin/]
+//   fogbot-bench-failover [kills=50] [mode=fleet|standalone] [bin_dir=the build's bin/]
 // Prints JSON: the failover time's median, p99 and max (and every sample), the kills after which
 // control did not come back, and each relay node's report "cluster" section (the write stall as the
 // node measured it) with the figures whose names mention a stall gathered under "write_stall";
@@ -18,6 +21,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <filesystem>
@@ -72,10 +76,13 @@ class Operator {
         io_, udp::endpoint(transport::asio::ip::make_address("127.0.0.1"), 0), ring_, key.id,
         [this](const protocol::Packet& p, const udp::endpoint&) { on_packet(p); });
   }
+  /// Runs the network for `d`, sending the drive every 20 ms.
   void run_for(std::chrono::milliseconds d) {
     const auto end = std::chrono::steady_clock::now() + d;
     while (std::chrono::steady_clock::now() < end) {
       const std::int64_t t = transport::now_us();
+      // A node that restarted knows nothing of us and says nothing: register again after a silence.
+      if (accepted_ && t - last_heard_us_ > 1'000'000) accepted_ = false;
       if (!accepted_ && t >= next_hello_us_) {
         next_hello_us_ = t + 500'000;
         send(protocol::Hello{protocol::PeerRole::operator_console, robot_id_, "bench-failover"});
@@ -88,27 +95,22 @@ class Operator {
       io_.restart();
     }
   }
-  bool run_until(const std::function<bool()>& pred, std::chrono::milliseconds limit) {
-    const auto end = std::chrono::steady_clock::now() + limit;
-    while (std::chrono::steady_clock::now() < end) {
-      if (pred()) return true;
-      run_for(10ms);
-    }
-    return pred();
+  /// The robot turns, as telemetry of the last 200 ms says.
+  [[nodiscard]] bool sees_turning() const {
+    return transport::now_us() - last_telemetry_us_ < 200'000 && std::abs(yaw_radps_) > 0.3;
   }
-  [[nodiscard]] double yaw_radps() const { return yaw_radps_; }
-  [[nodiscard]] std::uint64_t telemetry() const { return telemetry_; }
 
  private:
   void send(const protocol::Message& m) { endpoint_->send(node_, key_.key, m); }
   void on_packet(const protocol::Packet& p) {
+    last_heard_us_ = transport::now_us();
     if (const auto* ack = std::get_if<protocol::HelloAck>(&p.message)) accepted_ = ack->result == protocol::HelloResult::accepted;
     if (const auto* ping = std::get_if<protocol::Ping>(&p.message)) {
       send(protocol::Pong{ping->ping_id, p.header.send_time_us, transport::now_us()});
     }
     if (const auto* t = std::get_if<protocol::Telemetry>(&p.message)) {
       yaw_radps_ = t->yaw_rate_radps;
-      ++telemetry_;
+      last_telemetry_us_ = transport::now_us();
     }
   }
   transport::asio::io_context io_;
@@ -121,7 +123,30 @@ class Operator {
   std::uint64_t seq_ = 0;
   std::int64_t next_hello_us_ = 0, next_drive_us_ = 0;
   double yaw_radps_ = 0;
-  std::uint64_t telemetry_ = 0;
+  std::int64_t last_telemetry_us_ = 0;
+  std::int64_t last_heard_us_ = 0;
+};
+
+/// Every operator in turn, a few milliseconds each.
+struct Drivers {
+  std::vector<std::unique_ptr<Operator>> all;
+  void run_for(std::chrono::milliseconds d) {
+    const auto end = std::chrono::steady_clock::now() + d;
+    while (std::chrono::steady_clock::now() < end) {
+      for (auto& op : all) op->run_for(4ms);
+    }
+  }
+  [[nodiscard]] bool turning() const {
+    return std::any_of(all.begin(), all.end(), [](const auto& op) { return op->sees_turning(); });
+  }
+  bool run_until_turning(std::chrono::milliseconds limit) {
+    const auto end = std::chrono::steady_clock::now() + limit;
+    while (std::chrono::steady_clock::now() < end) {
+      if (turning()) return true;
+      run_for(10ms);
+    }
+    return turning();
+  }
 };
 
 // Every number under `json` whose key mentions a stall, by its path.
@@ -138,11 +163,17 @@ void gather_stalls(const nlohmann::json& j, const std::string& path, nlohmann::j
 
 int main(int argc, char** argv) {
   const int kills = argc > 1 ? std::atoi(argv[1]) : 50;
-  const std::string bin_dir = argc > 2 ? argv[2] : FOGBOT_BIN_DIR;
+  const std::string mode = argc > 2 ? argv[2] : "fleet";
+  const std::string bin_dir = argc > 3 ? argv[3] : FOGBOT_BIN_DIR;
   if (kills < 1 || kills > 10000) {
     std::cerr << "fogbot-bench-failover: kills must be in 1..10000\n";
     return 2;
   }
+  if (mode != "fleet" && mode != "standalone") {
+    std::cerr << "fogbot-bench-failover: mode must be fleet or standalone, not " << mode << "\n";
+    return 2;
+  }
+  const bool fleet = mode == "fleet";
   const fs::path dir = fs::temp_directory_path() / ("fogbot-bench-failover-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir / "keys");
@@ -157,8 +188,8 @@ int main(int argc, char** argv) {
   } remove_folder{dir, keep_folder};
   const std::string server = bin_dir + "/fogbot-server";
   const std::string nats = scenario::find_program("nats-server");
-  if (nats.empty()) return fail("nats-server is not installed");
-  {
+  if (fleet && nats.empty()) return fail("nats-server is not installed");
+  if (fleet) {
     scenario::ChildProcess help(scenario::SpawnSpec{"help", server, {"--help"}, (dir / "help.txt").string()});
     help.wait_for(5000ms);
     std::ifstream in(dir / "help.txt");
@@ -193,15 +224,20 @@ int main(int argc, char** argv) {
     return dir / ("node-" + std::to_string(i + 1) + "-" + std::to_string(run) + ".json");
   };
   const auto start_node = [&](std::size_t i) {
-    auto args = scenario::relay_node_args(static_cast<std::uint32_t>(i + 1), node_port[i], (dir / "keys").string(),
-                                          scenario::nats_urls(nats_client), 3);
+    const std::uint32_t id = static_cast<std::uint32_t>(i + 1);
+    std::vector<std::string> args =
+        fleet ? scenario::relay_node_args(id, node_port[i], (dir / "keys").string(), scenario::nats_urls(nats_client), 3)
+              : std::vector<std::string>{"--listen", "127.0.0.1:" + std::to_string(node_port[i]), "--server-id",
+                                         std::to_string(id), "--keys", (dir / "keys").string()};
     ++node_runs[i];
     args.insert(args.end(), {"--no-view", "--report", node_report(i, node_runs[i]).string()});
     nodes[i] = std::make_unique<scenario::ChildProcess>(scenario::SpawnSpec{
         "node-" + std::to_string(i + 1), server, args, (dir / ("node-" + std::to_string(i + 1) + ".log")).string()});
   };
-  for (std::size_t i = 0; i < 3; ++i) start_nats(i);
-  bool ready = false;
+  if (fleet) {
+    for (std::size_t i = 0; i < 3; ++i) start_nats(i);
+  }
+  bool ready = !fleet;
   for (const auto end = std::chrono::steady_clock::now() + 15s; !ready && std::chrono::steady_clock::now() < end;) {
     for (std::size_t i = 0; i < 3 && !ready; ++i) {
       std::ifstream log(dir / ("nats-" + std::to_string(i + 1) + ".log"));
@@ -210,7 +246,8 @@ int main(int argc, char** argv) {
     std::this_thread::sleep_for(50ms);
   }
   if (!ready) return fail("the NATS cluster elected no JetStream leader within 15 s");
-  for (std::size_t i = 0; i < 3; ++i) start_node(i);
+  const std::size_t node_count = fleet ? 3 : 2;
+  for (std::size_t i = 0; i < node_count; ++i) start_node(i);
   std::this_thread::sleep_for(1500ms);
   const auto address = [&](std::size_t i) { return "127.0.0.1:" + std::to_string(node_port[i]); };
   scenario::ChildProcess edge(scenario::SpawnSpec{
@@ -218,9 +255,15 @@ int main(int argc, char** argv) {
       {"--server", address(0) + "," + address(1), "--server-id", "1,2", "--key", (dir / "keys/robot.key").string(),
        "--scene", "empty", "--report", (dir / "edge.json").string()},
       (dir / "edge.log").string()});
-  Operator driver(op, transport::parse_endpoint(address(2)), 3, robot.id);
-  const auto turning = [&] { return std::abs(driver.yaw_radps()) > 0.3; };
-  if (!driver.run_until(turning, 20s)) {
+  Drivers driver;
+  if (fleet) {
+    driver.all.push_back(std::make_unique<Operator>(op, transport::parse_endpoint(address(2)), 3, robot.id));
+  } else {
+    for (std::uint32_t id = 1; id <= 2; ++id) {
+      driver.all.push_back(std::make_unique<Operator>(op, transport::parse_endpoint(address(id - 1)), id, robot.id));
+    }
+  }
+  if (!driver.run_until_turning(20s)) {
     keep_folder = true;
     return fail("the robot never turned through the fleet (logs in " + dir.string() + ")");
   }
@@ -234,21 +277,27 @@ int main(int argc, char** argv) {
     nodes[victim]->send_signal(SIGKILL);
     nodes[victim]->wait_for(2000ms);
     driver.run_for(300ms);  // the window expires: it stops turning
-    if (!driver.run_until(turning, 6s)) ++not_turning_again;
+    if (!driver.run_until_turning(6s)) ++not_turning_again;
     start_node(victim);
     driver.run_for(2500ms);  // the restarted node joins the cluster before it is needed again
   }
   // The write stall: one NATS server of three dies and comes back.
   const double nats_kill_mono_s = static_cast<double>(transport::now_us()) * 1e-6;
-  nats_servers[0]->send_signal(SIGKILL);
-  nats_servers[0]->wait_for(2000ms);
-  driver.run_for(6000ms);
-  start_nats(0);
-  driver.run_for(4000ms);
+  if (fleet) {
+    nats_servers[0]->send_signal(SIGKILL);
+    nats_servers[0]->wait_for(2000ms);
+    driver.run_for(6000ms);
+    start_nats(0);
+    driver.run_for(4000ms);
+  }
 
   edge.terminate(5000ms);
-  for (auto& node : nodes) node->terminate(5000ms);
-  for (auto& n : nats_servers) n->terminate(5000ms);
+  for (auto& node : nodes) {
+    if (node) node->terminate(5000ms);
+  }
+  for (auto& n : nats_servers) {
+    if (n) n->terminate(5000ms);
+  }
   const nlohmann::json edge_report = read_json(dir / "edge.json");
   if (!edge_report.is_object() || !edge_report.contains("relay")) return fail("no edge report with a relay section");
 
@@ -273,7 +322,7 @@ int main(int argc, char** argv) {
   }
   using stats::Stat;
   nlohmann::json clusters = nlohmann::json::object(), stalls = nlohmann::json::object();
-  for (std::size_t i = 0; i < 3; ++i) {
+  for (std::size_t i = 0; i < node_count; ++i) {
     const nlohmann::json report = read_json(node_report(i, node_runs[i]));
     const std::string name = "node-" + std::to_string(i + 1);
     if (!report.is_object() || !report.contains("cluster")) continue;
@@ -284,6 +333,7 @@ int main(int argc, char** argv) {
   }
   nlohmann::json out = {
       {"bench", "failover"},
+      {"mode", mode},
       {"kills", kills},
       {"failover_s", stats::to_json(stats::summarize(failover_s), {Stat::median, Stat::p99, Stat::max})},
       {"not_back", not_back},
@@ -291,7 +341,7 @@ int main(int argc, char** argv) {
       {"per_kill", per_kill},
       {"window_expiries", edge_report.value("window_expiries", 0)},
       {"fell", edge_report.value("fell", false)},
-      {"nats_server_killed_at_mono_s", nats_kill_mono_s},
+      {"nats_server_killed_at_mono_s", fleet ? nlohmann::json(nats_kill_mono_s) : nlohmann::json()},
       {"write_stall", stalls},
       {"cluster", clusters},
   };
