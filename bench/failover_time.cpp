@@ -36,6 +36,7 @@
 #include "protocol/transport/endpoint.hpp"
 #include "scenario/fleet_commands.hpp"
 #include "scenario/harness_config.hpp"
+#include "scenario/local_fleet.hpp"
 #include "scenario/process.hpp"
 
 #ifndef FOGBOT_BIN_DIR
@@ -48,12 +49,6 @@ using namespace fogbot;
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 using transport::udp;
-
-unsigned short free_port() {
-  transport::asio::io_context io;
-  udp::socket s(io, udp::endpoint(transport::asio::ip::make_address("127.0.0.1"), 0));
-  return s.local_endpoint().port();
-}
 
 nlohmann::json read_json(const fs::path& path) {
   std::ifstream in(path);
@@ -189,13 +184,8 @@ int main(int argc, char** argv) {
   const std::string server = bin_dir + "/fogbot-server";
   const std::string nats = scenario::find_program("nats-server");
   if (fleet && nats.empty()) return fail("nats-server is not installed");
-  if (fleet) {
-    scenario::ChildProcess help(scenario::SpawnSpec{"help", server, {"--help"}, (dir / "help.txt").string()});
-    help.wait_for(5000ms);
-    std::ifstream in(dir / "help.txt");
-    if (std::string((std::istreambuf_iterator<char>(in)), {}).find("--cluster") == std::string::npos) {
-      return fail(server + " has no --cluster (a relay node needs the fleet's server side)");
-    }
+  if (fleet && !scenario::help_mentions(server, "--cluster", dir / "help.txt")) {
+    return fail(server + " has no --cluster (a relay node needs the fleet's server side)");
   }
   const auto key = [](std::uint32_t id, protocol::PeerRole role) { return protocol::KeyFile{id, role, protocol::generate_key()}; };
   const protocol::KeyFile robot = key(100, protocol::PeerRole::robot), op = key(200, protocol::PeerRole::operator_console);
@@ -205,28 +195,18 @@ int main(int argc, char** argv) {
     protocol::write_key_file(dir / "keys" / ("node-" + std::to_string(id) + ".key"), key(id, protocol::PeerRole::server), true);
   }
 
-  std::array<std::uint16_t, 3> nats_client{}, nats_route{}, node_port{};
-  for (std::size_t i = 0; i < 3; ++i) {
-    nats_client[i] = free_port();
-    nats_route[i] = free_port();
-    node_port[i] = free_port();
-  }
-  std::array<std::unique_ptr<scenario::ChildProcess>, 3> nats_servers, nodes;
+  std::array<std::uint16_t, 3> node_port{};
+  for (auto& port : node_port) port = scenario::free_udp_port();
+  scenario::LocalNatsCluster cluster(dir, nats);
+  std::array<std::unique_ptr<scenario::ChildProcess>, 3> nodes;
   std::array<int, 3> node_runs{};
-  const auto start_nats = [&](std::size_t i) {
-    const std::string n = std::to_string(i + 1);
-    const fs::path conf = dir / ("nats-" + n + ".conf");
-    std::ofstream(conf) << scenario::nats_server_config(i, nats_client, nats_route, dir / ("nats-" + n + ".store"));
-    nats_servers[i] = std::make_unique<scenario::ChildProcess>(
-        scenario::SpawnSpec{"nats-" + n, nats, scenario::nats_server_args(conf), (dir / ("nats-" + n + ".log")).string()});
-  };
   const auto node_report = [&](std::size_t i, int run) {
     return dir / ("node-" + std::to_string(i + 1) + "-" + std::to_string(run) + ".json");
   };
   const auto start_node = [&](std::size_t i) {
     const std::uint32_t id = static_cast<std::uint32_t>(i + 1);
     std::vector<std::string> args =
-        fleet ? scenario::relay_node_args(id, node_port[i], (dir / "keys").string(), scenario::nats_urls(nats_client), 3)
+        fleet ? scenario::relay_node_args(id, node_port[i], (dir / "keys").string(), cluster.urls(), 3)
               : std::vector<std::string>{"--listen", "127.0.0.1:" + std::to_string(node_port[i]), "--server-id",
                                          std::to_string(id), "--keys", (dir / "keys").string()};
     ++node_runs[i];
@@ -235,17 +215,9 @@ int main(int argc, char** argv) {
         "node-" + std::to_string(i + 1), server, args, (dir / ("node-" + std::to_string(i + 1) + ".log")).string()});
   };
   if (fleet) {
-    for (std::size_t i = 0; i < 3; ++i) start_nats(i);
+    cluster.start_all();
+    if (!cluster.wait_ready(15s)) return fail("the NATS cluster elected no JetStream leader within 15 s");
   }
-  bool ready = !fleet;
-  for (const auto end = std::chrono::steady_clock::now() + 15s; !ready && std::chrono::steady_clock::now() < end;) {
-    for (std::size_t i = 0; i < 3 && !ready; ++i) {
-      std::ifstream log(dir / ("nats-" + std::to_string(i + 1) + ".log"));
-      for (std::string line; !ready && std::getline(log, line);) ready = scenario::nats_cluster_ready_line(line);
-    }
-    std::this_thread::sleep_for(50ms);
-  }
-  if (!ready) return fail("the NATS cluster elected no JetStream leader within 15 s");
   const std::size_t node_count = fleet ? 3 : 2;
   for (std::size_t i = 0; i < node_count; ++i) start_node(i);
   std::this_thread::sleep_for(1500ms);
@@ -284,19 +256,15 @@ int main(int argc, char** argv) {
   // The write stall: one NATS server of three dies and comes back.
   const double nats_kill_mono_s = static_cast<double>(transport::now_us()) * 1e-6;
   if (fleet) {
-    nats_servers[0]->send_signal(SIGKILL);
-    nats_servers[0]->wait_for(2000ms);
+    cluster.kill(0);
     driver.run_for(6000ms);
-    start_nats(0);
+    cluster.start(0);
     driver.run_for(4000ms);
   }
 
   edge.terminate(5000ms);
   for (auto& node : nodes) {
     if (node) node->terminate(5000ms);
-  }
-  for (auto& n : nats_servers) {
-    if (n) n->terminate(5000ms);
   }
   const nlohmann::json edge_report = read_json(dir / "edge.json");
   if (!edge_report.is_object() || !edge_report.contains("relay")) return fail("no edge report with a relay section");

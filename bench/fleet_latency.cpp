@@ -2,7 +2,8 @@
 // node A -> NATS cluster -> node B -> robot, against operator -> single node -> robot, both measured
 // in the same run through the real programs on loopback.
 //
-// It starts three nats-server processes as one JetStream cluster, relay nodes 1 and 2 on it
+// It starts three nats-server processes as one JetStream cluster (scenario::LocalNatsCluster), relay
+// nodes 1 and 2 on it
 // (fogbot-server --cluster) and a plain fogbot-server, from the command lines of
 // scenario/fleet_commands.hpp. This process plays two operators and two robots: operator 200 on node 1
 // drives robot 100, which is attached to node 2 (the fleet path); operator 201 drives robot 101, both on
@@ -28,6 +29,7 @@
 #include "protocol/transport/endpoint.hpp"
 #include "scenario/fleet_commands.hpp"
 #include "scenario/harness_config.hpp"
+#include "scenario/local_fleet.hpp"
 #include "scenario/process.hpp"
 
 #ifndef FOGBOT_BIN_DIR
@@ -40,12 +42,6 @@ using namespace fogbot;
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 using transport::udp;
-
-unsigned short free_port() {
-  transport::asio::io_context io;
-  udp::socket s(io, udp::endpoint(transport::asio::ip::make_address("127.0.0.1"), 0));
-  return s.local_endpoint().port();
-}
 
 nlohmann::json percentiles_us(const stats::Percentiles& p) {
   using stats::Stat;
@@ -77,21 +73,6 @@ struct Processes {
   }
 };
 
-bool file_has_ready_line(const fs::path& path) {
-  std::ifstream in(path);
-  for (std::string line; std::getline(in, line);) {
-    if (scenario::nats_cluster_ready_line(line)) return true;
-  }
-  return false;
-}
-
-std::string help_text(const std::string& program, const fs::path& dir) {
-  scenario::ChildProcess p(scenario::SpawnSpec{"help", program, {"--help"}, (dir / "help.txt").string()});
-  p.wait_for(5000ms);
-  std::ifstream in(dir / "help.txt");
-  return std::string((std::istreambuf_iterator<char>(in)), {});
-}
-
 int fail(const std::string& why) {
   std::cout << nlohmann::json{{"bench", "fleet_latency"}, {"error", why}}.dump(2) << "\n";
   return 1;
@@ -113,7 +94,7 @@ int main(int argc, char** argv) {
   fs::remove_all(processes.dir);
   fs::create_directories(processes.dir / "keys");
   if (nats.empty()) return fail("nats-server is not installed");
-  if (help_text(server, processes.dir).find("--cluster") == std::string::npos) {
+  if (!scenario::help_mentions(server, "--cluster", processes.dir / "help.txt")) {
     return fail(server + " has no --cluster (a relay node needs the fleet's server side)");
   }
 
@@ -131,27 +112,14 @@ int main(int argc, char** argv) {
     protocol::write_key_file(processes.dir / "keys" / ("peer-" + std::to_string(p.key.id) + ".key"), p.key, true);
   }
 
-  std::array<std::uint16_t, 3> nats_client{}, nats_route{};
-  for (std::size_t i = 0; i < 3; ++i) {
-    nats_client[i] = free_port();
-    nats_route[i] = free_port();
-    const fs::path conf = processes.dir / ("nats-" + std::to_string(i + 1) + ".conf");
-    std::ofstream(conf) << scenario::nats_server_config(i, nats_client, nats_route,
-                                                        processes.dir / ("nats-" + std::to_string(i + 1) + ".store"));
-    processes.spawn("nats-" + std::to_string(i + 1), nats, scenario::nats_server_args(conf));
-  }
-  bool ready = false;
-  for (const auto end = std::chrono::steady_clock::now() + 15s; !ready && std::chrono::steady_clock::now() < end;) {
-    for (std::size_t i = 0; i < 3 && !ready; ++i) {
-      ready = file_has_ready_line(processes.dir / ("nats-" + std::to_string(i + 1) + ".log"));
-    }
-    std::this_thread::sleep_for(50ms);
-  }
-  if (!ready) return fail("the NATS cluster elected no JetStream leader within 15 s");
-  const std::array<std::uint16_t, 3> udp_ports{free_port(), free_port(), free_port()};  // node 1, node 2, single
+  scenario::LocalNatsCluster cluster(processes.dir, nats);
+  cluster.start_all();
+  if (!cluster.wait_ready(15s)) return fail("the NATS cluster elected no JetStream leader within 15 s");
+  // Node 1, node 2, the single server.
+  const std::array<std::uint16_t, 3> udp_ports{scenario::free_udp_port(), scenario::free_udp_port(),
+                                               scenario::free_udp_port()};
   for (std::uint32_t id = 1; id <= 2; ++id) {
-    auto args = scenario::relay_node_args(id, udp_ports[id - 1], (processes.dir / "keys").string(),
-                                          scenario::nats_urls(nats_client), 3);
+    auto args = scenario::relay_node_args(id, udp_ports[id - 1], (processes.dir / "keys").string(), cluster.urls(), 3);
     args.push_back("--no-view");
     processes.spawn("node-" + std::to_string(id), server, args);
   }

@@ -10,7 +10,7 @@ target_link_libraries(fogbot_scenario_report PUBLIC fogbot::root_include fogbot:
                       PRIVATE fogbot::warnings)
 
 add_library(fogbot_scenario harness_config.cpp trial_log.cpp trial_folder.cpp trial_network.cpp
-            trial_processes.cpp attacks.cpp trial_accounting.cpp harness.cpp cli.cpp)
+            trial_processes.cpp attacks.cpp trial_accounting.cpp harness.cpp cli.cpp local_fleet.cpp)
 add_library(fogbot::scenario ALIAS fogbot_scenario)
 target_link_libraries(fogbot_scenario PUBLIC fogbot_scenario_report fogbot::netsim
                       PRIVATE fogbot::cli fogbot::warnings)

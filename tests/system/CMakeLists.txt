@@ -1,7 +1,7 @@
 # System tests: the real programs on 127.0.0.1. They run one at a time (RUN_SERIAL): timing matters.
 add_executable(system_test edge_system_test.cpp pickup_system_test.cpp balancer_link_system_test.cpp
   failover_system_test.cpp fleet_system_test.cpp)
-target_link_libraries(system_test PRIVATE fogbot::transport fogbot::scenario_report fogbot::netsim fogbot::json
+target_link_libraries(system_test PRIVATE fogbot::transport fogbot::scenario fogbot::json
                       GTest::gtest GTest::gtest_main fogbot::warnings fogbot::root_include)
 target_compile_definitions(system_test PRIVATE FOGBOT_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
 set_target_properties(system_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)

@@ -125,7 +125,7 @@ TEST_F(FleetSystem, LosingANatsServerDoesNotStopADrivingRobot) {
   op->run_for(1000ms);
   // kill -9 of the first NATS server of every node's list, while the operator's drives cross the
   // cluster from node 3 to node 1: the nodes on it reconnect to another within milliseconds.
-  fleet->nats[0]->send_signal(SIGKILL);
+  fleet->nats.kill(0);
   double slowest = 1.0;
   for (const auto end = std::chrono::steady_clock::now() + 6s; std::chrono::steady_clock::now() < end;) {
     op->run_for(20ms);
