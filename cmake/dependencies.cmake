@@ -29,6 +29,10 @@ endforeach()
 pkg_check_modules(APRILTAG REQUIRED IMPORTED_TARGET apriltag)
 add_library(fogbot::apriltag ALIAS PkgConfig::APRILTAG)
 
+# cnats (libnats-dev): the relay nodes' client of the fleet's NATS cluster (server/cluster/).
+pkg_check_modules(NATS REQUIRED IMPORTED_TARGET libnats)
+add_library(fogbot::nats ALIAS PkgConfig::NATS)
+
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 add_library(fogbot::ode ALIAS PkgConfig::ODE)
 

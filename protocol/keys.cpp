@@ -160,6 +160,14 @@ const Key* Keyring::find(std::uint32_t id) const {
   return it == entries_.end() ? nullptr : &it->second.key;
 }
 
+std::vector<std::uint32_t> Keyring::ids_of(PeerRole role) const {
+  std::vector<std::uint32_t> ids;
+  for (const auto& [id, entry] : entries_) {
+    if (entry.role == role) ids.push_back(id);
+  }
+  return ids;
+}
+
 std::optional<PeerRole> Keyring::role_of(std::uint32_t id) const {
   auto it = entries_.find(id);
   if (it == entries_.end()) return std::nullopt;

@@ -7,6 +7,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "protocol/messages.hpp"
 
@@ -53,6 +54,8 @@ class Keyring {
   [[nodiscard]] const Key* find(std::uint32_t id) const;
   [[nodiscard]] std::optional<PeerRole> role_of(std::uint32_t id) const;
   [[nodiscard]] std::size_t size() const { return entries_.size(); }
+  /// The ids whose key has this role, in increasing order.
+  [[nodiscard]] std::vector<std::uint32_t> ids_of(PeerRole role) const;
   /// Loads every *.key file of a directory. Throws std::runtime_error on a bad file or a duplicate id.
   static Keyring load_directory(const std::filesystem::path& dir);
 

@@ -13,5 +13,11 @@ add_library(fogbot::scenario ALIAS fogbot_scenario)
 target_link_libraries(fogbot_scenario PUBLIC fogbot_scenario_report fogbot::netsim
                       PRIVATE fogbot::cli fogbot::warnings)
 
+# fogbot::nats_cluster: a NATS cluster with JetStream on loopback (nats-server processes), for the
+# fleet's system tests, the failover scenario and the fleet benchmarks.
+add_library(fogbot_nats_cluster nats_cluster.cpp)
+add_library(fogbot::nats_cluster ALIAS fogbot_nats_cluster)
+target_link_libraries(fogbot_nats_cluster PUBLIC fogbot_scenario PRIVATE fogbot::warnings)
+
 add_executable(fogbot-scenario fogbot_scenario_main.cpp)
 target_link_libraries(fogbot-scenario PRIVATE fogbot::scenario fogbot::warnings)

@@ -15,6 +15,7 @@ packages=(
   libsodium-dev          # HMAC-SHA-512/256 datagram authentication
   nlohmann-json3-dev     # JSON reports and recordings: a well-kept header-only library
   libcli11-dev           # every program's command line (header-only)
+  nats-server libnats-dev  # the fleet's cluster (docs/fleet.md): NATS with JetStream, and its C client
   libgtest-dev libgmock-dev
   clang libclang-rt-14-dev  # libFuzzer for the decoder fuzz target
   tmux                   # the console's terminal test

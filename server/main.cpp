@@ -1,5 +1,6 @@
 // fogbot-server: the cloud relay and controller. Parses its flags, builds and validates the
 // configuration, then runs a ServerNode on this thread until SIGINT or SIGTERM.
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -28,6 +29,8 @@ std::string read_text(const std::string& path) {
 struct Flags {
   std::string listen = "127.0.0.1:47100", keys_dir, acl_path, report_path, trace_path;
   std::string worker_priority = "idle", net_priority = "normal";
+  std::string cluster, cluster_prefix = "fogbot";
+  int cluster_replicas = 0;  // 0: the number of --cluster servers, at most 3
   std::uint32_t server_id = 1, max_sessions = 1024, detector_threads = 1;
   double session_timeout_ms = 3000, ibvs_rate_hz = 5, decimate = 2, view_rate_hz = 5, target_size_px = 0, lambda = 0;
   bool no_view = false, no_predict = false, no_schedule = false, no_roi = false;
@@ -71,6 +74,16 @@ void add_options(CLI::App& app, Flags& f) {
                      std::to_string(server::vision::kNetRealtimePriority) +
                      " where root, CAP_SYS_NICE or RLIMIT_RTPRIO permit it; refused: logged, runs at normal)")
       ->check(CLI::IsMember({"normal", "realtime"}));
+  app.add_option("--cluster", f.cluster,
+                 "join a fleet of relay nodes on this NATS cluster with JetStream: nats://HOST:PORT[,nats://HOST:PORT...] "
+                 "(docs/fleet.md); --server-id is this node's id and the key directory must hold its key of role server. "
+                 "Without it: a single server");
+  app.add_option("--cluster-replicas", f.cluster_replicas,
+                 "JetStream replicas of the fleet's buckets, 1..5 (default: the number of --cluster servers, at most 3)")
+      ->check(CLI::Range(1, 5));
+  app.add_option("--cluster-prefix", f.cluster_prefix,
+                 "first part of the fleet's subject and bucket names (letters, digits, '_', '-'), so that fleets can "
+                 "share a NATS cluster");
   app.add_option("--report", f.report_path, "write a JSON summary here at exit");
   app.add_option("--trace", f.trace_path, "write a JSON line here per detection and per controller step of a pickup");
 }
@@ -101,6 +114,13 @@ server::ServerConfig build(const Flags& f) {
   config.view_rate_hz = f.view_rate_hz;
   config.worker_priority = *server::vision::parse_thread_priority(f.worker_priority);  // checked by the flag
   config.net_priority = *server::vision::parse_net_priority(f.net_priority);
+  if (!f.cluster.empty()) {
+    server::cluster::ClusterConfig cluster;
+    cluster.servers = server::cluster::split_server_list(f.cluster);
+    cluster.prefix = f.cluster_prefix;
+    cluster.replicas = f.cluster_replicas > 0 ? f.cluster_replicas : static_cast<int>(std::min<std::size_t>(cluster.servers.size(), 3));
+    config.cluster = cluster;
+  }
   server::validate(config);
   return config;
 }
@@ -123,6 +143,11 @@ int main(int argc, char** argv) {
   try {
     config = build(flags);
     keys = protocol::Keyring::load_directory(flags.keys_dir);
+    if (config.cluster && keys.role_of(flags.server_id) != protocol::PeerRole::server) {
+      throw std::invalid_argument("--cluster: the key directory has no key of role server for --server-id " +
+                                  std::to_string(flags.server_id) + " (fogbot-keygen --id " +
+                                  std::to_string(flags.server_id) + " --role server)");
+    }
     if (!flags.acl_path.empty()) acl = server::AccessList::parse(read_text(flags.acl_path), flags.acl_path);
     if (!flags.trace_path.empty()) config.trace = trace.emplace(flags.trace_path).sink();
   } catch (const std::exception& e) {

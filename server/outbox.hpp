@@ -17,9 +17,25 @@ struct Outgoing {
   bool operator==(const Outgoing&) const = default;
 };
 
+/// Which way a message to the fleet goes (docs/fleet.md, "Subjects").
+enum class ClusterRoute : std::uint8_t {
+  down,  // an operator's command for a robot attached to another node: <prefix>.robot.<R>.down
+  up,    // a robot's traffic for operators on other nodes: <prefix>.robot.<R>.up
+};
+
+/// One message for the fleet: about which robot, from which operator (down; 0 up), and what.
+struct ClusterOutgoing {
+  ClusterRoute route = ClusterRoute::down;
+  std::uint32_t robot_id = 0;
+  std::uint32_t peer_id = 0;
+  protocol::Message message;
+};
+
 /// The datagrams, log lines and forgotten peers one event produced, in the order they were decided.
 struct Outbox {
   std::vector<Outgoing> messages;
+  /// Messages for other relay nodes; only a relay in cluster mode (RelayConfig::cluster) adds any.
+  std::vector<ClusterOutgoing> cluster;
   /// Lines for the program's log, on rare events only (a session opened, a pickup phase changed).
   std::vector<std::string> log;
   /// Peers whose sessions ended: the adapter forgets their addresses (after sending `messages`).
@@ -30,6 +46,7 @@ struct Outbox {
   }
   void clear() {
     messages.clear();
+    cluster.clear();
     log.clear();
     forgotten.clear();
   }

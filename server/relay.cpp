@@ -62,7 +62,7 @@ Delivery Relay::on_datagram(const protocol::Packet& packet, const PeerAddress* m
     session->clock.add(pong->ping_send_time_us, pong->ping_recv_time_us, packet.header.send_time_us, now_us);
     if (session->role == protocol::PeerRole::robot) pickup_of(id).on_round_trip(session->clock.smoothed_rtt_us());
   } else if (session->role == protocol::PeerRole::operator_console) {
-    from_operator(*session, packet.message, now_us, out);
+    from_operator(OperatorView{session->id, session->bound_robot, session->clock, false}, packet.message, now_us, out);
   } else if (std::holds_alternative<protocol::FrameFragment>(packet.message)) {
     return Delivery::camera_fragment;
   } else {
@@ -71,8 +71,18 @@ Delivery Relay::on_datagram(const protocol::Packet& packet, const PeerAddress* m
   return Delivery::handled;
 }
 
-void Relay::from_operator(Session& op, const protocol::Message& message, std::int64_t now_us, Outbox& out) {
-  const Session* robot = op.bound_robot ? sessions_.find(op.bound_robot) : nullptr;
+void Relay::on_remote_command(std::uint32_t operator_id, std::uint32_t robot_id, const protocol::Message& message,
+                              const protocol::ClockSync& origin_clock, std::int64_t now_us, Outbox& out) {
+  ++counters_.remote_commands;
+  from_operator(OperatorView{operator_id, robot_id, origin_clock, true}, message, now_us, out);
+}
+
+void Relay::from_operator(const OperatorView& op, const protocol::Message& message, std::int64_t now_us, Outbox& out) {
+  const Session* robot = op.robot_id ? sessions_.find(op.robot_id) : nullptr;
+  // Cluster mode: a local operator's robot attached to another node gets the command over the
+  // fleet, its origin time in this node's clock; the robot's node judges it as its own operator's.
+  // A remote operator's command is never sent on again.
+  const bool elsewhere = config_.cluster && !op.remote && robot == nullptr && op.robot_id != 0;
   // Origin times are rewritten into the server's clock so that the edge can judge their age end to end.
   auto to_server_clock = [&](std::int64_t origin) { return op.clock.valid() ? op.clock.to_local(origin) : now_us; };
   std::visit(
@@ -92,42 +102,83 @@ void Relay::from_operator(Session& op, const protocol::Message& message, std::in
           m.origin_time_us = to_server_clock(m.origin_time_us);
           if constexpr (std::is_same_v<M, protocol::EStop>) {
             // The pickup ends before the e-stop is forwarded: its Stops and cancel reach the robot first.
-            if (auto it = pickups_.find(op.bound_robot); it != pickups_.end()) {
+            if (auto it = pickups_.find(op.robot_id); it != pickups_.end()) {
               it->second.end(now_us, "e-stop", EventCode::pickup_failed, pickup_out_);
-              deliver(op.bound_robot, out);
+              deliver(op.robot_id, out);
             }
           }
         } else if constexpr (std::is_same_v<M, protocol::Mode>) {
           if (m.mode == protocol::ModeKind::start_pickup) {
-            if (robot == nullptr) return;
+            if (robot == nullptr) {
+              if (elsewhere) send_to_cluster(op, m, out);  // the robot's node runs its pickup
+              return;
+            }
             // Copies of one request share origin_seq: only the first starts (or restarts) a pickup.
             auto& last = last_mode_seq_[op.id];
             if (m.origin_seq != last) {
               last = m.origin_seq;
               ++counters_.pickups_started;
-              pickup_of(op.bound_robot).start(now_us, pickup_out_);
-              deliver(op.bound_robot, out);
+              pickup_of(op.robot_id).start(now_us, pickup_out_);
+              deliver(op.robot_id, out);
               // The robot must learn of the new pickup even if only one operator copy got here: the
               // first is forwarded as several copies (the edge acts on one).
               for (int i = 1; i < config_.pickup.stop_copies; ++i) out.send(robot->id, m);
             }
-          } else if (auto it = pickups_.find(op.bound_robot); it != pickups_.end() && it->second.active()) {
+          } else if (auto it = pickups_.find(op.robot_id); it != pickups_.end() && it->second.active()) {
             last_mode_seq_[op.id] = m.origin_seq;
             ++counters_.pickups_cancelled;
             it->second.end(now_us, "cancelled by the operator", EventCode::info, pickup_out_);
-            deliver(op.bound_robot, out);
+            deliver(op.robot_id, out);
           }
         } else if constexpr (!std::is_same_v<M, protocol::Arm>) {
           return;  // operators send nothing else the robot needs
         }
         if (robot == nullptr) {
-          ++counters_.no_robot;
+          if (elsewhere) {
+            send_to_cluster(op, m, out);
+          } else {
+            ++counters_.no_robot;
+          }
           return;
         }
         out.send(robot->id, m);
         ++counters_.relayed_to_robot;
       },
       message);
+}
+
+void Relay::send_to_cluster(const OperatorView& op, protocol::Message message, Outbox& out) {
+  out.cluster.push_back(ClusterOutgoing{ClusterRoute::down, op.robot_id, op.id, std::move(message)});
+  ++counters_.to_cluster_down;
+}
+
+void Relay::on_remote_operator_gone(std::uint32_t robot_id, std::int64_t now_us, Outbox& out) {
+  if (sessions_.find(robot_id) != nullptr) out.send(robot_id, protocol::Stop{CommandSource::teleop, 0, 0, now_us});
+}
+
+void Relay::set_remote_operators(std::uint32_t robot_id, bool watched) {
+  if (watched) {
+    remote_watched_.insert(robot_id);
+  } else {
+    remote_watched_.erase(robot_id);
+  }
+}
+
+bool Relay::release_robot(std::uint32_t robot_id, std::int64_t /*now_us*/, Outbox& out) {
+  // The pickup goes with the session: no stop, no cancel, no final status from here (the robot
+  // obeys its new node, which may resume the pickup from its checkpoint).
+  pickups_.erase(robot_id);
+  remote_watched_.erase(robot_id);
+  if (!sessions_.remove(robot_id)) return false;
+  ++counters_.robots_released;
+  out.log.push_back("robot " + std::to_string(robot_id) + " is attached to another relay node: its session here ended");
+  out.forgotten.push_back(robot_id);
+  return true;
+}
+
+bool Relay::pickup_active(std::uint32_t robot_id) const {
+  const auto it = pickups_.find(robot_id);
+  return it != pickups_.end() && it->second.active();
 }
 
 void Relay::from_robot(Session& robot, const protocol::Message& message, std::int64_t now_us, Outbox& out) {
@@ -198,6 +249,9 @@ void Relay::expire(std::int64_t now_us, Outbox& out) {
     } else if (const Session* robot = gone.bound_robot ? sessions_.find(gone.bound_robot) : nullptr) {
       // The robot stops by itself when teleop goes quiet; tell it anyway, so it stops at once.
       out.send(robot->id, protocol::Stop{CommandSource::teleop, 0, 0, now_us});
+    } else if (config_.cluster && gone.bound_robot != 0) {
+      send_to_cluster(OperatorView{gone.id, gone.bound_robot, gone.clock, false},
+                      protocol::Stop{CommandSource::teleop, 0, 0, now_us}, out);
     }
     out.forgotten.push_back(gone.id);
   }
@@ -208,6 +262,10 @@ void Relay::to_operators(std::uint32_t robot_id, const protocol::Message& messag
     out.send(op.id, message);
     ++counters_.relayed_to_operator;
   });
+  if (remote_watched_.contains(robot_id)) {
+    out.cluster.push_back(ClusterOutgoing{ClusterRoute::up, robot_id, 0, message});
+    ++counters_.to_cluster_up;
+  }
 }
 
 PickupSession& Relay::pickup_of(std::uint32_t robot_id) {

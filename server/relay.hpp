@@ -6,8 +6,16 @@
 // requests and e-stops start and end each robot's PickupSession. It also runs the pickup sessions'
 // cloud-loop steps, the pings and the expiry of silent sessions.
 //
+// In cluster mode (RelayConfig::cluster, docs/fleet.md) the same rules serve a fleet of relay
+// nodes: an operator's command for a robot attached to another node goes to the Outbox's cluster
+// list (down) instead of being dropped, a command from another node's operator is judged here as a
+// local operator's is (on_remote_command, with the node-to-node clock), and a robot watched from
+// other nodes also has its traffic for operators put on the cluster list (up). Without it nothing of
+// this happens.
+//
 // Pure: no sockets and no clock. The adapter passes each event's time and an Outbox, and sends what
 // the Outbox holds. Per-datagram work allocates nothing once the Outbox has grown.
+#include <set>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -31,6 +39,8 @@ struct RelayConfig {
   std::int64_t session_timeout_us = 3'000'000;
   std::int64_t ping_period_us = 250'000;
   PickupSessionConfig pickup;  // its stop_copies is also how many copies of a start request go out
+  /// A relay node of a fleet (docs/fleet.md): see the top of this file.
+  bool cluster = false;
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
 };
@@ -45,6 +55,11 @@ struct RelayCounters {
   std::uint64_t detections_sent = 0;
   std::uint64_t pickups_started = 0, pickups_done = 0, pickups_failed = 0, pickups_cancelled = 0;
   std::uint64_t sessions_expired = 0;
+  // Cluster mode only.
+  std::uint64_t to_cluster_down = 0;   // operator commands for a robot attached to another node
+  std::uint64_t to_cluster_up = 0;     // a robot's messages for its operators on other nodes
+  std::uint64_t remote_commands = 0;   // commands of other nodes' operators judged here
+  std::uint64_t robots_released = 0;   // robots whose session ended here because they attached elsewhere
 };
 
 /// What became of a verified datagram that is not a hello.
@@ -97,8 +112,28 @@ class Relay {
   void on_service_tick(std::int64_t now_us, Outbox& out);
 
   /// Sends message to every operator bound to robot_id (counted as relayed): the camera view path.
+  /// A robot watched from other nodes (set_remote_operators) also has it put on the cluster list.
   void to_operators(std::uint32_t robot_id, const protocol::Message& message, Outbox& out);
-  [[nodiscard]] bool has_operators(std::uint32_t robot_id) const { return sessions_.has_operators(robot_id); }
+  [[nodiscard]] bool has_operators(std::uint32_t robot_id) const {
+    return sessions_.has_operators(robot_id) || remote_watched_.contains(robot_id);
+  }
+
+  /// Cluster mode: a command of operator_id, an operator of another node, for robot_id attached
+  /// here. It is judged as a local operator's command (source, pickup requests, e-stop), its origin
+  /// time mapped from the operator's node's clock with origin_clock (that node's ClockSync here); a
+  /// drive is dropped (unsynced_drives) while origin_clock has no offset.
+  void on_remote_command(std::uint32_t operator_id, std::uint32_t robot_id, const protocol::Message& message,
+                         const protocol::ClockSync& origin_clock, std::int64_t now_us, Outbox& out);
+  /// Cluster mode: the last remote operator of robot_id went silent: the robot gets a teleop Stop
+  /// at once, as for a local operator whose session expired.
+  void on_remote_operator_gone(std::uint32_t robot_id, std::int64_t now_us, Outbox& out);
+  /// Cluster mode: whether operators on other nodes watch robot_id (its traffic goes up as well).
+  void set_remote_operators(std::uint32_t robot_id, bool watched);
+  /// Cluster mode: robot_id is attached to another node now. Its session and its pickup end here at
+  /// once and silently (nothing is sent to the robot, which obeys the other node); its operators
+  /// here stay, their commands go to the cluster. False when it had no session here.
+  bool release_robot(std::uint32_t robot_id, std::int64_t now_us, Outbox& out);
+  [[nodiscard]] bool pickup_active(std::uint32_t robot_id) const;
 
   /// The robot's route and pickup session as one value (roi left empty: the detection worker has it).
   [[nodiscard]] RobotCloudState export_robot(std::uint32_t robot_id) const;
@@ -113,7 +148,15 @@ class Relay {
   [[nodiscard]] const RelayConfig& config() const { return config_; }
 
  private:
-  void from_operator(Session& op, const protocol::Message& message, std::int64_t now_us, Outbox& out);
+  /// The operator a command comes from: a local session, or another node's operator (remote).
+  struct OperatorView {
+    std::uint32_t id = 0;
+    std::uint32_t robot_id = 0;  // the robot it is bound to
+    const protocol::ClockSync& clock;  // maps its origin times into this relay's clock
+    bool remote = false;
+  };
+  void from_operator(const OperatorView& op, const protocol::Message& message, std::int64_t now_us, Outbox& out);
+  void send_to_cluster(const OperatorView& op, protocol::Message message, Outbox& out);
   void from_robot(Session& robot, const protocol::Message& message, std::int64_t now_us, Outbox& out);
   void expire(std::int64_t now_us, Outbox& out);
   PickupSession& pickup_of(std::uint32_t robot_id);
@@ -125,6 +168,7 @@ class Relay {
   PingSchedule pings_;
   std::map<std::uint32_t, PickupSession> pickups_;
   std::map<std::uint32_t, std::uint64_t> last_mode_seq_;  // per operator: copies of one mode request
+  std::set<std::uint32_t> remote_watched_;                  // cluster mode: robots with remote operators
   PickupOutput pickup_out_;                                // reused
   std::vector<StepRecord> steps_;                          // reused
   std::int64_t next_expire_us_ = 0;

@@ -26,6 +26,7 @@ RelayConfig relay_config(const ServerConfig& config) {
   relay.pickup.camera = config.camera;
   relay.pickup.pickup_ttl_ms = config.pickup_ttl_ms;
   relay.pickup.stop_copies = config.stop_copies;
+  relay.cluster = config.cluster.has_value();
   return relay;
 }
 
@@ -33,6 +34,7 @@ void validate(const ServerConfig& config) {
   relay_config(config).validate();
   config.detector.validate();
   if (!(config.view_rate_hz > 0 && config.view_rate_hz <= 30)) throw std::invalid_argument("view_rate_hz must be in (0, 30]");
+  if (config.cluster) config.cluster->validate();
 }
 
 }  // namespace fogbot::server

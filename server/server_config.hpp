@@ -3,10 +3,14 @@
 // parts take their share of it (relay_config) and validate it again as its owners.
 #include <cstdint>
 #include <functional>
+#include <memory>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
 #include "protocol/transport/endpoint.hpp"
+#include "server/cluster/checkpoint_codec.hpp"
+#include "server/cluster/cluster_config.hpp"
 #include "server/ibvs/pickup_controller.hpp"
 #include "server/relay.hpp"
 #include "server/vision/detector_config.hpp"
@@ -41,6 +45,11 @@ struct ServerConfig {
   /// Called with one record per detection result and per cloud-controller step of an active pickup
   /// (docs/design.md, "Traces"); empty: no trace.
   std::function<void(const nlohmann::json&)> trace;
+  /// A relay node of a fleet (--cluster, docs/fleet.md); nothing: the single server, which makes no
+  /// NATS call at all.
+  std::optional<cluster::ClusterConfig> cluster;
+  /// The pickup checkpoints' codec in cluster mode; nullptr: no checkpoints are written or resumed.
+  std::shared_ptr<const cluster::CheckpointCodec> checkpoint_codec;
 };
 
 /// The relay's share of the configuration.

@@ -30,6 +30,7 @@ ServerNode::ServerNode(transport::asio::io_context& io, const ServerConfig& conf
       relay_(relay_config(config_), keys, std::move(acl)),
       views_(config_.view ? std::make_unique<ViewEncoder>(config_.view_width_px, 60, config_.worker_priority) : nullptr),
       cameras_(config_.detector, config_.worker_priority, views_.get(), config_.view_rate_hz),
+      local_list_(cluster::FleetListConfig{}),
       service_tick_(io, kServiceTickUs, [this](std::int64_t now_us) { on_service_tick(now_us); }),
       cloud_tick_(io, static_cast<std::int64_t>(1e6 / config_.pickup.rate_hz),
                   [this](std::int64_t now_us) { on_cloud_tick(now_us); }) {
@@ -41,6 +42,20 @@ ServerNode::ServerNode(transport::asio::io_context& io, const ServerConfig& conf
       // A rejected datagram is counted by the endpoint's receiver and never reaches the relay.
       [this](const protocol::Packet& p, const transport::udp::endpoint& from) { on_packet(p, from); });
   start_us_ = transport::now_us();
+  for (const std::uint32_t id : keys.ids_of(protocol::PeerRole::robot)) known_robots_.insert(id);
+  if (config_.cluster) {
+    fleet_ = std::make_unique<cluster::FleetLink>(
+        io, config_.server_id, *config_.cluster, keys, config_.checkpoint_codec,
+        cluster::FleetHost{relay_, outbox_, [this] { flush(); },
+                           [this](std::uint32_t robot_id) { return export_robot(robot_id); },
+                           [this](const RobotCloudState& state) { return adopt_robot(state); },
+                           [] { return transport::now_us(); },
+                           [] { return static_cast<std::int64_t>(transport::wall_us()); }});
+    std::string servers;
+    for (const std::string& url : config_.cluster->servers) servers += (servers.empty() ? "" : ",") + url;
+    log("relay node " + std::to_string(config_.server_id) + " of fleet '" + config_.cluster->prefix + "' on NATS " +
+        servers + (config_.checkpoint_codec ? "" : "; no checkpoint codec: pickups are not checkpointed"));
+  }
   log("listening on " + transport::to_string(endpoint_->local_endpoint()) + " with " + std::to_string(keys.size()) +
       " peer keys; IBVS at " + std::to_string(config_.pickup.rate_hz) + " Hz; workers at " +
       vision::to_string(config_.worker_priority) + " priority; " + config_.detector.family + " decode table built in " +
@@ -71,17 +86,22 @@ void ServerNode::shutdown() {
   stopping_ = true;
   service_tick_.stop();
   cloud_tick_.stop();
+  if (fleet_) fleet_->shutdown();
   endpoint_->close();
 }
 
 void ServerNode::flush() {
+  if (fleet_ && !outbox_.cluster.empty()) fleet_->publish(outbox_.cluster, transport::now_us());
   for (const Outgoing& out : outbox_.messages) {
     const auto* key = keys_.find(out.peer_id);
     const auto it = addresses_.find(out.peer_id);
     if (key != nullptr && it != addresses_.end()) endpoint_->send(it->second, *key, out.message);
   }
   for (const std::string& line : outbox_.log) log(line);
-  for (const std::uint32_t id : outbox_.forgotten) addresses_.erase(id);
+  for (const std::uint32_t id : outbox_.forgotten) {
+    addresses_.erase(id);
+    if (fleet_) fleet_->on_forgotten(id);
+  }
   outbox_.clear();
 }
 
@@ -89,9 +109,11 @@ void ServerNode::on_packet(const protocol::Packet& packet, const transport::udp:
   const std::int64_t now_us = transport::now_us();
   const std::uint32_t id = packet.header.sender_id;
   if (const auto* hello = std::get_if<protocol::Hello>(&packet.message)) {
-    addresses_[id] = from;  // the answer goes where the hello came from, accepted or not
-    relay_.on_hello(id, *hello, PeerAddress{transport::to_string(from)}, now_us, outbox_);
-    flush();
+    on_hello(id, *hello, from, now_us);
+    return;
+  }
+  if (const auto* request = std::get_if<protocol::ListRequest>(&packet.message)) {
+    on_list_request(id, *request, from, now_us);
     return;
   }
   // The address text is formatted only when a peer's address changes (NAT rebinding), not per datagram.
@@ -113,7 +135,40 @@ void ServerNode::on_packet(const protocol::Packet& packet, const transport::udp:
   flush();
   if (std::holds_alternative<protocol::Drive>(packet.message) || std::holds_alternative<protocol::Stop>(packet.message)) {
     measured_.relay_us.add(static_cast<double>(transport::now_us() - now_us));
+  } else if (const auto* telemetry = std::get_if<protocol::Telemetry>(&packet.message); telemetry && fleet_) {
+    fleet_->on_robot_telemetry(id, *telemetry, now_us);
   }
+}
+
+void ServerNode::on_hello(std::uint32_t id, const protocol::Hello& hello, const transport::udp::endpoint& from,
+                          std::int64_t now_us) {
+  addresses_[id] = from;  // the answer goes where the hello came from, accepted or not
+  const bool robot = fleet_ && hello.role == protocol::PeerRole::robot;
+  // A hello of an attachment older than the fleet's record is not answered: the robot is attached
+  // elsewhere, or this is a late copy of an earlier hello.
+  if (robot && !fleet_->admit_robot_hello(id, hello)) return;
+  relay_.on_hello(id, hello, PeerAddress{transport::to_string(from)}, now_us, outbox_);
+  if (robot) {
+    const Session* session = relay_.sessions().find(id);
+    if (session != nullptr && session->role == protocol::PeerRole::robot) fleet_->on_robot_attached(id, hello, now_us);
+  }
+  flush();
+}
+
+void ServerNode::on_list_request(std::uint32_t id, const protocol::ListRequest& request,
+                                 const transport::udp::endpoint& from, std::int64_t now_us) {
+  const protocol::Key* key = keys_.find(id);
+  if (key == nullptr || keys_.role_of(id) != protocol::PeerRole::operator_console) return;
+  if (fleet_) {
+    endpoint_->send(from, *key, fleet_->list(request, id, now_us));
+    return;
+  }
+  const AccessList& acl = relay_.sessions().access_list();
+  endpoint_->send(from, *key,
+                  local_list_.page(request,
+                                   cluster::FleetView{config_.server_id, &relay_.sessions(), &known_robots_, nullptr,
+                                                      [&](std::uint32_t robot_id) { return acl.allows(id, robot_id); }},
+                                   now_us));
 }
 
 void ServerNode::on_service_tick(std::int64_t now_us) {
@@ -140,12 +195,14 @@ void ServerNode::on_service_tick(std::int64_t now_us) {
   }
   relay_.on_service_tick(now_us, outbox_);
   flush();
+  if (fleet_) fleet_->on_service_tick(now_us);
   measured_.service_us.add(static_cast<double>(transport::now_us() - now_us));
 }
 
 void ServerNode::on_cloud_tick(std::int64_t now_us) {
   const std::vector<StepRecord>& steps = relay_.on_cloud_tick(now_us, outbox_);
   flush();
+  if (fleet_) fleet_->on_cloud_tick(now_us);
   if (!config_.trace) return;
   for (const StepRecord& step : steps) {
     config_.trace(step_record(TraceClock{start_us_, now_us}, step, cameras_.counts(step.robot_id)));
@@ -155,7 +212,7 @@ void ServerNode::on_cloud_tick(std::int64_t now_us) {
 nlohmann::json ServerNode::report() const {
   DatagramCounts datagrams{endpoint_->receiver().accepted(), endpoint_->sent(), endpoint_->send_errors(),
                            endpoint_->receiver().rejects()};
-  return server_report(ServerReportInput{
+  nlohmann::json report = server_report(ServerReportInput{
       .run_s = static_cast<double>(transport::now_us() - start_us_) * 1e-6,
       .relay = relay_,
       .datagrams = datagrams,
@@ -164,6 +221,8 @@ nlohmann::json ServerNode::report() const {
       .net_priority = net_priority_text(config_.net_priority, net_priority_applied_),
       .worker_priority = config_.worker_priority,
   });
+  if (fleet_) report["cluster"] = fleet_->report();
+  return report;
 }
 
 RobotCloudState ServerNode::export_robot(std::uint32_t robot_id) const {

@@ -2,17 +2,22 @@
 // fogbot-server's network side, an adapter around the Relay: one authenticated UDP port for every
 // robot and operator, the 5 ms service tick and the cloud controller's tick, the camera ingest and
 // the view encoder. It reads the clock once per event, hands the event to the Relay with an Outbox,
-// and sends what the Outbox holds. Every rule lives in the Relay and the parts it owns.
+// and sends what the Outbox holds. Every rule lives in the Relay and the parts it owns. With a
+// cluster configuration it is also a relay node of a fleet: a cluster::FleetLink joins the NATS
+// cluster and is told of hellos, telemetry, every Outbox and the ticks (docs/fleet.md).
 #include <cstdint>
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 
 #include <nlohmann/json.hpp>
 
 #include "protocol/transport/endpoint.hpp"
 #include "protocol/transport/fixed_tick.hpp"
 #include "server/camera_ingest.hpp"
+#include "server/cluster/fleet_link.hpp"
+#include "server/cluster/fleet_list.hpp"
 #include "server/outbox.hpp"
 #include "server/relay.hpp"
 #include "server/robot_state.hpp"
@@ -41,6 +46,8 @@ class ServerNode {
   /// never called, "realtime not applied".
   bool apply_net_priority();
   [[nodiscard]] transport::udp::endpoint local_endpoint() const { return endpoint_->local_endpoint(); }
+  /// The fleet part (nullptr on a single server).
+  [[nodiscard]] const cluster::FleetLink* fleet() const { return fleet_.get(); }
 
   /// A robot's cloud-side state: its route and pickup session (Relay::export_robot) with its
   /// detection's search state. Call on the thread that runs the io_context.
@@ -52,6 +59,11 @@ class ServerNode {
 
  private:
   void on_packet(const protocol::Packet& packet, const transport::udp::endpoint& from);
+  void on_hello(std::uint32_t id, const protocol::Hello& hello, const transport::udp::endpoint& from, std::int64_t now_us);
+  /// An operator's list request, answered to where it came from (any operator key: the list shows
+  /// what its access list lets it drive).
+  void on_list_request(std::uint32_t id, const protocol::ListRequest& request, const transport::udp::endpoint& from,
+                       std::int64_t now_us);
   void on_service_tick(std::int64_t now_us);  // 5 ms: detection results, views, pings, expiry
   void on_cloud_tick(std::int64_t now_us);    // the cloud controller's rate
   /// Sends the Outbox, logs its lines, forgets the addresses of ended sessions, and clears it.
@@ -71,6 +83,9 @@ class ServerNode {
   std::optional<bool> net_priority_applied_;  // set by apply_net_priority
   bool stopping_ = false;
   NodeMeasurements measured_;
+  cluster::FleetList local_list_;  // a single server's answer to list requests
+  std::set<std::uint32_t> known_robots_;
+  std::unique_ptr<cluster::FleetLink> fleet_;
   transport::FixedTick service_tick_, cloud_tick_;  // last: they start ticking once everything exists
 };
 

@@ -77,9 +77,12 @@ class SessionTable {
   /// (false) when the key file or the access list would not have accepted its hello, or the table is
   /// full. An existing session of that id is replaced.
   bool adopt(const Session& session);
+  /// Ends a session at once (its robot is attached to another relay node). False: there was none.
+  bool remove(std::uint32_t id) { return sessions_.erase(id) > 0; }
   /// Removes sessions silent for longer than the timeout; returns them (for reporting).
   std::vector<Session> expire(std::int64_t now_us);
   [[nodiscard]] std::size_t size() const { return sessions_.size(); }
+  [[nodiscard]] const AccessList& access_list() const { return acl_; }
   [[nodiscard]] std::int64_t timeout_us() const { return timeout_us_; }
   [[nodiscard]] const std::map<std::uint32_t, Session>& all() const { return sessions_; }
 
