@@ -6,12 +6,16 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+
+#include <nlohmann/json.hpp>
 
 #include "scenario/harness_config.hpp"
 
@@ -86,33 +90,44 @@ std::uint16_t pick_nats_base_port(int servers, std::uint32_t seed) {
   throw std::runtime_error("nats cluster: no free block of " + std::to_string(block) + " ports found");
 }
 
-bool nats_healthy(std::uint16_t monitor_port, std::chrono::milliseconds timeout) {
+std::optional<HttpReply> http_get(std::uint16_t port, const std::string& path, std::chrono::milliseconds timeout) {
   Fd s{::socket(AF_INET, SOCK_STREAM | SOCK_NONBLOCK, 0)};
-  if (s.fd < 0) return false;
-  const sockaddr_in a = loopback(monitor_port);
-  if (::connect(s.fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0 && errno != EINPROGRESS) return false;
+  if (s.fd < 0) return std::nullopt;
+  const sockaddr_in a = loopback(port);
+  if (::connect(s.fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0 && errno != EINPROGRESS) return std::nullopt;
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   auto wait_for = [&](short events) {
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     if (left <= 0ms) return false;
     pollfd p{s.fd, events, 0};
-    return ::poll(&p, 1, static_cast<int>(left.count())) == 1 && (p.revents & (POLLERR | POLLHUP | events)) == events;
+    return ::poll(&p, 1, static_cast<int>(left.count())) == 1 && (p.revents & events) != 0;
   };
-  if (!wait_for(POLLOUT)) return false;
+  if (!wait_for(POLLOUT)) return std::nullopt;
   int error = 0;
   socklen_t length = sizeof error;
-  if (::getsockopt(s.fd, SOL_SOCKET, SO_ERROR, &error, &length) != 0 || error != 0) return false;
-  const char request[] = "GET /healthz HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n";
-  if (::send(s.fd, request, sizeof request - 1, MSG_NOSIGNAL) != static_cast<ssize_t>(sizeof request - 1)) return false;
+  if (::getsockopt(s.fd, SOL_SOCKET, SO_ERROR, &error, &length) != 0 || error != 0) return std::nullopt;
+  const std::string request = "GET " + path + " HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n";
+  if (::send(s.fd, request.data(), request.size(), MSG_NOSIGNAL) != static_cast<ssize_t>(request.size())) return std::nullopt;
   std::string reply;
-  char buffer[512];
-  while (reply.size() < 4096 && wait_for(POLLIN)) {
+  char buffer[4096];
+  // HTTP/1.0: the server closes the connection after the body. Bounded: monitoring pages are small.
+  while (reply.size() < (1u << 20) && wait_for(POLLIN)) {
     const ssize_t n = ::recv(s.fd, buffer, sizeof buffer, 0);
     if (n <= 0) break;
     reply.append(buffer, static_cast<std::size_t>(n));
-    if (reply.find("\r\n") != std::string::npos) break;  // the status line is all it takes
   }
-  return reply.starts_with("HTTP/1.0 200") || reply.starts_with("HTTP/1.1 200");
+  if (!reply.starts_with("HTTP/1.")) return std::nullopt;
+  const std::size_t space = reply.find(' ');
+  const std::size_t body = reply.find("\r\n\r\n");
+  HttpReply out;
+  out.status = std::atoi(reply.c_str() + space + 1);
+  if (body != std::string::npos) out.body = reply.substr(body + 4);
+  return out;
+}
+
+bool nats_healthy(std::uint16_t monitor_port, std::chrono::milliseconds timeout) {
+  const auto reply = http_get(monitor_port, "/healthz", timeout);
+  return reply && reply->status == 200;
 }
 
 NatsCluster::NatsCluster(NatsClusterConfig config) : config_(std::move(config)) {
@@ -172,15 +187,23 @@ SpawnSpec NatsCluster::spec(int server) const {
   const std::string id = config_.name + "-" + std::to_string(server);
   const std::filesystem::path store = config_.work_dir / id;
   std::filesystem::create_directories(store);
+  // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) on "literal" + std::string here.
+  auto route_url = [&](int j) {
+    std::string url = "nats://127.0.0.1:";
+    url += std::to_string(route_port(j));
+    return url;
+  };
   std::string routes;
   for (int j = 0; j < size(); ++j) {
-    if (j != server) routes += (routes.empty() ? "" : ",") + std::string("nats://127.0.0.1:") + std::to_string(route_port(j));
+    if (j == server) continue;
+    if (!routes.empty()) routes += ',';
+    routes += route_url(j);
   }
   std::vector<std::string> args{"-js", "-sd", store.string(), "-a", "127.0.0.1", "-p", std::to_string(client_port(server)),
                                 "-m", std::to_string(monitor_port(server)), "-n", id};
   if (size() > 1) {
-    for (const std::string& a : {std::string("-cluster"), "nats://127.0.0.1:" + std::to_string(route_port(server)),
-                                 std::string("-routes"), routes, std::string("--cluster_name"), config_.name}) {
+    for (const std::string& a : {std::string("-cluster"), route_url(server), std::string("-routes"), routes,
+                                 std::string("--cluster_name"), config_.name}) {
       args.push_back(a);
     }
   }
@@ -215,12 +238,52 @@ bool NatsCluster::wait_ready(std::chrono::milliseconds timeout) {
         if (servers_[static_cast<std::size_t>(i)] && servers_[static_cast<std::size_t>(i)]->poll()) return false;
         continue;
       }
-      all = nats_healthy(monitor_port(i), 500ms);
+      // Each probe is bounded by what is left of the wait, so a short wait stays short.
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+      all = nats_healthy(monitor_port(i), std::clamp(left, 20ms, 500ms));
     }
     if (all) return true;
     if (std::chrono::steady_clock::now() >= deadline) return false;
     std::this_thread::sleep_for(100ms);
   }
+}
+
+std::optional<int> NatsCluster::server_named(const std::string& name) const {
+  for (int i = 0; i < size(); ++i) {
+    if (name == config_.name + "-" + std::to_string(i)) return i;
+  }
+  return std::nullopt;
+}
+
+std::optional<int> NatsCluster::meta_leader() {
+  for (int i = 0; i < size(); ++i) {
+    if (!running(i)) continue;
+    const auto reply = http_get(monitor_port(i), "/jsz", 500ms);
+    if (!reply || reply->status != 200) continue;
+    const auto j = nlohmann::json::parse(reply->body, nullptr, false);
+    if (j.is_object() && j.contains("meta_cluster") && j["meta_cluster"].contains("leader")) {
+      return server_named(j["meta_cluster"]["leader"].get<std::string>());
+    }
+  }
+  return std::nullopt;
+}
+
+std::optional<int> NatsCluster::stream_leader(const std::string& stream) {
+  for (int i = 0; i < size(); ++i) {
+    if (!running(i)) continue;
+    const auto reply = http_get(monitor_port(i), "/jsz?accounts=true&streams=true", 500ms);
+    if (!reply || reply->status != 200) continue;
+    const auto j = nlohmann::json::parse(reply->body, nullptr, false);
+    if (!j.is_object() || !j.contains("account_details")) continue;
+    for (const auto& account : j["account_details"]) {
+      for (const auto& detail : account.value("stream_detail", nlohmann::json::array())) {
+        if (detail.value("name", "") == stream && detail.contains("cluster") && detail["cluster"].contains("leader")) {
+          return server_named(detail["cluster"]["leader"].get<std::string>());
+        }
+      }
+    }
+  }
+  return std::nullopt;
 }
 
 std::string NatsCluster::log_tail(int server, std::size_t max_bytes) const {

@@ -71,11 +71,17 @@ class NatsCluster {
   /// Whether the running servers' /healthz all say ok, waiting up to `timeout`.
   bool wait_ready(std::chrono::milliseconds timeout);
   [[nodiscard]] const std::filesystem::path& work_dir() const { return config_.work_dir; }
+  /// The server that leads JetStream's meta group, or a stream's group (a key-value bucket B is
+  /// the stream "KV_B"), as the running servers' monitoring says; nothing while none is elected.
+  /// Killing a leader costs JetStream an election: the worst case of a server's loss.
+  [[nodiscard]] std::optional<int> meta_leader();
+  [[nodiscard]] std::optional<int> stream_leader(const std::string& stream);
   /// The last lines of a server's log, for a failure message.
   [[nodiscard]] std::string log_tail(int server, std::size_t max_bytes = 2000) const;
 
  private:
   [[nodiscard]] SpawnSpec spec(int server) const;
+  [[nodiscard]] std::optional<int> server_named(const std::string& name) const;
   [[nodiscard]] std::uint16_t route_port(int server) const;
   [[nodiscard]] std::uint16_t monitor_port(int server) const;
 
@@ -83,7 +89,15 @@ class NatsCluster {
   std::vector<std::unique_ptr<ChildProcess>> servers_;
 };
 
-/// Whether http://127.0.0.1:port/healthz answers 200 within timeout (a plain HTTP/1.0 GET).
+/// A plain HTTP/1.0 GET of http://127.0.0.1:port<path> (the servers' monitoring): the status and the
+/// body, or nothing when no answer came within timeout.
+struct HttpReply {
+  int status = 0;
+  std::string body;
+};
+std::optional<HttpReply> http_get(std::uint16_t port, const std::string& path, std::chrono::milliseconds timeout);
+
+/// Whether http://127.0.0.1:port/healthz answers 200 within timeout: JetStream is ready there.
 bool nats_healthy(std::uint16_t monitor_port, std::chrono::milliseconds timeout);
 
 }  // namespace fogbot::scenario

@@ -2,6 +2,8 @@
 // checkpoints (written at the controller's rate, read when a robot attaches).
 #include "server/cluster/fleet_link.hpp"
 
+#include <algorithm>
+
 namespace fogbot::server::cluster {
 namespace {
 
@@ -21,6 +23,13 @@ void FleetLink::on_kv(KvResult result) {
     case KvStatus::not_found: ++figures.not_found; break;
     case KvStatus::conflict: ++figures.conflict; break;
     case KvStatus::failed: ++figures.failed; break;
+  }
+  if (result.status == KvStatus::failed) {
+    if (figures.failing_since_us < 0) figures.failing_since_us = result.queued_us;
+    figures.last_error = result.error;
+  } else if (figures.failing_since_us >= 0) {
+    figures.longest_failing_us = std::max(figures.longest_failing_us, result.queued_us - figures.failing_since_us);
+    figures.failing_since_us = -1;
   }
   if (seen_us > FleetMeasurements::kSlowUs && measured_.slow.size() < FleetMeasurements::kMaxSlow) {
     measured_.slow.push_back(SlowKvOp{static_cast<double>(now_us - measured_.start_us) * 1e-6, to_string(result.bucket),

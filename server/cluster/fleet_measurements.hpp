@@ -18,6 +18,11 @@ struct KvFigures {
   std::uint64_t ok = 0, not_found = 0, conflict = 0, failed = 0, refused = 0;
   ReportSamples call_us;  // the cnats call
   ReportSamples seen_us;  // queued on the network thread -> result handled there
+  /// The longest time operations failed in a row: from the first failure's queueing to the next
+  /// success's (JetStream electing a stream leader after the loss of a server shows here).
+  std::int64_t failing_since_us = -1;
+  std::int64_t longest_failing_us = 0;
+  std::string last_error;
 };
 
 /// An operation slower than FleetMeasurements::kSlowUs, when it ended.

@@ -1,4 +1,5 @@
 // FleetLink::report(): the "cluster" section of fogbot-server's report (docs/fleet.md).
+#include <algorithm>
 #include <string>
 
 #include "common/percentiles_json.hpp"
@@ -12,9 +13,17 @@ nlohmann::json summary(const ReportSamples& samples) {
   return stats::to_json(stats::summarize(samples.values()), {Stat::median, Stat::p90, Stat::p99, Stat::max});
 }
 
-nlohmann::json figures(const KvFigures& f) {
-  return {{"ok", f.ok},           {"not_found", f.not_found}, {"conflict", f.conflict}, {"failed", f.failed},
-          {"refused", f.refused}, {"call_us", summary(f.call_us)}, {"seen_us", summary(f.seen_us)}};
+nlohmann::json figures(const KvFigures& f, std::int64_t now_us) {
+  const std::int64_t failing_now_us = f.failing_since_us >= 0 ? now_us - f.failing_since_us : 0;
+  return {{"ok", f.ok},
+          {"not_found", f.not_found},
+          {"conflict", f.conflict},
+          {"failed", f.failed},
+          {"refused", f.refused},
+          {"call_us", summary(f.call_us)},
+          {"seen_us", summary(f.seen_us)},
+          {"longest_failing_ms", std::max(f.longest_failing_us, failing_now_us) / 1000},
+          {"last_error", f.last_error}};
 }
 
 template <typename Array, typename Name>
@@ -74,10 +83,10 @@ nlohmann::json FleetLink::report() const {
        {{"queued", link.kv_queued},
         {"replaced_latest_wins", link.kv_replaced},
         {"refused_queue_full", link.kv_refused},
-        {"attach_writes", figures(measured_.writes[0])},
-        {"attach_reads", figures(measured_.reads[0])},
-        {"pickup_writes", figures(measured_.writes[1])},
-        {"pickup_reads", figures(measured_.reads[1])},
+        {"attach_writes", figures(measured_.writes[0], now_us)},
+        {"attach_reads", figures(measured_.reads[0], now_us)},
+        {"pickup_writes", figures(measured_.writes[1], now_us)},
+        {"pickup_reads", figures(measured_.reads[1], now_us)},
         {"slow_ops", slow},
         {"watch_updates", link.watch_updates},
         {"watch_dropped", link.watch_dropped},

@@ -75,7 +75,7 @@ void read_back(kvStore* kv, KvResult& result) {
 
 KvResult run_request(kvStore* kv, const KvRequest& request) {
   KvResult result{request.bucket, request.kind, request.key, request.tag, KvStatus::failed, 0, std::nullopt,
-                  request.queued_us, 0};
+                  request.queued_us, 0, {}};
   const auto* data = request.value.data();
   const auto length = static_cast<int>(request.value.size());
   const std::int64_t start = link_now_us();
@@ -91,6 +91,11 @@ KvResult run_request(kvStore* kv, const KvRequest& request) {
   }
   result.call_us = link_now_us() - start;
   result.revision = revision;
+  if (status != NATS_OK) {
+    natsStatus last = NATS_OK;
+    const char* text = nats_GetLastError(&last);
+    result.error = std::string(natsStatus_GetText(status)) + (text != nullptr && *text != '\0' ? std::string(": ") + text : "");
+  }
   if (status == NATS_OK) {
     result.status = KvStatus::ok;
     if (e != nullptr) {
@@ -151,16 +156,8 @@ void run_attach_watch(const std::shared_ptr<NatsLinkState>& shared) {
     if (js != nullptr && kv == nullptr) kv = bind_bucket(js, state.config.attach_bucket, state.config.replicas, false);
     kvWatcher* watch = nullptr;
     if (kv == nullptr || kvStore_WatchAll(&watch, kv, nullptr) != NATS_OK) {
-      if (!pause(state, state.attach.mutex, state.attach.wake, kBindRetry)) break;
+      if (!pause(state, state.watcher_mutex, state.watcher_wake, kBindRetry)) break;
       continue;
-    }
-    {
-      const std::lock_guard lock(state.watcher_mutex);
-      if (state.stopping) {
-        kvWatcher_Destroy(watch);
-        break;
-      }
-      state.watch = watch;
     }
     state.watch_restart = false;
     while (!state.stopping && !state.watch_restart) {
@@ -181,10 +178,6 @@ void run_attach_watch(const std::shared_ptr<NatsLinkState>& shared) {
         shared->watch_inbound.fetch_sub(1);
         if (shared->alive) shared->handlers.on_watch(entry);
       });
-    }
-    {
-      const std::lock_guard lock(state.watcher_mutex);
-      state.watch = nullptr;
     }
     kvWatcher_Destroy(watch);
     if (!state.stopping) ++state.watch_restarts;

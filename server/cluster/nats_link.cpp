@@ -199,16 +199,15 @@ void NatsLink::stop() {
   s.publisher_wake.notify_all();
   s.connection_ready.notify_all();
   for (KvLane* lane : {&s.attach, &s.pickup}) lane->wake.notify_all();
-  {
-    const std::lock_guard lock(s.watcher_mutex);
-    if (s.watch != nullptr) kvWatcher_Stop(s.watch);
-  }
+  s.watcher_wake.notify_all();
   natsConnection* nc = nullptr;
   {
     const std::lock_guard lock(s.connection_mutex);
     nc = s.connection;
   }
-  // Closing releases the key-value calls still waiting for an answer: no join waits a time-out.
+  // Closing releases the key-value calls and the watch still waiting for an answer: no join waits
+  // a time-out. (Stopping the watcher here instead would ask JetStream to delete its consumer, and
+  // wait for the answer on this thread.)
   if (nc != nullptr) natsConnection_Close(nc);
   for (std::thread* t : {&s.publisher, &s.attach.thread, &s.pickup.thread, &s.watcher}) {
     if (t->joinable()) t->join();

@@ -61,6 +61,7 @@ struct KvResult {
   std::optional<KvEntry> current;  // get: the value; conflict: the value as read again (none: absent)
   std::int64_t queued_us = 0;      // the request's queued_us, passed back
   std::int64_t call_us = 0;        // the cnats call itself
+  std::string error;               // cnats' text when it did not take (empty when ok)
 };
 
 struct NatsLinkConfig {

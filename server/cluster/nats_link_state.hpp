@@ -67,7 +67,7 @@ struct NatsLinkState : std::enable_shared_from_this<NatsLinkState> {
   KvLane attach, pickup;
   std::thread watcher;
   std::mutex watcher_mutex;
-  kvWatcher* watch = nullptr;  // under watcher_mutex: kvWatcher_Stop from stop()
+  std::condition_variable watcher_wake;  // the watch thread's pauses (stop wakes it)
   std::atomic<bool> watch_restart{false};
 
   // Messages and watch updates posted to the io_context and not yet handled.

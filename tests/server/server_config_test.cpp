@@ -60,3 +60,20 @@ TEST(ServerConfig, TheRelaysShareCarriesEveryField) {
 
 }  // namespace
 }  // namespace fogbot::server
+
+namespace fogbot::server {
+namespace {
+
+TEST(ServerConfig, AClusterConfigurationPutsTheRelayInClusterModeAndIsValidatedToo) {
+  ServerConfig c;
+  EXPECT_FALSE(relay_config(c).cluster);
+  c.cluster = cluster::ClusterConfig{};
+  c.cluster->servers = {"nats://127.0.0.1:4222"};
+  EXPECT_TRUE(relay_config(c).cluster);
+  EXPECT_NO_THROW(validate(c));
+  c.cluster->replicas = 0;
+  EXPECT_THROW(validate(c), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace fogbot::server
