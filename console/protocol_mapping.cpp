@@ -71,6 +71,7 @@ const char* event_name(protocol::EventCode code) {
     case protocol::EventCode::pickup_failed: return "pickup failed";
     case protocol::EventCode::robot_fell: return "robot fell";
     case protocol::EventCode::session_expired: return "session expired";
+    case protocol::EventCode::relay_moved: return "relay moved";
   }
   return "event";
 }

@@ -140,6 +140,7 @@ NatsCluster::NatsCluster(NatsClusterConfig config) : config_(std::move(config)) 
   std::filesystem::remove_all(config_.work_dir);
   std::filesystem::create_directories(config_.work_dir);
   servers_.resize(static_cast<std::size_t>(config_.servers));
+  killed_.assign(static_cast<std::size_t>(config_.servers), false);
   try {
     for (int i = 0; i < size(); ++i) start(i);
     if (!wait_ready(config_.ready_timeout)) {
@@ -212,12 +213,14 @@ SpawnSpec NatsCluster::spec(int server) const {
 
 void NatsCluster::start(int server) {
   auto& slot = servers_.at(static_cast<std::size_t>(server));
+  killed_.at(static_cast<std::size_t>(server)) = false;
   if (slot && slot->running()) return;
   slot = std::make_unique<ChildProcess>(spec(server));
 }
 
 void NatsCluster::kill(int server) {
   auto& slot = servers_.at(static_cast<std::size_t>(server));
+  killed_.at(static_cast<std::size_t>(server)) = true;
   if (!slot || !slot->running()) return;
   slot->send_signal(SIGKILL);
   slot->wait_for(5s);
@@ -233,11 +236,9 @@ bool NatsCluster::wait_ready(std::chrono::milliseconds timeout) {
   while (true) {
     bool all = true;
     for (int i = 0; i < size() && all; ++i) {
-      if (!running(i)) {
-        // A server that died at start-up (a port taken meanwhile) will never be ready.
-        if (servers_[static_cast<std::size_t>(i)] && servers_[static_cast<std::size_t>(i)]->poll()) return false;
-        continue;
-      }
+      if (killed_[static_cast<std::size_t>(i)]) continue;
+      // A server that ended by itself (a port taken meanwhile, a bad store) will never be ready.
+      if (!running(i)) return false;
       // Each probe is bounded by what is left of the wait, so a short wait stays short.
       const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
       all = nats_healthy(monitor_port(i), std::clamp(left, 20ms, 500ms));

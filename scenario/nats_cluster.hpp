@@ -68,7 +68,8 @@ class NatsCluster {
   /// Starts a killed server again on its own store folder (it rejoins the cluster).
   void start(int server);
   [[nodiscard]] bool running(int server);
-  /// Whether the running servers' /healthz all say ok, waiting up to `timeout`.
+  /// Whether every server not killed says ok at /healthz, waiting up to `timeout` (false at once
+  /// when one ended by itself). After the loss of the meta leader this takes an election.
   bool wait_ready(std::chrono::milliseconds timeout);
   [[nodiscard]] const std::filesystem::path& work_dir() const { return config_.work_dir; }
   /// The server that leads JetStream's meta group, or a stream's group (a key-value bucket B is
@@ -87,6 +88,7 @@ class NatsCluster {
 
   NatsClusterConfig config_;
   std::vector<std::unique_ptr<ChildProcess>> servers_;
+  std::vector<bool> killed_;  // by kill(), until start(): not waited for
 };
 
 /// A plain HTTP/1.0 GET of http://127.0.0.1:port<path> (the servers' monitoring): the status and the

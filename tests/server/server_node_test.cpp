@@ -4,6 +4,8 @@
 #include "server/server_node.hpp"
 
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -31,6 +33,7 @@ struct Peer {
             last_drive = *drive;
             drive_from = from;
           }
+          if (const auto* list = std::get_if<protocol::RobotList>(&p.message)) last_list = *list;
         });
   }
   void send(const udp::endpoint& to, const protocol::Message& m) { endpoint->send(to, key, m); }
@@ -41,6 +44,7 @@ struct Peer {
   bool accepted = false;
   std::optional<protocol::Drive> last_drive;
   udp::endpoint drive_from;
+  std::optional<protocol::RobotList> last_list;
 };
 
 /// Runs io until done() or a generous deadline (this only bounds a hang).
@@ -103,6 +107,52 @@ TEST(ServerNode, ARobotHandedToAnotherNodeIsDrivenThroughItWithoutANewHello) {
   EXPECT_EQ(report["relay"]["to_robot"], 1);
   first.shutdown();
   second.shutdown();
+}
+
+/// The names of this process's threads (/proc/self/task/*/comm).
+std::vector<std::string> thread_names() {
+  std::vector<std::string> names;
+  for (const auto& task : std::filesystem::directory_iterator("/proc/self/task")) {
+    std::ifstream in(task.path() / "comm");
+    std::string name;
+    std::getline(in, name);
+    names.push_back(name);
+  }
+  return names;
+}
+
+TEST(ServerNode, ASingleServerHasNoFleetAndAnswersAListRequestWithItsOwnRobots) {
+  transport::asio::io_context io;
+  const protocol::Key robot_key = protocol::generate_key(), operator_key = protocol::generate_key();
+  protocol::Keyring keys;
+  keys.add(kRobot, protocol::PeerRole::robot, robot_key);
+  keys.add(kRobot + 1, protocol::PeerRole::robot, protocol::generate_key());
+  keys.add(kOperator, protocol::PeerRole::operator_console, operator_key);
+  Peer robot(io, kRobot, robot_key);
+  Peer op(io, kOperator, operator_key);
+  ServerNode node(io, loopback_config(), keys, AccessList{});
+  EXPECT_EQ(node.fleet(), nullptr);
+  robot.send(node.local_endpoint(), protocol::Hello{protocol::PeerRole::robot, 0, "robot"});
+  ASSERT_TRUE(run_until(io, [&] { return robot.accepted; }));
+  // No session needed: any operator key may ask; the list is what its access list lets it see.
+  op.send(node.local_endpoint(), protocol::ListRequest{3, 0});
+  ASSERT_TRUE(run_until(io, [&] { return op.last_list.has_value(); }));
+  EXPECT_EQ(op.last_list->request_id, 3u);
+  ASSERT_EQ(op.last_list->count, 2);
+  EXPECT_EQ(op.last_list->entries[0].robot_id, kRobot);
+  EXPECT_EQ(op.last_list->entries[0].node_id, 1u);  // this server's id
+  EXPECT_EQ(op.last_list->entries[0].state, protocol::RobotLinkState::online);
+  EXPECT_EQ(op.last_list->entries[1].robot_id, kRobot + 1);
+  EXPECT_EQ(op.last_list->entries[1].state, protocol::RobotLinkState::offline);
+  // A robot's key may not ask.
+  op.last_list.reset();
+  robot.send(node.local_endpoint(), protocol::ListRequest{4, 0});
+  io.run_for(std::chrono::milliseconds(50));
+  EXPECT_FALSE(robot.last_list.has_value());
+  // Without --cluster the server never starts the NATS link's threads.
+  for (const std::string& name : thread_names()) EXPECT_EQ(name.find("fogbot-nats"), std::string::npos) << name;
+  EXPECT_FALSE(node.report().contains("cluster"));
+  node.shutdown();
 }
 
 }  // namespace

@@ -24,5 +24,19 @@ tmp=$(mktemp -d)
 chmod 644 "$tmp/r.key"
 err=$("$bin/fogbot-edge" --key "$tmp/r.key" --duration-s 1 2>&1); rc=$?
 [[ $rc -ne 0 ]] && grep -q 'chmod 600' <<<"$err" || { echo "FAIL edge accepted a world-readable key: $rc $err"; status=1; }
+# fogbot-server --cluster: a bad server URL, a bad replica count and a key directory without this
+# node's own key (role server) are refused at start-up, naming the reason, before any NATS call.
+mkdir -p "$tmp/keys"
+"$bin/fogbot-keygen" --id 2 --role server --out "$tmp/keys/node2.key" 2>/dev/null
+err=$("$bin/fogbot-server" --keys "$tmp/keys" --server-id 2 --cluster 127.0.0.1:4222 2>&1); rc=$?
+[[ $rc -eq 2 ]] && grep -q 'nats://HOST:PORT' <<<"$err" || { echo "FAIL server with a bad --cluster URL: $rc $err"; status=1; }
+err=$("$bin/fogbot-server" --keys "$tmp/keys" --server-id 2 --cluster nats://127.0.0.1:4222,, 2>&1); rc=$?
+[[ $rc -eq 2 ]] && grep -q 'empty server' <<<"$err" || { echo "FAIL server with an empty --cluster part: $rc $err"; status=1; }
+err=$("$bin/fogbot-server" --keys "$tmp/keys" --server-id 2 --cluster nats://127.0.0.1:4222 --cluster-replicas 9 2>&1); rc=$?
+[[ $rc -eq 2 ]] && grep -q 'cluster-replicas' <<<"$err" || { echo "FAIL server with --cluster-replicas 9: $rc $err"; status=1; }
+err=$("$bin/fogbot-server" --keys "$tmp/keys" --server-id 3 --cluster nats://127.0.0.1:4222 2>&1); rc=$?
+[[ $rc -eq 2 ]] && grep -q 'role server for --server-id 3' <<<"$err" || { echo "FAIL server in cluster mode without its own key: $rc $err"; status=1; }
+err=$("$bin/fogbot-server" --keys "$tmp/keys" --server-id 2 --cluster nats://127.0.0.1:4222 --cluster-prefix a.b 2>&1); rc=$?
+[[ $rc -eq 2 ]] && grep -q 'prefix' <<<"$err" || { echo "FAIL server with a bad --cluster-prefix: $rc $err"; status=1; }
 rm -rf "$tmp"
 exit $status

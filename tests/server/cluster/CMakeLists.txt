@@ -8,7 +8,8 @@ fogbot_add_test(fogbot_cluster_unit_tests
 
 # System tests: real nats-server processes (and fogbot-server for the fleet's failure cases) on
 # 127.0.0.1, one at a time (RUN_SERIAL): timing matters.
-add_executable(fogbot_cluster_system_tests nats_link_system_test.cpp fleet_system_test.cpp)
+add_executable(fogbot_cluster_system_tests nats_cluster_test.cpp nats_link_system_test.cpp fleet_system_test.cpp
+               fleet_node_test.cpp)
 target_link_libraries(fogbot_cluster_system_tests PRIVATE fogbot::server_node fogbot::nats_cluster fogbot::stats_json
                       GTest::gtest GTest::gtest_main fogbot::warnings fogbot::root_include)
 target_compile_definitions(fogbot_cluster_system_tests PRIVATE FOGBOT_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
