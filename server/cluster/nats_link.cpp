@@ -3,6 +3,7 @@
 #include <pthread.h>
 
 #include <chrono>
+#include <optional>
 #include <stdexcept>
 
 #include "server/cluster/nats_link_state.hpp"
@@ -90,6 +91,38 @@ void poll_status(NatsLinkState& state, natsConnection* nc, natsStatistics* stati
   state.connected_url = url;
 }
 
+void end_subscription(SubscriptionEntry* entry) {
+  natsSubscription* handle = entry->handle;
+  natsSubscription_Unsubscribe(handle);  // on_subscription_complete frees the entry afterwards
+  natsSubscription_Destroy(handle);
+}
+
+/// Brings the held subscriptions in line with the wanted ones.
+void reconcile(const std::shared_ptr<NatsLinkState>& shared, natsConnection* nc,
+               const std::map<std::string, Subscription>& wanted, std::map<std::string, SubscriptionEntry*>& held) {
+  for (auto it = held.begin(); it != held.end();) {
+    if (wanted.contains(it->first)) {
+      ++it;
+    } else {
+      end_subscription(it->second);
+      it = held.erase(it);
+    }
+  }
+  for (const auto& [subject, on] : wanted) {
+    if (held.contains(subject)) continue;
+    auto* entry = new SubscriptionEntry{shared, on, nullptr};
+    if (natsConnection_Subscribe(&entry->handle, nc, subject.c_str(), on_nats_message, entry) != NATS_OK) {
+      delete entry;  // tried again at the next change
+      ++shared->publish_errors;
+      continue;
+    }
+    // A slow network thread drops messages at the link's own bound, not cnats' (65536).
+    natsSubscription_SetPendingLimits(entry->handle, static_cast<int>(shared->config.inbound_queue), 64 << 20);
+    natsSubscription_SetOnCompleteCB(entry->handle, on_subscription_complete, entry);
+    held.emplace(subject, entry);
+  }
+}
+
 void run_publisher(const std::shared_ptr<NatsLinkState>& shared) {
   name_thread("fogbot-nats-pub");
   NatsLinkState& state = *shared;
@@ -107,37 +140,24 @@ void run_publisher(const std::shared_ptr<NatsLinkState>& shared) {
   auto next_poll = Clock::now();
   while (!state.stopping) {
     std::deque<PublisherOp> ops;
+    std::optional<std::map<std::string, Subscription>> wanted;
     {
       std::unique_lock lock(state.publisher_mutex);
-      state.publisher_wake.wait_until(lock, next_poll, [&] { return state.stopping || !state.publisher_ops.empty(); });
+      state.publisher_wake.wait_until(lock, next_poll, [&] {
+        return state.stopping || !state.publisher_ops.empty() || state.subscriptions_changed;
+      });
       ops.swap(state.publisher_ops);
+      if (state.subscriptions_changed) wanted = state.wanted_subscriptions;
+      state.subscriptions_changed = false;
     }
+    if (wanted) reconcile(shared, nc, *wanted, subscriptions);
     for (PublisherOp& op : ops) {
-      if (op.kind == PublisherOp::Kind::publish) {
-        const auto kind = static_cast<std::size_t>(op.subject_kind);
-        if (natsConnection_Publish(nc, op.subject.c_str(), op.bytes.data(), static_cast<int>(op.bytes.size())) == NATS_OK) {
-          ++state.published[kind];
-        } else {
-          ++state.publish_errors;  // the reconnect buffer is full, or the connection closed
-          ++state.publish_dropped[kind];
-        }
-      } else if (op.kind == PublisherOp::Kind::subscribe) {
-        if (subscriptions.contains(op.subject)) continue;
-        auto* entry = new SubscriptionEntry{shared, op.on, nullptr};
-        if (natsConnection_Subscribe(&entry->handle, nc, op.subject.c_str(), on_nats_message, entry) != NATS_OK) {
-          delete entry;
-          ++state.publish_errors;
-          continue;
-        }
-        // A slow network thread drops messages at the link's own bound, not cnats' (65536).
-        natsSubscription_SetPendingLimits(entry->handle, static_cast<int>(state.config.inbound_queue), 64 << 20);
-        natsSubscription_SetOnCompleteCB(entry->handle, on_subscription_complete, entry);
-        subscriptions.emplace(op.subject, entry);
-      } else if (const auto it = subscriptions.find(op.subject); it != subscriptions.end()) {
-        natsSubscription* handle = it->second->handle;
-        subscriptions.erase(it);
-        natsSubscription_Unsubscribe(handle);  // on_subscription_complete frees the entry afterwards
-        natsSubscription_Destroy(handle);
+      const auto kind = static_cast<std::size_t>(op.subject_kind);
+      if (natsConnection_Publish(nc, op.subject.c_str(), op.bytes.data(), static_cast<int>(op.bytes.size())) == NATS_OK) {
+        ++state.published[kind];
+      } else {
+        ++state.publish_errors;  // the reconnect buffer is full, or the connection closed
+        ++state.publish_dropped[kind];
       }
     }
     if (Clock::now() >= next_poll) {
@@ -145,11 +165,7 @@ void run_publisher(const std::shared_ptr<NatsLinkState>& shared) {
       next_poll = Clock::now() + kStatusPollPeriod;
     }
   }
-  for (auto& [subject, entry] : subscriptions) {
-    natsSubscription* handle = entry->handle;
-    natsSubscription_Unsubscribe(handle);
-    natsSubscription_Destroy(handle);
-  }
+  for (auto& [subject, entry] : subscriptions) end_subscription(entry);
   natsStatistics_Destroy(statistics);
 }
 
@@ -222,17 +238,12 @@ bool NatsLink::publish(const std::string& subject, std::vector<std::uint8_t> byt
   {
     const std::lock_guard lock(s.publisher_mutex);
     if (s.publisher_ops.size() >= s.config.publish_queue) {
-      room = false;
       // The oldest message makes room: of two commands, the newer is the one worth sending.
-      if (s.publisher_ops.front().kind == PublisherOp::Kind::publish) {
-        ++s.publish_dropped[static_cast<std::size_t>(s.publisher_ops.front().subject_kind)];
-        s.publisher_ops.pop_front();
-      } else {
-        ++s.publish_dropped[static_cast<std::size_t>(kind)];
-        return false;
-      }
+      room = false;
+      ++s.publish_dropped[static_cast<std::size_t>(s.publisher_ops.front().subject_kind)];
+      s.publisher_ops.pop_front();
     }
-    s.publisher_ops.push_back(PublisherOp{PublisherOp::Kind::publish, subject, std::move(bytes), kind, {}});
+    s.publisher_ops.push_back(PublisherOp{subject, std::move(bytes), kind});
   }
   s.publisher_wake.notify_one();
   return room;
@@ -242,7 +253,8 @@ void NatsLink::subscribe(const std::string& subject, const Subscription& on) {
   NatsLinkState& s = *state_;
   {
     const std::lock_guard lock(s.publisher_mutex);
-    s.publisher_ops.push_back(PublisherOp{PublisherOp::Kind::subscribe, subject, {}, on.kind, on});
+    s.wanted_subscriptions.insert_or_assign(subject, on);
+    s.subscriptions_changed = true;
   }
   s.publisher_wake.notify_one();
 }
@@ -251,7 +263,7 @@ void NatsLink::unsubscribe(const std::string& subject) {
   NatsLinkState& s = *state_;
   {
     const std::lock_guard lock(s.publisher_mutex);
-    s.publisher_ops.push_back(PublisherOp{PublisherOp::Kind::unsubscribe, subject, {}, SubjectKind::robot_down, {}});
+    s.subscriptions_changed = s.wanted_subscriptions.erase(subject) > 0 || s.subscriptions_changed;
   }
   s.publisher_wake.notify_one();
 }

@@ -98,9 +98,10 @@ class NatsLink {
   void stop();
 
   /// Queues a message. False when the queue was full: the oldest waiting message made room (it is
-  /// counted as dropped for its kind) or, if none could, this one was dropped.
+  /// counted as dropped for its kind).
   bool publish(const std::string& subject, std::vector<std::uint8_t> bytes, SubjectKind kind);
-  /// Holds or ends a subscription of `subject`; messages arrive as `on`.
+  /// Holds or ends a subscription of `subject`; messages arrive as `on`. The link keeps the set of
+  /// subscriptions wanted (not a queue of changes) and cnats' follows it.
   void subscribe(const std::string& subject, const Subscription& on);
   void unsubscribe(const std::string& subject);
   /// Queues a key-value operation for its bucket's worker. False (nothing will come back) when the

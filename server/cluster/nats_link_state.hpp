@@ -18,13 +18,11 @@
 
 namespace fogbot::server::cluster {
 
-/// One thing for the publisher thread to do.
+/// One message for the publisher thread to publish.
 struct PublisherOp {
-  enum class Kind : std::uint8_t { publish, subscribe, unsubscribe } kind = Kind::publish;
   std::string subject;
   std::vector<std::uint8_t> bytes;
   SubjectKind subject_kind = SubjectKind::robot_down;
-  Subscription on;
 };
 
 /// A key-value worker's queue and the threads' shared view of it.
@@ -62,6 +60,10 @@ struct NatsLinkState : std::enable_shared_from_this<NatsLinkState> {
   std::mutex publisher_mutex;
   std::condition_variable publisher_wake;
   std::deque<PublisherOp> publisher_ops;
+  // The subscriptions the network thread wants (a set, bounded by the subjects there are, not a
+  // queue of changes); the publisher thread brings cnats' in line with it.
+  std::map<std::string, Subscription> wanted_subscriptions;
+  bool subscriptions_changed = false;
   std::thread publisher;
 
   KvLane attach, pickup;
