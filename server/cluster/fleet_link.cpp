@@ -166,7 +166,9 @@ void FleetLink::on_message(const Subscription& on, std::span<const std::uint8_t>
       }
       break;
   }
-  pump(now_us);
+  // A message changes no record; only who watches a robot (a down envelope) may have changed.
+  apply_watch_changes();
+  host_.flush();
 }
 
 void FleetLink::on_down(const protocol::Envelope& e, std::int64_t now_us) {
@@ -215,9 +217,13 @@ void FleetLink::pump(std::int64_t now_us) {
       registry_.on_write_failed(write, now_us);
     }
   }
-  for (const auto& [robot_id, watched] : routes_.take_watch_changes()) host_.relay.set_remote_operators(robot_id, watched);
+  apply_watch_changes();
   if (subscriptions_dirty_) sync_subscriptions();
   host_.flush();
+}
+
+void FleetLink::apply_watch_changes() {
+  for (const auto& [robot_id, watched] : routes_.take_watch_changes()) host_.relay.set_remote_operators(robot_id, watched);
 }
 
 void FleetLink::sync_subscriptions() {

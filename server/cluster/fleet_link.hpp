@@ -96,6 +96,8 @@ class FleetLink {
   /// Acts on what the registry and the routes decided: superseded robots released, relay_moved
   /// told, due writes started, watch changes given to the Relay, subscriptions brought up to date.
   void pump(std::int64_t now_us);
+  /// Tells the Relay which robots are watched from other nodes now.
+  void apply_watch_changes();
   void sync_subscriptions();
   /// Signs and publishes one envelope.
   void send(SubjectKind kind, const std::string& subject, std::uint32_t robot_id, std::uint32_t peer_id,

@@ -65,14 +65,23 @@ ServerConfig loopback_config() {
   return config;
 }
 
-TEST(ServerNode, ARobotHandedToAnotherNodeIsDrivenThroughItWithoutANewHello) {
+/// A robot and an operator with their keys, on one io_context.
+struct Peers {
   transport::asio::io_context io;
-  const protocol::Key robot_key = protocol::generate_key(), operator_key = protocol::generate_key();
-  protocol::Keyring keys;
-  keys.add(kRobot, protocol::PeerRole::robot, robot_key);
-  keys.add(kOperator, protocol::PeerRole::operator_console, operator_key);
-  Peer robot(io, kRobot, robot_key);
-  Peer op(io, kOperator, operator_key);
+  protocol::Key robot_key = protocol::generate_key(), operator_key = protocol::generate_key();
+  protocol::Keyring keys = [this] {
+    protocol::Keyring k;
+    k.add(kRobot, protocol::PeerRole::robot, robot_key);
+    k.add(kOperator, protocol::PeerRole::operator_console, operator_key);
+    return k;
+  }();
+  Peer robot{io, kRobot, robot_key};
+  Peer op{io, kOperator, operator_key};
+};
+
+TEST(ServerNode, ARobotHandedToAnotherNodeIsDrivenThroughItWithoutANewHello) {
+  Peers peers;
+  auto& [io, robot_key, operator_key, keys, robot, op] = peers;
 
   ServerNode first(io, loopback_config(), keys, AccessList{});
   robot.send(first.local_endpoint(), protocol::Hello{protocol::PeerRole::robot, 0, "robot"});
@@ -122,14 +131,9 @@ std::vector<std::string> thread_names() {
 }
 
 TEST(ServerNode, ASingleServerHasNoFleetAndAnswersAListRequestWithItsOwnRobots) {
-  transport::asio::io_context io;
-  const protocol::Key robot_key = protocol::generate_key(), operator_key = protocol::generate_key();
-  protocol::Keyring keys;
-  keys.add(kRobot, protocol::PeerRole::robot, robot_key);
-  keys.add(kRobot + 1, protocol::PeerRole::robot, protocol::generate_key());
-  keys.add(kOperator, protocol::PeerRole::operator_console, operator_key);
-  Peer robot(io, kRobot, robot_key);
-  Peer op(io, kOperator, operator_key);
+  Peers peers;
+  auto& [io, robot_key, operator_key, keys, robot, op] = peers;
+  keys.add(kRobot + 1, protocol::PeerRole::robot, protocol::generate_key());  // a robot never seen
   ServerNode node(io, loopback_config(), keys, AccessList{});
   EXPECT_EQ(node.fleet(), nullptr);
   robot.send(node.local_endpoint(), protocol::Hello{protocol::PeerRole::robot, 0, "robot"});
