@@ -15,8 +15,8 @@
 //
 //   fogbot-bench-failover [kills=50] [mode=fleet|standalone] [bin_dir=the build's bin/]
 // Prints JSON: the failover time's median, p99 and max (and every sample), the kills after which
-// control did not come back, and each relay node's report "cluster" section (the write stall as the
-// node measured it) with the figures whose names mention a stall gathered under "write_stall";
+// control did not come back, and each relay node's report "cluster" section, its key-value write
+// figures (the write stall as the node measured it: seen_us, longest_failing_ms) under "write_stall";
 // {"error": ...} and exit status 1 when the fleet cannot run.
 #include <signal.h>
 #include <unistd.h>
@@ -36,7 +36,7 @@
 #include "protocol/transport/endpoint.hpp"
 #include "scenario/fleet_commands.hpp"
 #include "scenario/harness_config.hpp"
-#include "scenario/local_fleet.hpp"
+#include "scenario/nats_cluster.hpp"
 #include "scenario/process.hpp"
 
 #ifndef FOGBOT_BIN_DIR
@@ -144,16 +144,6 @@ struct Drivers {
   }
 };
 
-// Every number under `json` whose key mentions a stall, by its path.
-void gather_stalls(const nlohmann::json& j, const std::string& path, nlohmann::json& out) {
-  if (!j.is_object()) return;
-  for (const auto& [k, v] : j.items()) {
-    const std::string at = path.empty() ? k : path + "." + k;
-    if (k.find("stall") != std::string::npos) out[at] = v;
-    gather_stalls(v, at, out);
-  }
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -184,9 +174,6 @@ int main(int argc, char** argv) {
   const std::string server = bin_dir + "/fogbot-server";
   const std::string nats = scenario::find_program("nats-server");
   if (fleet && nats.empty()) return fail("nats-server is not installed");
-  if (fleet && !scenario::help_mentions(server, "--cluster", dir / "help.txt")) {
-    return fail(server + " has no --cluster (a relay node needs the fleet's server side)");
-  }
   const auto key = [](std::uint32_t id, protocol::PeerRole role) { return protocol::KeyFile{id, role, protocol::generate_key()}; };
   const protocol::KeyFile robot = key(100, protocol::PeerRole::robot), op = key(200, protocol::PeerRole::operator_console);
   protocol::write_key_file(dir / "keys/robot.key", robot, true);
@@ -197,7 +184,7 @@ int main(int argc, char** argv) {
 
   std::array<std::uint16_t, 3> node_port{};
   for (auto& port : node_port) port = scenario::free_udp_port();
-  scenario::LocalNatsCluster cluster(dir, nats);
+  std::unique_ptr<scenario::NatsCluster> cluster;
   std::array<std::unique_ptr<scenario::ChildProcess>, 3> nodes;
   std::array<int, 3> node_runs{};
   const auto node_report = [&](std::size_t i, int run) {
@@ -206,7 +193,7 @@ int main(int argc, char** argv) {
   const auto start_node = [&](std::size_t i) {
     const std::uint32_t id = static_cast<std::uint32_t>(i + 1);
     std::vector<std::string> args =
-        fleet ? scenario::relay_node_args(id, node_port[i], (dir / "keys").string(), cluster.urls(), 3)
+        fleet ? scenario::relay_node_args(id, node_port[i], (dir / "keys").string(), cluster->urls(), 3)
               : std::vector<std::string>{"--listen", "127.0.0.1:" + std::to_string(node_port[i]), "--server-id",
                                          std::to_string(id), "--keys", (dir / "keys").string()};
     ++node_runs[i];
@@ -215,8 +202,16 @@ int main(int argc, char** argv) {
         "node-" + std::to_string(i + 1), server, args, (dir / ("node-" + std::to_string(i + 1) + ".log")).string()});
   };
   if (fleet) {
-    cluster.start_all();
-    if (!cluster.wait_ready(15s)) return fail("the NATS cluster elected no JetStream leader within 15 s");
+    try {
+      scenario::NatsClusterConfig config;
+      config.program = nats;
+      config.seed = static_cast<std::uint32_t>(::getpid());
+      config.work_dir = dir / "nats";
+      config.keep_files = true;  // removed with the bench's folder, unless a failure keeps it
+      cluster = std::make_unique<scenario::NatsCluster>(config);
+    } catch (const std::exception& e) {
+      return fail(e.what());
+    }
   }
   const std::size_t node_count = fleet ? 3 : 2;
   for (std::size_t i = 0; i < node_count; ++i) start_node(i);
@@ -256,9 +251,9 @@ int main(int argc, char** argv) {
   // The write stall: one NATS server of three dies and comes back.
   const double nats_kill_mono_s = static_cast<double>(transport::now_us()) * 1e-6;
   if (fleet) {
-    cluster.kill(0);
+    cluster->kill(0);
     driver.run_for(6000ms);
-    cluster.start(0);
+    cluster->start(0);
     driver.run_for(4000ms);
   }
 
@@ -295,9 +290,11 @@ int main(int argc, char** argv) {
     const std::string name = "node-" + std::to_string(i + 1);
     if (!report.is_object() || !report.contains("cluster")) continue;
     clusters[name] = report["cluster"];
-    nlohmann::json found = nlohmann::json::object();
-    gather_stalls(report["cluster"], "cluster", found);
-    stalls[name] = found;
+    // The key-value writes as the node's network thread saw them (queued to result), and the longest
+    // run of failing writes: the NATS server's kill stalls them while JetStream elects a leader.
+    const nlohmann::json& kv = report["cluster"].value("kv", nlohmann::json::object());
+    stalls[name] = {{"attach_writes", kv.value("attach_writes", nlohmann::json())},
+                    {"pickup_writes", kv.value("pickup_writes", nlohmann::json())}};
   }
   nlohmann::json out = {
       {"bench", "failover"},

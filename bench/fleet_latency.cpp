@@ -2,7 +2,7 @@
 // node A -> NATS cluster -> node B -> robot, against operator -> single node -> robot, both measured
 // in the same run through the real programs on loopback.
 //
-// It starts three nats-server processes as one JetStream cluster (scenario::LocalNatsCluster), relay
+// It starts three nats-server processes as one JetStream cluster (scenario::NatsCluster), relay
 // nodes 1 and 2 on it
 // (fogbot-server --cluster) and a plain fogbot-server, from the command lines of
 // scenario/fleet_commands.hpp. This process plays two operators and two robots: operator 200 on node 1
@@ -14,7 +14,7 @@
 //   fogbot-bench-fleet-latency [seconds=10] [bin_dir=the build's bin/]
 // Prints JSON: the one-way latency of each path (median, p90, p99, max), the fleet's added latency
 // per percentile (fleet minus single), and the samples' counts; {"error": ...} and exit status 1 when
-// the fleet cannot run (no nats-server, or a fogbot-server without --cluster).
+// the fleet cannot run (no nats-server, or its cluster did not become ready).
 #include <unistd.h>
 
 #include <array>
@@ -29,7 +29,7 @@
 #include "protocol/transport/endpoint.hpp"
 #include "scenario/fleet_commands.hpp"
 #include "scenario/harness_config.hpp"
-#include "scenario/local_fleet.hpp"
+#include "scenario/nats_cluster.hpp"
 #include "scenario/process.hpp"
 
 #ifndef FOGBOT_BIN_DIR
@@ -94,9 +94,6 @@ int main(int argc, char** argv) {
   fs::remove_all(processes.dir);
   fs::create_directories(processes.dir / "keys");
   if (nats.empty()) return fail("nats-server is not installed");
-  if (!scenario::help_mentions(server, "--cluster", processes.dir / "help.txt")) {
-    return fail(server + " has no --cluster (a relay node needs the fleet's server side)");
-  }
 
   // Keys: nodes 1 and 2 (role server), the fleet's operator 200 and robot 100, the baseline's 201 and 101.
   const auto key = [](std::uint32_t id, protocol::PeerRole role) { return protocol::KeyFile{id, role, protocol::generate_key()}; };
@@ -112,14 +109,22 @@ int main(int argc, char** argv) {
     protocol::write_key_file(processes.dir / "keys" / ("peer-" + std::to_string(p.key.id) + ".key"), p.key, true);
   }
 
-  scenario::LocalNatsCluster cluster(processes.dir, nats);
-  cluster.start_all();
-  if (!cluster.wait_ready(15s)) return fail("the NATS cluster elected no JetStream leader within 15 s");
+  std::unique_ptr<scenario::NatsCluster> cluster;
+  try {
+    scenario::NatsClusterConfig config;
+    config.program = nats;
+    config.seed = static_cast<std::uint32_t>(::getpid());
+    config.work_dir = processes.dir / "nats";
+    config.keep_files = true;  // removed with the bench's folder
+    cluster = std::make_unique<scenario::NatsCluster>(config);
+  } catch (const std::exception& e) {
+    return fail(e.what());
+  }
   // Node 1, node 2, the single server.
   const std::array<std::uint16_t, 3> udp_ports{scenario::free_udp_port(), scenario::free_udp_port(),
                                                scenario::free_udp_port()};
   for (std::uint32_t id = 1; id <= 2; ++id) {
-    auto args = scenario::relay_node_args(id, udp_ports[id - 1], (processes.dir / "keys").string(), cluster.urls(), 3);
+    auto args = scenario::relay_node_args(id, udp_ports[id - 1], (processes.dir / "keys").string(), cluster->urls(), 3);
     args.push_back("--no-view");
     processes.spawn("node-" + std::to_string(id), server, args);
   }

@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <boost/asio.hpp>
+
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
@@ -35,6 +37,12 @@ std::string find_program(const std::string& name) {
     if (access(candidate.c_str(), X_OK) == 0) return candidate;
   }
   return "";
+}
+
+std::uint16_t free_udp_port() {
+  boost::asio::io_context io;
+  boost::asio::ip::udp::socket socket(io, {boost::asio::ip::address_v4::loopback(), 0});
+  return socket.local_endpoint().port();
 }
 
 std::optional<std::pair<int, int>> ephemeral_port_range() {

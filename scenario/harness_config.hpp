@@ -63,6 +63,9 @@ void validate(const HarnessConfig& config, bool check_programs = true);
 /// /usr/local/sbin), or "" when there is none.
 std::string find_program(const std::string& name);
 
+/// A UDP port on 127.0.0.1 that was free a moment ago (the kernel's choice).
+std::uint16_t free_udp_port();
+
 /// The kernel's ephemeral port range (/proc/sys/net/ipv4/ip_local_port_range); nullopt if unreadable.
 std::optional<std::pair<int, int>> ephemeral_port_range();
 

@@ -174,7 +174,7 @@ class FakeServer {
     if (fleet_.relay_moved_after_s > 0 && first_hello_us_ && !relay_moved_sent_ &&
         static_cast<double>(t - *first_hello_us_) * 1e-6 >= fleet_.relay_moved_after_s) {
       relay_moved_sent_ = true;
-      send(protocol::Event{protocol::EventCode::relay_moved, "robot 1001 on node 3"});
+      send(protocol::Event{protocol::EventCode::relay_moved, "robot 1001 is now on node 3"});
     }
     if (ticks_ % 20 == 0) send(protocol::Ping{++ping_id_});
     if (duration_s_ > 0 && static_cast<double>(t - start_us_) * 1e-6 > duration_s_) stop();

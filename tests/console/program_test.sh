@@ -183,7 +183,7 @@ start_fake moved --id 2 --relay-moved-after-s 1
   --headless --report moved.json >out.txt 2>moved.err; rc=$?
 stop_fake
 if [ $rc -eq 0 ] && grep -q "relay moved: robot 1001 now via node 2 at 127.0.0.1:$PORT (left node 1: silence)" moved.err &&
-   grep -q "relay moved: robot 1001 on node 3" moved.err &&
+   grep -q "relay moved: robot 1001 is now on node 3" moved.err &&
    [ "$(json moved.json 'r.relay.node == 2 && r.relay.moves == 1 && r.relay.relay_moved_events == 1')" = true ]; then
   pass "moved to the second node"
 else

@@ -1,6 +1,6 @@
 // The fleet through the real programs (docs/fleet.md): three NATS servers as one JetStream cluster,
 // three fogbot-server relay nodes on it, the edge with the node list and an operator on node 3. The
-// robot attaches to node 1 first. Skipped where this build's fogbot-server has no --cluster.
+// robot attaches to node 1 first. Relay node i is connected first to NATS server i - 1.
 #include <gtest/gtest.h>
 #include <signal.h>
 
@@ -17,9 +17,8 @@ double mono_s(std::int64_t t_us) { return static_cast<double>(t_us) * 1e-6; }
 class FleetSystem : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (const std::string why = fleet_unavailable(); !why.empty()) GTEST_SKIP() << why;
     fleet = std::make_unique<Fleet>(::testing::UnitTest::GetInstance()->current_test_info()->name());
-    ASSERT_TRUE(fleet->start_cluster()) << fleet->logs();
+    ASSERT_NO_THROW(fleet->start_cluster());
     for (std::size_t i = 0; i < Fleet::kNodes; ++i) fleet->start_node(i);
   }
   void start_edge(const std::string& node_1_address) {
@@ -123,9 +122,9 @@ TEST_F(FleetSystem, LosingANatsServerDoesNotStopADrivingRobot) {
   op->hold(0.3F, 0.0F);
   ASSERT_TRUE(op->run_until([&] { return speed() > 0.2; }, 5s)) << fleet->logs();
   op->run_for(1000ms);
-  // kill -9 of the first NATS server of every node's list, while the operator's drives cross the
-  // cluster from node 3 to node 1: the nodes on it reconnect to another within milliseconds.
-  fleet->nats.kill(0);
+  // kill -9 of the NATS server the robot's node (1) is connected to, while the operator's drives
+  // cross the cluster from node 3 to node 1: node 1 reconnects to another within milliseconds.
+  fleet->nats->kill(0);
   double slowest = 1.0;
   for (const auto end = std::chrono::steady_clock::now() + 6s; std::chrono::steady_clock::now() < end;) {
     op->run_for(20ms);
