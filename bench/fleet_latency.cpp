@@ -100,6 +100,8 @@ int main(int argc, char** argv) {
   for (const auto& k : {key(1, protocol::PeerRole::server), key(2, protocol::PeerRole::server)}) {
     protocol::write_key_file(processes.dir / "keys" / ("node-" + std::to_string(k.id) + ".key"), k, true);
   }
+  // Before the peers: their endpoints are destroyed first, while the io_context they use is alive.
+  transport::asio::io_context io;
   std::array<Peer, 4> peers;  // 0: operator 200, 1: robot 100 (fleet); 2: operator 201, 3: robot 101 (single)
   peers[0].key = key(200, protocol::PeerRole::operator_console);
   peers[1].key = key(100, protocol::PeerRole::robot);
@@ -133,7 +135,6 @@ int main(int argc, char** argv) {
                    "--server-id", "9", "--no-view"});
   std::this_thread::sleep_for(1500ms);
 
-  transport::asio::io_context io;
   const auto loopback = [](std::uint16_t port) { return udp::endpoint(transport::asio::ip::make_address("127.0.0.1"), port); };
   // The fleet's operator on node 1, its robot on node 2; the baseline's pair on the single server (id 9).
   const std::array<std::uint16_t, 4> relay_port{udp_ports[0], udp_ports[1], udp_ports[2], udp_ports[2]};
