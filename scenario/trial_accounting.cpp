@@ -84,10 +84,13 @@ void account_process(TrialResult& trial, TrialProcess& p, const MemoryTrendConfi
   record.sent_signals = p.process->sent_signals();
   record.crashed = record.exit && is_crash(*record.exit, record.sent_signals);
   // A console's exit status is its script's verdict (1: expectations failed), so for consoles only
-  // an end by signal after our SIGTERM is unclean; server and edge must exit 0.
+  // an end by signal after our SIGTERM is unclean; server and edge must exit 0. nats-server ends
+  // with status 1 after SIGTERM once it has shut down ("Server Exiting.."), so that is its clean end.
   const bool console_like = p.role == "console" || p.role == "intruder";
+  const int clean_code = p.role == "nats" ? 1 : 0;
   record.unclean_exit = p.terminated_by_us && !p.sigkilled_by_us && record.exit && !record.crashed &&
-                        (record.exit->signaled || (!console_like && record.exit->code != 0));
+                        (record.exit->signaled ||
+                         (!console_like && record.exit->code != 0 && record.exit->code != clean_code));
   if (p.role == "console" && p.terminated_by_us && p.main_console) {
     trial.notes.push_back(record.name + " was stopped by the harness before its script ended");
   }
