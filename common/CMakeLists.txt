@@ -34,3 +34,8 @@ target_link_libraries(fogbot_camera_model PUBLIC fogbot::root_include PRIVATE fo
 add_library(fogbot_camera_model_file camera_model_file.cpp)
 add_library(fogbot::camera_model_file ALIAS fogbot_camera_model_file)
 target_link_libraries(fogbot_camera_model_file PUBLIC fogbot_camera_model PRIVATE fogbot::json fogbot::warnings)
+
+# fogbot::relay_rotation: which relay node of a list a client talks to, and when it moves on (pure).
+add_library(fogbot_relay_rotation relay_rotation.cpp)
+add_library(fogbot::relay_rotation ALIAS fogbot_relay_rotation)
+target_link_libraries(fogbot_relay_rotation PUBLIC fogbot::root_include PRIVATE fogbot::warnings)

@@ -9,6 +9,7 @@ void EdgeNode::write_trace(const TickOutput& out, std::int64_t t) {
                            {"mono_s", static_cast<double>(t) * 1e-6},
                            {"link_up", session_.hearing()},
                            {"balancer_up", balancer_up_},
+                           {"node", attach_.attached_id()},
                            {"liveness", to_string(out.state)},
                            {"source", out.active_source ? to_string(*out.active_source) : "none"},
                            {"linear_mps", out.setpoint.linear_mps},

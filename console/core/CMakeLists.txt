@@ -11,6 +11,7 @@ add_library(fogbot_console_core
   mcap_writer.cpp
   recording.cpp
   remote_teleop.cpp
+  robot_listing.cpp
   script_parser.cpp
   script_player.cpp
   script_run.cpp

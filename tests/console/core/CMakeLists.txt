@@ -10,6 +10,7 @@ fogbot_add_test(fogbot_console_core_tests
     link_stats_test.cpp
     mcap_writer_test.cpp
     remote_teleop_test.cpp
+    robot_listing_test.cpp
     script_parser_test.cpp
     script_player_test.cpp
     script_run_test.cpp
