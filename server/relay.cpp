@@ -62,7 +62,7 @@ Delivery Relay::on_datagram(const protocol::Packet& packet, const PeerAddress* m
     session->clock.add(pong->ping_send_time_us, pong->ping_recv_time_us, packet.header.send_time_us, now_us);
     if (session->role == protocol::PeerRole::robot) pickup_of(id).on_round_trip(session->clock.smoothed_rtt_us());
   } else if (session->role == protocol::PeerRole::operator_console) {
-    from_operator(OperatorView{session->id, session->bound_robot, session->clock, false}, packet.message, now_us, out);
+    from_operator(OperatorView{session->id, session->bound_robot, session->clock, false, session}, packet.message, now_us, out);
   } else if (std::holds_alternative<protocol::FrameFragment>(packet.message)) {
     return Delivery::camera_fragment;
   } else {
@@ -143,6 +143,9 @@ void Relay::from_operator(const OperatorView& op, const protocol::Message& messa
         }
         out.send(robot->id, m);
         ++counters_.relayed_to_robot;
+        if constexpr (std::is_same_v<M, protocol::Drive> || std::is_same_v<M, protocol::Stop>) {
+          if (op.session != nullptr) op.session->sent_teleop = true;
+        }
       },
       message);
 }
@@ -246,8 +249,11 @@ void Relay::expire(std::int64_t now_us, Outbox& out) {
     if (gone.role == protocol::PeerRole::robot) {
       if (auto it = pickups_.find(gone.id); it != pickups_.end()) it->second.on_robot_gone(now_us);
       to_operators(gone.id, protocol::Event{EventCode::session_expired, "robot session expired"}, out);
-    } else if (const Session* robot = gone.bound_robot ? sessions_.find(gone.bound_robot) : nullptr) {
-      // The robot stops by itself when teleop goes quiet; tell it anyway, so it stops at once.
+    } else if (const Session* robot = gone.bound_robot ? sessions_.find(gone.bound_robot) : nullptr;
+               robot != nullptr && gone.sent_teleop) {
+      // The robot stops by itself when teleop goes quiet; tell it anyway, so it stops at once. Only for
+      // an operator that drove: the stop of one that only watched would cancel a pickup on an edge that
+      // has had no teleop command yet.
       out.send(robot->id, protocol::Stop{CommandSource::teleop, 0, 0, now_us});
     } else if (config_.cluster && gone.bound_robot != 0) {
       send_to_cluster(OperatorView{gone.id, gone.bound_robot, gone.clock, false},
@@ -307,6 +313,15 @@ bool Relay::adopt_robot(const RobotCloudState& state) {
   }
   pickups_.insert_or_assign(state.robot_id, state.pickup);
   return all;
+}
+
+bool Relay::adopt_checkpoint(const RobotCheckpoint& checkpoint, std::int64_t delta_us) {
+  RobotCheckpoint moved = checkpoint;
+  if (!shift_times(moved, delta_us)) return false;
+  PickupSession pickup(moved.robot_id, config_.pickup);
+  pickup.restore(moved.pickup);
+  pickups_.insert_or_assign(moved.robot_id, std::move(pickup));
+  return true;
 }
 
 }  // namespace fogbot::server

@@ -27,6 +27,7 @@
 #include "server/pickup_session.hpp"
 #include "server/ping_schedule.hpp"
 #include "server/report_samples.hpp"
+#include "server/robot_checkpoint.hpp"
 #include "server/robot_state.hpp"
 #include "server/sessions.hpp"
 #include "server/vision/detection_types.hpp"
@@ -141,6 +142,11 @@ class Relay {
   /// its pickup session replace what this relay had for them. False when a session was refused
   /// (SessionTable::adopt); the rest is adopted all the same.
   bool adopt_robot(const RobotCloudState& state);
+  /// Resumes a robot's pickup from a checkpoint another node wrote (its times delta_us behind this
+  /// node's clock): the pickup session, under this relay's configuration, replaces the one this relay
+  /// had for the robot; the route is this relay's own (roi is the detection worker's:
+  /// ServerNode::adopt_checkpoint). False, and nothing changed, when the shift is out of range.
+  bool adopt_checkpoint(const RobotCheckpoint& checkpoint, std::int64_t delta_us);
 
   [[nodiscard]] const RelayCounters& counters() const { return counters_; }
   [[nodiscard]] const ReportSamples& pickup_times_s() const { return pickup_times_s_; }
@@ -154,6 +160,7 @@ class Relay {
     std::uint32_t robot_id = 0;  // the robot it is bound to
     const protocol::ClockSync& clock;  // maps its origin times into this relay's clock
     bool remote = false;
+    Session* session = nullptr;  // a local operator's session here (nullptr: remote)
   };
   void from_operator(const OperatorView& op, const protocol::Message& message, std::int64_t now_us, Outbox& out);
   void send_to_cluster(const OperatorView& op, protocol::Message message, Outbox& out);

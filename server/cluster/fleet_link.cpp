@@ -24,12 +24,11 @@ std::size_t bucket_index(Bucket bucket) { return static_cast<std::size_t>(bucket
 }  // namespace
 
 FleetLink::FleetLink(boost::asio::io_context& io, std::uint32_t node_id, const ClusterConfig& config,
-                     const protocol::Keyring& keys, std::shared_ptr<const CheckpointCodec> codec, FleetHost host)
+                     const protocol::Keyring& keys, FleetHost host)
     : node_id_(node_id),
       config_((config.validate(), config)),
       keys_(keys),
       own_key_(own_key_of(keys, node_id)),
-      codec_(std::move(codec)),
       host_(std::move(host)),
       registry_(node_id, AttachRegistryConfig{}),
       routes_(RemoteRoutesConfig{config.remote_operator_timeout_us, 1'000'000, 4096}),
@@ -72,7 +71,7 @@ bool FleetLink::admit_robot_hello(std::uint32_t robot_id, const protocol::Hello&
 void FleetLink::on_robot_attached(std::uint32_t robot_id, const protocol::Hello& hello, std::int64_t now_us) {
   registry_.on_attached(robot_id, hello.epoch, now_us);
   attached_epoch_[robot_id] = hello.epoch;
-  if (codec_ && checkpoints_.on_attached(robot_id, hello.epoch, now_us)) {
+  if (checkpoints_.on_attached(robot_id, hello.epoch, now_us)) {
     KvRequest read{Bucket::pickup, KvOpKind::get, robot_key(robot_id), {}, 0, robot_id, now_us};
     if (!link_->kv(std::move(read))) {
       ++measured_.reads[bucket_index(Bucket::pickup)].refused;
@@ -84,18 +83,21 @@ void FleetLink::on_robot_attached(std::uint32_t robot_id, const protocol::Hello&
 }
 
 void FleetLink::on_robot_telemetry(std::uint32_t robot_id, const protocol::Telemetry& telemetry, std::int64_t now_us) {
-  if (!codec_) return;
   const std::optional<SignedRecord> record =
       checkpoints_.on_telemetry(robot_id, telemetry.pickup_active, host_.relay.pickup_active(robot_id), now_us);
   if (!record) return;
   const std::int64_t shift = checkpoint_shift_us(clocks_.offset_us(record->node_id), *record, now_us, host_.wall_now_us());
-  std::optional<RobotCloudState> state = codec_->restore(record->payload, shift);
-  if (!state || state->robot_id != robot_id) {
+  const CheckpointDecode decoded = decode_checkpoint(record->payload);
+  if (!decoded.checkpoint || decoded.checkpoint->robot_id != robot_id) {
     ++measured_.restore_failed;
+    measured_.last_restore_error = decoded.checkpoint ? "robot_id" : decoded.field;
     return;
   }
-  state->route = RobotRoute{};  // the robot and its operators are where they are now
-  if (!host_.adopt_robot(*state)) ++measured_.adopt_refused;
+  // The route is not in a checkpoint: the robot and its operators are where they are now.
+  if (!host_.adopt_checkpoint(*decoded.checkpoint, shift)) {
+    ++measured_.adopt_refused;
+    return;
+  }
   host_.outbox.log.push_back("robot " + std::to_string(robot_id) + ": pickup resumed from node " +
                              std::to_string(record->node_id) + "'s checkpoint (times moved by " +
                              std::to_string(shift) + " us)");

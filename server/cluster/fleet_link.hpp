@@ -20,7 +20,6 @@
 #include "protocol/cluster_envelope.hpp"
 #include "protocol/receiver.hpp"
 #include "server/cluster/attach_registry.hpp"
-#include "server/cluster/checkpoint_codec.hpp"
 #include "server/cluster/checkpoint_policy.hpp"
 #include "server/cluster/cluster_config.hpp"
 #include "server/cluster/fleet_list.hpp"
@@ -30,6 +29,7 @@
 #include "server/cluster/remote_routes.hpp"
 #include "server/outbox.hpp"
 #include "server/relay.hpp"
+#include "server/robot_checkpoint.hpp"
 
 namespace fogbot::server::cluster {
 
@@ -39,9 +39,11 @@ struct FleetHost {
   Outbox& outbox;
   /// Sends what the Outbox holds (ServerNode::flush).
   std::function<void()> flush;
-  /// The robot's whole cloud state, and taking one over (ServerNode::export_robot, adopt_robot).
+  /// The robot's whole cloud state (ServerNode::export_robot: what a checkpoint is made of), and
+  /// resuming a pickup from a checkpoint whose times are delta_us behind this node's clock
+  /// (ServerNode::adopt_checkpoint).
   std::function<RobotCloudState(std::uint32_t robot_id)> export_robot;
-  std::function<bool(const RobotCloudState& state)> adopt_robot;
+  std::function<bool(const RobotCheckpoint& checkpoint, std::int64_t delta_us)> adopt_checkpoint;
   /// The monotonic clock (transport::now_us) for the events that come from NATS, and the wall clock
   /// (checkpoint ages).
   std::function<std::int64_t()> now_us;
@@ -52,9 +54,9 @@ class FleetLink {
  public:
   /// Validates the configuration (std::invalid_argument), needs this node's own key (role
   /// `server`, id node_id) in `keys`, and starts the NATS link. `keys` must outlive the link.
-  /// codec: the pickup checkpoints' codec; nullptr: no checkpoints are written or resumed.
+  /// Pickups are checkpointed with the pickup checkpoint's codec (server/robot_checkpoint.hpp).
   FleetLink(boost::asio::io_context& io, std::uint32_t node_id, const ClusterConfig& config,
-            const protocol::Keyring& keys, std::shared_ptr<const CheckpointCodec> codec, FleetHost host);
+            const protocol::Keyring& keys, FleetHost host);
   ~FleetLink();
   FleetLink(const FleetLink&) = delete;
   FleetLink& operator=(const FleetLink&) = delete;
@@ -110,7 +112,6 @@ class FleetLink {
   const ClusterConfig config_;
   const protocol::Keyring& keys_;
   const protocol::Key& own_key_;
-  std::shared_ptr<const CheckpointCodec> codec_;
   FleetHost host_;
   std::set<std::uint32_t> known_robots_;  // robot ids of the key directory
 

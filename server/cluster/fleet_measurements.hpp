@@ -45,7 +45,8 @@ struct FleetMeasurements {
   std::uint64_t wrong_record = 0;      // a record of another kind or robot than its key says
   std::uint64_t subject_mismatch = 0;  // an envelope about another robot than its subject's
   std::uint64_t relay_moved_sent = 0;
-  std::uint64_t checkpoints_unreadable = 0, restore_failed = 0, adopt_refused = 0;
+  std::uint64_t checkpoints_unreadable = 0, encode_failed = 0, restore_failed = 0, adopt_refused = 0;
+  std::string last_restore_error;  // the field decode_checkpoint refused, or "robot_id"
   std::uint64_t superseded = 0;
 };
 

@@ -2,7 +2,8 @@
 // three-server NATS cluster with JetStream, a scripted robot that behaves as the edge does towards
 // a fleet, and a scripted operator. An operator on node A drives a robot attached to node B; B is
 // killed (SIGKILL) and the robot moves to C; a node cut off from the robot but alive stops acting for
-// it once the bucket records the move; a NATS server is killed while commands flow.
+// it once the bucket records the move; a pickup in progress on B is resumed by C after B's kill; a
+// NATS server is killed while commands flow.
 #include <unistd.h>
 
 #include <csignal>
@@ -91,6 +92,14 @@ struct Fleet {
     std::int64_t n = 0;
     for (const ReceivedDrive& d : robot.drives()) n += d.node == node && d.at_us >= after_us ? 1 : 0;
     return n;
+  }
+  /// The pickup controller's drives from a node, in order of arrival.
+  [[nodiscard]] std::vector<ReceivedDrive> pickup_drives_from(std::uint32_t node) const {
+    std::vector<ReceivedDrive> out;
+    for (const ReceivedDrive& d : robot.drives()) {
+      if (d.node == node && d.drive.source == protocol::CommandSource::pickup) out.push_back(d);
+    }
+    return out;
   }
   [[nodiscard]] bool told_moved_to(std::uint32_t node) const {
     for (const protocol::Event& e : op.events()) {
@@ -193,6 +202,58 @@ TEST(Fleet, ANodeCutOffFromItsRobotStopsActingForItOnceTheBucketRecordsTheMove) 
   EXPECT_EQ(rb["cluster"]["attach"]["superseded_robots"], 1);
   EXPECT_EQ(rb["cluster"]["routes"]["robots_released"], 1);
   EXPECT_EQ(rb["sessions"]["expired"], 0);  // released, not expired
+}
+
+TEST(Fleet, APickupInProgressIsResumedByTheNextNodeWhenItsNodeIsKilled) {
+  Fleet f("pickup", 4);
+  f.robot.pickup_active = true;  // the edge reports its pickup running from the start request on
+  ASSERT_TRUE(f.run_until([&] { return f.robot.accepted_at_us() && f.op.synced() && f.op.telemetry() >= 5; },
+                          std::chrono::seconds(12)))
+      << f.logs();
+  // The operator on A starts a pickup of the robot on B (one request, repeated as the console does
+  // until it acts: B's relay acts on its number once).
+  ASSERT_TRUE(f.run_until(
+      [&] {
+        f.op.send(protocol::Mode{protocol::ModeKind::start_pickup, -1, 1});
+        f.run_for(std::chrono::milliseconds(50));
+        return !f.pickup_drives_from(2).empty();
+      },
+      std::chrono::seconds(5)))
+      << f.logs();
+  // Two seconds of B's pickup: ten 5 Hz controller steps, each checkpointed (a write takes a few
+  // milliseconds: docs/fleet.md, "Measured").
+  const std::int64_t pickup_started_us = f.pickup_drives_from(2).front().at_us;
+  ASSERT_TRUE(f.run_until([&] { return f.pickup_drives_from(2).back().at_us - pickup_started_us >= 2'000'000; },
+                          std::chrono::seconds(5)));
+
+  // kill -9 of B mid-pickup. The robot moves to C after its 1 s link time-out; C reads B's last
+  // checkpoint when it accepts the robot and resumes it at the robot's first telemetry.
+  f.b.process->send_signal(SIGKILL);
+  const std::int64_t killed_us = transport::now_us();
+  const std::uint64_t last_seq_at_b = f.pickup_drives_from(2).back().drive.origin_seq;
+  ASSERT_TRUE(f.run_until([&] { return f.pickup_drives_from(3).size() >= 5; }, std::chrono::seconds(8))) << f.logs();
+  const std::vector<ReceivedDrive> from_c = f.pickup_drives_from(3);
+  const double resumed_after_s = static_cast<double>(from_c.front().at_us - killed_us) * 1e-6;
+  std::cout << "pickup failover: C's first pickup command " << resumed_after_s << " s after the kill of B" << std::endl;
+  RecordProperty("pickup_resumed_s", std::to_string(resumed_after_s));
+  // The robot's 1 s link time-out, the hello, a checkpoint read and one 5 Hz step.
+  EXPECT_LT(resumed_after_s, 2.5);
+  // Resumed, not started over: nobody asked C to start a pickup, and its commands' numbers go on
+  // from B's (a pickup session numbers its steps from 1). B sent about ten; C's first is one after
+  // B's last stored checkpoint: at most one after B's last, at least three before it (a write or two
+  // still under way at the kill).
+  ASSERT_GE(last_seq_at_b, 8u);
+  EXPECT_LE(from_c.front().drive.origin_seq, last_seq_at_b + 1);
+  EXPECT_GE(from_c.front().drive.origin_seq, last_seq_at_b - 3);
+  for (std::size_t i = 1; i < from_c.size(); ++i) EXPECT_GT(from_c[i].drive.origin_seq, from_c[i - 1].drive.origin_seq);
+
+  const nlohmann::json rc = f.c.stop();
+  ASSERT_TRUE(rc.contains("cluster")) << f.logs();
+  EXPECT_EQ(rc["cluster"]["checkpoints"]["read"], 1) << rc["cluster"]["checkpoints"].dump();
+  EXPECT_EQ(rc["cluster"]["checkpoints"]["resumed"], 1) << rc["cluster"]["checkpoints"].dump();
+  EXPECT_EQ(rc["cluster"]["checkpoints"]["restore_failed"], 0);
+  EXPECT_EQ(rc["pickups"]["started"], 0);  // C started none: it resumed B's
+  EXPECT_GE(rc["cluster"]["checkpoints"]["written"].get<int>(), 1);  // and went on checkpointing it
 }
 
 TEST(Fleet, LosingANatsServerDoesNotStopARobotThatIsDriven) {
