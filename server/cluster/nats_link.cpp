@@ -17,11 +17,12 @@ constexpr auto kStatusPollPeriod = std::chrono::milliseconds(100);
 void name_thread(const char* name) { pthread_setname_np(pthread_self(), name); }
 
 /// One subscription's closure for cnats: it holds the link's state alive until cnats says the
-/// subscription's handler has returned for the last time (on_complete deletes it).
+/// subscription's handler has returned for the last time (on_complete deletes it). cnats may
+/// complete a subscription at any time (closing the connection completes them all), so nothing but
+/// the handler reads the closure; the publisher thread keeps the subscription's handle instead.
 struct SubscriptionEntry {
   std::shared_ptr<NatsLinkState> state;
   Subscription on;
-  natsSubscription* handle = nullptr;
 };
 
 void on_nats_message(natsConnection*, natsSubscription*, natsMsg* msg, void* closure) {
@@ -91,15 +92,14 @@ void poll_status(NatsLinkState& state, natsConnection* nc, natsStatistics* stati
   state.connected_url = url;
 }
 
-void end_subscription(SubscriptionEntry* entry) {
-  natsSubscription* handle = entry->handle;
-  natsSubscription_Unsubscribe(handle);  // on_subscription_complete frees the entry afterwards
-  natsSubscription_Destroy(handle);
+void end_subscription(natsSubscription* handle) {
+  natsSubscription_Unsubscribe(handle);  // on_subscription_complete frees the closure afterwards
+  natsSubscription_Destroy(handle);      // the handle stays valid until this, closed or not
 }
 
 /// Brings the held subscriptions in line with the wanted ones.
 void reconcile(const std::shared_ptr<NatsLinkState>& shared, natsConnection* nc,
-               const std::map<std::string, Subscription>& wanted, std::map<std::string, SubscriptionEntry*>& held) {
+               const std::map<std::string, Subscription>& wanted, std::map<std::string, natsSubscription*>& held) {
   for (auto it = held.begin(); it != held.end();) {
     if (wanted.contains(it->first)) {
       ++it;
@@ -110,16 +110,19 @@ void reconcile(const std::shared_ptr<NatsLinkState>& shared, natsConnection* nc,
   }
   for (const auto& [subject, on] : wanted) {
     if (held.contains(subject)) continue;
-    auto* entry = new SubscriptionEntry{shared, on, nullptr};
-    if (natsConnection_Subscribe(&entry->handle, nc, subject.c_str(), on_nats_message, entry) != NATS_OK) {
+    auto* entry = new SubscriptionEntry{shared, on};
+    natsSubscription* handle = nullptr;
+    if (natsConnection_Subscribe(&handle, nc, subject.c_str(), on_nats_message, entry) != NATS_OK) {
       delete entry;  // tried again at the next change
       ++shared->publish_errors;
       continue;
     }
     // A slow network thread drops messages at the link's own bound, not cnats' (65536).
-    natsSubscription_SetPendingLimits(entry->handle, static_cast<int>(shared->config.inbound_queue), 64 << 20);
-    natsSubscription_SetOnCompleteCB(entry->handle, on_subscription_complete, entry);
-    held.emplace(subject, entry);
+    natsSubscription_SetPendingLimits(handle, static_cast<int>(shared->config.inbound_queue), 64 << 20);
+    // Refused only when the subscription already ended (the connection closed under it): the
+    // closure then stays allocated, once, at shutdown, since its handler may still be running.
+    natsSubscription_SetOnCompleteCB(handle, on_subscription_complete, entry);
+    held.emplace(subject, handle);
   }
 }
 
@@ -136,7 +139,7 @@ void run_publisher(const std::shared_ptr<NatsLinkState>& shared) {
   if (nc == nullptr) return;
   natsStatistics* statistics = nullptr;
   natsStatistics_Create(&statistics);
-  std::map<std::string, SubscriptionEntry*> subscriptions;
+  std::map<std::string, natsSubscription*> subscriptions;
   auto next_poll = Clock::now();
   while (!state.stopping) {
     std::deque<PublisherOp> ops;
@@ -165,7 +168,7 @@ void run_publisher(const std::shared_ptr<NatsLinkState>& shared) {
       next_poll = Clock::now() + kStatusPollPeriod;
     }
   }
-  for (auto& [subject, entry] : subscriptions) end_subscription(entry);
+  for (auto& [subject, handle] : subscriptions) end_subscription(handle);
   natsStatistics_Destroy(statistics);
 }
 
