@@ -63,7 +63,7 @@ Delivery Relay::on_datagram(const protocol::Packet& packet, const PeerAddress* m
     session->clock.add(pong->ping_send_time_us, pong->ping_recv_time_us, packet.header.send_time_us, now_us);
     if (session->role == protocol::PeerRole::robot) pickup_of(id).on_round_trip(session->clock.smoothed_rtt_us());
   } else if (session->role == protocol::PeerRole::operator_console) {
-    from_operator(OperatorView{session->id, session->bound_robot, session->clock, false}, packet.message, now_us, out);
+    from_operator(OperatorView{session->id, session->bound_robot, session->clock, false, session}, packet.message, now_us, out);
   } else if (std::holds_alternative<protocol::FrameFragment>(packet.message)) {
     return Delivery::camera_fragment;
   } else {
@@ -144,7 +144,9 @@ void Relay::from_operator(const OperatorView& op, const protocol::Message& messa
         }
         out.send(robot->id, m);
         ++counters_.relayed_to_robot;
-        if constexpr (std::is_same_v<M, protocol::Drive> || std::is_same_v<M, protocol::Stop>) op.sent_teleop = true;
+        if constexpr (std::is_same_v<M, protocol::Drive> || std::is_same_v<M, protocol::Stop>) {
+          if (op.session != nullptr) op.session->sent_teleop = true;
+        }
       },
       message);
 }

@@ -168,6 +168,7 @@ class Relay {
     std::uint32_t robot_id = 0;  // the robot it is bound to
     const protocol::ClockSync& clock;  // maps its origin times into this relay's clock
     bool remote = false;
+    Session* session = nullptr;  // a local operator's session here (nullptr: remote)
   };
   void from_operator(const OperatorView& op, const protocol::Message& message, std::int64_t now_us, Outbox& out);
   void send_to_cluster(const OperatorView& op, protocol::Message message, Outbox& out);

@@ -9,7 +9,6 @@
 #include <nlohmann/json.hpp>
 
 #include "protocol/transport/endpoint.hpp"
-#include "server/cluster/checkpoint_codec.hpp"
 #include "server/cluster/cluster_config.hpp"
 #include "server/ibvs/pickup_controller.hpp"
 #include "server/relay.hpp"
@@ -48,8 +47,6 @@ struct ServerConfig {
   /// A relay node of a fleet (--cluster, docs/fleet.md); nothing: the single server, which makes no
   /// NATS call at all.
   std::optional<cluster::ClusterConfig> cluster;
-  /// The pickup checkpoints' codec in cluster mode; nullptr: no checkpoints are written or resumed.
-  std::shared_ptr<const cluster::CheckpointCodec> checkpoint_codec;
 };
 
 /// The relay's share of the configuration.

@@ -45,16 +45,18 @@ ServerNode::ServerNode(transport::asio::io_context& io, const ServerConfig& conf
   for (const std::uint32_t id : keys.ids_of(protocol::PeerRole::robot)) known_robots_.insert(id);
   if (config_.cluster) {
     fleet_ = std::make_unique<cluster::FleetLink>(
-        io, config_.server_id, *config_.cluster, keys, config_.checkpoint_codec,
+        io, config_.server_id, *config_.cluster, keys,
         cluster::FleetHost{relay_, outbox_, [this] { flush(); },
                            [this](std::uint32_t robot_id) { return export_robot(robot_id); },
-                           [this](const RobotCloudState& state) { return adopt_robot(state); },
+                           [this](const RobotCheckpoint& checkpoint, std::int64_t delta_us) {
+                             return adopt_checkpoint(checkpoint, delta_us);
+                           },
                            [] { return transport::now_us(); },
                            [] { return static_cast<std::int64_t>(transport::wall_us()); }});
     std::string servers;
     for (const std::string& url : config_.cluster->servers) servers += (servers.empty() ? "" : ",") + url;
     log("relay node " + std::to_string(config_.server_id) + " of fleet '" + config_.cluster->prefix + "' on NATS " +
-        servers + (config_.checkpoint_codec ? "" : "; no checkpoint codec: pickups are not checkpointed"));
+        servers);
   }
   log("listening on " + transport::to_string(endpoint_->local_endpoint()) + " with " + std::to_string(keys.size()) +
       " peer keys; IBVS at " + std::to_string(config_.pickup.rate_hz) + " Hz; workers at " +

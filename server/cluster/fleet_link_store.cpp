@@ -3,6 +3,7 @@
 #include "server/cluster/fleet_link.hpp"
 
 #include <algorithm>
+#include <stdexcept>
 
 namespace fogbot::server::cluster {
 namespace {
@@ -103,16 +104,20 @@ void FleetLink::on_checkpoint_read(const KvResult& result, std::int64_t now_us) 
 }
 
 void FleetLink::on_cloud_tick(std::int64_t now_us) {
-  if (!codec_) return;
   for (const auto& [robot_id, epoch] : attached_epoch_) {
     const bool here = robot_here(robot_id);
     switch (checkpoints_.on_step(robot_id, here, host_.relay.pickup_active(robot_id))) {
       case CheckpointAction::none: break;
       case CheckpointAction::write: {
-        RobotCloudState state = host_.export_robot(robot_id);
-        state.route = RobotRoute{};  // where the robot and its operators are is not the checkpoint's
+        std::vector<std::uint8_t> bytes;
+        try {
+          bytes = encode_checkpoint(host_.export_robot(robot_id));
+        } catch (const std::invalid_argument&) {
+          ++measured_.encode_failed;  // a count beyond a capacity, which no owner produces
+          break;
+        }
         KvRequest put{Bucket::pickup, KvOpKind::put, robot_key(robot_id),
-                      signed_value(RecordKind::checkpoint, robot_id, epoch, now_us, codec_->encode(state)), 0, 0, now_us};
+                      signed_value(RecordKind::checkpoint, robot_id, epoch, now_us, std::move(bytes)), 0, 0, now_us};
         if (!link_->kv(std::move(put))) ++measured_.writes[bucket_index(Bucket::pickup)].refused;
         break;
       }

@@ -121,36 +121,6 @@ TEST(ServerNode, ARobotHandedToAnotherNodeIsDrivenThroughItWithoutANewHello) {
   second.shutdown();
 }
 
-TEST(ServerNode, APickupCheckpointResumesThePickupAndTheSearchOnThisNodesClock) {
-  transport::asio::io_context io;
-  protocol::Keyring keys;
-  keys.add(kRobot, protocol::PeerRole::robot, protocol::generate_key());
-  ServerNode node(io, loopback_config(), keys, AccessList{});
-  // Another node's pickup, started at 5 s of its clock, and its ROI search updated at 4.9 s.
-  PickupSession elsewhere(kRobot, PickupSessionConfig{});
-  PickupOutput out;
-  elsewhere.start(5'000'000, out);
-  RobotCheckpoint checkpoint{kRobot, elsewhere.checkpoint(), {}};
-  checkpoint.roi.frame_size = {640, 480};
-  checkpoint.roi.tracker.last_update_us = 4'900'000;
-  checkpoint.roi.tracker.tracks.resize(1);
-  checkpoint.roi.tracker.tracks[0].last_capture_us = 4'900'000;
-  const CheckpointDecode decoded = decode_checkpoint(encode_checkpoint(checkpoint));
-  ASSERT_TRUE(decoded.checkpoint.has_value()) << decoded.field;
-
-  EXPECT_FALSE(node.adopt_checkpoint(*decoded.checkpoint, kMaxCheckpointShiftUs + 1));
-  EXPECT_FALSE(node.export_robot(kRobot).pickup.active());
-  // This node's clock runs 1 s ahead of the writer's: every time moves by 1 s.
-  ASSERT_TRUE(node.adopt_checkpoint(*decoded.checkpoint, 1'000'000));
-  const RobotCloudState state = node.export_robot(kRobot);
-  EXPECT_TRUE(state.pickup.active());
-  EXPECT_EQ(state.pickup.checkpoint().started_us, 6'000'000);
-  EXPECT_EQ(state.roi.frame_size, cv::Size(640, 480));
-  EXPECT_EQ(state.roi.tracker.last_update_us, 5'900'000);
-  ASSERT_EQ(state.roi.tracker.tracks.size(), 1u);
-  EXPECT_EQ(state.roi.tracker.tracks[0].last_capture_us, 5'900'000);
-}
-
 /// The names of this process's threads (/proc/self/task/*/comm).
 std::vector<std::string> thread_names() {
   std::vector<std::string> names;
@@ -189,6 +159,37 @@ TEST(ServerNode, ASingleServerHasNoFleetAndAnswersAListRequestWithItsOwnRobots) 
   // Without --cluster the server never starts the NATS link's threads.
   for (const std::string& name : thread_names()) EXPECT_EQ(name.find("fogbot-nats"), std::string::npos) << name;
   EXPECT_FALSE(node.report().contains("cluster"));
+  node.shutdown();
+}
+
+TEST(ServerNode, APickupCheckpointResumesThePickupAndTheSearchOnThisNodesClock) {
+  transport::asio::io_context io;
+  protocol::Keyring keys;
+  keys.add(kRobot, protocol::PeerRole::robot, protocol::generate_key());
+  ServerNode node(io, loopback_config(), keys, AccessList{});
+  // Another node's pickup, started at 5 s of its clock, and its ROI search updated at 4.9 s.
+  PickupSession elsewhere(kRobot, PickupSessionConfig{});
+  PickupOutput out;
+  elsewhere.start(5'000'000, out);
+  RobotCheckpoint checkpoint{kRobot, elsewhere.checkpoint(), {}};
+  checkpoint.roi.frame_size = {640, 480};
+  checkpoint.roi.tracker.last_update_us = 4'900'000;
+  checkpoint.roi.tracker.tracks.resize(1);
+  checkpoint.roi.tracker.tracks[0].last_capture_us = 4'900'000;
+  const CheckpointDecode decoded = decode_checkpoint(encode_checkpoint(checkpoint));
+  ASSERT_TRUE(decoded.checkpoint.has_value()) << decoded.field;
+
+  EXPECT_FALSE(node.adopt_checkpoint(*decoded.checkpoint, kMaxCheckpointShiftUs + 1));
+  EXPECT_FALSE(node.export_robot(kRobot).pickup.active());
+  // This node's clock runs 1 s ahead of the writer's: every time moves by 1 s.
+  ASSERT_TRUE(node.adopt_checkpoint(*decoded.checkpoint, 1'000'000));
+  const RobotCloudState state = node.export_robot(kRobot);
+  EXPECT_TRUE(state.pickup.active());
+  EXPECT_EQ(state.pickup.checkpoint().started_us, 6'000'000);
+  EXPECT_EQ(state.roi.frame_size, cv::Size(640, 480));
+  EXPECT_EQ(state.roi.tracker.last_update_us, 5'900'000);
+  ASSERT_EQ(state.roi.tracker.tracks.size(), 1u);
+  EXPECT_EQ(state.roi.tracker.tracks[0].last_capture_us, 5'900'000);
   node.shutdown();
 }
 
