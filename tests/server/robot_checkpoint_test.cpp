@@ -40,7 +40,7 @@ TEST(RobotCheckpoint, ARelayResumesAPickupFromTheBytesAndSendsWhatTheFirstWouldH
 
   RelayRig second;
   second.now = first.now;
-  RobotCloudState route_only{kRobot, state.route, PickupSession(kRobot, second.relay.config().pickup), {}};
+  RobotCloudState route_only{kRobot, state.route, PickupSession(kRobot, second.relay.config().pickup), {}, {}};
   ASSERT_TRUE(second.relay.adopt_robot(route_only));
   ASSERT_FALSE(second.relay.export_robot(kRobot).pickup.active());
   ASSERT_TRUE(second.relay.adopt_checkpoint(*decoded.checkpoint, 0));
