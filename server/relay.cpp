@@ -134,9 +134,11 @@ void Relay::from_operator(const OperatorView& op, const protocol::Message& messa
         } else if constexpr (!std::is_same_v<M, protocol::Arm>) {
           return;  // operators send nothing else the robot needs
         }
+        constexpr bool teleop = std::is_same_v<M, protocol::Drive> || std::is_same_v<M, protocol::Stop>;
         if (robot == nullptr) {
           if (elsewhere) {
             send_to_cluster(op, m, out);
+            if (teleop) op.session->sent_teleop = true;  // elsewhere: a local operator
           } else {
             ++counters_.no_robot;
           }
@@ -144,8 +146,12 @@ void Relay::from_operator(const OperatorView& op, const protocol::Message& messa
         }
         out.send(robot->id, m);
         ++counters_.relayed_to_robot;
-        if constexpr (std::is_same_v<M, protocol::Drive> || std::is_same_v<M, protocol::Stop>) {
-          if (op.session != nullptr) op.session->sent_teleop = true;
+        if constexpr (teleop) {
+          if (op.session != nullptr) {
+            op.session->sent_teleop = true;
+          } else if (remote_drivers_.size() < kMaxRemoteDrivers) {
+            remote_drivers_.insert({op.robot_id, op.id});
+          }
         }
       },
       message);
@@ -156,7 +162,10 @@ void Relay::send_to_cluster(const OperatorView& op, protocol::Message message, O
   ++counters_.to_cluster_down;
 }
 
-void Relay::on_remote_operator_gone(std::uint32_t robot_id, std::int64_t now_us, Outbox& out) {
+void Relay::on_remote_operator_gone(std::uint32_t operator_id, std::uint32_t robot_id, std::int64_t now_us,
+                                    Outbox& out) {
+  // As for a local operator: only one that drove gets its robot stopped (docs/fleet.md).
+  if (remote_drivers_.erase({robot_id, operator_id}) == 0) return;
   if (sessions_.find(robot_id) != nullptr) out.send(robot_id, protocol::Stop{CommandSource::teleop, 0, 0, now_us});
 }
 
@@ -252,15 +261,16 @@ void Relay::expire(std::int64_t now_us, Outbox& out) {
     if (gone.role == protocol::PeerRole::robot) {
       if (auto it = pickups_.find(gone.id); it != pickups_.end()) it->second.on_robot_gone(now_us);
       to_operators(gone.id, protocol::Event{EventCode::session_expired, "robot session expired"}, out);
-    } else if (const Session* robot = gone.bound_robot ? sessions_.find(gone.bound_robot) : nullptr;
-               robot != nullptr && gone.sent_teleop) {
+    } else if (gone.bound_robot != 0 && gone.sent_teleop) {
       // The robot stops by itself when teleop goes quiet; tell it anyway, so it stops at once. Only for
       // an operator that drove: the stop of one that only watched would cancel a pickup on an edge that
       // has had no teleop command yet.
-      out.send(robot->id, protocol::Stop{CommandSource::teleop, 0, 0, now_us});
-    } else if (config_.cluster && gone.bound_robot != 0) {
-      send_to_cluster(OperatorView{gone.id, gone.bound_robot, gone.clock, false},
-                      protocol::Stop{CommandSource::teleop, 0, 0, now_us}, out);
+      const protocol::Stop stop{CommandSource::teleop, 0, 0, now_us};
+      if (sessions_.find(gone.bound_robot) != nullptr) {
+        out.send(gone.bound_robot, stop);
+      } else if (config_.cluster) {
+        send_to_cluster(OperatorView{gone.id, gone.bound_robot, gone.clock, false}, stop, out);
+      }
     }
     out.forgotten.push_back(gone.id);
   }

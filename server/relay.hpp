@@ -16,6 +16,7 @@
 // Pure: no sockets and no clock. The adapter passes each event's time and an Outbox, and sends what
 // the Outbox holds. Per-datagram work allocates nothing once the Outbox has grown.
 #include <set>
+#include <utility>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -128,9 +129,10 @@ class Relay {
   /// drive is dropped (unsynced_drives) while origin_clock has no offset.
   void on_remote_command(std::uint32_t operator_id, std::uint32_t robot_id, const protocol::Message& message,
                          const protocol::ClockSync& origin_clock, std::int64_t now_us, Outbox& out);
-  /// Cluster mode: the last remote operator of robot_id went silent: the robot gets a teleop Stop
-  /// at once, as for a local operator whose session expired.
-  void on_remote_operator_gone(std::uint32_t robot_id, std::int64_t now_us, Outbox& out);
+  /// Cluster mode: operator_id, a remote operator of robot_id, went silent: if it drove (a drive or
+  /// stop of its reached the robot), the robot gets a teleop Stop at once, as for a local operator
+  /// whose session expired; one that only watched stops nothing.
+  void on_remote_operator_gone(std::uint32_t operator_id, std::uint32_t robot_id, std::int64_t now_us, Outbox& out);
   /// Cluster mode: whether operators on other nodes watch robot_id (its traffic goes up as well).
   void set_remote_operators(std::uint32_t robot_id, bool watched);
   /// Cluster mode: robot_id is attached to another node now. Its session and its pickup end here at
@@ -187,6 +189,9 @@ class Relay {
   std::map<std::uint32_t, camera::RobotCamera> cameras_;  // the robots that sent a CameraInfo
   std::map<std::uint32_t, std::uint64_t> last_mode_seq_;  // per operator: copies of one mode request
   std::set<std::uint32_t> remote_watched_;                  // cluster mode: robots with remote operators
+  // Cluster mode: (robot, operator) of the remote operators whose drive or stop reached a robot here.
+  static constexpr std::size_t kMaxRemoteDrivers = 4096;
+  std::set<std::pair<std::uint32_t, std::uint32_t>> remote_drivers_;
   PickupOutput pickup_out_;                                // reused
   std::vector<StepRecord> steps_;                          // reused
   std::int64_t next_expire_us_ = 0;

@@ -258,7 +258,7 @@ void FleetLink::on_service_tick(std::int64_t now_us) {
   for (const NodePing& p : pings_) send(SubjectKind::node, node_subject(config_.prefix, p.node_id), 0, 0, p.ping, now_us);
   if (now_us < next_slow_tick_us_) return;
   next_slow_tick_us_ = now_us + kSlowTickUs;
-  for (const RemoteOperator& gone : routes_.expire(now_us)) host_.relay.on_remote_operator_gone(gone.robot_id, now_us, host_.outbox);
+  for (const RemoteOperator& gone : routes_.expire(now_us)) host_.relay.on_remote_operator_gone(gone.operator_id, gone.robot_id, now_us, host_.outbox);
   checkpoints_.expire(now_us);
   fleet_list_.expire(now_us);
   // This node's operators of robots attached elsewhere, announced to the robots' nodes.

@@ -159,23 +159,35 @@ TEST(RelayCluster, ARobotAttachedElsewhereIsReleasedSilently) {
 TEST(RelayCluster, AnExpiredOperatorOfARobotElsewhereSendsItsStopToTheFleet) {
   RelayRig rig(AccessList{}, cluster_config());
   rig.op(kOperator, kRobot);
+  rig.op(kSecondOperator, kRobot);  // watches only: its expiry stops nothing
+  rig.deliver(kOperator, protocol::Stop{CommandSource::teleop, 0, 1, rig.now});  // drove
+  rig.take();
   rig.now += 3'200'000;  // past the 3 s session time-out; the expiry check runs every 100 ms
   rig.relay.on_service_tick(rig.now, rig.out);
   ASSERT_EQ(rig.out.cluster.size(), 1u);
+  EXPECT_EQ(rig.out.cluster[0].peer_id, kOperator);
   const auto& stop = std::get<protocol::Stop>(rig.out.cluster[0].message);
   EXPECT_EQ(stop.source, CommandSource::teleop);
   EXPECT_EQ(stop.origin_time_us, rig.now);
 }
 
-TEST(RelayCluster, ARemoteOperatorGoneStopsTheRobotAtOnce) {
+TEST(RelayCluster, ARemoteOperatorThatDroveStopsTheRobotAtOnceWhenGone) {
   RelayRig rig(AccessList{}, cluster_config());
   rig.robot(kRobot);
-  rig.relay.on_remote_operator_gone(kRobot, rig.now, rig.out);
+  const protocol::ClockSync clock = node_clock(rig.now, 0);
+  rig.relay.on_remote_command(kOperator, kRobot, protocol::Stop{CommandSource::teleop, 0, 1, rig.now}, clock, rig.now,
+                              rig.out);
+  rig.take();
+  // Operator 101 only watched, operator 100 drove: only 100's going stops the robot, and only once.
+  rig.relay.on_remote_operator_gone(kSecondOperator, kRobot, rig.now, rig.out);
+  EXPECT_TRUE(rig.out.messages.empty());
+  rig.relay.on_remote_operator_gone(kOperator, kRobot, rig.now, rig.out);
   const auto stops = all_of<protocol::Stop>(rig.out.messages, kRobot);
   ASSERT_EQ(stops.size(), 1u);
   EXPECT_EQ(stops[0].origin_time_us, rig.now);
   rig.take();
-  rig.relay.on_remote_operator_gone(kOtherRobot, rig.now, rig.out);  // not here: nothing
+  rig.relay.on_remote_operator_gone(kOperator, kRobot, rig.now, rig.out);
+  rig.relay.on_remote_operator_gone(kOperator, kOtherRobot, rig.now, rig.out);  // not here: nothing
   EXPECT_TRUE(rig.out.messages.empty());
 }
 
