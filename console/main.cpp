@@ -154,9 +154,6 @@ console::ConsoleConfig build_config(const Flags& f) {
   config.script_run.start_timeout_us = static_cast<std::int64_t>(f.start_timeout_s * 1e6);
   config.keyboard.latched = f.latched;
   config.keyboard.hold.first_press_hold_us = static_cast<std::int64_t>(f.hold_first_ms * 1000);
-  // The first autorepeat comes one repeat delay after the press: whatever that hold allows for it
-  // must also count that press as a repeat.
-  config.keyboard.hold.repeat_gap_us = config.keyboard.hold.first_press_hold_us;
   config.keyboard.hold.repeat_hold_us = static_cast<std::int64_t>(f.hold_repeat_ms * 1000);
   config.keyboard.max_linear_mps = f.max_speed_mps;
   config.joystick.deadzone = f.deadzone;

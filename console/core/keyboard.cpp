@@ -50,7 +50,7 @@ const std::vector<KeyBinding>& key_bindings() {
 }
 
 void HoldConfig::validate() const {
-  if (first_press_hold_us <= 0 || repeat_hold_us <= 0 || repeat_gap_us <= 0) {
+  if (first_press_hold_us <= 0 || repeat_hold_us <= 0) {
     throw std::invalid_argument("HoldConfig: hold times must be positive");
   }
   if (repeat_hold_us > first_press_hold_us) {
@@ -59,7 +59,7 @@ void HoldConfig::validate() const {
 }
 
 void HeldKey::press(std::int64_t now_us, const HoldConfig& config) {
-  repeating_ = pressed_ && now_us - last_press_us_ <= config.repeat_gap_us;
+  repeating_ = pressed_ && now_us - last_press_us_ <= config.first_press_hold_us;
   pressed_ = true;
   last_press_us_ = now_us;
   held_until_us_ = now_us + (repeating_ ? config.repeat_hold_us : config.first_press_hold_us);

@@ -42,9 +42,10 @@ struct KeyBinding {
 const std::vector<KeyBinding>& key_bindings();
 
 struct HoldConfig {
-  std::int64_t first_press_hold_us = 600'000;  // > the ~500 ms OS repeat delay
+  // > the ~500 ms OS repeat delay. A press this soon after the last one of the same key is an
+  // autorepeat: the first repeat comes one repeat delay after the press, which this hold must cover.
+  std::int64_t first_press_hold_us = 600'000;
   std::int64_t repeat_hold_us = 120'000;       // ~4 repeat periods at 30 Hz: survives 3 lost repeats
-  std::int64_t repeat_gap_us = 600'000;        // a press this soon after the last one is a repeat
   void validate() const;
 };
 
