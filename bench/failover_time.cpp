@@ -5,9 +5,10 @@
 // 3 on it (scenario/fleet_commands.hpp), fogbot-edge (simulated robot, empty scene) with the node list
 // 1,2, and plays an operator on node 3 that turns the robot in place at 50 Hz. Then, `kills` times, it
 // kills -9 the node the robot is attached to (1, then 2, then 1 ...: the edge moves to the next of its
-// list), waits for the robot to turn again, and restarts the killed node. Then it kills -9 one NATS
-// server (the first of every node's list) and restarts it, which stalls the cluster's writes for a
-// while. Mode standalone: no cluster; nodes 1 and 2 are plain fogbot-servers with an operator on each,
+// list), waits for the robot to turn again and for the killed node to have exited (a killed process
+// holds its port until its last thread is gone: seconds on a loaded machine), and restarts it. Then
+// it kills -9 one NATS server (the first of every node's list) and restarts it, which stalls the
+// cluster's writes for a while. Mode standalone: no cluster; nodes 1 and 2 are plain fogbot-servers with an operator on each,
 // so a kill measures the edge's side of a failover alone (link time-out, hello, clock sync, the next
 // drive), not the cluster's forwarding. The failover time of a kill runs from the kill to the first
 // drive the edge obeyed through the new node (the edge report's relay attachments, on the machine's
@@ -15,7 +16,8 @@
 //
 //   fogbot-bench-failover [kills=50] [mode=fleet|standalone] [bin_dir=the build's bin/]
 // Prints JSON: the failover time's median, p99 and max (and every sample), the kills after which
-// control did not come back, and each relay node's report "cluster" section, its key-value write
+// control did not come back, each kill's attachments (times from the kill), how long the killed nodes
+// took to exit, restarts that did not stay up, and each relay node's report "cluster" section, its key-value write
 // figures (the write stall as the node measured it: seen_us, longest_failing_ms) under "write_stall";
 // {"error": ...} and exit status 1 when the fleet cannot run.
 #include <signal.h>
@@ -27,6 +29,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -235,18 +238,49 @@ int main(int argc, char** argv) {
     return fail("the robot never turned through the fleet (logs in " + dir.string() + ")");
   }
 
-  std::vector<double> kill_mono_s;
-  int not_turning_again = 0;
+  std::vector<double> kill_mono_s, exit_s;
+  int not_turning_again = 0, restarts_failed = 0;
   for (int k = 0; k < kills; ++k) {
     const std::size_t victim = static_cast<std::size_t>(k % 2);  // the edge moves 1 -> 2 -> 1 ...
     driver.run_for(1000ms);
     kill_mono_s.push_back(static_cast<double>(transport::now_us()) * 1e-6);
     nodes[victim]->send_signal(SIGKILL);
-    nodes[victim]->wait_for(2000ms);
-    driver.run_for(300ms);  // the window expires: it stops turning
-    if (!driver.run_until_turning(6s)) ++not_turning_again;
-    start_node(victim);
-    driver.run_for(2500ms);  // the restarted node joins the cluster before it is needed again
+    // The killed node holds its port until its last thread has exited, which on a loaded machine
+    // can take seconds: its successor starts only then, and must still be running 2.5 s later, or
+    // it is started again.
+    std::optional<double> exited_s;
+    const auto note_exit = [&] {
+      if (!exited_s && !nodes[victim]->running()) {
+        exited_s = static_cast<double>(transport::now_us()) * 1e-6 - kill_mono_s.back();
+      }
+    };
+    const auto kill_time = std::chrono::steady_clock::now();
+    bool turning_again = false;
+    while (std::chrono::steady_clock::now() - kill_time < 30s) {
+      driver.run_for(20ms);
+      note_exit();
+      // The window expires first (it stops turning), then control comes back within 6 s or not.
+      const auto since = std::chrono::steady_clock::now() - kill_time;
+      if (since >= 300ms && since < 6300ms && !turning_again) turning_again = driver.turning();
+      if (exited_s && (turning_again || since >= 6300ms)) break;
+    }
+    if (!turning_again) ++not_turning_again;
+    if (!exited_s) {
+      keep_folder = true;
+      return fail("node " + std::to_string(victim + 1) + " did not exit within 30 s of its SIGKILL (logs in " +
+                  dir.string() + ")");
+    }
+    exit_s.push_back(*exited_s);
+    for (int attempt = 0;; ++attempt) {
+      start_node(victim);
+      driver.run_for(2500ms);  // the restarted node joins the cluster before it is needed again
+      if (nodes[victim]->running()) break;
+      ++restarts_failed;
+      if (attempt == 2) {
+        keep_folder = true;
+        return fail("node " + std::to_string(victim + 1) + " did not start again (logs in " + dir.string() + ")");
+      }
+    }
   }
   // The write stall: one NATS server of three dies and comes back.
   const double nats_kill_mono_s = static_cast<double>(transport::now_us()) * 1e-6;
@@ -264,22 +298,34 @@ int main(int argc, char** argv) {
   const nlohmann::json edge_report = read_json(dir / "edge.json");
   if (!edge_report.is_object() || !edge_report.contains("relay")) return fail("no edge report with a relay section");
 
-  // Each kill's failover: the first attachment begun after it, to its first obeyed drive.
+  // Each kill's failover: from the kill to the first drive obeyed through an attachment begun after it.
   std::vector<double> failover_s;
   nlohmann::json per_kill = nlohmann::json::array();
   int not_back = 0;
   const auto& attachments = edge_report["relay"]["attachments"];
-  for (const double at : kill_mono_s) {
+  const auto after = [](const nlohmann::json& t, double at) {
+    return t.is_number() ? nlohmann::json(t.get<double>() - at) : nlohmann::json();
+  };
+  for (std::size_t k = 0; k < kill_mono_s.size(); ++k) {
+    const double at = kill_mono_s[k];
+    const double next = k + 1 < kill_mono_s.size() ? kill_mono_s[k + 1] : nats_kill_mono_s;
     nlohmann::json entry = {{"kill_mono_s", at}};
+    // Every attachment the edge began before the next kill, its times counted from this one: a slow
+    // failover shows whether the hello went unanswered, or was accepted and no drive came.
+    nlohmann::json tried = nlohmann::json::array();
     for (const auto& a : attachments) {
       if (!a["started_mono_s"].is_number() || a["started_mono_s"].get<double>() < at) continue;
+      if (a["started_mono_s"].get<double>() >= next) break;
+      tried.push_back({{"node", a["node"]},
+                       {"started_s", after(a["started_mono_s"], at)},
+                       {"accepted_s", after(a["accepted_mono_s"], at)},
+                       {"first_drive_s", after(a["first_drive_mono_s"], at)}});
+      if (entry.contains("failover_s") || !a["first_drive_mono_s"].is_number()) continue;
       entry["to_node"] = a["node"];
-      if (a["first_drive_mono_s"].is_number()) {
-        entry["failover_s"] = a["first_drive_mono_s"].get<double>() - at;
-        failover_s.push_back(entry["failover_s"].get<double>());
-      }
-      break;
+      entry["failover_s"] = a["first_drive_mono_s"].get<double>() - at;
+      failover_s.push_back(entry["failover_s"].get<double>());
     }
+    entry["attachments"] = tried;
     if (!entry.contains("failover_s")) ++not_back;
     per_kill.push_back(entry);
   }
@@ -303,6 +349,8 @@ int main(int argc, char** argv) {
       {"failover_s", stats::to_json(stats::summarize(failover_s), {Stat::median, Stat::p99, Stat::max})},
       {"not_back", not_back},
       {"not_turning_again_within_6s", not_turning_again},
+      {"killed_node_exit_s", stats::to_json(stats::summarize(exit_s), {Stat::median, Stat::p99, Stat::max})},
+      {"restarts_failed", restarts_failed},
       {"per_kill", per_kill},
       {"window_expiries", edge_report.value("window_expiries", 0)},
       {"fell", edge_report.value("fell", false)},

@@ -118,10 +118,15 @@ class Trial {
     return "";
   }
 
-  // The failover fault's time on the monotonic clock every program's report uses.
+  // The failover fault's time on the monotonic clock every program's report uses. Whichever node
+  // the robot moves to begins serving it now (its memory warm-up counts from here).
   void mark_failover_fault() {
     const double mono_s = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
     if (result_.failover && !result_.failover->fault_mono_s) result_.failover->fault_mono_s = mono_s;
+    for (std::size_t i = 1; i < static_cast<std::size_t>(kFleetNodes); ++i) {
+      TrialProcess* other = processes_->node(i);
+      if (other != nullptr && !other->serving_from_age_s) other->serving_from_age_s = other->process->age_s();
+    }
   }
 
   // Runs the plan's steps as they fall due, samples memory and reaps exits, until the plan is done

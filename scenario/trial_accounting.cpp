@@ -1,5 +1,6 @@
 #include "scenario/trial_accounting.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -96,7 +97,9 @@ void account_process(TrialResult& trial, TrialProcess& p, const MemoryTrendConfi
   }
   record.report_path = p.report_path;
   record.report_expected = p.report_path.has_value() && !p.sigkilled_by_us && p.role != "intruder";
-  record.memory = analyze_memory(p.process->samples(), memory);
+  MemoryTrendConfig warmup = memory;
+  if (p.serving_from_age_s) warmup.warmup_s = std::max(warmup.warmup_s, *p.serving_from_age_s + memory.warmup_s);
+  record.memory = analyze_memory(p.process->samples(), warmup);
   if (p.report_path && std::filesystem::exists(*p.report_path)) {
     record.report_found = true;
     try {

@@ -35,6 +35,10 @@ struct TrialProcess {
   bool sigkilled_by_us = false;
   bool terminated_by_us = false;
   bool exit_noted = false;
+  /// Its age when it began serving the robot, when that was after its start: a relay node that
+  /// takes the robot over at a failover builds its working set then (detection, the camera stream),
+  /// so its memory warm-up counts from that age, not from its start.
+  std::optional<double> serving_from_age_s;
 };
 
 /// The edge's --scene for a scenario: "static", "carrier", or "empty" (teleop, faults, and the
