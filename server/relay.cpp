@@ -181,6 +181,7 @@ bool Relay::release_robot(std::uint32_t robot_id, std::int64_t /*now_us*/, Outbo
   // The pickup goes with the session: no stop, no cancel, no final status from here (the robot
   // obeys its new node, which may resume the pickup from its checkpoint).
   pickups_.erase(robot_id);
+  resumed_without_camera_.erase(robot_id);
   remote_watched_.erase(robot_id);
   if (!sessions_.remove(robot_id)) return false;
   ++counters_.robots_released;
@@ -302,7 +303,16 @@ void Relay::on_camera_info(const Session& robot, const protocol::CameraInfo& inf
   const auto known = cameras_.find(robot.id);
   if (known == cameras_.end() || !(known->second == info.camera)) {
     cameras_.insert_or_assign(robot.id, info.camera);
-    pickup_of(robot.id).reconfigure(config);
+    PickupSession& pickup = pickup_of(robot.id);
+    if (resumed_without_camera_.erase(robot.id) > 0 && pickup.active()) {
+      // Resumed from another node's checkpoint before the robot told this one its camera: the
+      // pickup was running with the robot's camera there, so it goes on with it from where it is.
+      PickupSession rebuilt(robot.id, config);
+      rebuilt.restore(pickup.checkpoint());
+      pickup = std::move(rebuilt);
+    } else {
+      pickup.reconfigure(config);
+    }
     out.log.push_back("robot " + std::to_string(robot.id) + " camera: " + camera::describe(info.camera));
   }
   out.send(robot.id, protocol::CameraInfoAck{info.revision});
@@ -370,9 +380,15 @@ bool Relay::adopt_robot(const RobotCloudState& state) {
 bool Relay::adopt_checkpoint(const RobotCheckpoint& checkpoint, std::int64_t delta_us) {
   RobotCheckpoint moved = checkpoint;
   if (!shift_times(moved, delta_us)) return false;
-  PickupSession pickup(moved.robot_id, config_.pickup);
+  const camera::RobotCamera* camera = robot_camera(moved.robot_id);
+  PickupSession pickup(moved.robot_id, camera ? config_for_camera(config_.pickup, *camera) : config_.pickup);
   pickup.restore(moved.pickup);
   pickups_.insert_or_assign(moved.robot_id, std::move(pickup));
+  if (camera == nullptr) {
+    resumed_without_camera_.insert(moved.robot_id);
+  } else {
+    resumed_without_camera_.erase(moved.robot_id);
+  }
   return true;
 }
 

@@ -148,9 +148,12 @@ class Relay {
   /// (SessionTable::adopt); the rest is adopted all the same.
   bool adopt_robot(const RobotCloudState& state);
   /// Resumes a robot's pickup from a checkpoint another node wrote (its times delta_us behind this
-  /// node's clock): the pickup session, under this relay's configuration, replaces the one this relay
-  /// had for the robot; the route is this relay's own (roi is the detection worker's:
-  /// ServerNode::adopt_checkpoint). False, and nothing changed, when the shift is out of range.
+  /// node's clock): the pickup session, configured for the robot's camera when this relay has its
+  /// CameraInfo (the server's defaults otherwise), replaces the one this relay had for the robot;
+  /// the route is this relay's own (roi is the detection worker's: ServerNode::adopt_checkpoint).
+  /// A pickup resumed before the robot's CameraInfo arrived takes the camera when it does, at once
+  /// and from where it is (a pickup started here keeps its geometry to its end). False, and nothing
+  /// changed, when the shift is out of range.
   bool adopt_checkpoint(const RobotCheckpoint& checkpoint, std::int64_t delta_us);
 
   /// The camera and pickup geometry robot_id sent (CameraInfo), or nullptr: the server's defaults.
@@ -187,6 +190,7 @@ class Relay {
   PingSchedule pings_;
   std::map<std::uint32_t, PickupSession> pickups_;
   std::map<std::uint32_t, camera::RobotCamera> cameras_;  // the robots that sent a CameraInfo
+  std::set<std::uint32_t> resumed_without_camera_;          // pickups adopted before their CameraInfo
   std::map<std::uint32_t, std::uint64_t> last_mode_seq_;  // per operator: copies of one mode request
   std::set<std::uint32_t> remote_watched_;                  // cluster mode: robots with remote operators
   // Cluster mode: (robot, operator) of the remote operators whose drive or stop reached a robot here.

@@ -1,8 +1,10 @@
 // A robot's own camera at the server: its CameraInfo stored, acknowledged and applied to its pickup
-// (config_for_camera), deferred while a pickup runs, carried in its cloud-side state.
+// (config_for_camera), deferred while a pickup runs, carried in its cloud-side state, and taken by a
+// pickup resumed from another node's checkpoint.
 #include <gtest/gtest.h>
 
 #include "server/robot_camera_config.hpp"
+#include "server/robot_checkpoint.hpp"
 #include "tests/server/relay_rig.hpp"
 
 namespace fogbot::server {
@@ -125,6 +127,59 @@ TEST(RobotCamera, TheCameraMovesWithTheRobotsCloudState) {
   ASSERT_NE(second.relay.robot_camera(kRobot), nullptr);
   EXPECT_EQ(*second.relay.robot_camera(kRobot), webcam());
   EXPECT_EQ(second.relay.export_robot(kRobot).pickup.config().controller.target_size_px, 180);
+}
+
+// A pickup resumed from another node's checkpoint (server/robot_checkpoint.hpp) ran there with the
+// robot's camera. Resumed where the CameraInfo is known, it takes that camera at once; resumed before
+// the CameraInfo arrived (both follow the robot's hello over a lossy link), it takes the camera when
+// it does, from where it is: neither restarts the pickup nor keeps the defaults to its end.
+RelayRig rig_running_pickup_with_webcam() {
+  RelayRig first;
+  first.robot(kRobot);
+  first.op(kOperator, kRobot);
+  first.deliver(kRobot, protocol::CameraInfo{1, webcam()});
+  first.deliver(kOperator, protocol::Mode{protocol::ModeKind::start_pickup, -1, 1});
+  first.take();
+  return first;
+}
+
+TEST(RobotCamera, APickupResumedWhereTheCameraIsKnownRunsWithItAtOnce) {
+  RelayRig first = rig_running_pickup_with_webcam();
+  const PickupCheckpoint running = first.relay.export_robot(kRobot).pickup.checkpoint();
+  ASSERT_TRUE(running.active);
+  RelayRig second;
+  second.robot(kRobot);
+  second.deliver(kRobot, protocol::CameraInfo{1, webcam()});
+  second.take();
+  ASSERT_TRUE(second.relay.adopt_checkpoint(checkpoint_of(first.relay.export_robot(kRobot)), 0));
+  const PickupSession resumed = second.relay.export_robot(kRobot).pickup;
+  EXPECT_TRUE(resumed.active());
+  EXPECT_EQ(resumed.config().camera.fx_px, 900);
+  EXPECT_EQ(resumed.config().controller.target_size_px, 180);
+}
+
+TEST(RobotCamera, APickupResumedBeforeTheCameraInfoTakesTheCameraWhenItArrives) {
+  RelayRig first = rig_running_pickup_with_webcam();
+  const PickupCheckpoint running = first.relay.export_robot(kRobot).pickup.checkpoint();
+  RelayRig second;
+  second.robot(kRobot);
+  ASSERT_TRUE(second.relay.adopt_checkpoint(checkpoint_of(first.relay.export_robot(kRobot)), 0));
+  EXPECT_EQ(second.relay.export_robot(kRobot).pickup.config().camera.fx_px, 600);  // nothing known yet
+  second.deliver(kRobot, protocol::CameraInfo{1, webcam()});
+  EXPECT_EQ(all_of<protocol::CameraInfoAck>(second.take(), kRobot).size(), 1u);
+  const PickupSession resumed = second.relay.export_robot(kRobot).pickup;
+  EXPECT_TRUE(resumed.active());
+  EXPECT_EQ(resumed.config().camera.fx_px, 900);
+  EXPECT_EQ(resumed.config().controller.target_size_px, 180);
+  // The same pickup, not a new one: its start time and command numbers are the checkpoint's.
+  EXPECT_EQ(resumed.checkpoint().started_us, running.started_us);
+  EXPECT_EQ(resumed.checkpoint().pickup_seq, running.pickup_seq);
+  // A later change of camera while it runs waits for the next start, as for any running pickup.
+  camera::RobotCamera recalibrated = webcam();
+  recalibrated.model.fx_px = 910;
+  second.deliver(kRobot, protocol::CameraInfo{2, recalibrated});
+  second.take();
+  EXPECT_EQ(second.relay.export_robot(kRobot).pickup.config().camera.fx_px, 900);
 }
 
 }  // namespace
