@@ -17,14 +17,18 @@ int64_t median_of(std::vector<int64_t> values) {
 MemoryTrend analyze_memory(const std::vector<MemorySample>& samples, const MemoryTrendConfig& config) {
   MemoryTrend trend;
   std::vector<int64_t> rss;
+  double first_at_s = 0, last_at_s = 0;
   for (const auto& s : samples) {
     trend.peak_hwm_kib = std::max(trend.peak_hwm_kib, std::max(s.vm_hwm_kib, s.vm_rss_kib));
-    if (s.at_s >= config.warmup_s) rss.push_back(s.vm_rss_kib);
+    if (s.at_s < config.warmup_s) continue;
+    if (rss.empty()) first_at_s = s.at_s;
+    last_at_s = s.at_s;
+    rss.push_back(s.vm_rss_kib);
   }
   if (rss.empty()) return trend;
   trend.first_rss_kib = rss.front();
   trend.last_rss_kib = rss.back();
-  if (rss.size() < 8) return trend;
+  if (rss.size() < 8 || last_at_s - first_at_s < config.min_window_s) return trend;
   trend.evaluated = true;
   std::array<int64_t, 4> quarter{};
   for (std::size_t q = 0; q < 4; ++q) {

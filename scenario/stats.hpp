@@ -28,7 +28,10 @@ struct MemorySample {
 /// to the working set after the warm-up is not growth (a server whose detector came up late under
 /// load stepped from 48 to 97 MiB in its first quarter, then crept by a few hundred KiB); any steady
 /// rise over the threshold still is (its second half holds two thirds of it). Fewer than 8 samples
-/// after the warm-up are not judged (evaluated = false).
+/// after the warm-up, or samples spanning less than min_window_s, are not judged (evaluated =
+/// false): over a few seconds a process filling its working set looks like one that leaks (a relay
+/// node killed 7 s after it began serving a pickup rose from 88 to 102 MiB, the level a serving node
+/// holds).
 struct MemoryTrend {
   bool evaluated = false;
   bool growing = false;
@@ -42,6 +45,7 @@ struct MemoryTrendConfig {
   double warmup_s = 5.0;
   int64_t min_growth_kib = 4096;
   double min_growth_fraction = 0.10;
+  double min_window_s = 15.0;
 };
 
 MemoryTrend analyze_memory(const std::vector<MemorySample>& samples, const MemoryTrendConfig& config = {});

@@ -97,6 +97,22 @@ TEST(AnalyzeMemory, TooFewSamplesAreNotJudged) {
   EXPECT_FALSE(t.growing);
 }
 
+TEST(AnalyzeMemory, AWindowTooShortToTellAFillFromALeakIsNotJudged) {
+  // A relay node killed 7 s after it began serving: 0.5 s samples rising from 88 to 102 MiB (the
+  // working set a serving node holds) over the 14 samples after its warm-up. The same rise going on
+  // over 30 s is judged, and growing.
+  std::vector<MemorySample> short_run, long_run;
+  for (int i = 0; i < 24; ++i) short_run.push_back({0.5 * i, 88'000 + 1'000 * i, 88'000 + 1'000 * i});
+  for (int i = 0; i < 70; ++i) long_run.push_back({0.5 * i, 88'000 + 1'000 * i, 88'000 + 1'000 * i});
+  const MemoryTrend cut = analyze_memory(short_run);
+  EXPECT_FALSE(cut.evaluated);
+  EXPECT_FALSE(cut.growing);
+  EXPECT_EQ(cut.last_rss_kib, 88'000 + 23'000);
+  const MemoryTrend judged = analyze_memory(long_run);
+  EXPECT_TRUE(judged.evaluated);
+  EXPECT_TRUE(judged.growing);
+}
+
 TEST(ParseProcStatus, ReadsKilobytes) {
   auto s = parse_proc_status("Name:\tfogbot-edge\nVmPeak:\t  300 kB\nVmHWM:\t   12345 kB\nVmRSS:\t    9876 kB\n");
   ASSERT_TRUE(s.has_value());
