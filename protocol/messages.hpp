@@ -250,6 +250,10 @@ struct PickupStatus {
   PickupPhase phase = PickupPhase::idle;
   std::uint8_t retries = 0;
   std::int32_t tag_id = -1;
+  /// The start request this pickup answers: the origin_seq of its Mode start_pickup (0: none, the
+  /// robot has had no pickup started on this server). An operator tells the status of the pickup it
+  /// just started from a repeated final status of the one before by it.
+  std::uint64_t pickup_id = 0;
   float size_px = 0;
   float target_size_px = 0;
   float error_x_px = 0;

@@ -214,6 +214,7 @@ Reject read_payload(MessageType type, WireReader& r, Message& out) {
       m.phase = f.last_is<PickupPhase>(kLastPickupPhase);
       m.retries = f.get<std::uint8_t>();
       m.tag_id = f.get<std::int32_t>();
+      m.pickup_id = f.get<std::uint64_t>();
       for (float* p : {&m.size_px, &m.target_size_px, &m.error_x_px, &m.error_y_px, &m.lambda_per_s,
                        &m.elapsed_s, &m.round_trip_ms}) {
         *p = f.finite();

@@ -123,6 +123,7 @@ struct PayloadWriter {
     w.put(m.phase);
     w.put(m.retries);
     w.put(m.tag_id);
+    w.put(m.pickup_id);
     for (float f : {m.size_px, m.target_size_px, m.error_x_px, m.error_y_px, m.lambda_per_s, m.elapsed_s,
                     m.round_trip_ms}) {
       w.put(f);

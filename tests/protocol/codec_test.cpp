@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 #include <sodium.h>
 
+#include <cstddef>
 #include <cmath>
 #include <limits>
 #include <tuple>
@@ -77,6 +78,7 @@ std::vector<Message> one_of_each() {
   PickupStatus p;
   p.phase = protocol::PickupPhase::align_height;
   p.tag_id = 0;
+  p.pickup_id = 0x0123'4567'89AB'CDEFULL;
   p.size_px = 150;
   p.target_size_px = 192;
   p.reason = "aligning height";
@@ -224,6 +226,26 @@ TEST_F(Rejects, PayloadShorterThanItsType) {
   auto b = encode_vec(header(), Ping{1}, key);
   b[3] = static_cast<std::uint8_t>(MessageType::drive);
   EXPECT_EQ(verdict(resign(b)), Reject::bad_length);
+}
+
+TEST_F(Rejects, APickupStatusWithoutItsPickupIdIsRefused) {
+  // The layout before pickup_id: phase u8, retries u8, tag_id i32, then the floats. Cutting the 8 bytes
+  // of pickup_id out (payload offset 6) leaves a payload 8 bytes short of its text: bad_length, as any
+  // status cut anywhere in its fixed part.
+  PickupStatus status;
+  status.pickup_id = 77;
+  status.reason = "r";
+  const auto full = encode_vec(header(), status, key);
+  auto old = full;
+  old.erase(old.begin() + static_cast<std::ptrdiff_t>(kHeaderBytes + 6),
+            old.begin() + static_cast<std::ptrdiff_t>(kHeaderBytes + 14));
+  const std::size_t payload = old.size() - kHeaderBytes - kTagBytes;
+  old[24] = static_cast<std::uint8_t>(payload);
+  old[25] = static_cast<std::uint8_t>(payload >> 8);
+  EXPECT_EQ(verdict(resign(old)), Reject::bad_length);
+  const auto decoded = decode(full, ring);
+  ASSERT_TRUE(decoded.ok());
+  EXPECT_EQ(std::get<PickupStatus>(decoded.packet.message).pickup_id, 77u);
 }
 
 TEST_F(Rejects, UnknownSender) {
