@@ -142,6 +142,20 @@ void search_alternative(Io& io, Ref<Io, TagSearch::Sweeping> s) {
 }
 
 template <class Io>
+void search_alternative(Io& io, Ref<Io, TagSearch::Scanning> s) {
+  io.time("search.scan_since_us", s.since_us);
+  io.enumeration("search.scan_stage", s.stage, TagSearch::ScanStage::turn_again);
+  io.time("search.scan_stage_since_us", s.stage_since_us);
+  pose(io, s.from);
+  io.finite("search.scan_turned_rad", s.turned_rad);
+  io.finite("search.scan_last_heading_rad", s.last_heading_rad);
+}
+template <class Io>
+void search_alternative(Io& io, Ref<Io, TagSearch::NotFound> n) {
+  io.time("search.not_found_since_us", n.since_us);
+}
+
+template <class Io>
 void search(Io& io, Ref<Io, TagSearch::State> state) {
   alternative(io, "search.state", state);
   std::visit([&io](auto& alternative_state) { search_alternative(io, alternative_state); }, state);

@@ -159,6 +159,13 @@ void PickupController::begin_search(int64_t now_us, bool after_occlusion) {
 PickupCommand PickupController::search_step(int64_t now_us) {
   if (search_.occlusion_wait_over(now_us)) begin_search(now_us, true);
   const PickupCommand command = search_.step(now_us, estimator_.newest_pose(), rtt_us_);
+  if (search_.not_found()) {
+    // The scan for a tag never seen is over: the pickup ends with the reason, never waits silently.
+    status_.last_failure = to_string(Reason::tag_not_found);
+    status_.last_failure_code = Reason::tag_not_found;
+    set_phase(Phase::failed, Reason::tag_not_found);
+    return PickupCommand{};
+  }
   set_reason(search_.reason());
   return command;
 }
@@ -224,7 +231,13 @@ PickupCommand PickupController::step_phases(int64_t now_us) {
         set_reason(search_.reason());
         return command;
       }
-      if (search_.blind_now() && estimator_.has_sighting()) begin_search(now_us, false);  // frames are back
+      if (search_.blind_now()) {  // frames are back
+        if (estimator_.has_sighting()) {
+          begin_search(now_us, false);
+        } else {
+          search_.scan(now_us, estimator_.newest_pose());
+        }
+      }
       return search_step(now_us);
     default:
       break;
@@ -236,9 +249,11 @@ PickupCommand PickupController::servo(int64_t now_us) {
   // Phases 1 and 2: liveness of the tag first, then the law.
   if (!estimator_.has_sighting()) {
     if (now_us - start_us_ > config_.coast_us + config_.frame_timeout_us) {
+      // Never seen since the start: scan for it (searching off: wait).
       lost_since_us_ = INT64_MIN;
-      search_.wait();
+      search_.scan(now_us, estimator_.newest_pose());
       set_phase(Phase::lost, search_.reason());
+      return search_step(now_us);
     } else {
       set_reason(Reason::waiting_for_tag);
     }

@@ -38,6 +38,8 @@ const char* to_string(Reason reason) {
     case Reason::retries_exhausted: return "retries exhausted";
     case Reason::pickup_timeout: return "pickup timed out";
     case Reason::bad_estimate: return "tag estimate at or behind the camera";
+    case Reason::scanning: return "tag not seen yet, scanning";
+    case Reason::tag_not_found: return "no tag found";
   }
   return "unknown";
 }

@@ -40,8 +40,10 @@ enum class Reason : uint8_t {
   retries_exhausted,
   pickup_timeout,
   bad_estimate,      // the predicted tag is at or behind the camera: stopped
+  scanning,          // the tag was never seen: turning in place (and reversing) to find it
+  tag_not_found,     // the scan for a tag never seen found nothing: the pickup failed
 };
-inline constexpr Reason kLastReason = Reason::bad_estimate;  // for range checks of decoded values
+inline constexpr Reason kLastReason = Reason::tag_not_found;  // for range checks of decoded values
 const char* to_string(Reason reason);
 
 }  // namespace fogbot::server::ibvs

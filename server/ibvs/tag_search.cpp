@@ -6,6 +6,11 @@
 #include "server/ibvs/reverse_by_odometry.hpp"
 
 namespace fogbot::server::ibvs {
+namespace {
+
+constexpr double kFullTurnRad = 2 * 3.14159265358979323846;
+
+}  // namespace
 
 TagSearch::TagSearch(const PickupConfig& config, const CameraModel& camera)
     : config_(config), camera_(camera) {}
@@ -13,6 +18,14 @@ TagSearch::TagSearch(const PickupConfig& config, const CameraModel& camera)
 void TagSearch::wait() { state_ = Waiting{}; }
 
 void TagSearch::blind() { state_ = Blind{}; }
+
+void TagSearch::scan(int64_t now_us, const RobotPose& pose) {
+  if (config_.search_timeout_us <= 0) {
+    state_ = Waiting{};
+    return;
+  }
+  state_ = Scanning{now_us, ScanStage::turn, now_us, pose, 0, pose.heading_rad};
+}
 
 void TagSearch::begin(int64_t now_us, const SearchClue& clue, bool after_occlusion,
                       const RobotPose& pose) {
@@ -68,10 +81,47 @@ Reason TagSearch::reason() const {
   if (std::holds_alternative<Reversing>(state_) || std::holds_alternative<Sweeping>(state_)) {
     return Reason::searching;
   }
+  if (std::holds_alternative<Scanning>(state_)) return Reason::scanning;
+  if (std::holds_alternative<NotFound>(state_)) return Reason::tag_not_found;
   return Reason::lost_waiting;
 }
 
+PickupCommand TagSearch::scan_step(Scanning& scan, int64_t now_us, const RobotPose& pose, int64_t round_trip_us) {
+  PickupCommand command;
+  const double rate = std::min(config_.search_yaw_rate_radps, config_.max_yaw_rate_radps);
+  scan.turned_rad += std::abs(wrap_angle(pose.heading_rad - scan.last_heading_rad));
+  scan.last_heading_rad = pose.heading_rad;
+  const int64_t turn_limit_us = static_cast<int64_t>(2e6 * kFullTurnRad / rate) + round_trip_us;
+  const auto next = [&](ScanStage stage) {
+    scan.stage = stage;
+    scan.stage_since_us = now_us;
+    scan.from = pose;
+    scan.turned_rad = 0;
+  };
+  if (scan.stage == ScanStage::turn &&
+      (scan.turned_rad >= kFullTurnRad || now_us - scan.stage_since_us >= turn_limit_us)) {
+    next(ScanStage::reverse);
+  }
+  if (scan.stage == ScanStage::reverse &&
+      reversed_enough(scan.from, scan.stage_since_us, pose, now_us, config_.search_reverse_m,
+                      config_.search_reverse_speed_mps, round_trip_us, 0)) {
+    next(ScanStage::turn_again);
+  }
+  if (scan.stage == ScanStage::turn_again &&
+      (scan.turned_rad >= kFullTurnRad || now_us - scan.stage_since_us >= turn_limit_us)) {
+    state_ = NotFound{scan.since_us};
+    return command;
+  }
+  if (scan.stage == ScanStage::reverse) {
+    command.linear_mps = static_cast<float>(-std::min(config_.search_reverse_speed_mps, config_.max_linear_mps));
+  } else {
+    command.yaw_rate_radps = static_cast<float>(rate);  // left, as a search with no side known
+  }
+  return command;
+}
+
 PickupCommand TagSearch::step(int64_t now_us, const RobotPose& pose, int64_t round_trip_us) {
+  if (auto* scan = std::get_if<Scanning>(&state_)) return scan_step(*scan, now_us, pose, round_trip_us);
   PickupCommand command;
   const float reverse_mps =
       static_cast<float>(-std::min(config_.search_reverse_speed_mps, config_.max_linear_mps));
@@ -103,7 +153,7 @@ PickupCommand TagSearch::step(int64_t now_us, const RobotPose& pose, int64_t rou
       }
     }
   } else {
-    return command;  // waiting or blind
+    return command;  // waiting, blind or not found
   }
   // The sweep, by odometry heading; each leg is bounded in time too (twice its nominal time plus the
   // round trip) in case odometry does not arrive.
@@ -137,6 +187,11 @@ void shift_times(TagSearch::State& state, int64_t delta_us) {
     sweeping->search.since_us += delta_us;
     sweeping->leg_since_us += delta_us;
   }
+  if (auto* scanning = std::get_if<TagSearch::Scanning>(&state)) {
+    scanning->since_us += delta_us;
+    scanning->stage_since_us += delta_us;
+  }
+  if (auto* not_found = std::get_if<TagSearch::NotFound>(&state)) not_found->since_us += delta_us;
 }
 
 }  // namespace fogbot::server::ibvs

@@ -1,7 +1,9 @@
 #pragma once
 // What the pickup controller does while the tag is lost (Phase::lost): wait, or search for it by
-// reversing and sweeping the yaw, chosen from where the tag was last estimated. docs/ibvs.md, "Losing
-// the tag", gives the rules and the traces behind them.
+// reversing and sweeping the yaw, chosen from where the tag was last estimated; or, when the tag was
+// never seen since the start, scan for it (a full turn in place, a reverse, a second full turn) and
+// give up when that finds nothing. docs/ibvs.md, "Losing the tag", gives the rules and the traces
+// behind them.
 //
 // Pure: times are arguments, the robot's pose comes from odometry. A copyable value.
 #include <cstdint>
@@ -60,13 +62,34 @@ class TagSearch {
     int64_t leg_since_us = 0;      // each leg also ends on time, in case odometry stops
     double start_heading_rad = 0;  // odometry heading where the turn began
   };
-  using State = std::variant<Waiting, Blind, OcclusionWait, Reversing, Sweeping>;
+  /// The stages of the scan for a tag never seen: a full turn in place; then, in case the tag is too
+  /// close to be detected (or hidden behind the robot's own start), a reverse of search_reverse_m and
+  /// a second full turn.
+  enum class ScanStage : uint8_t { turn, reverse, turn_again };
+  /// Scanning for a tag never seen since the start, by odometry heading and distance; each stage is
+  /// bounded in time too (twice its nominal time plus the round trip), so the whole scan is bounded.
+  struct Scanning {
+    int64_t since_us = 0;  // the scan began
+    ScanStage stage = ScanStage::turn;
+    int64_t stage_since_us = 0;
+    RobotPose from;               // where the stage began (the reverse's distance)
+    double turned_rad = 0;        // heading turned in this stage, accumulated from odometry
+    double last_heading_rad = 0;  // odometry heading at the previous step
+  };
+  /// The scan ended without a sighting: the controller ends the pickup (Reason::tag_not_found).
+  struct NotFound {
+    int64_t since_us = 0;  // when the scan began
+  };
+  using State = std::variant<Waiting, Blind, OcclusionWait, Reversing, Sweeping, Scanning, NotFound>;
 
   /// Requires a validated config (validate(config, camera)).
   TagSearch(const PickupConfig& config, const CameraModel& camera);
 
-  /// Lost with nothing to search from (the tag was never seen): Waiting.
+  /// Lost with nothing to search from, and not to be scanned for: Waiting.
   void wait();
+  /// The tag was never seen since the start: Scanning from `pose`, or Waiting with searching off
+  /// (search_timeout_us == 0).
+  void scan(int64_t now_us, const RobotPose& pose);
   /// No camera frames: Blind, whatever the search was doing.
   void blind();
   /// The tag was just lost (or, with after_occlusion, an occlusion wait is over): chooses the first
@@ -77,25 +100,29 @@ class TagSearch {
   /// In OcclusionWait for more than occlusion_wait_us: the caller begins the search (after_occlusion).
   bool occlusion_wait_over(int64_t now_us) const;
   /// One control period: the reverse and the sweep, by odometry `pose`, bounded in time (the bounds
-  /// allow for round_trip_us). The whole search ends in Waiting after search_timeout_us. Zero command
-  /// unless searching.
+  /// allow for round_trip_us). The whole search ends in Waiting after search_timeout_us; a scan ends in
+  /// NotFound after its last stage. Zero command unless searching or scanning.
   PickupCommand step(int64_t now_us, const RobotPose& pose, int64_t round_trip_us);
 
   bool blind_now() const { return std::holds_alternative<Blind>(state_); }
-  /// The operator's reason for the state: lost_waiting, no_frames or searching.
+  bool not_found() const { return std::holds_alternative<NotFound>(state_); }
+  /// The operator's reason for the state: lost_waiting, no_frames, searching, scanning or
+  /// tag_not_found.
   Reason reason() const;
   const State& state() const { return state_; }
   /// Continues from a snapshot of state().
   void restore(const State& state) { state_ = state; }
 
  private:
+  PickupCommand scan_step(Scanning& scan, int64_t now_us, const RobotPose& pose, int64_t round_trip_us);
+
   PickupConfig config_;
   CameraModel camera_;
   State state_ = Waiting{};
 };
 
-/// Moves the search state's times by delta_us: since_us of OcclusionWait and of a Search, leg_since_us
-/// of Sweeping.
+/// Moves the search state's times by delta_us: since_us of OcclusionWait, of a Search, of Scanning and
+/// of NotFound, leg_since_us of Sweeping, stage_since_us of Scanning.
 void shift_times(TagSearch::State& state, int64_t delta_us);
 
 }  // namespace fogbot::server::ibvs

@@ -148,7 +148,7 @@ inline std::vector<CheckpointScenario> checkpoint_scenarios() {
                  EXPECT_EQ(c.controller.phase, Phase::done);
                },
                [](SessionRig& r, int) { return r.tick(319.5, 239.5, 192); }, 15});
-  s.push_back({"lost: waiting for a tag never seen", plain,
+  s.push_back({"lost: scanning for a tag never seen", plain,
                [](SessionRig& r) {
                  r.start();
                  for (int k = 0; k < 12; ++k) {
@@ -156,7 +156,7 @@ inline std::vector<CheckpointScenario> checkpoint_scenarios() {
                    r.step();
                  }
                },
-               [](const PickupCheckpoint& c) { EXPECT_TRUE(searching_as<TagSearch::Waiting>(c)); },
+               [](const PickupCheckpoint& c) { EXPECT_TRUE(searching_as<TagSearch::Scanning>(c)); },
                [](SessionRig& r, int k) {
                  if (k >= 5) return r.tick(339.5, 239.5, 150);
                  r.no_frame();

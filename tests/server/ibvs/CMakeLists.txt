@@ -2,7 +2,7 @@ fogbot_add_test(fogbot_ibvs_tests
   SOURCES interaction_test.cpp gain_schedule_test.cpp kalman_test.cpp geometry_test.cpp
           pickup_config_test.cpp target_estimator_test.cpp three_phase_law_test.cpp
           grasp_supervisor_test.cpp tag_search_test.cpp
-          pickup_controller_test.cpp pickup_controller_search_test.cpp pickup_controller_grasp_test.cpp
+          pickup_controller_test.cpp pickup_controller_search_test.cpp pickup_controller_scan_test.cpp pickup_controller_grasp_test.cpp
           pickup_controller_state_test.cpp
           closed_loop_test.cpp
   LIBS fogbot::ibvs)

@@ -217,15 +217,20 @@ TEST(PickupController, NoFramesAtAllStops) {
   EXPECT_TRUE(is_zero(rig.step()));
 }
 
-TEST(PickupController, NeverSeenTagEndsInLostWaiting) {
-  // Nothing visible after start: waiting, then lost after coast + frame timeout (2.1 s = 11 steps).
+TEST(PickupController, NeverSeenTagIsScannedForAfterTheWait) {
+  // Nothing visible after start: waiting for coast + frame timeout (2.1 s = 11 steps), then lost and
+  // scanning (pickup_controller_scan_test.cpp), turning left.
   Rig rig;
   rig.start();
-  for (int k = 0; k < 12; ++k) {
+  for (int k = 0; k < 11; ++k) {
     rig.frame(0, 0, 0, 100'000, false);
     EXPECT_TRUE(is_zero(rig.step()));
+    EXPECT_EQ(rig.controller.status().reason_code, Reason::waiting_for_tag);
   }
+  rig.frame(0, 0, 0, 100'000, false);
+  EXPECT_GT(rig.step().yaw_rate_radps, 0.0f);
   EXPECT_EQ(rig.controller.status().phase, Phase::lost);
+  EXPECT_EQ(rig.controller.status().reason_code, Reason::scanning);
 }
 
 }  // namespace

@@ -247,3 +247,93 @@ TEST(TagSearch, CopyContinuesIndependently) {
 
 }  // namespace
 }  // namespace fogbot::server::ibvs
+
+namespace fogbot::server::ibvs {
+namespace {
+
+bool is_zero_command(const PickupCommand& c) {
+  return c.linear_mps == 0 && c.yaw_rate_radps == 0 && c.height_rate_mps == 0;
+}
+
+// The scan for a tag never seen: a full turn left at 0.5 rad/s (2 pi / 0.5 = 12.6 s nominal), a 1 m
+// reverse at 0.35 m/s, a second full turn, then NotFound. Each stage is bounded by twice its nominal
+// time plus the round trip (a turn: 25.1 s; the reverse: 5.7 s).
+TEST(TagSearchScan, TurnsAFullCircleThenReversesThenTurnsAgainThenGivesUp) {
+  TagSearch search(PickupConfig{}, CameraModel{});
+  search.scan(kT0, heading(0));
+  ASSERT_TRUE(std::holds_alternative<TagSearch::Scanning>(search.state()));
+  EXPECT_EQ(search.reason(), Reason::scanning);
+  int64_t t = kT0;
+  double yaw = 0;
+  // The turn, by odometry heading (0.1 rad a 200 ms period, across the wrap at pi): 63 periods to
+  // 6.3 rad >= 2 pi. No forward motion.
+  int turning = 0;
+  for (; turning < 80; ++turning) {
+    const PickupCommand c = search.step(t, heading(wrap_angle(yaw)), 0);
+    if (std::get<TagSearch::Scanning>(search.state()).stage != TagSearch::ScanStage::turn) break;
+    EXPECT_FLOAT_EQ(c.yaw_rate_radps, kYaw);
+    EXPECT_EQ(c.linear_mps, 0.0f);
+    t += 200'000;
+    yaw += 0.1;
+  }
+  EXPECT_EQ(turning, 63);
+  // The reverse: 1 m by odometry, straight back.
+  const PickupCommand back = search.step(t, RobotPose{0, 0, wrap_angle(yaw), 0.5}, 0);
+  EXPECT_FLOAT_EQ(back.linear_mps, kReverse);
+  EXPECT_EQ(back.yaw_rate_radps, 0.0f);
+  t += 200'000;
+  // 1.1 m back: over 1 m along the heading of 0.017 rad the turn ended at.
+  const PickupCommand turning_again = search.step(t, RobotPose{-1.1, 0, wrap_angle(yaw), 0.5}, 0);
+  EXPECT_EQ(std::get<TagSearch::Scanning>(search.state()).stage, TagSearch::ScanStage::turn_again);
+  EXPECT_FLOAT_EQ(turning_again.yaw_rate_radps, kYaw);
+  // The second turn, here with odometry stopped: it ends on time, 2 * 12.57 s = 25.13 s later.
+  const int64_t turn_again_us = t;
+  while (search.reason() == Reason::scanning && t < turn_again_us + 30'000'000) {
+    t += 200'000;
+    search.step(t, RobotPose{-1.1, 0, wrap_angle(yaw), 0.5}, 0);
+  }
+  EXPECT_TRUE(search.not_found());
+  EXPECT_EQ(search.reason(), Reason::tag_not_found);
+  EXPECT_GE(t - turn_again_us, 25'132'741);
+  EXPECT_LT(t - turn_again_us, 25'132'741 + 200'000);
+  EXPECT_EQ(std::get<TagSearch::NotFound>(search.state()).since_us, kT0);
+  EXPECT_TRUE(is_zero_command(search.step(t + 200'000, heading(0), 0)));
+}
+
+TEST(TagSearchScan, TheReverseIsBoundedInTimeAndSearchingOffWaits) {
+  // Odometry frozen: the turn ends at 25.13 s, the reverse at 2 * 1 / 0.35 = 5.71 s.
+  TagSearch search(PickupConfig{}, CameraModel{});
+  search.scan(kT0, heading(0));
+  int64_t t = kT0;
+  while (std::get<TagSearch::Scanning>(search.state()).stage == TagSearch::ScanStage::turn) {
+    t += 200'000;
+    search.step(t, heading(0), 0);
+  }
+  const int64_t reverse_us = t;
+  while (std::get<TagSearch::Scanning>(search.state()).stage == TagSearch::ScanStage::reverse) {
+    t += 200'000;
+    search.step(t, heading(0), 0);
+  }
+  EXPECT_GE(t - reverse_us, 5'714'285);
+  EXPECT_LT(t - reverse_us, 5'714'285 + 200'000);
+
+  PickupConfig off;
+  off.search_timeout_us = 0;
+  TagSearch waiting(off, CameraModel{});
+  waiting.scan(kT0, heading(0));
+  EXPECT_TRUE(std::holds_alternative<TagSearch::Waiting>(waiting.state()));
+  EXPECT_EQ(waiting.reason(), Reason::lost_waiting);
+}
+
+TEST(TagSearchScan, ShiftTimesMovesTheScansTimes) {
+  TagSearch::State state = TagSearch::Scanning{5, TagSearch::ScanStage::reverse, 7, {}, 1.0, 2.0};
+  shift_times(state, 100);
+  EXPECT_EQ(std::get<TagSearch::Scanning>(state).since_us, 105);
+  EXPECT_EQ(std::get<TagSearch::Scanning>(state).stage_since_us, 107);
+  TagSearch::State over = TagSearch::NotFound{5};
+  shift_times(over, -5);
+  EXPECT_EQ(std::get<TagSearch::NotFound>(over).since_us, 0);
+}
+
+}  // namespace
+}  // namespace fogbot::server::ibvs
