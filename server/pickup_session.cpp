@@ -24,9 +24,19 @@ protocol::PickupPhase to_wire(ibvs::Phase phase) {
   return protocol::PickupPhase::idle;
 }
 
-protocol::PickupStatus to_wire(const ibvs::PickupStatus& st, std::int64_t round_trip_us) {
+// The operator's text for a reason: the code's text, with the time searched for a tag not found ("no
+// tag found after 31 s", from the pickup's start).
+std::string reason_text(ibvs::Reason reason, double elapsed_s) {
+  if (reason == ibvs::Reason::tag_not_found && std::isfinite(elapsed_s)) {
+    return std::string(ibvs::to_string(reason)) + " after " + std::to_string(std::lround(elapsed_s)) + " s";
+  }
+  return ibvs::to_string(reason);
+}
+
+protocol::PickupStatus to_wire(const ibvs::PickupStatus& st, std::uint64_t pickup_id, std::int64_t round_trip_us) {
   protocol::PickupStatus ps;
   ps.phase = to_wire(st.phase);
+  ps.pickup_id = pickup_id;
   ps.retries = static_cast<std::uint8_t>(std::min(st.retries, 255));
   ps.tag_id = st.tag_id;
   ps.size_px = static_cast<float>(st.size_px);
@@ -37,7 +47,7 @@ protocol::PickupStatus to_wire(const ibvs::PickupStatus& st, std::int64_t round_
   ps.lambda_per_s = static_cast<float>(st.lambda_used);
   ps.elapsed_s = static_cast<float>(st.elapsed_s);
   ps.round_trip_ms = static_cast<float>(round_trip_us) / 1000.0F;
-  ps.reason = st.reason;
+  ps.reason = reason_text(st.reason_code, st.elapsed_s);
   return ps;
 }
 
@@ -72,7 +82,7 @@ void PickupSession::reconfigure(const PickupSessionConfig& config) {
   next_config_.reset();
 }
 
-void PickupSession::start(std::int64_t now_us, PickupOutput& out) {
+void PickupSession::start(std::int64_t now_us, std::uint64_t pickup_id, PickupOutput& out) {
   if (next_config_) {
     config_ = *next_config_;
     controller_ = ibvs::PickupController(config_.controller, config_.camera);
@@ -82,6 +92,7 @@ void PickupSession::start(std::int64_t now_us, PickupOutput& out) {
   controller_.start(now_us);
   active_ = true;
   started_us_ = now_us;
+  pickup_id_ = pickup_id;
   grasp_sent_ = false;
   last_phase_ = ibvs::Phase::idle;
   out.log.push_back("pickup started for robot " + std::to_string(robot_id_));
@@ -95,6 +106,18 @@ bool PickupSession::end(std::int64_t now_us, const std::string& why, protocol::E
   out.log.push_back("pickup of robot " + std::to_string(robot_id_) + " ended: " + why);
   send_stops(now_us, out);
   out.to_robot.push_back(protocol::Mode{protocol::ModeKind::cancel_pickup, -1, pickup_seq_});
+  if (!final_status_) {
+    // Ended from outside (a cancel, an e-stop): the operators learn it from a status of this pickup
+    // too, repeated as an outcome is, since the event alone names no pickup and may be lost. failed
+    // for an ending the operators are told is a failure, else idle (ended without an outcome).
+    protocol::PickupStatus status = to_wire(controller_.status(), pickup_id_, 0);
+    status.phase = code == EventCode::pickup_failed ? protocol::PickupPhase::failed : protocol::PickupPhase::idle;
+    status.reason = why.substr(0, protocol::kMaxTextBytes);
+    final_status_ = status;
+    final_reason_ = ibvs::Reason::cancelled;
+    final_status_until_us_ = now_us + config_.final_status_repeat_us;
+    out.to_operators.push_back(status);
+  }
   out.to_operators.push_back(protocol::Event{code, "pickup ended: " + why});
   return true;
 }
@@ -170,7 +193,7 @@ PickupStep PickupSession::step(std::int64_t now_us, std::int64_t round_trip_us, 
       send_arm(protocol::ArmActionKind::release, config_.stop_copies, out);
     }
   }
-  const protocol::PickupStatus status = to_wire(st, round_trip_us);
+  const protocol::PickupStatus status = to_wire(st, pickup_id_, round_trip_us);
   out.to_operators.push_back(status);
   if (st.phase == ibvs::Phase::done || st.phase == ibvs::Phase::failed) {
     final_status_ = status;
@@ -179,7 +202,7 @@ PickupStep PickupSession::step(std::int64_t now_us, std::int64_t round_trip_us, 
   }
   if (st.phase != last_phase_) {
     out.log.push_back("robot " + std::to_string(robot_id_) + ": pickup phase " + ibvs::to_string(st.phase) + " (" +
-                      st.reason + ")");
+                      status.reason + ")");
     last_phase_ = st.phase;
   }
   if (st.phase == ibvs::Phase::done) {
@@ -190,7 +213,7 @@ PickupStep PickupSession::step(std::int64_t now_us, std::int64_t round_trip_us, 
     out.to_operators.push_back(protocol::Event{EventCode::pickup_succeeded, "box grasped"});
   } else if (st.phase == ibvs::Phase::failed) {
     result.ended = PickupEnd::failed;
-    end(now_us, st.reason, EventCode::pickup_failed, out);
+    end(now_us, status.reason, EventCode::pickup_failed, out);
   }
   return result;
 }
@@ -201,6 +224,7 @@ PickupCheckpoint PickupSession::checkpoint() const {
   c.active = active_;
   c.started_us = started_us_;
   c.last_phase = last_phase_;
+  c.pickup_id = pickup_id_;
   c.pickup_seq = pickup_seq_;
   c.arm_seq = arm_seq_;
   c.grasp_sent = grasp_sent_;
@@ -214,6 +238,7 @@ void PickupSession::restore(const PickupCheckpoint& c) {
   active_ = c.active;
   started_us_ = c.started_us;
   last_phase_ = c.last_phase;
+  pickup_id_ = c.pickup_id;
   pickup_seq_ = c.pickup_seq;
   arm_seq_ = c.arm_seq;
   grasp_sent_ = c.grasp_sent;
@@ -223,7 +248,7 @@ void PickupSession::restore(const PickupCheckpoint& c) {
   final_status_until_us_ = 0;
   if (c.final_status) {
     final_status_ = c.final_status->status;
-    final_status_->reason = ibvs::to_string(c.final_status->reason);
+    final_status_->reason = reason_text(c.final_status->reason, final_status_->elapsed_s);
     final_reason_ = c.final_status->reason;
     final_status_until_us_ = c.final_status->until_us;
   }

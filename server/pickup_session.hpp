@@ -71,6 +71,7 @@ struct PickupCheckpoint {
   bool active = false;
   std::int64_t started_us = 0;
   ibvs::Phase last_phase = ibvs::Phase::idle;
+  std::uint64_t pickup_id = 0;  // the start request's origin_seq, in every status of this pickup
   std::uint64_t pickup_seq = 0;
   std::uint64_t arm_seq = 0;  // below 2^32: an Arm id is the robot's id in the high half, this in the low
   bool grasp_sent = false;
@@ -88,12 +89,16 @@ class PickupSession {
   /// Validates the configuration (std::invalid_argument).
   PickupSession(std::uint32_t robot_id, const PickupSessionConfig& config);
 
-  /// An operator's start request (a new one: copies are filtered by the relay). Starts, or restarts
-  /// from any phase; the outcome of an earlier run is no longer repeated.
-  void start(std::int64_t now_us, PickupOutput& out);
+  /// An operator's start request (a new one: copies are filtered by the relay), `pickup_id` its
+  /// origin_seq. Starts, or restarts from any phase; the outcome of an earlier run is no longer
+  /// repeated. Every status of this pickup carries pickup_id, so that an operator tells it from a
+  /// status of the one before that was still in flight.
+  void start(std::int64_t now_us, std::uint64_t pickup_id, PickupOutput& out);
   /// Ends an active pickup: the controller stops, the robot gets stop_copies explicit Stops of the
   /// pickup source and a cancel Mode (rather than waiting for the source's window to expire), the
-  /// operators an Event `code` "pickup ended: why". False (nothing done) when none was active.
+  /// operators an Event `code` "pickup ended: why". Unless the step had an outcome already, they also
+  /// get this pickup's final status, repeated like an outcome: failed when `code` is pickup_failed,
+  /// else idle, its reason `why`. False (nothing done) when none was active.
   bool end(std::int64_t now_us, const std::string& why, protocol::EventCode code, PickupOutput& out);
   /// The robot reports that its operator drove (EventCode::pickup_cancelled_by_operator): the edge
   /// has already dropped the pickup source, so only the controller stops. False when none was active.
@@ -147,6 +152,7 @@ class PickupSession {
   bool active_ = false;
   std::int64_t started_us_ = 0;
   ibvs::Phase last_phase_ = ibvs::Phase::idle;  // for the log line at each phase change
+  std::uint64_t pickup_id_ = 0;                 // the start request's origin_seq (protocol::PickupStatus)
   std::uint64_t pickup_seq_ = 0;                // origin_seq of the pickup source's Drives and Stops
   std::uint64_t arm_seq_ = 0;                   // one per grasp or release request
   bool grasp_sent_ = false;

@@ -14,6 +14,7 @@ template <class Io>
 void final_status(Io& io, Ref<Io, PickupFinalStatus> f) {
   io.enumeration("final.phase", f.status.phase, protocol::kLastPickupPhase);
   io.integer("final.tag_id", f.status.tag_id, INT32_MIN, INT32_MAX);
+  io.unsigned64("final.pickup_id", f.status.pickup_id);
   io.finite("final.size_px", f.status.size_px);
   io.finite("final.target_size_px", f.status.target_size_px);
   io.finite("final.error_x_px", f.status.error_x_px);
@@ -36,6 +37,7 @@ void session(Io& io, Ref<Io, PickupCheckpoint> s) {
   io.flag("session.active", s.active);
   io.time("session.started_us", s.started_us);
   io.enumeration("session.last_phase", s.last_phase, ibvs::kLastPhase);
+  io.unsigned64("session.pickup_id", s.pickup_id);
   io.unsigned64("session.pickup_seq", s.pickup_seq);
   io.unsigned64("session.arm_seq", s.arm_seq, kMaxArmSeq);
   io.flag("session.grasp_sent", s.grasp_sent);

@@ -39,7 +39,7 @@ struct SessionRig {
   }
   void start() {
     out.clear();
-    session.start(now, out);
+    session.start(now, 41, out);
   }
   /// A detection captured 100 ms ago (or its absence).
   void frame(double u, double v, double size, bool visible = true) {
@@ -113,11 +113,13 @@ inline RobotCheckpoint largest_checkpoint() {
   p.active = true;
   p.started_us = 1'000'001;
   p.last_phase = ibvs::Phase::lost;
+  p.pickup_id = 41;
   p.pickup_seq = 77;
   p.arm_seq = 3;
   p.grasp_sent = true;
   p.final_status = PickupFinalStatus{{}, ibvs::Reason::grasp_failed, 1'000'002};
   p.final_status->status.phase = protocol::PickupPhase::failed;
+  p.final_status->status.pickup_id = 40;
   ibvs::PickupController::State& s = p.controller;
   s.phase = ibvs::Phase::lost;
   s.status.reason_code = ibvs::Reason::searching;

@@ -52,9 +52,9 @@ struct Rig {
     tel.height_m = 0.5;
     session.on_telemetry(tel, now, now);
   }
-  void start() {
+  void start(std::uint64_t pickup_id = 1) {
     out.clear();
-    session.start(now, out);
+    session.start(now, pickup_id, out);
   }
   /// Steps until the controller commits to the grasp; the output is that step's.
   void reach_grasp() {
@@ -85,6 +85,30 @@ TEST(PickupSessionConfig, BadValuesAreRefusedByName) {
   refused([](PickupSessionConfig& c) { c.controller.rate_hz = 51; }, "rate_hz");
   refused([](PickupSessionConfig& c) { c.controller.dwell_steps = 0; }, "dwell_steps");  // the controller's own
   EXPECT_NO_THROW(PickupSession(kRobot, PickupSessionConfig{}));
+}
+
+TEST(PickupSession, EveryStatusNamesTheStartItAnswersAndTheRepeatedOutcomeKeepsTheOldOne) {
+  Rig rig;
+  const auto statuses = [&] { return all_of<protocol::PickupStatus>(rig.out.to_operators); };
+  rig.start(101);
+  rig.period();
+  ASSERT_EQ(statuses().size(), 1u);
+  EXPECT_EQ(statuses()[0].pickup_id, 101u);
+  rig.reach_grasp();
+  rig.period(319.5, 239.5, 192, ArmPhase::holding, true);  // success: the final status
+  ASSERT_FALSE(rig.session.active());
+  ASSERT_EQ(statuses().size(), 1u);
+  EXPECT_EQ(statuses()[0].phase, protocol::PickupPhase::done);
+  EXPECT_EQ(statuses()[0].pickup_id, 101u);
+  rig.period();  // idle: the outcome repeated, still under the first start's id
+  ASSERT_EQ(statuses().size(), 1u);
+  EXPECT_EQ(statuses()[0].pickup_id, 101u);
+  rig.start(202);  // a new start: its statuses carry its own id, and the old outcome stops
+  rig.period();
+  ASSERT_EQ(statuses().size(), 1u);
+  EXPECT_NE(statuses()[0].phase, protocol::PickupPhase::done);
+  EXPECT_EQ(statuses()[0].pickup_id, 202u);
+  EXPECT_EQ(rig.session.checkpoint().pickup_id, 202u);
 }
 
 TEST(PickupSession, IdleSendsNothingAndStartTellsTheOperators) {
@@ -125,7 +149,7 @@ TEST(PickupSession, EachStepIsAPickupSourceDriveAndAStatus) {
 
 TEST(PickupSession, EndSendsStopCopiesAndACancelModeThenTellsTheOperators) {
   Rig rig;
-  rig.start();
+  rig.start(31);
   rig.period();  // Drive seq 1
   rig.out.clear();
   EXPECT_TRUE(rig.session.end(rig.now, "cancelled by the operator", EventCode::info, rig.out));
@@ -136,15 +160,75 @@ TEST(PickupSession, EndSendsStopCopiesAndACancelModeThenTellsTheOperators) {
     EXPECT_EQ(std::get<protocol::Stop>(rig.out.to_robot[i]), (protocol::Stop{CommandSource::pickup, i, 2, rig.now}));
   }
   EXPECT_EQ(std::get<protocol::Mode>(rig.out.to_robot[3]), (protocol::Mode{protocol::ModeKind::cancel_pickup, -1, 2}));
-  ASSERT_EQ(rig.out.to_operators.size(), 1u);
-  EXPECT_EQ(std::get<protocol::Event>(rig.out.to_operators[0]),
+  // The operators: this pickup's final status (idle: ended without an outcome, the cause as its
+  // reason), then the event.
+  ASSERT_EQ(rig.out.to_operators.size(), 2u);
+  const auto final_status = std::get<protocol::PickupStatus>(rig.out.to_operators[0]);
+  EXPECT_EQ(final_status.phase, protocol::PickupPhase::idle);
+  EXPECT_EQ(final_status.pickup_id, 31u);
+  EXPECT_EQ(final_status.reason, "cancelled by the operator");
+  EXPECT_EQ(std::get<protocol::Event>(rig.out.to_operators[1]),
             (protocol::Event{EventCode::info, "pickup ended: cancelled by the operator"}));
-  // Nothing active: nothing more to end, and the next steps are silent (no final status to repeat).
+  // Nothing active: nothing more to end, and the next steps only repeat the final status, for
+  // final_status_repeat_us (2 s: 10 periods).
   rig.out.clear();
   EXPECT_FALSE(rig.session.end(rig.now, "again", EventCode::info, rig.out));
   EXPECT_TRUE(rig.out.to_robot.empty() && rig.out.to_operators.empty());
-  EXPECT_FALSE(rig.period().stepped);
-  EXPECT_TRUE(rig.out.to_operators.empty());
+  int repeats = 0;
+  for (int k = 0; k < 15; ++k) {
+    EXPECT_FALSE(rig.period().stepped);
+    EXPECT_TRUE(rig.out.to_robot.empty());
+    for (const auto& status : all_of<protocol::PickupStatus>(rig.out.to_operators)) {
+      EXPECT_EQ(status, final_status);
+      ++repeats;
+    }
+  }
+  EXPECT_EQ(repeats, 10);
+}
+
+TEST(PickupSession, AnEStopEndsThePickupWithAFailedFinalStatusOfIt) {
+  Rig rig;
+  rig.start(32);
+  rig.period();
+  rig.out.clear();
+  EXPECT_TRUE(rig.session.end(rig.now, "e-stop", EventCode::pickup_failed, rig.out));
+  const auto statuses = all_of<protocol::PickupStatus>(rig.out.to_operators);
+  ASSERT_EQ(statuses.size(), 1u);
+  EXPECT_EQ(statuses[0].phase, protocol::PickupPhase::failed);
+  EXPECT_EQ(statuses[0].pickup_id, 32u);
+  EXPECT_EQ(statuses[0].reason, "e-stop");
+}
+
+TEST(PickupSession, ATagNeverFoundEndsThePickupSayingHowLongItWasSearchedFor) {
+  // No tag in any frame: 2.1 s waiting, then the scan (the rig's robot does not turn, so each stage
+  // ends on time: 25.13 s a turn, 5.71 s the reverse): failed after about 58 s, by the reason.
+  Rig rig;
+  rig.start();
+  PickupStep step;
+  for (int k = 0; k < 400 && step.ended == PickupEnd::none; ++k) {
+    rig.telemetry(ArmPhase::idle);
+    rig.session.on_features(ibvs::Features{false, 0, 0, 0, -1, rig.now - 100'000});
+    rig.out.clear();
+    step = rig.session.step(rig.now, 40'000, rig.out);
+    rig.now += kPeriodUs;
+  }
+  ASSERT_EQ(step.ended, PickupEnd::failed);
+  EXPECT_EQ(step.status.reason_code, ibvs::Reason::tag_not_found);
+  const auto statuses = all_of<protocol::PickupStatus>(rig.out.to_operators);
+  ASSERT_EQ(statuses.size(), 1u);
+  EXPECT_EQ(statuses[0].phase, protocol::PickupPhase::failed);
+  EXPECT_EQ(statuses[0].reason, "no tag found after 58 s");
+  const auto events = all_of<protocol::Event>(rig.out.to_operators);
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0], (protocol::Event{EventCode::pickup_failed, "pickup ended: no tag found after 58 s"}));
+  // A checkpoint of the ended session restores the same text.
+  PickupSession other(kRobot, PickupSessionConfig{});
+  other.restore(rig.session.checkpoint());
+  PickupOutput out;
+  other.step(rig.now, 0, out);
+  const auto repeated = all_of<protocol::PickupStatus>(out.to_operators);
+  ASSERT_EQ(repeated.size(), 1u);
+  EXPECT_EQ(repeated[0].reason, "no tag found after 58 s");
 }
 
 TEST(PickupSession, OperatorDroveAndRobotGoneStopTheControllerWithoutSendingToTheRobot) {

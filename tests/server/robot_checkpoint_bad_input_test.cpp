@@ -65,7 +65,7 @@ TEST(RobotCheckpointBadInput, VersionAndTrailingBytesAreRefused) {
   bytes.push_back(0);
   expect_refused(bytes, CheckpointError::trailing_bytes, "end");
   bytes.pop_back();
-  for (const std::uint8_t version : {std::uint8_t{0}, std::uint8_t{2}, std::uint8_t{255}}) {
+  for (const std::uint8_t version : {std::uint8_t{0}, std::uint8_t{1}, std::uint8_t{255}}) {
     bytes[0] = version;
     expect_refused(bytes, CheckpointError::bad_version, "version");
   }
@@ -84,7 +84,7 @@ TEST(RobotCheckpointBadInput, ValuesOutOfRangeAreRefusedByField) {
   expect_refused(encoded_with([](RobotCheckpoint& c) { c.pickup.last_phase = static_cast<Phase>(200); }),
                  CheckpointError::bad_value, "session.last_phase");
   expect_refused(
-      encoded_with([](RobotCheckpoint& c) { c.pickup.controller.status.reason_code = static_cast<Reason>(20); }),
+      encoded_with([](RobotCheckpoint& c) { c.pickup.controller.status.reason_code = static_cast<Reason>(22); }),
       CheckpointError::bad_value, "status.reason_code");
   expect_refused(encoded_with([](RobotCheckpoint& c) {
                    c.pickup.final_status->status.phase = static_cast<protocol::PickupPhase>(8);
