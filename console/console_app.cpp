@@ -95,7 +95,7 @@ void ConsoleApp::begin_shutdown(std::int64_t now_us) {
   // The shutdown's stop is the console's own, not the operator's: it goes to the sender only, not
   // into the command log or the event list.
   for (const PlayerAction& action : arbiter_.begin_shutdown(sender_.estop_latched())) {
-    sender_.push(action.kind, action.arm, action.tag_id);
+    (void)sender_.push(action.kind, action.arm, action.tag_id);
   }
   // Let the stop's copies drain: one copy spacing more than their span, at any send rate.
   const SenderConfig& sender = config_.sender;
@@ -161,8 +161,10 @@ void ConsoleApp::on_packet(const protocol::Packet& packet, const transport::udp:
           apply_telemetry(m, view_.robot.status, view_.link);
           publisher_.telemetry(m);
         } else if constexpr (std::is_same_v<M, protocol::PickupStatus>) {
-          apply_pickup_status(m, view_.robot.status, view_.pickup);
-          if (view_.pickup.active) sender_.acknowledge(CommandKind::pickup_start);  // it runs
+          // Only a status of the pickup the console follows acknowledges its start (it runs).
+          if (apply_pickup_status(m, view_.robot.status, view_.pickup) && view_.pickup.active) {
+            sender_.acknowledge(CommandKind::pickup_start);
+          }
           publisher_.pickup(m);
         } else if constexpr (std::is_same_v<M, protocol::Detections>) {
           camera_.on_detections(m, t);
@@ -209,9 +211,9 @@ void ConsoleApp::on_robot_event(const protocol::Event& robot_event) {
 }
 
 void ConsoleApp::push_action(const PlayerAction& action, std::int64_t now_us) {
-  sender_.push(action.kind, action.arm, action.tag_id);
+  const std::optional<std::uint64_t> id = sender_.push(action.kind, action.arm, action.tag_id);
   command_log_.on_action(now_us, action.kind, action.arm, action.tag_id);
-  apply_own_action(action, view_.robot.status);
+  apply_own_action(action, id ? std::optional(encoder_.action_seq(*id)) : std::nullopt, view_.robot.status);
   if (auto line = action_event(action)) event(*line);
 }
 

@@ -1,5 +1,7 @@
 #include "console/protocol_mapping.hpp"
 
+#include "console/core/pickup_tracking.hpp"
+
 namespace fogbot::console {
 namespace {
 
@@ -46,12 +48,12 @@ protocol::Message CommandEncoder::encode(const Command& command, std::int64_t no
     }
     case CommandKind::estop: return protocol::EStop{command.copy, now_us};
     case CommandKind::estop_release: return protocol::EStopRelease{command.copy, now_us};
-    case CommandKind::arm: return protocol::Arm{arm_kind(command.arm), base_ + command.command_id};
+    case CommandKind::arm: return protocol::Arm{arm_kind(command.arm), action_seq(command.command_id)};
     case CommandKind::pickup_start:
       return protocol::Mode{protocol::ModeKind::start_pickup, command.tag_id,
-                            base_ + command.command_id};
+                            action_seq(command.command_id)};
     case CommandKind::pickup_cancel:
-      return protocol::Mode{protocol::ModeKind::cancel_pickup, -1, base_ + command.command_id};
+      return protocol::Mode{protocol::ModeKind::cancel_pickup, -1, action_seq(command.command_id)};
   }
   return protocol::Stop{};
 }
@@ -87,15 +89,25 @@ void apply_telemetry(const protocol::Telemetry& t, RobotStatus& status, LinkView
   status.height_m = t.height_m;
   status.lean_rad = t.lean_rad;
   status.mode = t.fell ? "fallen" : t.estopped ? "estop" : t.pickup_active ? "pickup" : "teleop";
-  if (t.pickup_active && status.pickup != PickupOutcome::succeeded &&
-      status.pickup != PickupOutcome::failed) {
-    status.pickup = PickupOutcome::running;
-  }
+  on_pickup_active(t.pickup_active, status);
   link.window_ms = t.teleop.window_ms;
   link.auth_rejects = t.rejected;
 }
 
-void apply_pickup_status(const protocol::PickupStatus& p, RobotStatus& status, PickupView& view) {
+bool apply_pickup_status(const protocol::PickupStatus& p, RobotStatus& status, PickupView& view) {
+  PickupReport report = PickupReport::running;
+  switch (p.phase) {
+    case protocol::PickupPhase::idle: report = PickupReport::idle; break;
+    case protocol::PickupPhase::done: report = PickupReport::succeeded; break;
+    case protocol::PickupPhase::failed: report = PickupReport::failed; break;
+    case protocol::PickupPhase::approach:
+    case protocol::PickupPhase::align_height:
+    case protocol::PickupPhase::grasp:
+    case protocol::PickupPhase::lost:
+    case protocol::PickupPhase::back_off: report = PickupReport::running; break;
+  }
+  // A status of the pickup before the one the console follows shows nothing: that pickup is over.
+  if (!on_pickup_status(p.pickup_id, report, status)) return false;
   view.phase = protocol::to_string(p.phase);
   view.tag_id = p.tag_id;
   view.size_px = p.size_px;
@@ -105,38 +117,16 @@ void apply_pickup_status(const protocol::PickupStatus& p, RobotStatus& status, P
   view.elapsed_s = p.elapsed_s;
   view.reason = p.reason;
   status.pickup_phase = view.phase;
-  switch (p.phase) {
-    case protocol::PickupPhase::idle:  // an earlier run's result stays; a cancel is known from its
-                                       // event, since an idle status may still be in flight just after a start
-      view.active = false;
-      break;
-    case protocol::PickupPhase::done:
-      view.active = false;
-      status.pickup = PickupOutcome::succeeded;
-      break;
-    case protocol::PickupPhase::failed:
-      view.active = false;
-      status.pickup = PickupOutcome::failed;
-      break;
-    case protocol::PickupPhase::approach:
-    case protocol::PickupPhase::align_height:
-    case protocol::PickupPhase::grasp:
-    case protocol::PickupPhase::lost:
-    case protocol::PickupPhase::back_off:
-      view.active = true;
-      status.pickup = PickupOutcome::running;
-      break;
-  }
+  view.active = report == PickupReport::running;
+  return true;
 }
 
 std::string apply_event(const protocol::Event& event, RobotStatus& status) {
   switch (event.code) {
-    case protocol::EventCode::pickup_succeeded: status.pickup = PickupOutcome::succeeded; break;
-    case protocol::EventCode::pickup_failed: status.pickup = PickupOutcome::failed; break;
-    case protocol::EventCode::pickup_cancelled_by_operator:
-      status.pickup = PickupOutcome::cancelled;
-      break;
-    case protocol::EventCode::pickup_started: status.pickup = PickupOutcome::running; break;
+    case protocol::EventCode::pickup_succeeded: on_pickup_event(PickupOutcome::succeeded, status); break;
+    case protocol::EventCode::pickup_failed: on_pickup_event(PickupOutcome::failed, status); break;
+    case protocol::EventCode::pickup_cancelled_by_operator: on_pickup_event(PickupOutcome::cancelled, status); break;
+    case protocol::EventCode::pickup_started: on_pickup_event(PickupOutcome::running, status); break;
     case protocol::EventCode::robot_fell: status.fell = true; break;
     default: break;
   }

@@ -20,6 +20,9 @@ class CommandEncoder {
   CommandEncoder(std::uint64_t first_seq, std::uint16_t ttl_ms);
   protocol::Message encode(const Command& command, std::int64_t now_us);
   [[nodiscard]] std::uint64_t last_seq() const { return next_seq_ - 1; }
+  /// The origin_seq the copies of action `command_id` (arm, pickup) carry: a pickup start's is the
+  /// pickup_id of the server's statuses of that pickup.
+  [[nodiscard]] std::uint64_t action_seq(std::uint64_t command_id) const { return base_ + command_id; }
 
  private:
   std::uint64_t base_;
@@ -32,8 +35,9 @@ class CommandEncoder {
 const char* event_name(protocol::EventCode code);
 
 void apply_telemetry(const protocol::Telemetry& telemetry, RobotStatus& status, LinkView& link);
-/// Updates the pickup view and the outcome the scripts wait on.
-void apply_pickup_status(const protocol::PickupStatus& pickup, RobotStatus& status,
+/// Updates the pickup view and the outcome the scripts wait on; false (nothing updated, counted in
+/// RobotStatus::pickup_statuses_ignored) for a status of another pickup than the one followed.
+bool apply_pickup_status(const protocol::PickupStatus& pickup, RobotStatus& status,
                          PickupView& view);
 /// Updates the outcome from an event; returns the line for the event list.
 std::string apply_event(const protocol::Event& event, RobotStatus& status);

@@ -9,6 +9,7 @@ add_library(fogbot_console_core
   keyboard.cpp
   link_stats.cpp
   mcap_writer.cpp
+  pickup_tracking.cpp
   recording.cpp
   remote_teleop.cpp
   robot_listing.cpp

@@ -1,5 +1,7 @@
 #include "console/core/action_feedback.hpp"
 
+#include "console/core/pickup_tracking.hpp"
+
 namespace fogbot::console {
 
 std::optional<std::string> action_event(const PlayerAction& action) {
@@ -15,11 +17,9 @@ std::optional<std::string> action_event(const PlayerAction& action) {
   return std::nullopt;
 }
 
-void apply_own_action(const PlayerAction& action, RobotStatus& status) {
-  if (action.kind == CommandKind::pickup_start) status.pickup = PickupOutcome::running;
-  if (action.kind == CommandKind::pickup_cancel && status.pickup == PickupOutcome::running) {
-    status.pickup = PickupOutcome::cancelled;
-  }
+void apply_own_action(const PlayerAction& action, std::optional<std::uint64_t> pickup_id, RobotStatus& status) {
+  if (action.kind == CommandKind::pickup_start && pickup_id) on_start_sent(*pickup_id, status);
+  if (action.kind == CommandKind::pickup_cancel) on_cancel_sent(status);
 }
 
 }  // namespace fogbot::console

@@ -65,24 +65,25 @@ CommandSender::CommandSender(SenderConfig config) : config_(config) { config_.va
 
 void CommandSender::set_drive(std::optional<DriveSetpoint> drive) { drive_ = drive; }
 
-void CommandSender::enqueue(Command command, std::uint8_t copies) {
+std::optional<std::uint64_t> CommandSender::enqueue(Command command, std::uint8_t copies) {
   if (command.kind == CommandKind::stop) {
     // A stop already on its way is restarted rather than doubled.
     for (auto& pending : pending_) {
       if (pending.command.kind == CommandKind::stop) {
         pending.remaining = copies;
-        return;
+        return std::nullopt;
       }
     }
   }
   if (pending_.size() >= config_.max_pending) {
     ++dropped_;
-    return;
+    return std::nullopt;
   }
   command.command_id = next_id_++;
   Pending pending{command, copies};
   if (command.kind == CommandKind::pickup_start) pending.resends = config_.start_resends;
   pending_.push_back(pending);
+  return command.command_id;
 }
 
 void CommandSender::acknowledge(CommandKind kind) {
@@ -94,40 +95,37 @@ void CommandSender::acknowledge(CommandKind kind) {
   std::erase_if(pending_, [](const Pending& p) { return p.remaining == 0 && p.resends == 0; });
 }
 
-void CommandSender::push(CommandKind kind, ArmAction arm, std::int32_t tag_id) {
+std::optional<std::uint64_t> CommandSender::push(CommandKind kind, ArmAction arm, std::int32_t tag_id) {
   Command command;
   command.kind = kind;
   command.arm = arm;
   command.tag_id = tag_id;
   switch (kind) {
     case CommandKind::drive:
-      return;
+      return std::nullopt;
     case CommandKind::stop:
-      enqueue(command, config_.stop_copies);
-      return;
+      return enqueue(command, config_.stop_copies);
     case CommandKind::estop:
       // The latch itself resends every tick; nothing to queue.
       if (!estop_latched_) estop_copy_ = 0;
       estop_latched_ = true;
-      return;
+      return std::nullopt;
     case CommandKind::estop_release:
-      if (!estop_latched_) return;
+      if (!estop_latched_) return std::nullopt;
       estop_latched_ = false;
-      enqueue(command, config_.discrete_copies);
-      return;
+      return enqueue(command, config_.discrete_copies);
     case CommandKind::pickup_start:
     case CommandKind::pickup_cancel:
       // The latest intent wins: a start still being repeated must not outlive a cancel, nor the
-      // reverse.
-      std::erase_if(pending_, [other = kind == CommandKind::pickup_start ? CommandKind::pickup_cancel
-                                                                       : CommandKind::pickup_start](
-                                  const Pending& p) { return p.command.kind == other; });
-      enqueue(command, config_.discrete_copies);
-      return;
+      // reverse, nor a newer start (the server would restart the pickup under the older start's id).
+      std::erase_if(pending_, [](const Pending& p) {
+        return p.command.kind == CommandKind::pickup_start || p.command.kind == CommandKind::pickup_cancel;
+      });
+      return enqueue(command, config_.discrete_copies);
     case CommandKind::arm:
-      enqueue(command, config_.discrete_copies);
-      return;
+      return enqueue(command, config_.discrete_copies);
   }
+  return std::nullopt;
 }
 
 std::vector<Command> CommandSender::tick() {

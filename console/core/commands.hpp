@@ -80,7 +80,9 @@ class CommandSender {
   /// The drive an input holds now (nullopt: nothing held).
   void set_drive(std::optional<DriveSetpoint> drive);
   /// Queues an operator action (stop, estop, estop_release, arm, pickup_*). Drive is ignored here.
-  void push(CommandKind kind, ArmAction arm = ArmAction::grasp, std::int32_t tag_id = -1);
+  /// Returns the command_id its copies carry, or nullopt when nothing new was queued (drive, estop,
+  /// a release with no latch, a stop joining the one on its way, the queue full).
+  std::optional<std::uint64_t> push(CommandKind kind, ArmAction arm = ArmAction::grasp, std::int32_t tag_id = -1);
   /// What to send this tick.
   std::vector<Command> tick();
   /// The far end confirmed an action of this kind: its resends stop (its quick copies still go out).
@@ -100,7 +102,7 @@ class CommandSender {
     std::uint16_t wait_ticks = 0;     // ticks until the next copy or resend (0 or 1: this tick)
     std::uint8_t sent_copies = 0;
   };
-  void enqueue(Command command, std::uint8_t copies);
+  std::optional<std::uint64_t> enqueue(Command command, std::uint8_t copies);
 
   SenderConfig config_;
   std::optional<DriveSetpoint> drive_;

@@ -6,8 +6,9 @@
 
 namespace fogbot::console {
 
-/// Outcome of the most recent automatic pickup as far as the console has heard.
-enum class PickupOutcome : std::uint8_t { none, running, succeeded, failed, cancelled };
+/// Outcome of the most recent automatic pickup as far as the console has heard. pending: this console
+/// sent a start and no status of that pickup has arrived yet (console/core/pickup_tracking.hpp).
+enum class PickupOutcome : std::uint8_t { none, pending, running, succeeded, failed, cancelled };
 const char* to_string(PickupOutcome outcome);
 
 struct RobotStatus {
@@ -23,6 +24,9 @@ struct RobotStatus {
   double height_m = 0;
   double lean_rad = 0;
   PickupOutcome pickup = PickupOutcome::none;
+  std::uint64_t pickup_id = 0;             // the pickup `pickup` refers to (its start's request id; 0 none)
+  std::uint64_t superseded_pickup_id = 0;  // the one it referred to before the latest start
+  std::uint64_t pickup_statuses_ignored = 0;  // statuses of another pickup than the one followed
   std::string pickup_phase;
 };
 

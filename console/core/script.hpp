@@ -39,7 +39,10 @@ struct Condition {
   std::string text;  // as written, for reports
 };
 
-/// True when the condition holds for this status.
+/// pickup done, succeeded, failed or running.
+bool is_pickup_condition(ConditionKind kind);
+/// True when the condition holds for this status. A pickup condition, negated or not, does not hold
+/// while the pickup is pending (started, not yet acknowledged by the server).
 bool evaluate(const Condition& condition, const RobotStatus& status);
 /// True when the condition can no longer come true by waiting ("pickup succeeded" after the pickup
 /// failed or was cancelled): a waiting expectation or wait fails at once instead of timing out.
@@ -139,7 +142,8 @@ class ScriptPlayer {
  public:
   ScriptPlayer(Script script, PlayerConfig config = {});
 
-  /// Advances the script to now_us given the latest robot status.
+  /// Advances the script to now_us given the latest robot status. A pickup start or cancel ends the
+  /// tick: the caller applies it to the status (apply_own_action) before the next step is judged.
   PlayerTick tick(std::int64_t now_us, const RobotStatus& status);
 
   [[nodiscard]] PlayerState state() const { return state_; }

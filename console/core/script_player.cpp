@@ -8,6 +8,7 @@ namespace fogbot::console {
 const char* to_string(PickupOutcome outcome) {
   switch (outcome) {
     case PickupOutcome::none: return "none";
+    case PickupOutcome::pending: return "pending";
     case PickupOutcome::running: return "running";
     case PickupOutcome::succeeded: return "succeeded";
     case PickupOutcome::failed: return "failed";
@@ -16,7 +17,15 @@ const char* to_string(PickupOutcome outcome) {
   return "?";
 }
 
+bool is_pickup_condition(ConditionKind kind) {
+  return kind == ConditionKind::pickup_done || kind == ConditionKind::pickup_succeeded ||
+         kind == ConditionKind::pickup_failed || kind == ConditionKind::pickup_running;
+}
+
 bool evaluate(const Condition& condition, const RobotStatus& status) {
+  // A started pickup the server has not acknowledged yet is neither running nor ended: a condition on
+  // it, negated or not, holds only once the server has said which.
+  if (is_pickup_condition(condition.kind) && status.pickup == PickupOutcome::pending) return false;
   bool value = false;
   switch (condition.kind) {
     case ConditionKind::pickup_done:
@@ -111,6 +120,7 @@ PlayerTick ScriptPlayer::tick(std::int64_t now_us, const RobotStatus& status) {
   // thousands of instant steps from stalling one tick.
   for (std::size_t n = 0; n < config_.max_steps_per_tick && state_ == PlayerState::running; ++n) {
     if (!run_step(now_us, status, out)) break;
+    const StepKind done = script_.steps[index_].kind;
     ++index_;
     step_entered_ = false;
     if (index_ >= script_.steps.size()) {
@@ -118,6 +128,9 @@ PlayerTick ScriptPlayer::tick(std::int64_t now_us, const RobotStatus& status) {
       out.progress.push_back("script finished: " + std::to_string(passed()) + " passed, " +
                              std::to_string(failed()) + " failed");
     }
+    // The status this tick was given predates a pickup start or cancel: the steps after one are
+    // judged from the next tick, on the status the program has updated with it (apply_own_action).
+    if (done == StepKind::pickup_start || done == StepKind::pickup_cancel) break;
   }
   return out;
 }

@@ -2,6 +2,8 @@
 
 #include "console/protocol_mapping.hpp"
 
+#include "console/core/action_feedback.hpp"
+
 namespace fogbot::console {
 namespace {
 
@@ -82,21 +84,59 @@ TEST(ApplyPickup, OutcomeFollowsPhaseAndEvents) {
   RobotStatus status;
   PickupView view;
   protocol::PickupStatus p;
+  p.pickup_id = 7;
   p.phase = protocol::PickupPhase::approach;
-  apply_pickup_status(p, status, view);
+  EXPECT_TRUE(apply_pickup_status(p, status, view));
   EXPECT_EQ(status.pickup, PickupOutcome::running);
+  EXPECT_EQ(status.pickup_id, 7u);
   EXPECT_TRUE(view.active);
-  p.phase = protocol::PickupPhase::idle;  // right after a start: not a cancel
-  apply_pickup_status(p, status, view);
-  EXPECT_EQ(status.pickup, PickupOutcome::running);
   p.phase = protocol::PickupPhase::done;
   apply_pickup_status(p, status, view);
   EXPECT_EQ(status.pickup, PickupOutcome::succeeded);
+  EXPECT_FALSE(view.active);
+  EXPECT_EQ(view.phase, "done");
   const auto line = apply_event({protocol::EventCode::pickup_cancelled_by_operator, "space"}, status);
   EXPECT_EQ(status.pickup, PickupOutcome::cancelled);
   EXPECT_EQ(line, "pickup cancelled by operator: space");
   apply_event({protocol::EventCode::robot_fell, ""}, status);
   EXPECT_TRUE(status.fell);
+}
+
+TEST(ApplyPickup, AfterAStartTheOldPickupsRepeatedOutcomeAndEventsAreNotTheNewOnes) {
+  // Pickup 7 failed (an e-stop); the operator starts pickup 8. The server's repeated final status of
+  // 7 and 7's failure event, still in flight, leave 8 pending and the view untouched; 8's first
+  // status acknowledges it.
+  RobotStatus status;
+  PickupView view;
+  protocol::PickupStatus old;
+  old.pickup_id = 7;
+  old.phase = protocol::PickupPhase::failed;
+  old.reason = "e-stop";
+  apply_pickup_status(old, status, view);
+  ASSERT_EQ(status.pickup, PickupOutcome::failed);
+  apply_own_action({CommandKind::pickup_start}, 8, status);
+  EXPECT_EQ(status.pickup, PickupOutcome::pending);
+  view.reason = "";
+  EXPECT_FALSE(apply_pickup_status(old, status, view));
+  apply_event({protocol::EventCode::pickup_failed, "pickup ended: e-stop"}, status);
+  protocol::Telemetry t;
+  t.pickup_active = true;  // the edge's flag, perhaps still 7's
+  LinkView link;
+  apply_telemetry(t, status, link);
+  EXPECT_EQ(status.pickup, PickupOutcome::pending);
+  EXPECT_EQ(view.reason, "");
+  EXPECT_EQ(status.pickup_statuses_ignored, 1u);
+  protocol::PickupStatus fresh;
+  fresh.pickup_id = 8;
+  fresh.phase = protocol::PickupPhase::approach;
+  EXPECT_TRUE(apply_pickup_status(fresh, status, view));
+  EXPECT_EQ(status.pickup, PickupOutcome::running);
+  EXPECT_FALSE(apply_pickup_status(old, status, view));  // 7 stays superseded
+  EXPECT_EQ(status.pickup, PickupOutcome::running);
+  // The server ends 8 from outside without an outcome (a cancel): its idle status says so.
+  fresh.phase = protocol::PickupPhase::idle;
+  EXPECT_TRUE(apply_pickup_status(fresh, status, view));
+  EXPECT_EQ(status.pickup, PickupOutcome::cancelled);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@ fogbot_add_test(fogbot_console_core_tests
     keyboard_test.cpp
     link_stats_test.cpp
     mcap_writer_test.cpp
+    pickup_tracking_test.cpp
     remote_teleop_test.cpp
     robot_listing_test.cpp
     script_parser_test.cpp

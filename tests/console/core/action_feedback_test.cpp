@@ -15,18 +15,23 @@ TEST(ActionEvent, NamesEveryActionButDrive) {
   EXPECT_FALSE(action_event({CommandKind::drive}));
 }
 
-TEST(ApplyOwnAction, AStartRunsTheOutcomeAndACancelEndsOnlyARunningOne) {
+TEST(ApplyOwnAction, AStartMakesItsPickupPendingAndACancelEndsOnlyAnUnfinishedOne) {
   RobotStatus status;
-  apply_own_action({CommandKind::pickup_cancel}, status);
+  apply_own_action({CommandKind::pickup_cancel}, std::nullopt, status);
   EXPECT_EQ(status.pickup, PickupOutcome::none);  // nothing ran: nothing cancelled
-  apply_own_action({CommandKind::pickup_start}, status);
-  EXPECT_EQ(status.pickup, PickupOutcome::running);
-  apply_own_action({CommandKind::pickup_cancel}, status);
+  apply_own_action({CommandKind::pickup_start}, 1005, status);
+  EXPECT_EQ(status.pickup, PickupOutcome::pending);
+  EXPECT_EQ(status.pickup_id, 1005u);
+  apply_own_action({CommandKind::pickup_cancel}, 1006, status);
   EXPECT_EQ(status.pickup, PickupOutcome::cancelled);
+  EXPECT_EQ(status.pickup_id, 1005u);  // a cancel is no new pickup
   status.pickup = PickupOutcome::succeeded;
-  apply_own_action({CommandKind::pickup_cancel}, status);
+  apply_own_action({CommandKind::pickup_cancel}, 1007, status);
   EXPECT_EQ(status.pickup, PickupOutcome::succeeded);  // a finished pickup keeps its result
-  apply_own_action({CommandKind::stop}, status);
+  apply_own_action({CommandKind::stop}, 1008, status);
+  EXPECT_EQ(status.pickup, PickupOutcome::succeeded);
+  // A start the sender dropped (queue full: no id) was never sent and changes nothing.
+  apply_own_action({CommandKind::pickup_start}, std::nullopt, status);
   EXPECT_EQ(status.pickup, PickupOutcome::succeeded);
 }
 

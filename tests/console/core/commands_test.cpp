@@ -145,6 +145,29 @@ TEST(CommandSender, LatestPickupIntentWins) {
   EXPECT_EQ(cancels, 3);
 }
 
+TEST(CommandSender, ANewerStartEndsTheRepeatsOfTheOneBeforeAndPushSaysEachId) {
+  // A start repeated after a newer one would make the server restart the pickup under the older id,
+  // and the console would wait for the newer one's status for ever.
+  CommandSender sender;
+  const std::optional<std::uint64_t> first = sender.push(CommandKind::pickup_start);
+  for (int k = 0; k < 5; ++k) sender.tick();
+  const std::optional<std::uint64_t> second = sender.push(CommandKind::pickup_start);
+  ASSERT_TRUE(first && second);
+  EXPECT_NE(*first, *second);
+  int old_copies = 0;
+  int new_copies = 0;
+  for (int k = 0; k < 300; ++k) {
+    for (const Command& c : sender.tick()) {
+      old_copies += c.command_id == *first ? 1 : 0;
+      new_copies += c.command_id == *second && c.kind == CommandKind::pickup_start ? 1 : 0;
+    }
+  }
+  EXPECT_EQ(old_copies, 0);
+  EXPECT_EQ(new_copies, 3 + 10);  // quick copies, then the resends (never acknowledged here)
+  EXPECT_FALSE(sender.push(CommandKind::drive));
+  EXPECT_FALSE(sender.push(CommandKind::estop));  // the latch resends itself, nothing queued
+}
+
 TEST(CommandSender, QueueIsBoundedAndOverflowCounted) {
   SenderConfig config;
   config.max_pending = 2;

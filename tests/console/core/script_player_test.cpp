@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include "console/core/action_feedback.hpp"
+#include "console/core/pickup_tracking.hpp"
 #include "console/core/script.hpp"
 #include "tests/console/core/script_fixtures.hpp"
 
@@ -89,6 +91,33 @@ TEST(ScriptPlayer, ExpectPickupSucceededFailsAtOnceWhenThePickupFails) {
   c.kind = ConditionKind::pickup_succeeded;
   c.negated = true;
   EXPECT_FALSE(cannot_hold(c, status));
+}
+
+TEST(ScriptPlayer, ARestartAfterAFailedPickupWaitsForTheNewOneInsteadOfFailingAtOnce) {
+  // The previous pickup failed (an e-stop). "pickup start" ends its tick, so the expectation after it
+  // is judged on the status the program has updated with the start (apply_own_action: pending on
+  // the start's id), not on the failure; it passes when the new pickup (id 500) succeeds.
+  ScriptPlayer player(parse_ok("pickup start\nexpect pickup succeeded within 60s\n"));
+  RobotStatus status;
+  on_pickup_status(499, PickupReport::failed, status);
+  const auto first = player.tick(0, status);
+  ASSERT_EQ(first.actions.size(), 1U);
+  EXPECT_TRUE(player.results().empty());
+  EXPECT_EQ(player.step_index(), 1U);
+  apply_own_action(first.actions[0], 500, status);
+  ASSERT_EQ(status.pickup, PickupOutcome::pending);
+  on_pickup_status(499, PickupReport::failed, status);  // the old outcome, repeated: ignored
+  player.tick(kTick, status);
+  player.tick(200'000, status);
+  EXPECT_EQ(player.state(), PlayerState::running);
+  EXPECT_TRUE(player.results().empty());
+  on_pickup_status(500, PickupReport::running, status);
+  player.tick(400'000, status);
+  on_pickup_status(500, PickupReport::succeeded, status);
+  player.tick(40'000'000, status);
+  EXPECT_TRUE(player.succeeded());
+  ASSERT_EQ(player.results().size(), 1U);
+  EXPECT_EQ(player.results()[0].at_us, 40'000'000);
 }
 
 TEST(ScriptPlayer, WaitUntilPickupSucceededAbortsWhenCancelled) {
