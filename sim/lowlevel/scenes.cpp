@@ -26,6 +26,20 @@ SceneConfig make_scene(const std::string& name, std::uint64_t seed) {
       const double facing = std::atan2(0.0 - y, scene::kBoxStartXM - x);
       config.robot_start = Pose2{x, y, facing + uniform(-10.0, 10.0) * M_PI / 180.0};
     }
+  } else if (name == "turned") {
+    // The static pickup with the tag out of the camera's view at the start: the robot about 2 m from
+    // the box, turned 90 to 180 degrees away from it, to either side (the camera sees +-28 degrees).
+    // Seed 0: 2 m straight ahead, turned 135 degrees to the right (a left turn of 225 degrees, or a
+    // right one of 135, brings it back).
+    config.box = BoxPlacement::table;
+    config.box_position_m = {scene::kBoxStartXM, 0.0};
+    const double distance = seed == 0 ? 2.0 : uniform(1.7, 2.3);
+    const double bearing = seed == 0 ? 0.0 : uniform(-20.0, 20.0) * M_PI / 180.0;
+    const double away = seed == 0 ? -135.0 : (uniform(0.0, 1.0) < 0.5 ? -1.0 : 1.0) * uniform(90.0, 180.0);
+    const double x = scene::kBoxStartXM - distance * std::cos(bearing);
+    const double y = -distance * std::sin(bearing);
+    const double facing = std::atan2(0.0 - y, scene::kBoxStartXM - x);
+    config.robot_start = Pose2{x, y, facing + away * M_PI / 180.0};
   } else if (name == "carrier") {
     // A person carrying the box, starting up to 6 m away, walking a seeded random path.
     config.box = BoxPlacement::carrier;
@@ -46,7 +60,7 @@ SceneConfig make_scene(const std::string& name, std::uint64_t seed) {
   } else if (name == "empty") {
     config.box = BoxPlacement::none;
   } else {
-    throw std::invalid_argument("unknown scene '" + name + "' (static, carrier or empty)");
+    throw std::invalid_argument("unknown scene '" + name + "' (static, turned, carrier or empty)");
   }
   return config;
 }

@@ -1,6 +1,6 @@
 #pragma once
 // The scenes of the whole-system runs (quick start, system tests, soak): the paper's static pickup with
-// seeded start poses, the walking carrier, and an empty floor. Shared by fogbot-edge's in-process
+// seeded start poses (facing the box, or turned away from it), the walking carrier, and an empty floor. Shared by fogbot-edge's in-process
 // simulation and `fogbot-sim --serve`.
 #include <cstdint>
 #include <string>
@@ -11,6 +11,8 @@ namespace fogbot::sim {
 
 /// "static": the box on its table 2 m ahead; seed 0 is that nominal pose, other seeds start the robot
 /// 1.7 to 2.3 m away, up to 20 degrees off the tag's normal, facing the box within 10 degrees.
+/// "turned": as static, but the robot turned 90 to 180 degrees away from the box (either side; seed
+/// 0: 2 m straight ahead, turned 135 degrees right), so the tag is out of the camera's view.
 /// "carrier": a person holding the box 2 to 6 m away walks a seeded random path.
 /// "empty": no box, no table. Throws std::invalid_argument for another name.
 SceneConfig make_scene(const std::string& name, std::uint64_t seed);

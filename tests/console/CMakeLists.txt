@@ -48,6 +48,14 @@ if(TARGET fogbot-server AND TARGET fogbot-edge AND FOGBOT_NODE)
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/real_script_test.sh ${PROJECT_BINARY_DIR}/bin
                    ${CMAKE_CURRENT_BINARY_DIR}/real_script)
   set_tests_properties(console.real_script PROPERTIES TIMEOUT 120 LABELS system)
+  add_test(NAME console.pickup_restart
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/pickup_restart_test.sh ${PROJECT_BINARY_DIR}/bin
+                   ${CMAKE_CURRENT_BINARY_DIR}/pickup_restart)
+  set_tests_properties(console.pickup_restart PROPERTIES TIMEOUT 180 LABELS system)
+  add_test(NAME console.pickup_search
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/pickup_search_test.sh ${PROJECT_BINARY_DIR}/bin
+                   ${CMAKE_CURRENT_BINARY_DIR}/pickup_search)
+  set_tests_properties(console.pickup_search PROPERTIES TIMEOUT 300 LABELS system)
   if(FOGBOT_TMUX)
     add_test(NAME console.tmux_real
              COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tmux_test.sh ${PROJECT_BINARY_DIR}/bin
