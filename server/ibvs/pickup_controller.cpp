@@ -235,7 +235,7 @@ PickupCommand PickupController::step_phases(int64_t now_us) {
         if (estimator_.has_sighting()) {
           begin_search(now_us, false);
         } else {
-          search_.scan(now_us, estimator_.newest_pose());
+          search_.scan(now_us, estimator_.newest_pose(), first_scan_us());
         }
       }
       return search_step(now_us);
@@ -251,7 +251,7 @@ PickupCommand PickupController::servo(int64_t now_us) {
     if (now_us - start_us_ > config_.coast_us + config_.frame_timeout_us) {
       // Never seen since the start: scan for it (searching off: wait).
       lost_since_us_ = INT64_MIN;
-      search_.scan(now_us, estimator_.newest_pose());
+      search_.scan(now_us, estimator_.newest_pose(), now_us);
       set_phase(Phase::lost, search_.reason());
       return search_step(now_us);
     } else {

@@ -139,6 +139,8 @@ class PickupController {
   /// One period of the search (an occlusion wait that is over starts it).
   PickupCommand search_step(int64_t now_us);
   void fail_or_retry(int64_t now_us, Reason why);
+  /// When the first scan for a tag never seen begins: the first step after coast + frame time-out.
+  int64_t first_scan_us() const { return start_us_ + config_.coast_us + config_.frame_timeout_us; }
   void set_phase(Phase phase, Reason reason);
   void set_reason(Reason reason);
 

@@ -19,12 +19,12 @@ void TagSearch::wait() { state_ = Waiting{}; }
 
 void TagSearch::blind() { state_ = Blind{}; }
 
-void TagSearch::scan(int64_t now_us, const RobotPose& pose) {
+void TagSearch::scan(int64_t now_us, const RobotPose& pose, int64_t first_scan_us) {
   if (config_.search_timeout_us <= 0) {
     state_ = Waiting{};
     return;
   }
-  state_ = Scanning{now_us, ScanStage::turn, now_us, pose, 0, pose.heading_rad};
+  state_ = Scanning{std::min(first_scan_us, now_us), ScanStage::turn, now_us, pose, 0, pose.heading_rad};
 }
 
 void TagSearch::begin(int64_t now_us, const SearchClue& clue, bool after_occlusion,
@@ -92,6 +92,13 @@ PickupCommand TagSearch::scan_step(Scanning& scan, int64_t now_us, const RobotPo
   scan.turned_rad += std::abs(wrap_angle(pose.heading_rad - scan.last_heading_rad));
   scan.last_heading_rad = pose.heading_rad;
   const int64_t turn_limit_us = static_cast<int64_t>(2e6 * kFullTurnRad / rate) + round_trip_us;
+  const int64_t reverse_limit_us =
+      static_cast<int64_t>(2e6 * config_.search_reverse_m / config_.search_reverse_speed_mps) + round_trip_us;
+  if (now_us - scan.since_us >= 2 * turn_limit_us + reverse_limit_us) {
+    // The whole scan's bound, which restarts after blindness do not extend.
+    state_ = NotFound{scan.since_us};
+    return command;
+  }
   const auto next = [&](ScanStage stage) {
     scan.stage = stage;
     scan.stage_since_us = now_us;

@@ -67,9 +67,10 @@ class TagSearch {
   /// a second full turn.
   enum class ScanStage : uint8_t { turn, reverse, turn_again };
   /// Scanning for a tag never seen since the start, by odometry heading and distance; each stage is
-  /// bounded in time too (twice its nominal time plus the round trip), so the whole scan is bounded.
+  /// bounded in time too (twice its nominal time plus the round trip), and so is the whole scan, from
+  /// since_us, however often blindness interrupts it.
   struct Scanning {
-    int64_t since_us = 0;  // the scan began
+    int64_t since_us = 0;  // the pickup's first scan began (a restart after blindness keeps it)
     ScanStage stage = ScanStage::turn;
     int64_t stage_since_us = 0;
     RobotPose from;               // where the stage began (the reverse's distance)
@@ -87,9 +88,11 @@ class TagSearch {
 
   /// Lost with nothing to search from, and not to be scanned for: Waiting.
   void wait();
-  /// The tag was never seen since the start: Scanning from `pose`, or Waiting with searching off
-  /// (search_timeout_us == 0).
-  void scan(int64_t now_us, const RobotPose& pose);
+  /// The tag was never seen since the start: Scanning from `pose`, its stages from the start, or
+  /// Waiting with searching off (search_timeout_us == 0). `first_scan_us` (<= now_us) is when this
+  /// pickup's first scan began: a scan started again after blindness ends with the same overall
+  /// bound, the sum of its stages' bounds counted from there.
+  void scan(int64_t now_us, const RobotPose& pose, int64_t first_scan_us);
   /// No camera frames: Blind, whatever the search was doing.
   void blind();
   /// The tag was just lost (or, with after_occlusion, an occlusion wait is over): chooses the first

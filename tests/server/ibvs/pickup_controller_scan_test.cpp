@@ -76,6 +76,21 @@ TEST(PickupControllerScan, FramesStoppingStopTheScanAndTheirReturnRestartsIt) {
   EXPECT_GT(again.yaw_rate_radps, 0.0f);
 }
 
+TEST(PickupControllerScan, FramesDroppingOutAgainAndAgainDoNotExtendTheScan) {
+  // Frames stop for 2 s in every 4 s: each return starts the scan again, but the pickup still fails
+  // within the first scan's overall bound (55.98 s) plus a period, here by 2.1 + 56.2 s.
+  Rig rig(plain_config());
+  rig.start();
+  int k = 0;
+  for (; k < 400 && rig.controller.status().phase != Phase::failed; ++k) {
+    if (k % 20 < 10) rig.frame(0, 0, 0, 100'000, false);
+    const PickupCommand c = rig.step();
+    rig.odom_heading = wrap_angle(rig.odom_heading + 0.2 * c.yaw_rate_radps);
+  }
+  EXPECT_EQ(rig.controller.status().reason_code, Reason::tag_not_found);
+  EXPECT_LE(rig.controller.status().elapsed_s, 2.1 + 55.98 + 0.4);
+}
+
 TEST(PickupControllerScan, WithSearchingOffANeverSeenTagIsWaitedFor) {
   PickupConfig off = plain_config();
   off.search_timeout_us = 0;

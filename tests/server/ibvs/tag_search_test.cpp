@@ -260,7 +260,7 @@ bool is_zero_command(const PickupCommand& c) {
 // time plus the round trip (a turn: 25.1 s; the reverse: 5.7 s).
 TEST(TagSearchScan, TurnsAFullCircleThenReversesThenTurnsAgainThenGivesUp) {
   TagSearch search(PickupConfig{}, CameraModel{});
-  search.scan(kT0, heading(0));
+  search.scan(kT0, heading(0), kT0);
   ASSERT_TRUE(std::holds_alternative<TagSearch::Scanning>(search.state()));
   EXPECT_EQ(search.reason(), Reason::scanning);
   int64_t t = kT0;
@@ -303,7 +303,7 @@ TEST(TagSearchScan, TurnsAFullCircleThenReversesThenTurnsAgainThenGivesUp) {
 TEST(TagSearchScan, TheReverseIsBoundedInTimeAndSearchingOffWaits) {
   // Odometry frozen: the turn ends at 25.13 s, the reverse at 2 * 1 / 0.35 = 5.71 s.
   TagSearch search(PickupConfig{}, CameraModel{});
-  search.scan(kT0, heading(0));
+  search.scan(kT0, heading(0), kT0);
   int64_t t = kT0;
   while (std::get<TagSearch::Scanning>(search.state()).stage == TagSearch::ScanStage::turn) {
     t += 200'000;
@@ -320,9 +320,31 @@ TEST(TagSearchScan, TheReverseIsBoundedInTimeAndSearchingOffWaits) {
   PickupConfig off;
   off.search_timeout_us = 0;
   TagSearch waiting(off, CameraModel{});
-  waiting.scan(kT0, heading(0));
+  waiting.scan(kT0, heading(0), kT0);
   EXPECT_TRUE(std::holds_alternative<TagSearch::Waiting>(waiting.state()));
   EXPECT_EQ(waiting.reason(), Reason::lost_waiting);
+}
+
+TEST(TagSearchScan, AScanStartedAgainKeepsTheFirstOnesOverallBound) {
+  // The whole scan is bounded by 2 * 25.13 + 5.71 = 55.98 s from the first scan's start. Started
+  // again (after blindness) 50 s after the first, it has 5.98 s left: it turns for that long, then
+  // gives up, however little it turned.
+  TagSearch search(PickupConfig{}, CameraModel{});
+  const int64_t first = kT0 - 50'000'000;
+  search.scan(kT0, heading(0), first);
+  EXPECT_EQ(std::get<TagSearch::Scanning>(search.state()).since_us, first);
+  int64_t t = kT0;
+  EXPECT_FLOAT_EQ(search.step(t, heading(0), 0).yaw_rate_radps, kYaw);
+  while (!search.not_found() && t < kT0 + 10'000'000) {
+    t += 200'000;
+    search.step(t, heading(0), 0);
+  }
+  EXPECT_TRUE(search.not_found());
+  EXPECT_GE(t - first, 55'979'767);
+  EXPECT_LT(t - first, 55'979'767 + 200'000);
+  // A first scan time after now is taken as now.
+  search.scan(kT0, heading(0), kT0 + 1);
+  EXPECT_EQ(std::get<TagSearch::Scanning>(search.state()).since_us, kT0);
 }
 
 TEST(TagSearchScan, ShiftTimesMovesTheScansTimes) {
