@@ -90,6 +90,7 @@ FaultPlan make_fault_plan(Kind kind, uint64_t trial_seed, double time_scale, Fai
   plan.garbage_seed = trial_seed ^ 0x6A5BA6EULL;
   switch (kind) {
     case Kind::static_pickup:
+    case Kind::turned_pickup:
     case Kind::carrier_pickup: break;
     case Kind::teleop: plan_link_cut(plan); break;
     case Kind::faults: plan_faults(plan); break;

@@ -108,6 +108,7 @@ class Trial {
   std::string first_script() const {
     switch (config_.kind) {
       case Kind::static_pickup:
+      case Kind::turned_pickup:
       case Kind::carrier_pickup: return pickup_script(config_.pickup_timeout_s);
       case Kind::teleop: return teleop_course_script();
       case Kind::faults: return drive_loop_script(plan_.drive_loop_s);

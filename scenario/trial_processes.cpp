@@ -53,6 +53,7 @@ void write_file(const fs::path& path, const std::string& text) {
 std::string_view edge_scene(Kind kind, FailoverVariant variant) {
   switch (kind) {
     case Kind::static_pickup: return "static";
+    case Kind::turned_pickup: return "turned";
     case Kind::carrier_pickup: return "carrier";
     case Kind::teleop:
     case Kind::faults: return "empty";
