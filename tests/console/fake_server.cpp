@@ -118,6 +118,7 @@ class FakeServer {
           } else if constexpr (std::is_same_v<M, protocol::Mode>) {
             if (m.mode == protocol::ModeKind::start_pickup && !pickup_until_us_) {
               pickup_until_us_ = t + static_cast<std::int64_t>(pickup_s_ * 1e6);
+              pickup_id_ = m.origin_seq;  // as the real server: its statuses name the start
               send(protocol::Event{protocol::EventCode::pickup_started, ""});
             } else if (m.mode == protocol::ModeKind::cancel_pickup && pickup_until_us_) {
               pickup_until_us_.reset();
@@ -170,6 +171,7 @@ class FakeServer {
     send(telemetry);
     if (pickup_until_us_) {
       protocol::PickupStatus status;
+      status.pickup_id = pickup_id_;
       const bool done = t >= *pickup_until_us_;
       status.phase = done ? protocol::PickupPhase::done : protocol::PickupPhase::approach;
       status.tag_id = 0;
@@ -227,6 +229,7 @@ class FakeServer {
   float linear_ = 0, yaw_ = 0, height_ = 0.5f;
   std::int64_t drive_until_us_ = 0;
   std::optional<std::int64_t> pickup_until_us_;
+  std::uint64_t pickup_id_ = 0;  // the running pickup's start request (its origin_seq)
   nlohmann::json counts_ = nlohmann::json::object();
   int stop_copies_max_ = 0;
   double drive_max_ = 0;
