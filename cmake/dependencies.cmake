@@ -5,6 +5,9 @@ find_package(Threads REQUIRED)
 
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 add_library(fogbot::sodium ALIAS PkgConfig::SODIUM)
+# Reed-Solomon erasure coding of camera fragments (ISA-L, libisal-dev).
+pkg_check_modules(ISAL REQUIRED IMPORTED_TARGET libisal)
+add_library(fogbot::isal ALIAS PkgConfig::ISAL)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 

@@ -10,7 +10,7 @@ namespace {
 
 static_assert(crypto_auth_BYTES == kTagBytes);
 static_assert(crypto_auth_KEYBYTES == kKeyBytes);
-static_assert(std::variant_size_v<Message> == static_cast<std::size_t>(MessageType::camera_info_ack),
+static_assert(std::variant_size_v<Message> == static_cast<std::size_t>(MessageType::camera_feedback),
               "Message alternatives are in MessageType order, starting at hello = 1");
 // libsodium must be initialised before use; sodium_init() is idempotent and thread-safe.
 [[maybe_unused]] const bool sodium_ready = sodium_init() >= 0;

@@ -1,17 +1,21 @@
 #pragma once
 // Camera frames as JPEG fragments: splitting a frame into datagram-sized fragments, and reassembling
 // them with bounded buffers. Incomplete frames are evicted when newer ones complete or when they age
-// out; outdated fragments are dropped: the newest frame wins, so latency never builds up. Pure.
+// out; outdated fragments are dropped: the newest frame wins, so latency never builds up. A frame
+// sent with Reed-Solomon parity fragments (protocol/frame_fec.hpp) is recovered from any `count` of
+// its `count + parity` fragments. Pure.
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
 
+#include "protocol/frame_fec.hpp"
 #include "protocol/messages.hpp"
 
 namespace fogbot::protocol {
 
 /// The largest fragment payload that fits one datagram with its fragment fields.
-inline constexpr std::size_t kMaxFragmentDataBytes = kMaxPayloadBytes - 29;  // 29 bytes of fragment fields
+inline constexpr std::size_t kMaxFragmentDataBytes = kMaxPayloadBytes - 30;  // 30 bytes of fragment fields
 
 /// The most fragments one frame may have: senders do not send a larger frame, receivers refuse one.
 inline constexpr std::uint16_t kMaxFragmentsPerFrame = 256;
@@ -25,9 +29,12 @@ struct FrameInfo {
 
 /// How many fragments a frame of `bytes` needs (0 when it is empty).
 std::size_t fragment_count(std::size_t bytes, std::size_t max_data = kMaxFragmentDataBytes);
-/// Fragment `index` of `jpeg`; its data views `jpeg`.
+/// Data fragment `index` of `jpeg`, of a frame sent with `parity` parity fragments; its data views `jpeg`.
 FrameFragment make_fragment(const FrameInfo& info, std::span<const std::uint8_t> jpeg, std::uint16_t index,
-                            std::size_t max_data = kMaxFragmentDataBytes);
+                            std::size_t max_data = kMaxFragmentDataBytes, std::uint8_t parity = 0);
+/// The shard size of a frame sent with parity: every data fragment but the last has this many bytes.
+/// 0 when the fragment's fields do not describe one shard size (a malformed fragment).
+std::uint32_t shard_bytes_of(const FrameFragment& fragment);
 
 /// Hands every fragment of `jpeg` to `send` in index order (each one's data views `jpeg`), the one
 /// way every program sends a frame. Returns how many it handed over: 0 for an empty frame or one of
@@ -55,20 +62,24 @@ struct AssemblerConfig {
 class FrameAssembler {
  public:
   enum class Result : std::uint8_t { incomplete, complete, duplicate, outdated, inconsistent, too_large };
+  /// completed counts recovered frames too; parity_fragments counts the parity fragments taken.
   struct Stats {
-    std::uint64_t fragments = 0, completed = 0, evicted_incomplete = 0, outdated = 0, duplicates = 0,
-                  inconsistent = 0, too_large = 0;
+    std::uint64_t fragments = 0, completed = 0, recovered = 0, evicted_incomplete = 0, outdated = 0, duplicates = 0,
+                  inconsistent = 0, too_large = 0, parity_fragments = 0, recovery_failed = 0;
   };
   struct Frame {
     FrameInfo info;
     std::span<const std::uint8_t> bytes;  // valid until the next add() that completes a frame
+    bool recovered = false;               // made whole from parity
   };
 
   explicit FrameAssembler(const AssemblerConfig& config);  // throws std::invalid_argument
 
   Result add(const FrameFragment& fragment, std::int64_t now_us);
   /// The frame the last `complete` result assembled.
-  [[nodiscard]] Frame frame() const { return Frame{completed_info_, completed_}; }
+  [[nodiscard]] Frame frame() const {
+    return Frame{completed_info_, std::span<const std::uint8_t>(completed_.data(), completed_bytes_), completed_recovered_};
+  }
   [[nodiscard]] const Stats& stats() const { return stats_; }
 
  private:
@@ -76,15 +87,22 @@ class FrameAssembler {
     bool used = false;
     FrameInfo info;
     std::uint16_t count = 0;
+    std::uint8_t parity = 0;
+    std::uint32_t shard_bytes = 0;  // frames with parity only
     std::uint32_t total_bytes = 0;
     std::uint32_t received_bytes = 0;
-    std::uint16_t received = 0;
+    std::uint16_t received = 0;         // data fragments
+    std::uint16_t received_parity = 0;  // parity fragments
     std::int64_t first_seen_us = 0;
-    std::vector<std::uint8_t> data;
-    std::vector<bool> got;
+    std::vector<std::uint8_t> data;         // count * shard_bytes with parity, else total_bytes
+    std::vector<std::uint8_t> parity_data;  // parity * shard_bytes
+    std::vector<bool> got;                  // data fragments, then parity fragments
   };
   [[nodiscard]] bool is_outdated(std::uint32_t frame_id) const;
-  Slot& slot_for(const FrameFragment& fragment, std::int64_t now_us);
+  Slot& slot_for(const FrameFragment& fragment, std::uint32_t shard_bytes, std::int64_t now_us);
+  /// Rebuilds the slot's missing data from parity; false if the decoder refused.
+  bool recover(Slot& s);
+  Result complete(Slot& s, bool recovered);
 
   AssemblerConfig config_;
   std::vector<Slot> slots_;
@@ -92,6 +110,11 @@ class FrameAssembler {
   std::uint32_t last_completed_id_ = 0;
   FrameInfo completed_info_;
   std::vector<std::uint8_t> completed_;
+  std::size_t completed_bytes_ = 0;
+  bool completed_recovered_ = false;
+  FecDecoder decoder_;
+  std::array<std::uint8_t*, kMaxFecShards> shards_{};
+  std::array<bool, kMaxFecShards> present_{};
   Stats stats_;
 };
 

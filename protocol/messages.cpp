@@ -30,7 +30,7 @@ const char* to_string(MessageType type) {
                                           "mode",      "telemetry",  "detections",     "frame_fragment",
                                           "ping",      "pong",       "pickup_status",  "event",
                                           "balancer_command", "balancer_state", "list_request",
-                                          "robot_list", "camera_info", "camera_info_ack"};
+                                          "robot_list", "camera_info", "camera_info_ack", "camera_feedback"};
   auto i = static_cast<std::size_t>(type);
   return i < std::size(names) ? names[i] : "?";
 }
@@ -100,7 +100,7 @@ MessageType type_of(const Message& message) {
 
 bool FrameFragment::operator==(const FrameFragment& o) const {
   return frame_id == o.frame_id && capture_time_us == o.capture_time_us && width_px == o.width_px &&
-         height_px == o.height_px && encoding == o.encoding && index == o.index && count == o.count &&
+         height_px == o.height_px && encoding == o.encoding && index == o.index && count == o.count && parity == o.parity &&
          offset == o.offset && total_bytes == o.total_bytes && data.size() == o.data.size() &&
          (data.empty() || std::memcmp(data.data(), o.data.data(), data.size()) == 0);
 }

@@ -20,6 +20,8 @@ inline constexpr std::size_t kTagBytes = 32;  // HMAC-SHA-512/256 (libsodium cry
 inline constexpr std::size_t kMaxPayloadBytes = kMaxDatagramBytes - kHeaderBytes - kTagBytes;
 inline constexpr std::size_t kMaxTagsPerFrame = 8;
 inline constexpr std::size_t kMaxTextBytes = 96;
+/// The most Reed-Solomon parity fragments one camera frame may carry.
+inline constexpr std::uint8_t kMaxParityFragments = 32;
 
 enum class MessageType : std::uint8_t {
   hello = 1,
@@ -43,6 +45,7 @@ enum class MessageType : std::uint8_t {
   robot_list = 19,
   camera_info = 20,
   camera_info_ack = 21,
+  camera_feedback = 22,
 };
 const char* to_string(MessageType type);
 
@@ -217,6 +220,9 @@ struct Detections {
 enum class FrameEncoding : std::uint8_t { jpeg = 1 };
 
 /// One fragment of a JPEG camera frame. `data` views the datagram buffer it was decoded from.
+/// Fragments 0 .. count-1 carry the JPEG's bytes; a frame sent with `parity` > 0 also has the
+/// Reed-Solomon parity fragments count .. count+parity-1 (protocol/frame_fec.hpp), whose data is one
+/// shard (the size of fragment 0) and whose offset is 0.
 struct FrameFragment {
   std::uint32_t frame_id = 0;
   std::int64_t capture_time_us = 0;
@@ -224,7 +230,8 @@ struct FrameFragment {
   std::uint16_t height_px = 0;
   FrameEncoding encoding = FrameEncoding::jpeg;
   std::uint16_t index = 0;
-  std::uint16_t count = 0;
+  std::uint16_t count = 0;   // data fragments
+  std::uint8_t parity = 0;   // parity fragments, <= kMaxParityFragments
   std::uint32_t offset = 0;
   std::uint32_t total_bytes = 0;
   std::span<const std::uint8_t> data;
@@ -363,9 +370,20 @@ struct CameraInfoAck {
   bool operator==(const CameraInfoAck&) const = default;
 };
 
+/// How many camera fragments of the robot's stream the server has counted: server -> edge, every
+/// 250 ms while the robot streams. Both counts are cumulative since the server first heard the
+/// robot's camera (they wrap at 2^32), so a lost report loses nothing; the edge's FEC policy takes
+/// the loss from the differences of successive reports (protocol/fragment_loss.hpp).
+struct CameraFeedback {
+  std::uint32_t fragments_expected = 0;  // data and parity fragments of the frames seen
+  std::uint32_t fragments_received = 0;  // of those, the ones that arrived (duplicates not counted)
+  bool operator==(const CameraFeedback&) const = default;
+};
+
 using Message = std::variant<Hello, HelloAck, Drive, Stop, EStop, EStopRelease, Arm, Mode, Telemetry,
                              Detections, FrameFragment, Ping, Pong, PickupStatus, Event,
-                             BalancerCommand, BalancerState, ListRequest, RobotList, CameraInfo, CameraInfoAck>;
+                             BalancerCommand, BalancerState, ListRequest, RobotList, CameraInfo, CameraInfoAck,
+                             CameraFeedback>;
 
 MessageType type_of(const Message& message);
 

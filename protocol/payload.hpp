@@ -13,7 +13,7 @@ inline constexpr std::uint8_t kNoSource = 0xFF;
 /// Whether a type byte names a message type.
 constexpr bool known_message_type(std::uint8_t type) {
   return type >= static_cast<std::uint8_t>(MessageType::hello) &&
-         type <= static_cast<std::uint8_t>(MessageType::camera_info_ack);
+         type <= static_cast<std::uint8_t>(MessageType::camera_feedback);
 }
 
 /// Writes `message`'s payload; the writer's ok() turns false if it does not fit.

@@ -187,11 +187,17 @@ Reject read_payload(MessageType type, WireReader& r, Message& out) {
       m.encoding = f.enumeration<FrameEncoding>(1, 1);
       m.index = f.get<std::uint16_t>();
       m.count = f.get<std::uint16_t>();
+      m.parity = f.get<std::uint8_t>();
       m.offset = f.get<std::uint32_t>();
       m.total_bytes = f.get<std::uint32_t>();
       m.data = r.get_bytes(r.remaining());
-      if (m.count == 0 || m.index >= m.count || m.data.empty() ||
-          static_cast<std::uint64_t>(m.offset) + m.data.size() > m.total_bytes) {
+      // A data fragment lies inside its frame; a parity fragment has offset 0, and count shards of
+      // its size hold the frame. The assembler checks the rest against the frame's other fragments.
+      const bool parity_fragment = m.index >= m.count;
+      if (m.count == 0 || m.parity > kMaxParityFragments || m.index >= m.count + m.parity || m.data.empty() ||
+          (!parity_fragment && static_cast<std::uint64_t>(m.offset) + m.data.size() > m.total_bytes) ||
+          (parity_fragment &&
+           (m.offset != 0 || static_cast<std::uint64_t>(m.data.size()) * m.count < m.total_bytes))) {
         f.bad_value = true;
       }
       out = m;
@@ -300,6 +306,13 @@ Reject read_payload(MessageType type, WireReader& r, Message& out) {
     }
     case MessageType::camera_info_ack: {
       out = CameraInfoAck{f.get<std::uint32_t>()};
+      break;
+    }
+    case MessageType::camera_feedback: {
+      CameraFeedback m;
+      m.fragments_expected = f.get<std::uint32_t>();
+      m.fragments_received = f.get<std::uint32_t>();
+      out = m;
       break;
     }
     default:

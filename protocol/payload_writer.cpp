@@ -109,6 +109,7 @@ struct PayloadWriter {
     w.put(m.encoding);
     w.put(m.index);
     w.put(m.count);
+    w.put(m.parity);
     w.put(m.offset);
     w.put(m.total_bytes);
     w.put_bytes(m.data);
@@ -179,6 +180,10 @@ struct PayloadWriter {
     for (double v : {g.tag_size_m, g.target_size_px, g.grasp_height_m}) w.put(static_cast<float>(v));
   }
   void operator()(const CameraInfoAck& m) { w.put(m.revision); }
+  void operator()(const CameraFeedback& m) {
+    w.put(m.fragments_expected);
+    w.put(m.fragments_received);
+  }
 };
 
 }  // namespace

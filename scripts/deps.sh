@@ -14,6 +14,7 @@ packages=(
   libboost-dev           # Boost.Asio and Boost.Beast (header-only in Boost 1.74)
   libode-dev             # rigid-body simulation
   libsodium-dev          # HMAC-SHA-512/256 datagram authentication
+  libisal-dev            # Reed-Solomon erasure coding of camera fragments (ISA-L)
   nlohmann-json3-dev     # JSON reports and recordings: a well-kept header-only library
   libcli11-dev           # every program's command line (header-only)
   nats-server libnats-dev  # the fleet's cluster (docs/fleet.md): NATS with JetStream, and its C client

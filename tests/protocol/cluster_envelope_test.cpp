@@ -63,7 +63,7 @@ TEST(ClusterEnvelope, CarriesTheMessageWithItsRobotAndPeer) {
 
 TEST(ClusterEnvelope, ALargestCameraFragmentFits) {
   Fixture f;
-  const std::vector<std::uint8_t> data(kMaxPayloadBytes - 29, 7);  // a full fragment's data
+  const std::vector<std::uint8_t> data(kMaxPayloadBytes - 30, 7);  // a full fragment's data (30 bytes of fields)
   FrameFragment frag;
   frag.count = 1;
   frag.total_bytes = static_cast<std::uint32_t>(data.size());

@@ -71,6 +71,7 @@ std::vector<Message> one_of_each() {
   f.height_px = 480;
   f.index = 1;
   f.count = 3;
+  f.parity = 2;
   f.offset = 300;
   f.total_bytes = 900;
   f.data = jpeg;
@@ -107,15 +108,16 @@ std::vector<Message> one_of_each() {
           ListRequest{9, 64},
           list,
           camera_info(),
-          CameraInfoAck{0xC0FFEE}};
+          CameraInfoAck{0xC0FFEE},
+          CameraFeedback{4'000'000'000u, 3'900'000'000u}};
 }
 
 TEST(Codec, EveryMessageRoundTrips) {
   const Key key = fixed_key();
   const Keyring ring = ring_with(kSender, key);
   const auto messages = one_of_each();
-  // 21 message types, one of each, in MessageType order.
-  ASSERT_EQ(messages.size(), 21u);
+  // 22 message types, one of each, in MessageType order.
+  ASSERT_EQ(messages.size(), 22u);
   for (std::size_t i = 0; i < messages.size(); ++i) {
     const auto bytes = encode_vec(header(), messages[i], key);
     ASSERT_GT(bytes.size(), kHeaderBytes + kTagBytes) << i;
@@ -157,7 +159,7 @@ TEST(Codec, LargestFragmentFitsOneDatagram) {
   f.total_bytes = static_cast<std::uint32_t>(data.size());
   f.data = data;
   auto bytes = encode_vec(header(), f, fixed_key());
-  // 26 header + (29 fragment fields + 1113 data) + 32 tag = 1200 bytes exactly.
+  // 26 header + (30 fragment fields + 1112 data) + 32 tag = 1200 bytes exactly.
   EXPECT_EQ(bytes.size(), kMaxDatagramBytes);
   std::vector<std::uint8_t> too_big(data.size() + 1, 1);
   f.data = too_big;
@@ -340,6 +342,28 @@ TEST_F(Rejects, FragmentOutsideItsFrame) {
   EXPECT_EQ(verdict(encode_vec(header(), f, key)), Reject::bad_value);
   f.index = 1;
   f.offset = 15;  // 15 + 10 > 20
+  EXPECT_EQ(verdict(encode_vec(header(), f, key)), Reject::bad_value);
+}
+
+TEST_F(Rejects, ParityFragmentOutsideItsFrame) {
+  std::vector<std::uint8_t> shard(10, 1);
+  FrameFragment f;
+  f.count = 2;
+  f.parity = 2;
+  f.total_bytes = 20;
+  f.data = shard;
+  f.index = 3;  // the last parity fragment: indices 0..3
+  EXPECT_EQ(verdict(encode_vec(header(), f, key)), Reject::none);
+  f.index = 4;  // past count + parity
+  EXPECT_EQ(verdict(encode_vec(header(), f, key)), Reject::bad_value);
+  f.index = 2;
+  f.offset = 10;  // a parity fragment has offset 0
+  EXPECT_EQ(verdict(encode_vec(header(), f, key)), Reject::bad_value);
+  f.offset = 0;
+  f.total_bytes = 21;  // two shards of 10 bytes cannot hold 21
+  EXPECT_EQ(verdict(encode_vec(header(), f, key)), Reject::bad_value);
+  f.total_bytes = 20;
+  f.parity = kMaxParityFragments + 1;
   EXPECT_EQ(verdict(encode_vec(header(), f, key)), Reject::bad_value);
 }
 

@@ -16,16 +16,16 @@ std::vector<std::uint8_t> pattern(std::size_t n, std::uint8_t seed) {
 FrameInfo info(std::uint32_t id) { return FrameInfo{id, 1000 + id, 640, 480}; }
 
 TEST(FrameFragments, CountAndOffsets) {
-  // 1200 - 26 header - 32 tag - 29 fragment fields = 1113 data bytes a fragment.
-  // 2500 bytes: 1113 + 1113 + 274, three fragments.
-  EXPECT_EQ(kMaxFragmentDataBytes, 1113u);
+  // 1200 - 26 header - 32 tag - 30 fragment fields = 1112 data bytes a fragment.
+  // 2500 bytes: 1112 + 1112 + 276, three fragments.
+  EXPECT_EQ(kMaxFragmentDataBytes, 1112u);
   EXPECT_EQ(fragment_count(2500), 3u);
-  EXPECT_EQ(fragment_count(1113), 1u);
+  EXPECT_EQ(fragment_count(1112), 1u);
   EXPECT_EQ(fragment_count(0), 0u);
   const auto jpeg = pattern(2500, 1);
   const auto last = make_fragment(info(1), jpeg, 2);
-  EXPECT_EQ(last.offset, 2226u);
-  EXPECT_EQ(last.data.size(), 274u);
+  EXPECT_EQ(last.offset, 2224u);
+  EXPECT_EQ(last.data.size(), 276u);
   EXPECT_EQ(last.count, 3u);
 }
 
@@ -35,7 +35,7 @@ TEST(FrameFragments, EveryFragmentInOrderAndNothingOfAFrameTooLarge) {
   EXPECT_EQ(for_each_fragment(info(4), jpeg, [&](const FrameFragment& f) { sent.push_back(f); }), 3u);
   ASSERT_EQ(sent.size(), 3u);
   for (std::uint16_t i = 0; i < 3; ++i) EXPECT_EQ(sent[i], make_fragment(info(4), jpeg, i));
-  // 256 fragments of 1113 bytes is the largest frame; one byte more would need 257.
+  // 256 fragments of 1112 bytes is the largest frame; one byte more would need 257.
   sent.clear();
   const std::vector<std::uint8_t> largest(256 * kMaxFragmentDataBytes, 1);
   EXPECT_EQ(for_each_fragment(info(5), largest, [&](const FrameFragment& f) { sent.push_back(f); }), 256u);

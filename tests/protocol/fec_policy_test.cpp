@@ -1,0 +1,74 @@
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+
+#include "protocol/fec_policy.hpp"
+
+namespace fogbot::protocol {
+namespace {
+
+TEST(FecPolicy, BinomialTailByHand) {
+  // 1 data + 1 parity, loss 0.5: lost only if both are: 0.25.
+  EXPECT_NEAR(unrecoverable_probability(1, 1, 0.5), 0.25, 1e-12);
+  // 2 data, no parity, loss 0.1: 1 - 0.9^2 = 0.19.
+  EXPECT_NEAR(unrecoverable_probability(2, 0, 0.1), 0.19, 1e-12);
+  // 10 data + 2 parity, loss 0.1: 1 - [0.9^12 + 12 * 0.1 * 0.9^11 + 66 * 0.01 * 0.9^10]
+  //   = 1 - [0.282430 + 0.376573 + 0.230128] = 0.110869.
+  EXPECT_NEAR(unrecoverable_probability(10, 2, 0.1), 0.110869, 1e-6);
+  EXPECT_EQ(unrecoverable_probability(10, 0, 0.0), 0.0);
+  EXPECT_EQ(unrecoverable_probability(10, 5, 1.0), 1.0);
+}
+
+TEST(FecPolicy, FewestParityBelowTheTarget) {
+  FecPolicyConfig c;
+  c.unrecoverable_target = 0.01;
+  // Loss 0: no parity. Loss 0.1 with 10 data (n = 10 + m): the tail is 0.1109 at m = 2, 0.0342 at
+  // 3, 0.00923 at 4, so m = 4 is the first below 1 %; a 0.5 % target needs m = 5 (0.00225).
+  EXPECT_EQ(parity_for(10, 0.0, c), 0u);
+  EXPECT_NEAR(unrecoverable_probability(10, 3, 0.1), 0.0342, 1e-4);
+  EXPECT_NEAR(unrecoverable_probability(10, 4, 0.1), 0.00923, 1e-5);
+  EXPECT_EQ(parity_for(10, 0.1, c), 4u);
+  FecPolicyConfig tighter = c;
+  tighter.unrecoverable_target = 0.005;
+  EXPECT_EQ(parity_for(10, 0.1, tighter), 5u);
+  EXPECT_LE(unrecoverable_probability(10, parity_for(10, 0.1, c), 0.1), c.unrecoverable_target);
+  EXPECT_GT(unrecoverable_probability(10, parity_for(10, 0.1, c) - 1u, 0.1), c.unrecoverable_target);
+  // More loss, more parity, never fewer.
+  std::uint8_t last = 0;
+  for (double loss = 0.0; loss <= 0.3; loss += 0.01) {
+    const std::uint8_t m = parity_for(10, loss, c);
+    EXPECT_GE(m, last) << loss;
+    last = m;
+  }
+}
+
+TEST(FecPolicy, CappedAndStartsFromTheInitialParity) {
+  FecPolicyConfig c;
+  c.max_parity = 6;
+  c.max_overhead = 0.5;
+  c.initial_parity = 2;
+  EXPECT_EQ(parity_for(10, 0.9, c), 5u);  // half of 10 data fragments, under max_parity 6
+  EXPECT_EQ(parity_for(20, 0.9, c), 6u);  // max_parity
+  EXPECT_EQ(parity_for(1, 0.9, c), 1u);   // ceil(0.5 * 1)
+  EXPECT_EQ(parity_for(10, -1.0, c), 2u); // nothing measured yet
+  EXPECT_EQ(parity_for(0, 0.5, c), 0u);   // no frame, no parity
+}
+
+TEST(FecPolicy, BadConfigRejected) {
+  FecPolicyConfig c;
+  c.unrecoverable_target = 0;
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+  c = FecPolicyConfig{};
+  c.max_parity = 33;
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+  c = FecPolicyConfig{};
+  c.initial_parity = static_cast<std::uint8_t>(c.max_parity + 1);
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+  c = FecPolicyConfig{};
+  c.max_overhead = -0.1;
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+  EXPECT_NO_THROW(FecPolicyConfig{}.validate());
+}
+
+}  // namespace
+}  // namespace fogbot::protocol
