@@ -1,8 +1,9 @@
 #pragma once
-// How many camera fragments a link loses. The receiver counts, per frame it has seen, the fragments
-// the frame was sent with and the ones that arrived (FragmentLossMeter); it reports both counts,
-// cumulative, to the sender (CameraFeedback), which smooths the loss between successive reports
-// (FragmentLossEstimate) and chooses its parity from it (protocol/fec_policy.hpp). Pure.
+// How many camera fragments a link loses, and in what bursts. The receiver settles each frame once
+// it stops waiting for it and counts the fragments the frame was sent with, the ones lost, and the
+// runs of consecutive lost ones (FragmentLossMeter); it reports the counts, cumulative, to the sender
+// (CameraFeedback), which smooths them between successive reports (FragmentLossEstimate) and chooses
+// its parity from the loss and the mean burst (protocol/fec_policy.hpp). Pure.
 #include <array>
 #include <bitset>
 #include <cstdint>
@@ -12,28 +13,31 @@
 
 namespace fogbot::protocol {
 
-/// The receiver's counts. Bounded: it remembers the last kFrames frames; a fragment of an older one
-/// is not counted at all (neither expected nor received), nor is a duplicate.
+/// The receiver's counts. Bounded: it waits for the last kFrames frames; a new frame settles the
+/// oldest, and a fragment of a frame already settled, or a duplicate, is not counted. A frame of
+/// which nothing arrived is never seen, so never counted.
 class FragmentLossMeter {
  public:
-  static constexpr std::size_t kFrames = 32;
+  static constexpr std::size_t kFrames = 16;  // about 1 s at 15 Hz: more than the jitter spreads a frame
 
-  /// A fragment that decoded (before the assembler judges it: late and outdated ones count as received).
+  /// A fragment that decoded (before the assembler judges it: late ones count as arrived).
   void on_fragment(const FrameFragment& fragment);
   /// The cumulative counts, as sent to the edge.
-  [[nodiscard]] CameraFeedback feedback() const { return CameraFeedback{expected_, received_}; }
+  [[nodiscard]] const CameraFeedback& feedback() const { return counts_; }
 
  private:
-  struct Seen {
+  struct Waiting {
     bool used = false;
     std::uint32_t frame_id = 0;
+    std::uint16_t total = 0;  // data and parity fragments
     std::bitset<kMaxFecShards> got;
   };
-  std::array<Seen, kFrames> seen_{};
-  std::size_t next_ = 0;  // the slot a new frame takes (the oldest)
-  bool have_newest_ = false;
-  std::uint32_t newest_ = 0;
-  std::uint32_t expected_ = 0, received_ = 0;  // wrap at 2^32, as on the wire
+  void settle(Waiting& frame);
+
+  std::array<Waiting, kFrames> waiting_{};
+  bool have_horizon_ = false;
+  std::uint32_t horizon_ = 0;  // frames before this id are settled
+  CameraFeedback counts_;      // wrap at 2^32, as on the wire
 };
 
 struct LossEstimateConfig {
@@ -46,15 +50,18 @@ struct LossEstimateConfig {
   void validate() const;  // throws std::invalid_argument
 };
 
-/// The sender's smoothed fragment loss, from the receiver's cumulative reports.
+/// The sender's smoothed fragment loss and mean loss burst, from the receiver's cumulative reports.
 class FragmentLossEstimate {
  public:
   explicit FragmentLossEstimate(const LossEstimateConfig& config = {});  // throws std::invalid_argument
 
-  /// One report. The first (and one after the counts started over) only sets the reference.
+  /// One report. The first (and one after the counts started over or stepped impossibly: more lost
+  /// than expected, more runs than lost) only sets the reference.
   void on_feedback(const CameraFeedback& report);
   /// The smoothed loss fraction in [0, 1], or a negative value before any traffic was reported.
   [[nodiscard]] double loss() const;
+  /// Lost fragments per run of consecutive losses (>= 1), or a negative value before any loss.
+  [[nodiscard]] double mean_burst() const;
   [[nodiscard]] std::uint64_t reports() const { return reports_; }
   [[nodiscard]] std::uint64_t restarts() const { return restarts_; }
 
@@ -62,7 +69,7 @@ class FragmentLossEstimate {
   LossEstimateConfig config_;
   bool have_reference_ = false;
   CameraFeedback reference_;
-  double lost_ = 0, expected_ = 0;  // decayed sums
+  double expected_ = 0, lost_ = 0, runs_ = 0;  // decayed sums
   std::uint64_t reports_ = 0, restarts_ = 0;
 };
 

@@ -370,13 +370,15 @@ struct CameraInfoAck {
   bool operator==(const CameraInfoAck&) const = default;
 };
 
-/// How many camera fragments of the robot's stream the server has counted: server -> edge, every
-/// 250 ms while the robot streams. Both counts are cumulative since the server first heard the
-/// robot's camera (they wrap at 2^32), so a lost report loses nothing; the edge's FEC policy takes
-/// the loss from the differences of successive reports (protocol/fragment_loss.hpp).
+/// What the robot's camera stream lost, as the server counted it: server -> edge, every 250 ms while
+/// the robot streams. The counts cover the frames the server has settled (it stops waiting for a
+/// frame's fragments 16 frames later) and are cumulative since it first heard the robot's camera,
+/// wrapping at 2^32: a lost report loses nothing. The edge's FEC policy takes the loss and the mean
+/// loss burst from the differences of successive reports (protocol/fragment_loss.hpp).
 struct CameraFeedback {
-  std::uint32_t fragments_expected = 0;  // data and parity fragments of the frames seen
-  std::uint32_t fragments_received = 0;  // of those, the ones that arrived (duplicates not counted)
+  std::uint32_t fragments_expected = 0;  // data and parity fragments of the settled frames
+  std::uint32_t fragments_lost = 0;      // of those, the ones that never arrived
+  std::uint32_t loss_runs = 0;           // runs of consecutive lost fragment indices among them
   bool operator==(const CameraFeedback&) const = default;
 };
 

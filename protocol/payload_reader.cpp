@@ -311,7 +311,8 @@ Reject read_payload(MessageType type, WireReader& r, Message& out) {
     case MessageType::camera_feedback: {
       CameraFeedback m;
       m.fragments_expected = f.get<std::uint32_t>();
-      m.fragments_received = f.get<std::uint32_t>();
+      m.fragments_lost = f.get<std::uint32_t>();
+      m.loss_runs = f.get<std::uint32_t>();
       out = m;
       break;
     }

@@ -182,7 +182,8 @@ struct PayloadWriter {
   void operator()(const CameraInfoAck& m) { w.put(m.revision); }
   void operator()(const CameraFeedback& m) {
     w.put(m.fragments_expected);
-    w.put(m.fragments_received);
+    w.put(m.fragments_lost);
+    w.put(m.loss_runs);
   }
 };
 

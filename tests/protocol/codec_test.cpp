@@ -109,7 +109,7 @@ std::vector<Message> one_of_each() {
           list,
           camera_info(),
           CameraInfoAck{0xC0FFEE},
-          CameraFeedback{4'000'000'000u, 3'900'000'000u}};
+          CameraFeedback{4'000'000'000u, 390'000'000u, 100'000'000u}};
 }
 
 TEST(Codec, EveryMessageRoundTrips) {
