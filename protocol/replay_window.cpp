@@ -6,7 +6,7 @@ Reject ReplayWindow::check(std::uint64_t seq) const {
   if (!started_ || seq > highest_) return Reject::none;
   const std::uint64_t behind = highest_ - seq;
   if (behind >= kWidth) return Reject::too_old;
-  return (bitmap_ >> behind) & 1u ? Reject::replay : Reject::none;
+  return bitmap_[behind] ? Reject::replay : Reject::none;
 }
 
 Reject ReplayWindow::accept(std::uint64_t seq) {
@@ -15,13 +15,19 @@ Reject ReplayWindow::accept(std::uint64_t seq) {
   if (!started_) {
     started_ = true;
     highest_ = seq;
-    bitmap_ = 1;
+    bitmap_.reset();
+    bitmap_.set(0);
   } else if (seq > highest_) {
     const std::uint64_t shift = seq - highest_;
-    bitmap_ = shift >= kWidth ? 1 : (bitmap_ << shift) | 1u;
+    if (shift >= kWidth) {
+      bitmap_.reset();
+    } else {
+      bitmap_ <<= shift;
+    }
+    bitmap_.set(0);
     highest_ = seq;
   } else {
-    bitmap_ |= std::uint64_t{1} << (highest_ - seq);
+    bitmap_.set(highest_ - seq);
   }
   return Reject::none;
 }

@@ -105,11 +105,11 @@ TEST(ClusterEnvelope, TamperingAndConfusionWithDatagramsAreRejected) {
 TEST(ClusterEnvelope, TheReceiverRefusesReplaysPerNodeAndCountsEveryReject) {
   Fixture f;
   EnvelopeReceiver receiver(f.ring);
-  const auto first = f.encode(Ping{1}, 100);
+  const auto first = f.encode(Ping{1}, 2000);
   EXPECT_TRUE(receiver.accept(first).ok());
   EXPECT_EQ(receiver.accept(first).reject, Reject::replay);
-  EXPECT_TRUE(receiver.accept(f.encode(Ping{2}, 99)).ok());  // reordered inside the window: once
-  EXPECT_EQ(receiver.accept(f.encode(Ping{3}, 30)).reject, Reject::too_old);
+  EXPECT_TRUE(receiver.accept(f.encode(Ping{2}, 1999)).ok());  // reordered inside the window: once
+  EXPECT_EQ(receiver.accept(f.encode(Ping{3}, 30)).reject, Reject::too_old);  // 1970 behind: outside 1024
   EXPECT_EQ(receiver.accept(std::vector<std::uint8_t>(10, 0)).reject, Reject::truncated);
   EXPECT_EQ(receiver.accepted(), 2u);
   EXPECT_EQ(receiver.rejects()[static_cast<std::size_t>(Reject::replay)], 1u);

@@ -25,13 +25,14 @@ TEST(ReplayWindow, DuplicateRejected) {
 
 TEST(ReplayWindow, ReorderedInsideWindowAcceptedOnce) {
   ReplayWindow w;
-  EXPECT_EQ(w.accept(100), Reject::none);
-  // 100 - 63 = 37 is the oldest sequence number still inside the 64-wide window.
-  EXPECT_EQ(w.accept(37), Reject::none);
-  EXPECT_EQ(w.accept(37), Reject::replay);
-  EXPECT_EQ(w.accept(99), Reject::none);
-  EXPECT_EQ(w.accept(99), Reject::replay);
-  EXPECT_EQ(w.accept(36), Reject::too_old);  // 100 - 36 = 64: just outside
+  ASSERT_EQ(ReplayWindow::kWidth, 1024u);
+  EXPECT_EQ(w.accept(2000), Reject::none);
+  // 2000 - 1023 = 977 is the oldest sequence number still inside the 1024-wide window.
+  EXPECT_EQ(w.accept(977), Reject::none);
+  EXPECT_EQ(w.accept(977), Reject::replay);
+  EXPECT_EQ(w.accept(1999), Reject::none);
+  EXPECT_EQ(w.accept(1999), Reject::replay);
+  EXPECT_EQ(w.accept(976), Reject::too_old);  // 2000 - 976 = 1024: just outside
 }
 
 TEST(ReplayWindow, CheckDoesNotModify) {
@@ -45,19 +46,25 @@ TEST(ReplayWindow, CheckDoesNotModify) {
 TEST(ReplayWindow, BigJumpClearsHistory) {
   ReplayWindow w;
   for (std::uint64_t s = 1; s <= 64; ++s) w.accept(s);
-  EXPECT_EQ(w.accept(1000), Reject::none);
-  // 1000 - 937 = 63: inside, never seen, so accepted; 936 is 64 behind: too old.
-  EXPECT_EQ(w.accept(937), Reject::none);
-  EXPECT_EQ(w.accept(936), Reject::too_old);
+  EXPECT_EQ(w.accept(5000), Reject::none);
+  // 5000 - 3977 = 1023: inside, never seen, so accepted; 3976 is 1024 behind: too old.
+  EXPECT_EQ(w.accept(3977), Reject::none);
+  EXPECT_EQ(w.accept(3976), Reject::too_old);
   EXPECT_EQ(w.accept(64), Reject::too_old);
 }
 
-TEST(ReplayWindow, ShiftByExactlyWidth) {
+TEST(ReplayWindow, ShiftByExactlyWidthAndByLessKeepsWhatWasSeen) {
   ReplayWindow w;
   w.accept(10);
-  EXPECT_EQ(w.accept(74), Reject::none);  // shift 64: the old bitmap falls out entirely
-  EXPECT_EQ(w.accept(11), Reject::none);  // 74 - 11 = 63: inside and unseen
+  EXPECT_EQ(w.accept(1034), Reject::none);  // shift 1024: the old bitmap falls out entirely
+  EXPECT_EQ(w.accept(11), Reject::none);    // 1034 - 11 = 1023: inside and unseen
   EXPECT_EQ(w.accept(10), Reject::too_old);
+  // A shift across a 64-bit word of the bitmap keeps the bits that were set: 11 and 1034 move up by
+  // 100 and stay replays.
+  EXPECT_EQ(w.accept(1134), Reject::none);
+  EXPECT_EQ(w.accept(1034), Reject::replay);
+  EXPECT_EQ(w.accept(111), Reject::none);   // 1134 - 111 = 1023, unseen
+  EXPECT_EQ(w.accept(11), Reject::too_old); // 1123 behind
 }
 
 TEST(ReplayWindow, NearTheTopOfTheSequenceSpace) {
@@ -66,18 +73,18 @@ TEST(ReplayWindow, NearTheTopOfTheSequenceSpace) {
   EXPECT_EQ(w.accept(top - 1), Reject::none);
   EXPECT_EQ(w.accept(top), Reject::none);
   EXPECT_EQ(w.accept(top - 1), Reject::replay);
-  EXPECT_EQ(w.accept(top - 63), Reject::none);
-  EXPECT_EQ(w.accept(top - 64), Reject::too_old);
+  EXPECT_EQ(w.accept(top - 1023), Reject::none);
+  EXPECT_EQ(w.accept(top - 1024), Reject::too_old);
   // The sequence never wraps: 0 after the top is 2^64 - 1 behind, far outside the window.
   EXPECT_EQ(w.accept(0), Reject::too_old);
 }
 
 TEST(ReplayWindow, RandomReorderingAcceptsEachPacketExactlyOnce) {
-  // Shuffle 1..2000 within blocks of 32 (reordering depth < 64) and send each twice.
+  // Shuffle 1..20000 within blocks of 512 (reordering depth < 1024) and send each twice.
   ReplayWindow w;
   std::vector<std::uint64_t> order;
-  for (std::uint64_t base = 1; base <= 2000; base += 32) {
-    for (std::uint64_t k = 0; k < 32; ++k) order.push_back(base + (k * 13) % 32);
+  for (std::uint64_t base = 1; base <= 20000; base += 512) {
+    for (std::uint64_t k = 0; k < 512; ++k) order.push_back(base + (k * 13) % 512);
   }
   std::size_t accepted = 0, replays = 0;
   for (auto s : order) {
