@@ -68,7 +68,9 @@ EdgeNode::EdgeNode(transport::asio::io_context& io, const EdgeNodeConfig& config
       unit_(with_robot_heights(config.core, balancer.height_range())),
       session_(config.session, hello(attach_.epoch()), now()),
       start_us_(now()),
+      camera_loss_(protocol::LossEstimateConfig{}),
       tick_(io, config.core.tick_us, [this](std::int64_t t) { tick(t); }) {
+  config.fec_policy.validate();
   if (config.camera_info) camera_info_.emplace(*config.camera_info);
   // Every node of the fleet shares this robot's key; the node's id says which one sent a datagram.
   for (const transport::RelayNode& node : config.nodes) keys_.add(node.id, protocol::PeerRole::server, config.key.key);
@@ -164,6 +166,9 @@ void EdgeNode::on_packet(const protocol::Packet& packet, const transport::udp::e
                 std::to_string(attach_.attached_id()) + " (epoch " + std::to_string(attach_.epoch()) + ")");
             if (session_.registered() && camera_info_) camera_info_->on_registered(t);
           }
+        } else if constexpr (std::is_same_v<M, protocol::CameraFeedback>) {
+          ++counters_.camera_feedbacks;
+          camera_loss_.on_feedback(m);
         } else if constexpr (std::is_same_v<M, protocol::CameraInfoAck>) {
           if (camera_info_ && !camera_info_->acknowledged() && camera_info_->on_ack(m)) {
             log("the server took the camera: " + camera::describe(camera_info_->info().camera));
@@ -259,11 +264,17 @@ void EdgeNode::raise_events(const TickOutput& out) {
 void EdgeNode::send_frame(const CameraImage& image) {
   const protocol::FrameInfo info{++frame_id_, image.capture_us, static_cast<std::uint16_t>(image.width_px),
                                  static_cast<std::uint16_t>(image.height_px)};
-  const std::size_t n =
-      protocol::for_each_fragment(info, image.jpeg, [this](const protocol::FrameFragment& f) { send(f); });
-  if (n == 0) return;
+  const std::size_t data = protocol::fragment_count(image.jpeg.size());
+  const std::uint8_t parity =
+      config_.fec ? protocol::parity_for(data, camera_loss_.loss(), camera_loss_.mean_burst(), config_.fec_policy) : 0;
+  const protocol::FragmentsSent sent =
+      fragmenter_.send(info, image.jpeg, parity, [this](const protocol::FrameFragment& f) { send(f); });
+  if (sent.data == 0) return;
   ++counters_.frames_sent;
-  counters_.fragments_sent += n;
+  counters_.fragments_sent += sent.data;
+  counters_.jpeg_bytes_sent += image.jpeg.size();
+  counters_.parity_fragments_sent += sent.parity;
+  counters_.parity_bytes_sent += sent.parity_bytes;
 }
 
 }  // namespace fogbot::edge

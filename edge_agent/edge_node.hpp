@@ -19,6 +19,9 @@
 #include "edge_agent/core/attach_policy.hpp"
 #include "edge_agent/core/command_unit.hpp"
 #include "edge_agent/stop_meter.hpp"
+#include "protocol/fec_fragmenter.hpp"
+#include "protocol/fec_policy.hpp"
+#include "protocol/fragment_loss.hpp"
 #include "protocol/keys.hpp"
 #include "protocol/session_keeper.hpp"
 #include "protocol/transport/endpoint.hpp"
@@ -45,6 +48,10 @@ struct EdgeNodeConfig {
   /// The robot's camera and pickup geometry, told to the server after every registration until it
   /// acknowledges (CameraInfoSender); nothing: not told (the server keeps its defaults).
   std::optional<camera::RobotCamera> camera_info;
+  /// Reed-Solomon parity on camera frames, chosen from the loss the server reports (docs/camera.md);
+  /// fec false (--fec off): none.
+  bool fec = true;
+  protocol::FecPolicyConfig fec_policy;
   /// Called every 100 ms with one trace record (docs/design.md, "Traces"); empty: no trace.
   std::function<void(const nlohmann::json&)> trace;
 };
@@ -91,13 +98,16 @@ class EdgeNode {
   bool ticked_ = false;
   std::int64_t next_telemetry_us_ = 0, next_trace_us_ = 0;
   std::uint32_t frame_id_ = 0;
+  protocol::FecFragmenter fragmenter_;
+  protocol::FragmentLossEstimate camera_loss_;
   bool balancer_up_ = false;  // the balancer's connected() at the last tick
   bool stopping_ = false;
 
   struct Counters {
     std::uint64_t drives = 0, drives_unsynced = 0, stops = 0, estops = 0, frames_sent = 0, fragments_sent = 0,
                   telemetry_sent = 0, window_expiries = 0, pickup_cancels_by_operator = 0, arm_requests = 0,
-                  dropped_unknown_node = 0;
+                  dropped_unknown_node = 0, jpeg_bytes_sent = 0, parity_fragments_sent = 0, parity_bytes_sent = 0,
+                  camera_feedbacks = 0;
   } counters_;
   transport::FixedTick tick_;  // last: it starts ticking once everything above exists
 };

@@ -76,6 +76,10 @@ void add_edge_options(CLI::App& app, EdgeOptions& o) {
       ->check(at_least(50));
   app.add_option("--duration-s", o.duration_s, "exit after this long (0: run until SIGINT/SIGTERM)")
       ->check(at_least(0));
+  app.add_option("--fec", o.fec,
+                 "on (default): Reed-Solomon parity on camera frames, as much as the loss the server reports "
+                 "needs; off: none")
+      ->check(CLI::IsMember({"on", "off"}));
   add_camera_options(app, o.camera);
   app.add_option("--report", o.report_path, "write a JSON summary here at exit");
   app.add_option("--trace", o.trace_path,
@@ -96,6 +100,7 @@ EdgeProgramConfig build_edge_config(const EdgeOptions& o) {
   node.session.ping_period_us = std::min<std::int64_t>(node.session.ping_period_us, node.session.silence_us / 2);
   node.session.validate();
   node.duration_s = o.duration_s;
+  node.fec = o.fec == "on";
   if (o.balancer == "udp") {
     if (o.lowlevel_key_path.empty()) throw std::invalid_argument("--balancer udp needs --lowlevel-key");
     UdpBalancerConfig udp;

@@ -114,6 +114,18 @@ nlohmann::json EdgeNode::report() const {
       {"drives_before_clock_sync", counters_.drives_unsynced},
       {"arm_requests", counters_.arm_requests},
       {"frames_sent", counters_.frames_sent},
+      {"frame_fec",
+       {{"enabled", config_.fec},
+        {"fragments_sent", counters_.fragments_sent},
+        {"jpeg_bytes_sent", counters_.jpeg_bytes_sent},
+        {"parity_fragments_sent", counters_.parity_fragments_sent},
+        {"parity_bytes_sent", counters_.parity_bytes_sent},
+        {"parity_bytes_share", counters_.jpeg_bytes_sent > 0 ? static_cast<double>(counters_.parity_bytes_sent) /
+                                                                  static_cast<double>(counters_.jpeg_bytes_sent)
+                                                            : 0.0},
+        {"loss_reports", counters_.camera_feedbacks},
+        {"loss_estimate", camera_loss_.loss() >= 0 ? nlohmann::json(camera_loss_.loss()) : nlohmann::json()},
+        {"mean_loss_burst", camera_loss_.mean_burst() >= 0 ? nlohmann::json(camera_loss_.mean_burst()) : nlohmann::json()}}},
       {"camera", camera_ != nullptr ? camera_->report() : nlohmann::json({{"source", "balancer"}})},
       {"camera_info",
        camera_info_ ? nlohmann::json({{"revision", camera_info_->info().revision},

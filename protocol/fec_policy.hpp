@@ -22,8 +22,9 @@ struct FecPolicyConfig {
   /// jitter, where a frame overtaken by a newer one is dropped; the loss measurement does not see
   /// that (satellite-ish: 93 % usable without parity, 98 % with 2; docs/camera.md).
   std::uint8_t min_parity = 2;
-  /// Before any loss has been reported (the start, or after the receiver's counts started over).
-  std::uint8_t initial_parity = 2;
+  /// Before any loss has been reported (the start, or after the receiver's counts started over):
+  /// generous, since it lasts only until the first report, a second or two.
+  std::uint8_t initial_parity = 4;
   void validate() const;  // throws std::invalid_argument
 };
 

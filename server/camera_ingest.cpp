@@ -92,6 +92,15 @@ std::vector<CameraReport> CameraIngest::report() const {
   return out;
 }
 
+std::vector<CameraStreamReport> CameraIngest::streams() const {
+  std::vector<CameraStreamReport> out;
+  for (const auto& [id, camera] : cameras_) {
+    if (camera->assembler.stats().fragments == 0) continue;
+    out.push_back(CameraStreamReport{id, camera->assembler.stats(), camera->loss.feedback(), &camera->newest_age_ms});
+  }
+  return out;
+}
+
 vision::TrackingState CameraIngest::tracking_state(std::uint32_t robot_id) const {
   const auto it = cameras_.find(robot_id);
   if (it == cameras_.end()) return {};

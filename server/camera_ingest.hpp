@@ -2,7 +2,9 @@
 // The camera side of the server's network thread: per robot, reassembles the camera fragments, hands
 // each whole frame to that robot's detection worker (started off the network thread at the robot's
 // first frame, so that robots that never stream get none) and, at the view rate while operators
-// watch, to the view encoder. The decode and the search happen on the workers, never here.
+// watch, to the view encoder. The decode and the search happen on the workers, never here. It also
+// measures each stream's fragment loss for the edge's FEC policy (CameraFeedback every 250 ms) and
+// samples the age of the newest usable frame for the report.
 #include <cstdint>
 #include <future>
 #include <map>
@@ -10,6 +12,7 @@
 #include <optional>
 #include <vector>
 
+#include "protocol/fragment_loss.hpp"
 #include "protocol/frame_assembly.hpp"
 #include "server/server_report.hpp"
 #include "server/server_trace.hpp"
@@ -41,10 +44,34 @@ class CameraIngest {
   FrameIngest on_fragment(std::uint32_t robot_id, const protocol::FrameFragment& fragment, std::int64_t now_us,
                           Watched&& watched) {
     Camera& camera = camera_of(robot_id);
+    camera.loss.on_fragment(fragment);
     if (camera.assembler.add(fragment, now_us) != protocol::FrameAssembler::Result::complete) {
       return FrameIngest::incomplete;
     }
+    camera.have_frame = true;
+    camera.newest_capture_us = camera.assembler.frame().info.capture_time_us;
     return hand_over(robot_id, camera, now_us, view_due(camera, now_us) && watched());
+  }
+
+  /// Per streaming robot: every 250 ms, send(robot_id, CameraFeedback) with its loss counts; every
+  /// 10 ms, the age of its newest usable frame, taking its capture time into the server's clock with
+  /// to_server_clock(robot_id, capture_us) (a std::optional<std::int64_t>: none while the robot's
+  /// clock is not synchronised, and no sample is taken).
+  template <typename Send, typename ToServerClock>
+  void on_service_tick(std::int64_t now_us, Send&& send, ToServerClock&& to_server_clock) {
+    for (auto& [id, camera] : cameras_) {
+      if (camera->assembler.stats().fragments == 0) continue;  // made by set_camera: no stream yet
+      if (now_us >= camera->next_feedback_us) {
+        camera->next_feedback_us = now_us + kFeedbackPeriodUs;
+        send(id, camera->loss.feedback());
+      }
+      if (camera->have_frame && now_us >= camera->next_age_sample_us) {
+        camera->next_age_sample_us = now_us + kAgeSamplePeriodUs;
+        if (const auto captured = to_server_clock(id, camera->newest_capture_us)) {
+          camera->newest_age_ms.add(static_cast<double>(now_us - *captured) / 1000.0);
+        }
+      }
+    }
   }
 
   /// Takes up the workers that finished starting, then calls use(robot_id, result) for every
@@ -60,6 +87,8 @@ class CameraIngest {
   [[nodiscard]] CameraCounts counts(std::uint32_t robot_id) const;
   /// Robots whose worker has started.
   [[nodiscard]] std::vector<CameraReport> report() const;
+  /// Every robot that streamed: its frames, their recovery and loss; views into this object.
+  [[nodiscard]] std::vector<CameraStreamReport> streams() const;
 
   /// The camera model robot_id's detection undistorts tag corners with (its CameraInfo), applied
   /// now or when its worker has started.
@@ -71,8 +100,16 @@ class CameraIngest {
   void restore_tracking(std::uint32_t robot_id, const vision::TrackingState& state);
 
  private:
+  static constexpr std::int64_t kFeedbackPeriodUs = 250'000;
+  static constexpr std::int64_t kAgeSamplePeriodUs = 10'000;
+
   struct Camera {
     protocol::FrameAssembler assembler{protocol::AssemblerConfig{}};
+    protocol::FragmentLossMeter loss;
+    std::int64_t next_feedback_us = 0, next_age_sample_us = 0;
+    bool have_frame = false;
+    std::int64_t newest_capture_us = 0;  // the robot's clock
+    ReportSamples newest_age_ms;
     std::unique_ptr<vision::DetectionWorker> detector;
     std::future<std::unique_ptr<vision::DetectionWorker>> detector_coming;
     std::optional<vision::TrackingState> restore;  // for the worker, once it has started

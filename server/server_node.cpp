@@ -198,6 +198,13 @@ void ServerNode::on_service_tick(std::int64_t now_us) {
       ++measured_.views_sent;
     }
   }
+  cameras_.on_service_tick(
+      now_us, [&](std::uint32_t robot_id, const protocol::CameraFeedback& feedback) { outbox_.send(robot_id, feedback); },
+      [&](std::uint32_t robot_id, std::int64_t capture_us) -> std::optional<std::int64_t> {
+        const Session* robot = relay_.sessions().find(robot_id);
+        if (robot == nullptr || !robot->clock.valid()) return std::nullopt;
+        return robot->clock.to_local(capture_us);
+      });
   relay_.on_service_tick(now_us, outbox_);
   flush();
   if (fleet_) fleet_->on_service_tick(now_us);
@@ -223,6 +230,7 @@ nlohmann::json ServerNode::report() const {
       .datagrams = datagrams,
       .measured = measured_,
       .cameras = cameras_.report(),
+      .streams = cameras_.streams(),
       .net_priority = net_priority_text(config_.net_priority, net_priority_applied_),
       .worker_priority = config_.worker_priority,
   });

@@ -34,6 +34,24 @@ nlohmann::json server_report(const ServerReportInput& in) {
                                                   {"decode_errors", camera.decode_errors},
                                                   {"priority_applied", camera.priority_applied}};
   }
+  nlohmann::json streams = nlohmann::json::object();
+  for (const CameraStreamReport& stream : in.streams) {
+    const auto& a = stream.assembly;
+    streams[std::to_string(stream.robot_id)] = {
+        {"frames_usable", a.completed},
+        {"frames_recovered", a.recovered},
+        {"frames_lost", a.evicted_incomplete},
+        {"fragments", a.fragments},
+        {"parity_fragments", a.parity_fragments},
+        {"refused", {{"inconsistent", a.inconsistent}, {"too_large", a.too_large}, {"recovery_failed", a.recovery_failed}}},
+        {"outdated_fragments", a.outdated},
+        {"duplicates", a.duplicates},
+        {"loss_reported",
+         {{"fragments_expected", stream.loss.fragments_expected},
+          {"fragments_lost", stream.loss.fragments_lost},
+          {"loss_runs", stream.loss.loss_runs}}},
+        {"newest_frame_age_ms", stream.newest_frame_age_ms ? summary(*stream.newest_frame_age_ms) : nlohmann::json()}};
+  }
   const RelayCounters& c = in.relay.counters();
   const NodeMeasurements& m = in.measured;
   return {{"program", "fogbot-server"},
@@ -69,7 +87,8 @@ nlohmann::json server_report(const ServerReportInput& in) {
             {"detect_ms", summary(m.detect_ms)},
             {"total_ms", summary(m.total_ms)},
             {"queue_ms", summary(m.queue_ms)},
-            {"per_robot", detectors}}},
+            {"per_robot", detectors},
+            {"streams", streams}}},
           {"pickups",
            {{"started", c.pickups_started},
             {"done", c.pickups_done},

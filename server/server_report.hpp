@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "protocol/codec.hpp"
+#include "protocol/frame_assembly.hpp"
 #include "server/relay.hpp"
 #include "server/report_samples.hpp"
 #include "server/vision/thread_priority.hpp"
@@ -38,6 +39,15 @@ struct CameraReport {
   bool priority_applied = false;
 };
 
+/// One robot's camera stream: its assembly (frames whole and recovered, lost, parity taken), the
+/// loss counts sent back to the edge, and the age of its newest usable frame.
+struct CameraStreamReport {
+  std::uint32_t robot_id = 0;
+  protocol::FrameAssembler::Stats assembly;
+  protocol::CameraFeedback loss;
+  const ReportSamples* newest_frame_age_ms = nullptr;
+};
+
 /// Every figure of the report, gathered by ServerNode::report().
 struct ServerReportInput {
   double run_s = 0;
@@ -45,6 +55,7 @@ struct ServerReportInput {
   DatagramCounts datagrams;
   const NodeMeasurements& measured;
   std::vector<CameraReport> cameras;  // robots whose detection worker has started
+  std::vector<CameraStreamReport> streams;
   const char* net_priority = "normal";  // net_priority_text
   vision::ThreadPriority worker_priority = vision::ThreadPriority::idle;
 };
