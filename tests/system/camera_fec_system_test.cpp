@@ -16,7 +16,8 @@ namespace fogbot::systest {
 namespace {
 
 struct StreamFigures {
-  double frames_sent = 0, frames_usable = 0, frames_recovered = 0, newest_age_p90_ms = 0, parity_bytes_share = 0;
+  double frames_sent = 0, frames_usable = 0, frames_recovered = 0, newest_age_median_ms = 0, newest_age_p90_ms = 0,
+         parity_bytes_share = 0;
   std::string dump;
 };
 
@@ -57,18 +58,26 @@ StreamFigures stream_under_lte_bad(const std::string& name, const std::string& f
   f.frames_sent = edge_report["frames_sent"].get<double>();
   f.frames_usable = stream["frames_usable"].get<double>();
   f.frames_recovered = stream["frames_recovered"].get<double>();
+  f.newest_age_median_ms = stream["newest_frame_age_ms"]["median"].get<double>();
   f.newest_age_p90_ms = stream["newest_frame_age_ms"]["p90"].get<double>();
   f.parity_bytes_share = edge_report["frame_fec"]["parity_bytes_share"].get<double>();
   return f;
+}
+
+void record(const StreamFigures& f) {
+  ::testing::Test::RecordProperty("frames_sent", std::to_string(f.frames_sent));
+  ::testing::Test::RecordProperty("frames_usable", std::to_string(f.frames_usable));
+  ::testing::Test::RecordProperty("frames_recovered", std::to_string(f.frames_recovered));
+  ::testing::Test::RecordProperty("newest_age_median_ms", std::to_string(f.newest_age_median_ms));
+  ::testing::Test::RecordProperty("newest_age_p90_ms", std::to_string(f.newest_age_p90_ms));
+  ::testing::Test::RecordProperty("parity_bytes_share", std::to_string(f.parity_bytes_share));
 }
 
 TEST(CameraFecSystem, UnderLteBadRecoveryKeepsTheStreamUsableAndFresh) {
   const StreamFigures f = stream_under_lte_bad("camera-fec-on", "on", 30);
   ASSERT_GT(f.frames_sent, 300) << f.dump;  // 15 Hz for 30 s, less the start-up
   const double usable = f.frames_usable / f.frames_sent;
-  RecordProperty("usable_share", std::to_string(usable));
-  RecordProperty("newest_age_p90_ms", std::to_string(f.newest_age_p90_ms));
-  RecordProperty("parity_bytes_share", std::to_string(f.parity_bytes_share));
+  record(f);
   EXPECT_GE(usable, 0.95) << f.dump;
   EXPECT_LE(f.newest_age_p90_ms, 250.0) << f.dump;
   EXPECT_GT(f.frames_recovered, 0.2 * f.frames_usable) << f.dump;  // recovery, not luck, made them usable
@@ -79,8 +88,7 @@ TEST(CameraFecSystem, UnderLteBadWithoutRecoveryFramesAreLost) {
   const StreamFigures f = stream_under_lte_bad("camera-fec-off", "off", 30);
   ASSERT_GT(f.frames_sent, 300) << f.dump;
   const double usable = f.frames_usable / f.frames_sent;
-  RecordProperty("usable_share", std::to_string(usable));
-  RecordProperty("newest_age_p90_ms", std::to_string(f.newest_age_p90_ms));
+  record(f);
   EXPECT_LT(usable, 0.8) << f.dump;
   EXPECT_EQ(f.frames_recovered, 0) << f.dump;
   EXPECT_EQ(f.parity_bytes_share, 0) << f.dump;
