@@ -49,7 +49,7 @@ struct Setting {
 };
 
 constexpr int kDataFragments = 10;
-constexpr int kMaxParity = 12;                   // FecPolicyConfig::max_parity
+constexpr int kMaxParity = 16;  // at least FecPolicyConfig::max_parity, and every fixed setting
 constexpr std::int64_t kFramePeriodUs = 66'667;  // 15 Hz
 constexpr std::size_t kFragmentBytes = 1000;
 constexpr std::int64_t kFeedbackPeriodUs = 250'000;  // the server's CameraFeedback period

@@ -10,13 +10,13 @@ namespace fogbot::protocol {
 struct FecPolicyConfig {
   /// The chance of losing a frame to fragment loss aimed at. Usable frames are also lost to
   /// reordering (a newer frame completing first), so this is well below the 5 % of frames that may
-  /// be lost; 1 % gives 96 % usable under lte-bad (docs/camera.md).
-  double unrecoverable_target = 0.01;
+  /// be lost: 1 % gave 96 % usable under lte-bad, 0.5 % gives 97.5 % (docs/camera.md).
+  double unrecoverable_target = 0.005;
   /// The most parity fragments of a frame (<= kMaxParityFragments), and the most parity bytes as a
-  /// share of the frame's. lte-bad's bursts need about one parity fragment per data fragment
+  /// share of the frame's. lte-bad's bursts need about 1.3 parity fragments per data fragment
   /// (docs/camera.md); a link that loses more than that is not helped by more redundancy.
-  std::uint8_t max_parity = 12;
-  double max_overhead = 1.2;
+  std::uint8_t max_parity = 16;
+  double max_overhead = 1.6;
   /// The least parity of a frame on a link that loses anything: a frame is usable once its first
   /// `count` fragments arrive, so parity also shortens the wait for the slowest fragment under
   /// jitter, where a frame overtaken by a newer one is dropped; the loss measurement does not see

@@ -34,15 +34,19 @@ TEST(FecPolicy, BurstyLossByHand) {
 }
 
 TEST(FecPolicy, LteBadBurstsNeedAboutOneParityPerDataFragment) {
-  // lte-bad: 10 % lost in runs of 3.33 on average. With the default 1 % target, 10 data fragments
-  // need 12 parity (the tail is 0.0178 at 10, 0.0132 at 11, 0.00977 at 12), where independent loss
-  // would need 4 (0.0342 at 3, 0.00923 at 4).
-  const FecPolicyConfig c;
+  // lte-bad: 10 % lost in runs of 3.33 on average. With a 1 % target, 10 data fragments need 12
+  // parity (the tail is 0.0178 at 10, 0.0132 at 11, 0.00977 at 12), where independent loss would
+  // need 4 (0.0342 at 3, 0.00923 at 4).
+  FecPolicyConfig c;
+  c.unrecoverable_target = 0.01;
   EXPECT_NEAR(unrecoverable_probability(10, 10, 0.1, 3.33), 0.0178, 2e-4);
   EXPECT_NEAR(unrecoverable_probability(10, 11, 0.1, 3.33), 0.0132, 2e-4);
   EXPECT_NEAR(unrecoverable_probability(10, 12, 0.1, 3.33), 0.00977, 2e-4);
   EXPECT_EQ(parity_for(10, 0.1, 3.33, c), 12u);
   EXPECT_EQ(parity_for(10, 0.1, -1.0, c), 4u);
+  // The default 0.5 % needs 15 (0.00533 at 14, 0.00393 at 15).
+  EXPECT_NEAR(unrecoverable_probability(10, 15, 0.1, 3.33), 0.00393, 1e-4);
+  EXPECT_EQ(parity_for(10, 0.1, 3.33, FecPolicyConfig{}), 15u);
 }
 
 TEST(FecPolicy, FewestParityBelowTheTarget) {
@@ -83,13 +87,13 @@ TEST(FecPolicy, CappedAndStartsFromTheInitialParity) {
 
 TEST(FecPolicy, AnyLossGetsTheLeastParity) {
   const FecPolicyConfig c;  // min_parity 2
-  // Loss 0.0005 with 10 data: 0 parity would already meet 1 % (1 - 0.9995^10 = 0.0050), but the
+  // Loss 0.0002 with 10 data: 0 parity would already meet 0.5 % (1 - 0.9998^10 = 0.0020), but the
   // link loses something: 2. No loss at all: none.
-  EXPECT_NEAR(unrecoverable_probability(10, 0, 0.0005), 0.0050, 1e-4);
-  EXPECT_LT(unrecoverable_probability(10, 0, 0.0005), c.unrecoverable_target);
-  EXPECT_EQ(parity_for(10, 0.0005, -1, c), 2u);
+  EXPECT_NEAR(unrecoverable_probability(10, 0, 0.0002), 0.0020, 1e-4);
+  EXPECT_LT(unrecoverable_probability(10, 0, 0.0002), c.unrecoverable_target);
+  EXPECT_EQ(parity_for(10, 0.0002, -1, c), 2u);
   EXPECT_EQ(parity_for(10, 0.0, -1, c), 0u);
-  // Never above the cap: 1 data fragment at max_overhead 1.2 allows ceil(1.2) = 2.
+  // Never above the cap: 1 data fragment at max_overhead 0.5 allows ceil(0.5) = 1.
   FecPolicyConfig small = c;
   small.max_overhead = 0.5;
   EXPECT_EQ(parity_for(1, 0.001, -1, small), 1u);
