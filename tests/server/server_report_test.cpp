@@ -22,11 +22,23 @@ TEST(ServerReport, HasEveryKeyWithTheCountsItWasGiven) {
   measured.relay_us.add(60);
   DatagramCounts datagrams{100, 90, 1, {}};
   datagrams.rejects[static_cast<std::size_t>(protocol::Reject::bad_tag)] = 4;
+  protocol::FrameAssembler::Stats assembly;
+  assembly.fragments = 200;
+  assembly.completed = 15;
+  assembly.recovered = 6;
+  assembly.evicted_incomplete = 2;
+  assembly.parity_fragments = 40;
+  assembly.inconsistent = 1;
+  ReportSamples ages;
+  ages.add(120);
+  ages.add(180);
+  const CameraStreamReport stream{kRobot, assembly, protocol::CameraFeedback{240, 30, 12}, &ages};
   const nlohmann::json r = server_report(ServerReportInput{.run_s = 2.5,
                                                            .relay = rig.relay,
                                                            .datagrams = datagrams,
                                                            .measured = measured,
                                                            .cameras = {CameraReport{kRobot, 12, 2, 10, 1, 9, 0, true}},
+                                                           .streams = {stream},
                                                            .net_priority = "normal",
                                                            .worker_priority = vision::ThreadPriority::idle});
   EXPECT_EQ(r["program"], "fogbot-server");
@@ -57,6 +69,16 @@ TEST(ServerReport, HasEveryKeyWithTheCountsItWasGiven) {
                                                            {"processed", 9},
                                                            {"decode_errors", 0},
                                                            {"priority_applied", true}}));
+  const auto& s = r["vision"]["streams"]["10"];
+  EXPECT_EQ(s["frames_usable"], 15);
+  EXPECT_EQ(s["frames_recovered"], 6);
+  EXPECT_EQ(s["frames_lost"], 2);
+  EXPECT_EQ(s["fragments"], 200);
+  EXPECT_EQ(s["parity_fragments"], 40);
+  EXPECT_EQ(s["refused"]["inconsistent"], 1);
+  EXPECT_EQ(s["loss_reported"], (nlohmann::json{{"fragments_expected", 240}, {"fragments_lost", 30}, {"loss_runs", 12}}));
+  EXPECT_EQ(s["newest_frame_age_ms"]["count"], 2);
+  EXPECT_EQ(s["newest_frame_age_ms"]["max"], 180.0);
   EXPECT_EQ(r["pickups"], (nlohmann::json{{"started", 0},
                                           {"done", 0},
                                           {"failed", 0},
