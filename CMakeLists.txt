@@ -38,7 +38,7 @@ endif()
 # Every area owns its folder and its own CMakeLists.txt; the order is the dependency order. common/
 # (small pure helpers any area may link) is built whatever FOGBOT_AREAS says. firmware/ is the serial
 # link's C library (the project enables C for it).
-foreach(area common firmware protocol edge_agent/core sim/camera sim sim/network protocol/transport sim/lowlevel sim/serial server/vision
+foreach(area common firmware protocol edge_agent/core sim/camera sim sim/network sim/emulator protocol/transport sim/lowlevel sim/serial server/vision
              server/ibvs console/core edge_agent edge_agent/calibrate server console scenario)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${area}/CMakeLists.txt
      AND (area STREQUAL "common" OR FOGBOT_AREAS STREQUAL "all" OR area IN_LIST FOGBOT_AREAS))

@@ -1,0 +1,100 @@
+#include "sim/emulator/emulated_robot.hpp"
+
+#include <stdexcept>
+#include <type_traits>
+#include <variant>
+
+namespace fogbot::sim {
+
+void EmulatedRobotConfig::validate() const {
+  if (robot_id == 0) throw std::invalid_argument("emulated robot: robot_id must be > 0");
+  if (hello_retry_us < 1'000 || hello_retry_us > 60'000'000) {
+    throw std::invalid_argument("emulated robot: hello_retry_us must be 1 ms..60 s");
+  }
+  if (telemetry_period_us < 1'000 || telemetry_period_us > 10'000'000) {
+    throw std::invalid_argument("emulated robot: telemetry_period_us must be 1 ms..10 s");
+  }
+  if (start_offset_us < 0 || start_offset_us > 60'000'000) {
+    throw std::invalid_argument("emulated robot: start_offset_us must be 0..60 s");
+  }
+}
+
+EmulatedRobot::EmulatedRobot(const EmulatedRobotConfig& config, std::int64_t start_us)
+    : config_((config.validate(), config)), next_hello_us_(start_us + config.start_offset_us) {}
+
+std::optional<protocol::Message> EmulatedRobot::tick(std::int64_t now_us) {
+  if (state_ != EmulatedRobotState::accepted) {
+    if (now_us < next_hello_us_) return std::nullopt;
+    next_hello_us_ = now_us + config_.hello_retry_us;
+    ++counters_.hellos_sent;
+    return protocol::Hello{protocol::PeerRole::robot, 0, "emulated", config_.epoch};
+  }
+  if (now_us < next_telemetry_us_) return std::nullopt;
+  next_telemetry_us_ += config_.telemetry_period_us;
+  if (next_telemetry_us_ <= now_us) {  // more than a period late: no burst to catch up
+    ++counters_.telemetry_late;
+    next_telemetry_us_ = now_us + config_.telemetry_period_us;
+  }
+  ++counters_.telemetry_sent;
+  return telemetry(now_us);
+}
+
+std::optional<protocol::Message> EmulatedRobot::on_message(const protocol::Message& message, std::int64_t sent_us,
+                                                           std::int64_t now_us) {
+  return std::visit(
+      [&](const auto& m) -> std::optional<protocol::Message> {
+        using M = std::decay_t<decltype(m)>;
+        if constexpr (std::is_same_v<M, protocol::HelloAck>) {
+          const auto result = static_cast<std::size_t>(m.result);
+          if (result < counters_.hello_results.size()) ++counters_.hello_results[result];
+          if (m.result == protocol::HelloResult::accepted) {
+            if (state_ != EmulatedRobotState::accepted) next_telemetry_us_ = now_us;  // the first at the next tick
+            state_ = EmulatedRobotState::accepted;
+          } else if (state_ != EmulatedRobotState::accepted) {
+            // A refusal of a session already up (an old ack arriving late) changes nothing.
+            state_ = EmulatedRobotState::refused;
+            last_refusal_ = m.result;
+          }
+        } else if constexpr (std::is_same_v<M, protocol::Ping>) {
+          ++counters_.pings_answered;
+          return protocol::Pong{m.ping_id, sent_us, now_us};
+        } else if constexpr (std::is_same_v<M, protocol::Drive>) {
+          ++counters_.drives;
+          if (m.origin_seq <= highest_seq_) {
+            ++counters_.drives_out_of_order;
+          } else {
+            if (highest_seq_ != 0) counters_.drive_seq_gaps += m.origin_seq - highest_seq_ - 1;
+            highest_seq_ = m.origin_seq;
+            last_drive_ = m;
+            last_drive_us_ = now_us;
+          }
+        } else if constexpr (std::is_same_v<M, protocol::Stop>) {
+          last_drive_.reset();
+        } else {
+          ++counters_.ignored;
+        }
+        return std::nullopt;
+      },
+      message);
+}
+
+protocol::Telemetry EmulatedRobot::telemetry(std::int64_t now_us) const {
+  protocol::Telemetry t;
+  t.robot_time_us = now_us;
+  t.height_m = 0.3F;
+  // The echo: a drive younger than its ttl is the setpoint, as the edge's teleop window would hold it.
+  if (last_drive_ && now_us - last_drive_us_ <= std::int64_t{last_drive_->ttl_ms} * 1000) {
+    t.liveness_state = protocol::LivenessState::active;
+    t.active_source = last_drive_->source;
+    t.setpoint_linear_mps = last_drive_->linear_mps;
+    t.setpoint_yaw_rate_radps = last_drive_->yaw_rate_radps;
+    t.linear_mps = last_drive_->linear_mps;
+    t.yaw_rate_radps = last_drive_->yaw_rate_radps;
+  }
+  t.teleop.received = static_cast<std::uint32_t>(counters_.drives);
+  t.teleop.lost = static_cast<std::uint32_t>(counters_.drive_seq_gaps);
+  t.teleop.reordered = static_cast<std::uint32_t>(counters_.drives_out_of_order);
+  return t;
+}
+
+}  // namespace fogbot::sim

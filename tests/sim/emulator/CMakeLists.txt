@@ -1,0 +1,1 @@
+fogbot_add_test(fogbot_robot_emulator_tests SOURCES emulated_robot_test.cpp LIBS fogbot::robot_emulator)
