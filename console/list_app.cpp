@@ -7,15 +7,7 @@ namespace {
 
 constexpr std::int64_t kTickUs = 20'000;
 
-const char* refusal_name(protocol::HelloResult result) {
-  switch (result) {
-    case protocol::HelloResult::accepted: return "accepted";
-    case protocol::HelloResult::not_allowed: return "not_allowed";
-    case protocol::HelloResult::robot_unknown: return "robot_unknown";
-    case protocol::HelloResult::full: return "full";
-  }
-  return "unknown";
-}
+const char* refusal_name(protocol::HelloResult result) { return protocol::to_string(result); }
 
 ListQueryConfig query_config(const ConsoleConfig& config) {
   ListQueryConfig query;

@@ -159,10 +159,20 @@ void EdgeNode::on_packet(const protocol::Packet& packet, const transport::udp::e
           const bool was_registered = session_.registered();
           session_.on_hello_ack(m);
           attach_.on_hello_result(m.result == protocol::HelloResult::accepted, t);
-          if (!was_registered) {
-            log(std::string(session_.registered() ? "registered with" : "refused by") + " relay node " +
-                std::to_string(attach_.attached_id()) + " (epoch " + std::to_string(attach_.epoch()) + ")");
-            if (session_.registered() && camera_info_) camera_info_->on_registered(t);
+          if (!was_registered && session_.registered()) {
+            refusal_logged_.reset();
+            log("registered with relay node " + std::to_string(attach_.attached_id()) + " (epoch " +
+                std::to_string(attach_.epoch()) + ")");
+            if (camera_info_) camera_info_->on_registered(t);
+          } else if (!was_registered) {
+            const auto refusal = std::make_tuple(attach_.attached_id(), attach_.epoch(), m.result);
+            if (refusal_logged_ != refusal) {
+              refusal_logged_ = refusal;
+              log("refused by relay node " + std::to_string(attach_.attached_id()) + " (epoch " +
+                  std::to_string(attach_.epoch()) + "): " + protocol::to_string(m.result) + ", " +
+                  protocol::explain(m.result) + "; " +
+                  (attach_.nodes() > 1 ? "moving to the next node of --server" : "saying hello again"));
+            }
           }
         } else if constexpr (std::is_same_v<M, protocol::CameraInfoAck>) {
           if (camera_info_ && !camera_info_->acknowledged() && camera_info_->on_ack(m)) {

@@ -9,6 +9,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <tuple>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -83,6 +84,9 @@ class EdgeNode {
   bool camera_stop_logged_ = false;
   protocol::Keyring keys_;
   AttachPolicy attach_;
+  /// The refusal last logged, with the node and epoch it came from: a node that keeps refusing the
+  /// hellos of one attachment for one reason is logged once, not at every hello.
+  std::optional<std::tuple<std::uint32_t, std::uint64_t, protocol::HelloResult>> refusal_logged_;
   CommandUnit unit_;
   protocol::SessionKeeper session_;
   std::unique_ptr<transport::Endpoint> endpoint_;

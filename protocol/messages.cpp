@@ -35,6 +35,27 @@ const char* to_string(MessageType type) {
   return i < std::size(names) ? names[i] : "?";
 }
 
+const char* to_string(HelloResult result) {
+  switch (result) {
+    case HelloResult::accepted: return "accepted";
+    case HelloResult::not_allowed: return "not_allowed";
+    case HelloResult::robot_unknown: return "robot_unknown";
+    case HelloResult::full: return "full";
+  }
+  return "unknown";
+}
+
+const char* explain(HelloResult result) {
+  switch (result) {
+    case HelloResult::accepted: return "";
+    case HelloResult::not_allowed: return "the node's key directory or access list does not admit this key in this role";
+    case HelloResult::robot_unknown: return "the node holds no robot key of the id asked for";
+    case HelloResult::full:
+      return "the node is at its session limit (fogbot-server --max-sessions); the sessions it has are kept";
+  }
+  return "an unknown reason";
+}
+
 const char* to_string(LivenessState state) {
   switch (state) {
     case LivenessState::stopped: return "stopped";

@@ -64,6 +64,10 @@ struct Hello {
 };
 
 enum class HelloResult : std::uint8_t { accepted = 0, not_allowed = 1, robot_unknown = 2, full = 3 };
+/// "accepted", "not_allowed", "robot_unknown", "full".
+const char* to_string(HelloResult result);
+/// Why a node refused a hello, in a sentence for a log ("" for accepted).
+const char* explain(HelloResult result);
 struct HelloAck {
   HelloResult result = HelloResult::accepted;
   std::uint32_t peer_id = 0;  // the robot an operator is bound to, or the operator driving a robot

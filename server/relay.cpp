@@ -45,6 +45,9 @@ void Relay::on_hello(std::uint32_t id, const protocol::Hello& hello, const PeerA
     }
   } else {
     ++counters_.not_allowed;
+    if (const auto index = static_cast<std::size_t>(result); index < counters_.refused_by_result.size()) {
+      ++counters_.refused_by_result[index];
+    }
   }
   out.send(id, ack);
 }

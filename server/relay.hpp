@@ -17,6 +17,7 @@
 // the Outbox holds. Per-datagram work allocates nothing once the Outbox has grown.
 #include <set>
 #include <utility>
+#include <array>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -51,6 +52,8 @@ struct RelayConfig {
 /// What the relay did, counted for the report.
 struct RelayCounters {
   std::uint64_t hellos = 0, not_allowed = 0;  // refused hellos (any reason)
+  /// Refused hellos by reason (index: protocol::HelloResult; accepted's stays 0).
+  std::array<std::uint64_t, 4> refused_by_result{};
   std::uint64_t unregistered = 0;             // verified datagrams from peers without a session
   std::uint64_t relayed_to_robot = 0, relayed_to_operator = 0;
   std::uint64_t unsynced_drives = 0;          // operator drives dropped: the operator's clock is not synced

@@ -86,6 +86,8 @@ class AttachPolicy {
 
   [[nodiscard]] std::size_t attached() const { return rotation_.current(); }
   [[nodiscard]] uint32_t attached_id() const { return config_.node_ids[rotation_.current()]; }
+  /// How many relay nodes the list holds.
+  [[nodiscard]] std::size_t nodes() const { return config_.node_ids.size(); }
   [[nodiscard]] uint64_t epoch() const { return epoch_; }
   [[nodiscard]] std::uint64_t moves() const { return rotation_.moves(); }
   /// Why the last move left its node.

@@ -31,7 +31,11 @@ TEST(ServerReport, HasEveryKeyWithTheCountsItWasGiven) {
                                                            .worker_priority = vision::ThreadPriority::idle});
   EXPECT_EQ(r["program"], "fogbot-server");
   EXPECT_EQ(r["run_s"], 2.5);
-  EXPECT_EQ(r["sessions"], (nlohmann::json{{"open", 1}, {"expired", 0}, {"hellos", 2}, {"refused", 1}}));
+  EXPECT_EQ(r["sessions"], (nlohmann::json{{"open", 1},
+                                           {"expired", 0},
+                                           {"hellos", 2},
+                                           {"refused", 1},
+                                           {"refused_by_reason", {{"full", 0}, {"not_allowed", 0}, {"robot_unknown", 1}}}}));
   EXPECT_EQ(r["datagrams"], (nlohmann::json{{"received", 100},
                                             {"rejected", {{"bad_tag", 4}}},  // only the reasons that occurred
                                             {"sent", 90},
