@@ -3,7 +3,9 @@
 if(TARGET fogbot::scenario AND TARGET fogbot-server AND TARGET fogbot-edge)
   add_executable(fogbot-bench-fleet-latency ${CMAKE_CURRENT_SOURCE_DIR}/fleet_latency.cpp)
   add_executable(fogbot-bench-failover ${CMAKE_CURRENT_SOURCE_DIR}/failover_time.cpp)
-  foreach(program fogbot-bench-fleet-latency fogbot-bench-failover)
+  add_executable(fogbot-bench-fleet-scale ${CMAKE_CURRENT_SOURCE_DIR}/fleet_scale.cpp)
+  target_link_libraries(fogbot-bench-fleet-scale PRIVATE fogbot::robot_emulator)
+  foreach(program fogbot-bench-fleet-latency fogbot-bench-failover fogbot-bench-fleet-scale)
     target_link_libraries(${program} PRIVATE fogbot::nats_cluster fogbot::transport fogbot::stats_json fogbot::json
                           fogbot::warnings)
     target_compile_definitions(${program} PRIVATE FOGBOT_BIN_DIR="${PROJECT_BINARY_DIR}/bin")

@@ -1,0 +1,538 @@
+// fogbot-bench-fleet-scale: how a relay fleet holds up as robots are added (docs/fleet.md, "Scale").
+//
+// For each fleet size (1, 2 or 3 relay nodes) it starts the nodes (one plain fogbot-server for 1;
+// fogbot-server --cluster nodes on a three-server NATS cluster, scenario::NatsCluster, for 2 and 3),
+// then adds emulated robots (sim::EmulatedRobot: hello, telemetry at 10 Hz, drive echo; each its own
+// key and its own UDP socket, all in this process on one io_context) up to each robot count in turn,
+// robot i on node i mod nodes. `driven` operators (one per robot, robots 0..driven-1) send a drive
+// every 20 ms; operator k speaks to its robot's own node ("local") or the next node ("cross": through
+// NATS). Each operator sends the same drive, in the same tick, to a baseline socket of this process
+// directly, in turns of which goes first: the added one-way latency is relay path minus direct path,
+// percentile by percentile, both with kernel receive stamps (SO_TIMESTAMPNS) against send times taken
+// just before the send, on the one monotonic clock.
+//
+// Per robot count, over the measured window: the relay nodes' CPU (utime + stime from /proc/PID/stat)
+// per robot, their resident memory above what they held before the first robot (VmRSS) per robot, the
+// NATS servers' and this process's CPU, and how late this process's 20 ms drive ticks were (when this
+// process cannot keep up, the figures measure it, not the relay).
+// With flood_hz > 0 each count gets a second window in which one undriven robot also sends telemetry
+// at flood_hz: its p99 is compared with the first window's.
+//
+//   fogbot-bench-fleet-scale [nodes=1,2,3] [robots=50,200,500,1000] [driven=20] [seconds=10]
+//                            [path=local|cross] [flood_hz=0] [bin_dir=the build's bin/]
+// Prints JSON, one entry per (nodes, robots) point; {"error": ...} and exit status 1 when a fleet
+// cannot run.
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <array>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "common/percentiles_json.hpp"
+#include "protocol/transport/endpoint.hpp"
+#include "scenario/fleet_commands.hpp"
+#include "scenario/harness_config.hpp"
+#include "scenario/nats_cluster.hpp"
+#include "scenario/process.hpp"
+#include "sim/emulator/emulated_robot.hpp"
+
+#ifndef FOGBOT_BIN_DIR
+#error "FOGBOT_BIN_DIR must be defined"
+#endif
+
+namespace {
+
+using namespace fogbot;
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+using transport::udp;
+
+constexpr std::uint32_t kFirstRobotId = 10'000;
+constexpr std::uint32_t kFirstOperatorId = 50'000;
+constexpr std::uint32_t kBaselineId = 90'000;
+constexpr std::size_t kSeqRing = 4096;
+
+std::vector<std::size_t> parse_list(const std::string& text) {
+  std::vector<std::size_t> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) out.push_back(static_cast<std::size_t>(std::stoul(item)));
+  return out;
+}
+
+/// utime + stime of a process in seconds (fields 14 and 15 of /proc/PID/stat, after the command's
+/// parenthesised name); nothing when it is gone.
+std::optional<double> cpu_seconds(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  const auto close = text.rfind(')');
+  if (close == std::string::npos) return std::nullopt;
+  std::stringstream fields(text.substr(close + 2));
+  std::string f;
+  double ticks = 0;
+  for (int i = 3; i <= 15 && fields >> f; ++i) {
+    if (i >= 14) ticks += std::stod(f);
+  }
+  return ticks / static_cast<double>(::sysconf(_SC_CLK_TCK));
+}
+double self_cpu_seconds() {
+  rusage u{};
+  ::getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+double rss_kib(pid_t pid) {
+  const auto m = scenario::read_proc_status(pid);
+  return m ? static_cast<double>(m->vm_rss_kib) : 0.0;
+}
+
+nlohmann::json percentiles_us(const stats::Percentiles& p) {
+  using stats::Stat;
+  return stats::to_json(p, {Stat::median, Stat::p90, Stat::p99, Stat::max}, "_us");
+}
+
+/// One emulated robot: the pure state machine and its socket.
+struct RobotPeer {
+  protocol::KeyFile key;
+  protocol::Keyring ring;
+  std::unique_ptr<sim::EmulatedRobot> robot;
+  std::unique_ptr<transport::Endpoint> endpoint;
+  udp::endpoint node;
+};
+
+/// One operator: hello until accepted, a drive every 20 ms, pongs to the node's pings.
+struct OperatorPeer {
+  protocol::KeyFile key;
+  protocol::Keyring ring;
+  std::unique_ptr<transport::Endpoint> endpoint;
+  udp::endpoint node;
+  std::uint32_t robot_id = 0;
+  bool accepted = false;
+  std::vector<std::int64_t> relay_sent_at = std::vector<std::int64_t>(kSeqRing, 0);
+  std::vector<std::int64_t> direct_sent_at = std::vector<std::int64_t>(kSeqRing, 0);
+};
+
+/// The processes of one fleet, in `dir`, which goes with them unless a failure points to its logs.
+struct Processes {
+  fs::path dir;
+  bool keep_folder = false;
+  std::vector<std::unique_ptr<scenario::ChildProcess>> nodes;
+  std::unique_ptr<scenario::NatsCluster> cluster;
+  ~Processes() {
+    for (auto it = nodes.rbegin(); it != nodes.rend(); ++it) (*it)->terminate(3000ms);
+    cluster.reset();
+    if (!keep_folder) fs::remove_all(dir);
+  }
+};
+
+struct Options {
+  std::vector<std::size_t> node_counts{1, 2, 3};
+  std::vector<std::size_t> robot_counts{50, 200, 500, 1000};
+  std::size_t driven = 20;
+  double seconds = 10;
+  bool cross = false;
+  double flood_hz = 0;
+  std::string bin_dir = FOGBOT_BIN_DIR;
+};
+
+/// What one measured window gathered.
+struct Window {
+  std::vector<double> relay_us, direct_us, tick_late_us;
+  std::vector<double> node_cpu_s, nats_cpu_s;
+  double self_cpu_s = 0, wall_s = 0;
+  std::uint64_t drives_sent = 0, telemetry_sent = 0, telemetry_late = 0, flood_sent = 0;
+};
+
+/// One fleet of `nodes` relay nodes and the emulated robots and operators that use it.
+class FleetRun {
+ public:
+  FleetRun(const Options& options, std::size_t nodes) : options_(options), nodes_(nodes) {}
+
+  /// Starts the fleet; an error message, or empty.
+  std::string start() {
+    processes_.dir = fs::temp_directory_path() /
+                     ("fogbot-bench-scale-" + std::to_string(::getpid()) + "-" + std::to_string(nodes_));
+    fs::remove_all(processes_.dir);
+    fs::create_directories(processes_.dir / "keys");
+    const fs::path keys = processes_.dir / "keys";
+    const auto key = [](std::uint32_t id, protocol::PeerRole role) {
+      return protocol::KeyFile{id, role, protocol::generate_key()};
+    };
+    for (std::uint32_t n = 1; n <= nodes_; ++n) {
+      protocol::write_key_file(keys / ("node-" + std::to_string(n) + ".key"), key(n, protocol::PeerRole::server), true);
+    }
+    std::size_t most = 0;
+    for (std::size_t r : options_.robot_counts) most = std::max(most, r);
+    robots_.resize(most);
+    for (std::size_t i = 0; i < most; ++i) {
+      robots_[i].key = key(kFirstRobotId + static_cast<std::uint32_t>(i), protocol::PeerRole::robot);
+      protocol::write_key_file(keys / ("robot-" + std::to_string(robots_[i].key.id) + ".key"), robots_[i].key, true);
+    }
+    operators_.resize(std::min(options_.driven, most));
+    for (std::size_t k = 0; k < operators_.size(); ++k) {
+      operators_[k].key = key(kFirstOperatorId + static_cast<std::uint32_t>(k), protocol::PeerRole::operator_console);
+      operators_[k].robot_id = kFirstRobotId + static_cast<std::uint32_t>(k);
+      protocol::write_key_file(keys / ("operator-" + std::to_string(operators_[k].key.id) + ".key"), operators_[k].key, true);
+    }
+    std::string cluster_urls;
+    if (nodes_ > 1) {
+      const std::string nats = scenario::find_program("nats-server");
+      if (nats.empty()) return "nats-server is not installed";
+      try {
+        scenario::NatsClusterConfig config;
+        config.program = nats;
+        config.seed = static_cast<std::uint32_t>(::getpid()) + static_cast<std::uint32_t>(nodes_);
+        config.work_dir = processes_.dir / "nats";
+        config.keep_files = true;
+        processes_.cluster = std::make_unique<scenario::NatsCluster>(config);
+        cluster_urls = processes_.cluster->urls();
+      } catch (const std::exception& e) {
+        return e.what();
+      }
+    }
+    const std::string server = options_.bin_dir + "/fogbot-server";
+    const std::string max_sessions = std::to_string(most + operators_.size() + 64);
+    for (std::uint32_t n = 1; n <= nodes_; ++n) {
+      const std::uint16_t port = scenario::free_udp_port();
+      node_addresses_.emplace_back(transport::asio::ip::make_address("127.0.0.1"), port);
+      std::vector<std::string> args =
+          nodes_ > 1 ? scenario::relay_node_args(n, port, keys.string(), cluster_urls, 3)
+                     : std::vector<std::string>{"--listen", "127.0.0.1:" + std::to_string(port), "--keys", keys.string(),
+                                                "--server-id", "1"};
+      for (const char* extra : {"--no-view", "--max-sessions"}) args.emplace_back(extra);
+      args.push_back(max_sessions);
+      args.insert(args.end(), {"--report", (processes_.dir / ("node-" + std::to_string(n) + ".json")).string()});
+      processes_.nodes.push_back(std::make_unique<scenario::ChildProcess>(scenario::SpawnSpec{
+          "node-" + std::to_string(n), server, args, (processes_.dir / ("node-" + std::to_string(n) + ".log")).string()}));
+    }
+    std::this_thread::sleep_for(1500ms);
+    for (auto& node : processes_.nodes) {
+      if (!node->running()) {
+        processes_.keep_folder = true;
+        return "a relay node did not start (logs in " + processes_.dir.string() + ")";
+      }
+      rss_before_kib_.push_back(rss_kib(node->pid()));
+    }
+    // The baseline socket: every operator's drive also comes here directly.
+    for (const OperatorPeer& op : operators_) baseline_ring_.add(op.key.id, protocol::PeerRole::operator_console, op.key.key);
+    baseline_ = std::make_unique<transport::Endpoint>(
+        io_, loopback(0), baseline_ring_, kBaselineId, [this](const protocol::Packet& p, const udp::endpoint&) {
+          const auto* d = std::get_if<protocol::Drive>(&p.message);
+          const std::size_t k = p.header.sender_id - kFirstOperatorId;
+          if (d == nullptr || k >= operators_.size() || !measuring_) return;
+          const std::int64_t at = operators_[k].direct_sent_at[d->origin_seq % kSeqRing];
+          if (at > 0) window_.direct_us.push_back(static_cast<double>(baseline_->receive_time_us() - at));
+        });
+    if (!baseline_->use_kernel_receive_time()) return "the kernel refused receive time stamps (SO_TIMESTAMPNS)";
+    for (std::size_t k = 0; k < operators_.size(); ++k) add_operator(k);
+    return {};
+  }
+
+  /// Adds robots up to `count`, waits for their sessions, then measures one window (and a flood
+  /// window when asked). Returns the point's JSON.
+  nlohmann::json measure(std::size_t count) {
+    const std::int64_t now = transport::now_us();
+    for (std::size_t i = active_; i < count; ++i) add_robot(i, now, i - active_);
+    active_ = count;
+    // Registration: every robot accepted (or 15 s), then 2 s for clock syncs and the first drives.
+    const auto deadline = std::chrono::steady_clock::now() + 15s;
+    while (accepted_robots() < count && std::chrono::steady_clock::now() < deadline) run(200ms);
+    run(2000ms);
+    nlohmann::json point = {{"nodes", nodes_}, {"robots", count}, {"robots_accepted", accepted_robots()},
+                            {"driven", operators_.size()},
+                            {"operators_accepted", static_cast<std::size_t>(std::count_if(
+                                operators_.begin(), operators_.end(), [](const OperatorPeer& o) { return o.accepted; }))}};
+    point["steady"] = window_json(measured(false), count);
+    if (options_.flood_hz > 0 && count > operators_.size()) point["flood"] = window_json(measured(true), count);
+    return point;
+  }
+
+  [[nodiscard]] std::size_t accepted_robots() const {
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < active_; ++i) n += robots_[i].robot->state() == sim::EmulatedRobotState::accepted;
+    return n;
+  }
+  void keep_logs() { processes_.keep_folder = true; }
+  /// Stops the nodes (SIGTERM: each writes its report) and returns what their reports say of
+  /// sessions, datagrams and the relay's own handling times.
+  nlohmann::json finish() {
+    nlohmann::json out = nlohmann::json::array();
+    for (std::size_t n = 0; n < processes_.nodes.size(); ++n) {
+      processes_.nodes[n]->terminate(5000ms);
+      std::ifstream in(processes_.dir / ("node-" + std::to_string(n + 1) + ".json"));
+      const auto report = nlohmann::json::parse(in, nullptr, false);
+      if (!report.is_object()) {
+        out.push_back({{"error", "no report"}});
+        continue;
+      }
+      out.push_back({{"sessions", report.value("sessions", nlohmann::json())},
+                     {"datagrams", report.value("datagrams", nlohmann::json())},
+                     {"handling_us", report["relay"].value("handling_us", nlohmann::json())},
+                     {"service_tick_us", report["relay"].value("service_tick_us", nlohmann::json())}});
+    }
+    return out;
+  }
+  [[nodiscard]] std::string folder() const { return processes_.dir.string(); }
+
+ private:
+  static udp::endpoint loopback(std::uint16_t port) {
+    return udp::endpoint(transport::asio::ip::make_address("127.0.0.1"), port);
+  }
+
+  void add_robot(std::size_t i, std::int64_t now_us, std::size_t order) {
+    RobotPeer& r = robots_[i];
+    r.node = node_addresses_[i % nodes_];
+    for (std::uint32_t n = 1; n <= nodes_; ++n) r.ring.add(n, protocol::PeerRole::server, r.key.key);
+    sim::EmulatedRobotConfig config;
+    config.robot_id = r.key.id;
+    config.epoch = transport::wall_us();
+    config.start_offset_us = static_cast<std::int64_t>(order % 1000) * 1000;  // hellos spread over 1 s
+    r.robot = std::make_unique<sim::EmulatedRobot>(config, now_us);
+    r.endpoint = std::make_unique<transport::Endpoint>(
+        io_, loopback(0), r.ring, r.key.id, [this, &r, i](const protocol::Packet& p, const udp::endpoint&) {
+          const std::int64_t t = transport::now_us();
+          if (auto answer = r.robot->on_message(p.message, p.header.send_time_us, t)) r.endpoint->send(r.node, r.key.key, *answer);
+          const auto* d = std::get_if<protocol::Drive>(&p.message);
+          if (d == nullptr || i >= operators_.size() || !measuring_) return;
+          const std::int64_t at = operators_[i].relay_sent_at[d->origin_seq % kSeqRing];
+          if (at > 0) window_.relay_us.push_back(static_cast<double>(r.endpoint->receive_time_us() - at));
+        });
+    if (i < operators_.size()) r.endpoint->use_kernel_receive_time();
+  }
+
+  void add_operator(std::size_t k) {
+    OperatorPeer& op = operators_[k];
+    op.node = node_addresses_[(k + (options_.cross && nodes_ > 1 ? 1 : 0)) % nodes_];
+    for (std::uint32_t n = 1; n <= nodes_; ++n) op.ring.add(n, protocol::PeerRole::server, op.key.key);
+    op.endpoint = std::make_unique<transport::Endpoint>(
+        io_, loopback(0), op.ring, op.key.id, [&op](const protocol::Packet& p, const udp::endpoint&) {
+          if (const auto* ack = std::get_if<protocol::HelloAck>(&p.message)) op.accepted = ack->result == protocol::HelloResult::accepted;
+          if (const auto* ping = std::get_if<protocol::Ping>(&p.message)) {
+            op.endpoint->send(op.node, op.key.key, protocol::Pong{ping->ping_id, p.header.send_time_us, transport::now_us()});
+          }
+        });
+  }
+
+  /// Runs the robots, the operators and the network for `d`; with `flood`, robot `driven` also sends
+  /// telemetry at flood_hz.
+  void run(std::chrono::milliseconds d, bool flood = false) {
+    const auto end = std::chrono::steady_clock::now() + d;
+    const std::int64_t flood_period_us = flood ? static_cast<std::int64_t>(1e6 / options_.flood_hz) : 0;
+    std::int64_t next_flood = transport::now_us();
+    while (std::chrono::steady_clock::now() < end) {
+      const std::int64_t t = transport::now_us();
+      for (std::size_t i = 0; i < active_; ++i) {
+        RobotPeer& r = robots_[i];
+        if (auto m = r.robot->tick(t)) {
+          r.endpoint->send(r.node, r.key.key, *m);
+          if (measuring_ && std::holds_alternative<protocol::Telemetry>(*m)) ++window_.telemetry_sent;
+        }
+      }
+      if (flood && t >= next_flood) {
+        next_flood += flood_period_us;
+        if (next_flood < t) next_flood = t + flood_period_us;
+        RobotPeer& r = robots_[operators_.size()];
+        protocol::Telemetry tel;
+        tel.robot_time_us = t;
+        r.endpoint->send(r.node, r.key.key, tel);
+        ++window_.flood_sent;
+      }
+      if (t >= next_hello_us_) {
+        next_hello_us_ = t + 500'000;
+        for (OperatorPeer& op : operators_) {
+          if (!op.accepted) {
+            op.endpoint->send(op.node, op.key.key, protocol::Hello{protocol::PeerRole::operator_console, op.robot_id, "bench", 0});
+          }
+        }
+      }
+      if (t >= next_drive_us_) {
+        if (measuring_ && next_drive_us_ > 0) window_.tick_late_us.push_back(static_cast<double>(t - next_drive_us_));
+        next_drive_us_ = next_drive_us_ == 0 || t - next_drive_us_ > 20'000 ? t + 20'000 : next_drive_us_ + 20'000;
+        drive_all();
+      }
+      io_.run_for(500us);
+      io_.restart();
+    }
+  }
+
+  void drive_all() {
+    ++seq_;
+    const bool relay_first = seq_ % 2 == 0;
+    for (OperatorPeer& op : operators_) {
+      for (int turn = 0; turn < 2; ++turn) {
+        const bool relay = (turn == 0) == relay_first;
+        const std::int64_t t = transport::now_us();
+        (relay ? op.relay_sent_at : op.direct_sent_at)[seq_ % kSeqRing] = t;
+        const protocol::Drive drive{protocol::CommandSource::teleop, true, 300, 0.1F, 0.0F, 0.0F, seq_, t};
+        op.endpoint->send(relay ? op.node : baseline_->local_endpoint(), op.key.key, drive);
+      }
+      if (measuring_) ++window_.drives_sent;
+    }
+  }
+
+  Window measured(bool flood) {
+    window_ = Window{};
+    std::uint64_t late_before = 0;
+    for (std::size_t i = 0; i < active_; ++i) late_before += robots_[i].robot->counters().telemetry_late;
+    std::vector<double> node_before, nats_before;
+    for (auto& n : processes_.nodes) node_before.push_back(cpu_seconds(n->pid()).value_or(0));
+    const std::vector<pid_t> nats = nats_pids();
+    for (pid_t p : nats) nats_before.push_back(cpu_seconds(p).value_or(0));
+    const double self_before = self_cpu_seconds();
+    const std::int64_t from = transport::now_us();
+    measuring_ = true;
+    run(std::chrono::milliseconds(static_cast<std::int64_t>(options_.seconds * 1000)), flood);
+    measuring_ = false;
+    window_.wall_s = 1e-6 * static_cast<double>(transport::now_us() - from);
+    window_.self_cpu_s = self_cpu_seconds() - self_before;
+    for (std::size_t n = 0; n < processes_.nodes.size(); ++n) {
+      window_.node_cpu_s.push_back(cpu_seconds(processes_.nodes[n]->pid()).value_or(0) - node_before[n]);
+    }
+    for (std::size_t n = 0; n < nats.size(); ++n) window_.nats_cpu_s.push_back(cpu_seconds(nats[n]).value_or(0) - nats_before[n]);
+    for (std::size_t i = 0; i < active_; ++i) window_.telemetry_late += robots_[i].robot->counters().telemetry_late;
+    window_.telemetry_late -= late_before;
+    return window_;
+  }
+
+  /// The NATS servers' pids: the children of this process that are not relay nodes.
+  std::vector<pid_t> nats_pids() const {
+    std::vector<pid_t> out;
+    if (!processes_.cluster) return out;
+    for (const auto& entry : fs::directory_iterator("/proc")) {
+      const std::string name = entry.path().filename().string();
+      if (name.empty() || !std::isdigit(static_cast<unsigned char>(name[0]))) continue;
+      std::ifstream in(entry.path() / "stat");
+      std::string text((std::istreambuf_iterator<char>(in)), {});
+      const auto close = text.rfind(')');
+      if (close == std::string::npos || text.find("(nats-server)") == std::string::npos) continue;
+      std::stringstream fields(text.substr(close + 2));
+      std::string state;
+      pid_t parent = 0;
+      fields >> state >> parent;
+      if (parent == ::getpid()) out.push_back(static_cast<pid_t>(std::stol(name)));
+    }
+    return out;
+  }
+
+  nlohmann::json window_json(const Window& w, std::size_t robots) {
+    nlohmann::json j;
+    if (w.relay_us.empty() || w.direct_us.empty()) {
+      j["error"] = "no drive arrived through the " + std::string(w.relay_us.empty() ? "relay" : "direct") + " path";
+      return j;
+    }
+    const stats::Percentiles relay = stats::summarize(w.relay_us);
+    const stats::Percentiles direct = stats::summarize(w.direct_us);
+    const stats::Percentiles late = stats::summarize(w.tick_late_us);
+    double node_cpu = 0, nats_cpu = 0, rss_delta = 0;
+    for (double c : w.node_cpu_s) node_cpu += c;
+    for (double c : w.nats_cpu_s) nats_cpu += c;
+    nlohmann::json per_node = nlohmann::json::array();
+    for (std::size_t n = 0; n < processes_.nodes.size(); ++n) {
+      const double rss = rss_kib(processes_.nodes[n]->pid());
+      rss_delta += rss - rss_before_kib_[n];
+      per_node.push_back({{"cpu_percent", 100 * w.node_cpu_s[n] / w.wall_s}, {"rss_kib", rss},
+                          {"rss_before_robots_kib", rss_before_kib_[n]}});
+    }
+    const double n_robots = static_cast<double>(robots);
+    j = {{"window_s", w.wall_s},
+         {"relay_one_way", percentiles_us(relay)},
+         {"direct_one_way", percentiles_us(direct)},
+         {"added",
+          {{"median_us", relay.median - direct.median}, {"p99_us", relay.p99 - direct.p99}}},
+         {"samples", {{"relay", w.relay_us.size()}, {"direct", w.direct_us.size()}, {"drives_sent", w.drives_sent}}},
+         {"relay_cpu_percent", 100 * node_cpu / w.wall_s},
+         {"relay_cpu_us_per_robot_per_s", 1e6 * node_cpu / w.wall_s / n_robots},
+         {"relay_rss_kib_per_robot", rss_delta / n_robots},
+         {"nats_cpu_percent", 100 * nats_cpu / w.wall_s},
+         {"bench_cpu_percent", 100 * w.self_cpu_s / w.wall_s},
+         {"bench_drive_tick_late", percentiles_us(late)},
+         {"telemetry_sent", w.telemetry_sent},
+         {"telemetry_late_ticks", w.telemetry_late},
+         {"per_node", per_node}};
+    if (w.flood_sent > 0) j["flood_telemetry_sent"] = w.flood_sent;
+    return j;
+  }
+
+  Options options_;
+  std::size_t nodes_;
+  Processes processes_;
+  std::vector<udp::endpoint> node_addresses_;
+  std::vector<double> rss_before_kib_;
+  // After the processes and before the peers: the endpoints go first, while the io_context lives.
+  transport::asio::io_context io_;
+  std::vector<RobotPeer> robots_;
+  std::vector<OperatorPeer> operators_;
+  protocol::Keyring baseline_ring_;
+  std::unique_ptr<transport::Endpoint> baseline_;
+  std::size_t active_ = 0;
+  bool measuring_ = false;
+  Window window_;
+  std::uint64_t seq_ = 0;
+  std::int64_t next_hello_us_ = 0, next_drive_us_ = 0;
+};
+
+int fail(const std::string& why) {
+  std::cout << nlohmann::json{{"bench", "fleet_scale"}, {"error", why}}.dump(2) << "\n";
+  return 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options options;
+  try {
+    if (argc > 1) options.node_counts = parse_list(argv[1]);
+    if (argc > 2) options.robot_counts = parse_list(argv[2]);
+    if (argc > 3) options.driven = std::stoul(argv[3]);
+    if (argc > 4) options.seconds = std::stod(argv[4]);
+    if (argc > 5) options.cross = std::string(argv[5]) == "cross";
+    if (argc > 6) options.flood_hz = std::stod(argv[6]);
+    if (argc > 7) options.bin_dir = argv[7];
+  } catch (const std::exception&) {
+    std::cerr << "fogbot-bench-fleet-scale: bad argument (see the usage at the top of bench/fleet_scale.cpp)\n";
+    return 2;
+  }
+  for (std::size_t n : options.node_counts) {
+    if (n < 1 || n > 3) return std::cerr << "fogbot-bench-fleet-scale: nodes must be 1..3\n", 2;
+  }
+  for (std::size_t r : options.robot_counts) {
+    if (r < 1 || r > 5000) return std::cerr << "fogbot-bench-fleet-scale: robots must be 1..5000\n", 2;
+  }
+  if (options.driven < 1 || options.driven > 200 || !(options.seconds >= 2 && options.seconds <= 600) ||
+      options.flood_hz < 0 || options.flood_hz > 100'000) {
+    std::cerr << "fogbot-bench-fleet-scale: driven 1..200, seconds 2..600, flood_hz 0..100000\n";
+    return 2;
+  }
+  std::sort(options.robot_counts.begin(), options.robot_counts.end());
+  // Every robot and operator holds a socket.
+  rlimit files{};
+  ::getrlimit(RLIMIT_NOFILE, &files);
+  files.rlim_cur = files.rlim_max;
+  ::setrlimit(RLIMIT_NOFILE, &files);
+
+  nlohmann::json points = nlohmann::json::array();
+  for (std::size_t nodes : options.node_counts) {
+    FleetRun run(options, nodes);
+    if (const std::string error = run.start(); !error.empty()) return fail(error);
+    for (std::size_t count : options.robot_counts) {
+      points.push_back(run.measure(count));
+      std::cerr << "nodes " << nodes << " robots " << count << ": " << points.back().dump() << "\n";
+    }
+    // The nodes' own reports cover their whole run (every count of this fleet size).
+    points.back()["node_reports"] = run.finish();
+  }
+  std::cout << nlohmann::json{{"bench", "fleet_scale"},
+                              {"seconds", options.seconds},
+                              {"driven", options.driven},
+                              {"path", options.cross ? "cross" : "local"},
+                              {"flood_hz", options.flood_hz},
+                              {"points", points}}
+                   .dump(2)
+            << "\n";
+  return 0;
+}
