@@ -19,7 +19,10 @@
 // at flood_hz: its p99 is compared with the first window's.
 //
 //   fogbot-bench-fleet-scale [nodes=1,2,3] [robots=50,200,500,1000] [driven=20] [seconds=10]
-//                            [path=local|cross] [flood_hz=0] [bin_dir=the build's bin/]
+//                            [path=local|cross] [flood_hz=0] [priority=normal|realtime]
+//                            [bin_dir=the build's bin/]
+// priority is the nodes' --net-priority (realtime: their network thread at SCHED_FIFO, as a
+// deployment runs them, docs/fleet.md).
 // Prints JSON, one entry per (nodes, robots) point; {"error": ...} and exit status 1 when a fleet
 // cannot run.
 #include <sys/resource.h>
@@ -137,6 +140,7 @@ struct Options {
   double seconds = 10;
   bool cross = false;
   double flood_hz = 0;
+  bool realtime = false;
   std::string bin_dir = FOGBOT_BIN_DIR;
 };
 
@@ -204,6 +208,7 @@ class FleetRun {
           nodes_ > 1 ? scenario::relay_node_args(n, port, keys.string(), cluster_urls, 3)
                      : std::vector<std::string>{"--listen", "127.0.0.1:" + std::to_string(port), "--keys", keys.string(),
                                                 "--server-id", "1"};
+      if (options_.realtime) args.insert(args.end(), {"--net-priority", "realtime"});
       for (const char* extra : {"--no-view", "--max-sessions"}) args.emplace_back(extra);
       args.push_back(max_sessions);
       args.insert(args.end(), {"--report", (processes_.dir / ("node-" + std::to_string(n) + ".json")).string()});
@@ -492,7 +497,8 @@ int main(int argc, char** argv) {
     if (argc > 4) options.seconds = std::stod(argv[4]);
     if (argc > 5) options.cross = std::string(argv[5]) == "cross";
     if (argc > 6) options.flood_hz = std::stod(argv[6]);
-    if (argc > 7) options.bin_dir = argv[7];
+    if (argc > 7) options.realtime = std::string(argv[7]) == "realtime";
+    if (argc > 8) options.bin_dir = argv[8];
   } catch (const std::exception&) {
     std::cerr << "fogbot-bench-fleet-scale: bad argument (see the usage at the top of bench/fleet_scale.cpp)\n";
     return 2;
@@ -531,6 +537,7 @@ int main(int argc, char** argv) {
                               {"driven", options.driven},
                               {"path", options.cross ? "cross" : "local"},
                               {"flood_hz", options.flood_hz},
+                              {"net_priority", options.realtime ? "realtime" : "normal"},
                               {"points", points}}
                    .dump(2)
             << "\n";
