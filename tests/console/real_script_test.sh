@@ -6,22 +6,9 @@
 #   real_script_test.sh BIN_DIR WORK_DIR
 set -u
 BIN=$1; WORK=$2
-rm -rf "$WORK"; mkdir -p "$WORK/keys"; cd "$WORK" || exit 1
-SERVER_PID=; EDGE_PID=
-cleanup() { for pid in $EDGE_PID $SERVER_PID; do kill "$pid" 2>/dev/null; done; }
-trap cleanup EXIT
-"$BIN/fogbot-keygen" --id 1001 --role robot --out keys/robot.key >/dev/null 2>&1 || exit 1
-"$BIN/fogbot-keygen" --id 2001 --role operator --out keys/op.key >/dev/null 2>&1 || exit 1
-PORT=$((40000 + $$ % 20000 + 1))
-"$BIN/fogbot-server" --listen 127.0.0.1:$PORT --keys keys --report server.json 2>server.err &
-SERVER_PID=$!
-sleep 0.5
-"$BIN/fogbot-edge" --server 127.0.0.1:$PORT --key keys/robot.key --scene static --report edge.json 2>edge.err &
-EDGE_PID=$!
-sleep 1
-if ! kill -0 "$EDGE_PID" 2>/dev/null; then
-  echo "FAIL: fogbot-edge did not start (not the console's fault):"; cat edge.err; exit 1
-fi
+. "$(dirname "$0")/real_programs.sh"
+make_work
+start_robot "" static 1
 
 cat > run.fbs <<'SCRIPT'
 wait until state stopped within 10s
@@ -44,8 +31,7 @@ fi
 "$BIN/fogbot-console" --server 127.0.0.1:$PORT --key keys/op.key --robot 1001 --script run.fbs --headless \
   --record run.mcap --report console.json >summary.json 2>console.err
 rc=$?
-kill "$EDGE_PID"; wait "$EDGE_PID" 2>/dev/null; EDGE_PID=
-kill "$SERVER_PID"; wait "$SERVER_PID" 2>/dev/null; SERVER_PID=
+stop_robot
 cat console.err
 node -e "
 const c = JSON.parse(require('fs').readFileSync('console.json', 'utf8'));
