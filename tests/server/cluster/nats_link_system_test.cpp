@@ -81,7 +81,9 @@ TEST(NatsLink, CarriesMessagesAndEveryKeyValueOperationAndWatchesTheAttachBucket
   }));
   EXPECT_EQ(b_seen.messages[0].first, on);
   EXPECT_EQ(b_seen.messages[0].second, bytes("drive"));
-  EXPECT_GE(a.stats().published[static_cast<std::size_t>(SubjectKind::robot_down)], 1u);
+  // Counted by a's publisher thread once cnats' publish call returns, which can be after b has the
+  // message (it is written at once): the count follows within moments.
+  EXPECT_TRUE(run_until(io, [&] { return a.stats().published[static_cast<std::size_t>(SubjectKind::robot_down)] >= 1u; }, 2s));
 
   // Create, a second create (conflict, with the value now), update on the right and a wrong revision.
   auto kv = [&](KvRequest r) {
