@@ -194,7 +194,12 @@ TEST(Fleet, ANodeCutOffFromItsRobotStopsActingForItOnceTheBucketRecordsTheMove) 
   const double b_stopped_after_s = static_cast<double>(*last_from_b - accepted_at_c) * 1e-6;
   std::cout << "partition: node B sent its last datagram " << b_stopped_after_s << " s after C accepted the robot"
             << std::endl;
-  EXPECT_LT(b_stopped_after_s, 1.0);
+  // B learns of the move from C's record, a JetStream write replicated on three servers: a few
+  // milliseconds on an idle machine, 1.23 s once in a clean-clone run on two busy cores. It must come
+  // well before B's own 3 s session expiry (that it was the record, not the expiry, is checked
+  // below); that the robot obeyed nothing of B after the move is the edge's, checked through the
+  // real programs in FleetSystem.AfterAPartitionNothingOfTheOldNodeIsObeyed.
+  EXPECT_LT(b_stopped_after_s, 2.0);
   EXPECT_GT(f.drives_from(3, accepted_at_c), 0);
   EXPECT_TRUE(f.told_moved_to(3));
   const nlohmann::json rb = f.b.stop();
