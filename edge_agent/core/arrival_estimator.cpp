@@ -99,8 +99,14 @@ void ArrivalEstimator::refresh() {
   const double per_packet =
       config_.false_stop_budget_per_s * config_.model_budget_fraction * period_us_ * 1e-6;
   // A window longer than initial_us is earned by losses seen, not by the prior: until the first loss
-  // burst the pessimistic prior may keep the window at initial_us (the paper's 250 ms), no longer.
-  const double high = static_cast<double>(burst_seen_ ? bounds_.ceiling_us : bounds_.initial_us);
+  // burst the pessimistic prior may keep the window at initial_us after the arrival (the paper's
+  // 250 ms), no longer. From the send time that is initial_us plus the mean delay: a send window of
+  // initial_us alone would stop a 150 ms link 100 ms after the arrival, sooner than the paper, on a
+  // prior that no loss has confirmed yet. deadline_us() holds the arrival bound for every packet.
+  const double high = burst_seen_ ? static_cast<double>(bounds_.ceiling_us)
+                                  : std::clamp(static_cast<double>(bounds_.initial_us) + delay_mean_us_,
+                                               static_cast<double>(bounds_.floor_us),
+                                               static_cast<double>(bounds_.ceiling_us));
   const double low = std::min(high, (1.0 + config_.min_tolerated_losses) * period_us_);
   send_window_us_ = static_cast<int64_t>(std::llround(shortest_window_us(now, per_packet, low, high, kResolutionUs)));
 }
@@ -117,7 +123,11 @@ void ArrivalEstimator::on_packet(int64_t sent_us, int64_t arrival_us, uint64_t s
   has_previous_ = true;
   previous_sent_us_ = sent_us;
   if (!warm()) return;
-  if (!refreshed_ || ++packets_since_refresh_ >= config_.refresh_packets) {
+  // While the delay's memory is still filling the model moves most from packet to packet (the mean
+  // and spread are sample means of few samples), so the send window follows every packet; after that
+  // every refresh_packets packets.
+  const bool filling = delay_samples_ < 1.0 / config_.delay_gain;
+  if (!refreshed_ || filling || ++packets_since_refresh_ >= config_.refresh_packets) {
     refresh();
     refreshed_ = true;
     packets_since_refresh_ = 0;
@@ -165,13 +175,17 @@ void ArrivalEstimator::sample_delay(double sample_us) {
 
 int64_t ArrivalEstimator::deadline_us(int64_t sent_us, int64_t arrival_us) const {
   if (!warm()) return arrival_us + bounds_.initial_us;
-  return std::clamp(sent_us + send_window_us_, arrival_us + bounds_.floor_us, arrival_us + bounds_.ceiling_us);
+  return std::clamp(sent_us + send_window_us_, arrival_us + bounds_.floor_us, arrival_us + longest_window_us());
 }
 
 int64_t ArrivalEstimator::window_us() const {
   if (!warm()) return bounds_.initial_us;
   const int64_t window = send_window_us_ - static_cast<int64_t>(std::llround(delay_mean_us_));
-  return std::clamp(window, bounds_.floor_us, bounds_.ceiling_us);
+  return std::clamp(window, bounds_.floor_us, longest_window_us());
+}
+
+int64_t ArrivalEstimator::longest_window_us() const {
+  return burst_seen_ ? bounds_.ceiling_us : bounds_.initial_us;
 }
 
 }  // namespace fogbot::edge

@@ -5,8 +5,9 @@
 // from these it chooses the send window: the shortest time after a packet's send time within which a
 // later packet arrives often enough that the modelled false stops stay within the budget
 // (false_stop_model.hpp). A deadline counts from the send time, so a late packet buys less time and
-// an early one no more than the window; it is kept within [floor, ceiling] of the arrival. A window
-// longer than initial_us needs a loss burst seen: the prior alone never takes it past the paper's.
+// an early one no more than the window; it is kept within [floor, ceiling] of the arrival. A deadline
+// more than initial_us after the arrival needs a loss burst seen: the prior alone never takes it past
+// the paper's.
 // See docs/edge_core.md for the choice and the numbers.
 
 #include <cstdint>
@@ -24,7 +25,8 @@ class ArrivalEstimator {
   /// Feeds one in-sequence packet: its send time on the edge clock, its arrival time and its distance
   /// in seq from the previous in-sequence packet (0 for the first). Samples across a gap wider than
   /// max_seq_gap, or spanning more than the source's ceiling (idle time), are not taken as periods.
-  /// Every refresh_packets packets (and when it warms up) the send window is recomputed.
+  /// The send window is recomputed when it warms up, at every packet while the delay's memory fills
+  /// (1 / delay_gain samples), then every refresh_packets packets.
   void on_packet(int64_t sent_us, int64_t arrival_us, uint64_t seq_gap);
 
   /// Feeds only the delay of a packet that is not applied (reordered or duplicated): late packets
@@ -36,14 +38,18 @@ class ArrivalEstimator {
   void on_resolved(uint64_t slots, uint64_t bursts, uint64_t burst_losses);
 
   /// The deadline after an accepted packet sent at sent_us that arrived at arrival_us: sent_us plus
-  /// the send window, kept within [arrival + floor, arrival + ceiling]; arrival + initial_us until warm.
+  /// the send window, kept within [arrival + floor, arrival + longest_window_us()]; arrival +
+  /// initial_us until warm.
   int64_t deadline_us(int64_t sent_us, int64_t arrival_us) const;
 
   /// The window after a packet of mean delay (send window minus mean delay, within [floor,
-  /// ceiling]); initial_us until warm.
+  /// longest_window_us()]); initial_us until warm.
   int64_t window_us() const;
-  /// The model's send window: at most initial_us until a loss burst has been seen, at most the
-  /// ceiling after; initial_us until warm.
+  /// The longest a deadline may lie after its packet's arrival: initial_us (the paper's window)
+  /// until a loss burst has been seen, the ceiling after.
+  int64_t longest_window_us() const;
+  /// The model's send window: at most initial_us plus the mean delay until a loss burst has been
+  /// seen, at most the ceiling after; initial_us until warm.
   int64_t send_window_us() const { return send_window_us_; }
 
   bool warm() const { return period_samples_ >= config_.warmup_samples; }

@@ -70,6 +70,7 @@ struct AdaptiveConfig {
   double prior_half_life_slots = 40.0;  ///< the prior halves with every this many resolved slots
   uint32_t warmup_samples = 4;     ///< period samples before the estimate replaces initial_us
   uint32_t refresh_packets = 16;   ///< the send window is recomputed every this many packets
+                                   ///< (every packet while the delay's memory, 1 / delay_gain, fills)
   double outlier_factor = 4.0;     ///< a period sample over this many periods is an outlier ...
   uint32_t outlier_reset = 3;      ///< ... and this many in a row re-seed the estimate (slower source)
   uint64_t max_seq_gap = 16;       ///< no period sample across a larger sequence gap

@@ -62,16 +62,61 @@ TEST(ArrivalEstimator, CleanFiftyHertzSettlesWithinTenSeconds) {
 }
 
 // From a cold start the prior (1 % of packets starting bursts of mean 2) wants more than 250 ms at
-// 50 Hz (0.01 * P(run >= k) <= 1.4e-5 needs k ~ 14 packets), but without a burst seen the send window
-// stays at initial_us, the paper's 250 ms. 300 bursts of mean 12 in 10000 slots then make the model
-// want more than the ceiling, which it now gets (at the next refresh, 16 packets on).
+// 50 Hz (0.01 * P(run >= k) <= 1.4e-5 needs k ~ 14 packets), but without a burst seen the window
+// stays at initial_us after the arrival, the paper's 250 ms: a send window of 250 ms plus the mean
+// delay (0.2 ms). 300 bursts of mean 12 in 10000 slots then make the model want more than the
+// ceiling, which it now gets (at the next refresh, 16 packets on).
 TEST(ArrivalEstimator, LongerThanInitialOnlyAfterABurstIsSeen) {
   ArrivalEstimator estimator(AdaptiveConfig{}, Source::teleop);
   feed_regular(estimator, 10, 20000, 200);
-  EXPECT_EQ(estimator.send_window_us(), 250000);
+  EXPECT_EQ(estimator.send_window_us(), 250200);
+  EXPECT_EQ(estimator.window_us(), 250000);
+  EXPECT_EQ(estimator.longest_window_us(), 250000);
   estimator.on_resolved(10000, 300, 3600);
   for (int i = 10; i < 30; ++i) estimator.on_packet(i * 20000, i * 20000 + 200, 1);
   EXPECT_EQ(estimator.send_window_us(), 600000);
+  EXPECT_EQ(estimator.longest_window_us(), 600000);
+}
+
+// The cap before a burst is seen counts from the arrival, as the paper's window does. On a link of
+// constant 150 ms delay the prior wants ~14 lost packets (280 ms) after the 150 ms: more than the cap,
+// so the send window is 250 + 150 = 400 ms, and a packet of mean delay (sent at s, arrived at s + 150)
+// runs to s + 400 = its arrival + 250 ms, not its arrival + 100 ms (a 250 ms cap from the send time).
+// No packet gets more than 250 ms after its own arrival: one that arrived after 10 ms runs to
+// s + 260; a late one (300 ms) buys less, s + 400 (its arrival + 100).
+TEST(ArrivalEstimator, BeforeABurstTheCapCountsFromTheArrival) {
+  ArrivalEstimator estimator(AdaptiveConfig{}, Source::teleop);
+  feed_regular(estimator, 10, 20000, 150000);
+  ASSERT_TRUE(estimator.warm());
+  EXPECT_EQ(estimator.send_window_us(), 400000);
+  EXPECT_EQ(estimator.window_us(), 250000);
+  const int64_t s = 1000000;
+  EXPECT_EQ(estimator.deadline_us(s, s + 150000), s + 400000);
+  EXPECT_EQ(estimator.deadline_us(s, s + 10000), s + 10000 + 250000);
+  EXPECT_EQ(estimator.deadline_us(s, s + 300000), s + 400000);
+  // Without losses the deadline never passes the arrival + 250 ms, whatever the send time says.
+  for (int64_t delay = 0; delay <= 500000; delay += 25000) {
+    EXPECT_LE(estimator.deadline_us(s, s + delay), s + delay + 250000) << delay;
+  }
+}
+
+// While the delay's memory (1 / delay_gain = 256 samples) fills, the send window is recomputed at
+// every packet: a late packet after 10 clean ones (delay 1 ms, then 60 ms) moves the sample spread
+// at once (upper semi-variance ~ 2 * 59^2 / 11 ms^2: ~25 ms), and the window with it. Once the memory
+// is full (256 packets), the window waits for the next refresh, refresh_packets (16) packets on.
+TEST(ArrivalEstimator, SendWindowFollowsEveryPacketWhileTheDelayMemoryFills) {
+  ArrivalEstimator filling(trusting(), Source::teleop);
+  feed_regular(filling, 10, 20000, 1000);
+  const int64_t before = filling.send_window_us();
+  filling.on_packet(10 * 20000, 10 * 20000 + 60000, 1);
+  EXPECT_GT(filling.send_window_us(), before + 10000);
+  ArrivalEstimator full(trusting(), Source::teleop);
+  feed_regular(full, 256, 20000, 1000);
+  const int64_t settled = full.send_window_us();
+  full.on_packet(256 * 20000, 256 * 20000 + 60000, 1);
+  EXPECT_EQ(full.send_window_us(), settled);
+  for (int i = 257; i < 272; ++i) full.on_packet(i * 20000, i * 20000 + 1000, 1);
+  EXPECT_GT(full.send_window_us(), settled);  // the 16th packet after the memory filled
 }
 
 TEST(ArrivalEstimator, PriorHalvesEveryHalfLife) {

@@ -153,19 +153,19 @@ TEST(SourceChannel, AdaptiveDeadlineCountsFromTheSendTime) {
   config.adaptive.prior_burst_start = 0.0;
   SourceChannel channel(Source::teleop, config);
   uint64_t seq = 0;
-  // 98 packets, so that the late one (the 99th) falls between two refreshes of the send window
-  // (at warm-up, packet 5, then every 16th: 85, 101).
-  for (int64_t sent = 0; sent < 1960000; sent += 20000) {
+  // 279 packets, so that the late one (the 280th) falls between two refreshes of the send window
+  // (every packet while the delay's memory fills, up to packet 255; then every 16th: 271, 287).
+  for (int64_t sent = 0; sent < 5580000; sent += 20000) {
     channel.on_drive(drive(Source::teleop, ++seq, sent, 0.3F), sent + 1000, false);
   }
-  const int64_t s = 1960000;
+  const int64_t s = 5580000;
   ASSERT_EQ(channel.on_drive(drive(Source::teleop, ++seq, s, 0.3F), s + 15000, false).verdict,
             DriveVerdict::accepted);
   const int64_t deadline = channel.deadline_us();
   EXPECT_GT(deadline, s + 20000);
   EXPECT_LT(deadline, s + 23000);
-  // The window after the mean delay (1 ms, moved by 14 ms / 99 by the late packet).
-  EXPECT_NEAR(static_cast<double>(channel.status().window_us), static_cast<double>(deadline - s - 1141), 2.0);
+  // The window after the mean delay (1 ms, moved by 14 ms / 256 by the late packet: 1.055 ms).
+  EXPECT_NEAR(static_cast<double>(channel.status().window_us), static_cast<double>(deadline - s - 1055), 2.0);
   channel.on_drive(drive(Source::teleop, seq, s, 0.3F), s + 19000, false);  // its duplicate
   EXPECT_EQ(channel.deadline_us(), deadline);
 }
