@@ -15,7 +15,8 @@
 // set-point is lower than the tick before). False stop = a window expiring while the operator holds.
 //
 // JSON on stdout; the summary table (markdown) on stderr.
-// Usage: fogbot-bench-stop-latency [holds_per_run (default 1500)] [seed (default 1)]
+// Usage: fogbot-bench-stop-latency [holds_per_run (default 1500)] [seed (default 1), or seeds A-B whose
+//        runs are pooled: holds, held seconds and false stops together, one oracle over all of them]
 //        [profiles separated by '|' (default "lan|wifi|lte|lte-bad"; netsim specs such as
 //         "lte,loss=0" are accepted)] [send rates in Hz separated by '|' (default "50|100|200")]
 //        [the adaptive model's budget fraction (default: the configuration's)]
@@ -85,6 +86,46 @@ double false_stop_pct(const RunResult& r) {
 // The model's budget fraction for every adaptive run (0: the configuration's default).
 double g_budget_fraction = 0.0;
 
+// Several runs (seeds) of one spec as one: their holds, held seconds and false stops together.
+RunResult pooled(const std::vector<RunResult>& runs) {
+  RunResult out;
+  auto append = [](std::vector<double>& to, const std::vector<double>& from) { to.insert(to.end(), from.begin(), from.end()); };
+  for (const RunResult& r : runs) {
+    append(out.ramp_start_ms, r.ramp_start_ms);
+    append(out.zero_ms, r.zero_ms);
+    append(out.edge_reaction_ms, r.edge_reaction_ms);
+    append(out.detect_ms, r.detect_ms);
+    append(out.detect_fresh_ms, r.detect_fresh_ms);
+    for (const double t : r.false_stop_at_s) out.false_stop_at_s.push_back(out.held_s + t);
+    out.false_stops += r.false_stops;
+    out.held_s += r.held_s;
+    out.all_stop_copies_lost += r.all_stop_copies_lost;
+    out.holds_measured += r.holds_measured;
+    out.status = r.status;
+  }
+  return out;
+}
+
+// Runs one spec once per seed.
+std::vector<RunResult> run_seeds(RunSpec spec, const std::vector<uint64_t>& seeds) {
+  std::vector<RunResult> out;
+  for (const uint64_t seed : seeds) {
+    spec.seed = seed;
+    out.push_back(fogbot::bench::run(spec));
+  }
+  return out;
+}
+
+// The smallest and largest false-stop share (% of held seconds) of the seeds' runs.
+std::pair<double, double> false_stop_range(const std::vector<RunResult>& runs) {
+  double low = INFINITY, high = -INFINITY;
+  for (const RunResult& r : runs) {
+    low = std::min(low, false_stop_pct(r));
+    high = std::max(high, false_stop_pct(r));
+  }
+  return {low, high};
+}
+
 EdgeConfig edge_config(LivenessMode mode) {
   EdgeConfig config;
   config.mode = mode;
@@ -144,20 +185,25 @@ struct NoStop {
   json row;
 };
 
-NoStop no_stop(const std::string& profile, int64_t period_us, int holds, uint64_t seed, std::size_t wire_bytes) {
-  RunSpec spec{profile, edge_config(LivenessMode::fixed), false, Source::teleop, period_us, 0, 0.3, 4.0, holds, seed};
+NoStop no_stop(const std::string& profile, int64_t period_us, int holds, const std::vector<uint64_t>& seeds,
+               std::size_t wire_bytes) {
+  RunSpec spec{profile, edge_config(LivenessMode::fixed), false, Source::teleop, period_us, 0, 0.3, 4.0, holds, seeds.front()};
   spec.packet_bytes = wire_bytes;
-  const RunResult fixed = fogbot::bench::run(spec);
+  const RunResult fixed = pooled(run_seeds(spec, seeds));
   const json fixed_json = to_json(spec, fixed);
   spec.edge = edge_config(LivenessMode::adaptive);
-  const RunResult adaptive = fogbot::bench::run(spec);
-  const Oracles o = fogbot::bench::oracles(adaptive, kBudgetPerS);
+  const std::vector<RunResult> adaptive_runs = run_seeds(spec, seeds);
+  std::vector<const RunResult*> adaptive_pointers;
+  for (const RunResult& r : adaptive_runs) adaptive_pointers.push_back(&r);
+  const Oracles o = fogbot::bench::oracles(adaptive_pointers, kBudgetPerS);
+  const RunResult adaptive = pooled(adaptive_runs);
+  const auto [adaptive_fs_low, adaptive_fs_high] = false_stop_range(adaptive_runs);
   spec.edge = edge_config(LivenessMode::fixed);
   // One microsecond over the oracle's window: the core expires a window whose next packet arrives
   // exactly at the deadline, the oracle counts only gaps longer than the window.
   spec.edge.fixed_window_us =
       std::max<int64_t>(kTickUs + 1, static_cast<int64_t>(std::ceil(o.fresh_arrivals.window_ms * 1e3)) + 1);
-  const RunResult best_fixed = fogbot::bench::run(spec);
+  const RunResult best_fixed = pooled(run_seeds(spec, seeds));
 
   const double fixed_detect = median_of(fixed.detect_fresh_ms);
   const double adaptive_detect = median_of(adaptive.detect_fresh_ms);
@@ -185,6 +231,7 @@ NoStop no_stop(const std::string& profile, int64_t period_us, int holds, uint64_
                  {"oracle_ratio", oracle_ratio},
                  {"share_of_bound", x_sooner / oracle_ratio},
                  {"adaptive_false_stops_pct", false_stop_pct(adaptive)},
+                 {"adaptive_false_stops_pct_seed_range", {adaptive_fs_low, adaptive_fs_high}},
                  {"fixed_false_stops_pct", false_stop_pct(fixed)},
                  {"best_fixed_through_core_x", core_ratio},
                  {"best_fixed_through_core_false_stops_pct", false_stop_pct(best_fixed)},
@@ -195,44 +242,70 @@ NoStop no_stop(const std::string& profile, int64_t period_us, int holds, uint64_
   return out;
 }
 
-json explicit_stop(const std::string& profile, int64_t period_us, int holds, uint64_t seed, std::size_t wire_bytes) {
-  RunSpec spec{profile, edge_config(LivenessMode::fixed), true, Source::teleop, period_us, 0, 0.3, 4.0, holds, seed};
+json explicit_stop(const std::string& profile, int64_t period_us, int holds, const std::vector<uint64_t>& seeds,
+                   std::size_t wire_bytes) {
+  RunSpec spec{profile, edge_config(LivenessMode::fixed), true, Source::teleop, period_us, 0, 0.3, 4.0, holds, seeds.front()};
   spec.packet_bytes = wire_bytes;
-  const RunResult fixed = fogbot::bench::run(spec);
   json entry;
-  entry["fixed_250ms"] = to_json(spec, fixed);
+  entry["fixed_250ms"] = to_json(spec, pooled(run_seeds(spec, seeds)));
   spec.edge = edge_config(LivenessMode::adaptive);
-  entry["adaptive"] = to_json(spec, fogbot::bench::run(spec));
+  entry["adaptive"] = to_json(spec, pooled(run_seeds(spec, seeds)));
   return entry;
 }
 
-// From a cold start, continuous driving: the first time after which the window stays within 10 % of
-// its settled value (the median of the last 30 s), and the false stops before it.
-json cold_start_json(const std::string& profile, int64_t period_us, uint64_t seed) {
-  RunSpec spec{profile, edge_config(LivenessMode::adaptive), false, Source::teleop, period_us, 0, 0.3, 4.0, 1, seed};
-  constexpr double kDriveS = 120.0;
-  const fogbot::bench::ColdStart c = fogbot::bench::cold_start(spec, kDriveS);
-  std::vector<double> tail;
-  for (std::size_t i = 0; i < c.at_s.size(); ++i) {
-    if (c.at_s[i] >= kDriveS - 30.0) tail.push_back(c.window_ms[i]);
-  }
-  const double settled = median_of(tail);
-  double converged = 0.0;
-  for (std::size_t i = c.at_s.size(); i-- > 0;) {
-    if (std::abs(c.window_ms[i] - settled) > 0.1 * settled) {
-      converged = i + 1 < c.at_s.size() ? c.at_s[i + 1] : kDriveS;
-      break;
+// From cold starts (a new unit, one seed each), continuous driving for kColdDriveS: when the window
+// settles and what the false stops on the way are. Settled = the median of the window over the second
+// half of the drive; converged = the first time after which the window stays within 10 % of it.
+constexpr int kColdStartSeeds = 20;
+constexpr double kColdDriveS = 300.0;
+
+json cold_starts_json(const std::string& profile, int64_t period_us, uint64_t first_seed) {
+  std::vector<double> converged_s, settled_ms, at_10s_ms;
+  std::array<int64_t, 3> within{};  // false stops in the first 10, 30 and 60 s, over all seeds
+  constexpr std::array<double, 3> kWithinS{10.0, 30.0, 60.0};
+  int64_t total = 0;
+  int64_t seeds_with_one_in_60s = 0;
+  for (int i = 0; i < kColdStartSeeds; ++i) {
+    RunSpec spec{profile, edge_config(LivenessMode::adaptive), false, Source::teleop, period_us, 0, 0.3, 4.0, 1,
+                 first_seed + static_cast<uint64_t>(i)};
+    const fogbot::bench::ColdStart c = fogbot::bench::cold_start(spec, kColdDriveS);
+    std::vector<double> tail;
+    double at_10s = c.window_ms.empty() ? std::nan("") : c.window_ms.front();
+    for (std::size_t k = 0; k < c.at_s.size(); ++k) {
+      if (c.at_s[k] >= kColdDriveS / 2.0) tail.push_back(c.window_ms[k]);
+      if (c.at_s[k] <= 10.0) at_10s = c.window_ms[k];
     }
+    const double settled = median_of(tail);
+    double converged = 0.0;
+    for (std::size_t k = c.at_s.size(); k-- > 0;) {
+      if (std::abs(c.window_ms[k] - settled) > 0.1 * settled) {
+        converged = k + 1 < c.at_s.size() ? c.at_s[k + 1] : kColdDriveS;
+        break;
+      }
+    }
+    converged_s.push_back(converged);
+    settled_ms.push_back(settled);
+    at_10s_ms.push_back(at_10s);
+    for (std::size_t w = 0; w < kWithinS.size(); ++w) {
+      within[w] += std::count_if(c.false_stop_at_s.begin(), c.false_stop_at_s.end(), [&](double t) { return t < kWithinS[w]; });
+    }
+    seeds_with_one_in_60s += std::any_of(c.false_stop_at_s.begin(), c.false_stop_at_s.end(), [](double t) { return t < 60.0; });
+    total += static_cast<int64_t>(c.false_stop_at_s.size());
   }
-  const auto before = std::count_if(c.false_stop_at_s.begin(), c.false_stop_at_s.end(),
-                                    [&](double t) { return t < converged; });
   return json{{"send_hz", 1e6 / static_cast<double>(period_us)},
               {"profile", profile},
-              {"drive_s", kDriveS},
-              {"settled_window_ms", settled},
-              {"within_10pct_after_s", converged},
-              {"false_stops_before", before},
-              {"false_stops_total", c.false_stop_at_s.size()}};
+              {"seeds", kColdStartSeeds},
+              {"first_seed", first_seed},
+              {"drive_s", kColdDriveS},
+              {"within_10pct_of_settled_after_s", summary(converged_s)},
+              {"settled_window_ms", summary(settled_ms)},
+              {"window_at_10s_ms", summary(at_10s_ms)},
+              {"false_stops_first_10s", within[0]},
+              {"false_stops_first_30s", within[1]},
+              {"false_stops_first_60s", within[2]},
+              {"cold_starts_with_a_false_stop_in_60s", seeds_with_one_in_60s},
+              {"false_stops_total", total},
+              {"false_stops_pct_of_driven_s", 100.0 * static_cast<double>(total) / (kColdDriveS * kColdStartSeeds)}};
 }
 
 // CPU cost of tick() with a 50 Hz source, in nanoseconds per tick, median and p99 over batches.
@@ -292,6 +365,25 @@ std::vector<std::string> split(const std::string& list) {
   return out;
 }
 
+// "N" or "A-B" (A <= B, at most 100 seeds): the seeds whose runs are pooled.
+std::vector<uint64_t> parse_seeds(const std::string& text) {
+  auto number = [&](const std::string& part) {
+    if (part.empty() || part.find_first_not_of("0123456789") != std::string::npos) {
+      throw std::invalid_argument("seed must be N or A-B with A <= B, got '" + text + "'");
+    }
+    return static_cast<uint64_t>(std::stoull(part));
+  };
+  const std::size_t dash = text.find('-');
+  const uint64_t first = number(text.substr(0, dash));
+  const uint64_t last = dash == std::string::npos ? first : number(text.substr(dash + 1));
+  if (last < first || last - first >= 100) {
+    throw std::invalid_argument("seed range must be A-B with A <= B and at most 100 seeds, got '" + text + "'");
+  }
+  std::vector<uint64_t> seeds;
+  for (uint64_t s = first; s <= last; ++s) seeds.push_back(s);
+  return seeds;
+}
+
 void print_table(const json& rows, const json& cold) {
   std::fprintf(stderr,
                "| send Hz | profile | bytes/s | adaptive, x sooner than 250 ms | oracle bound | share of the bound | "
@@ -306,11 +398,21 @@ void print_table(const json& rows, const json& cold) {
                  r["send_time_oracle_x"].get<double>(), r["share_of_send_time_oracle"].get<double>(),
                  r["release_to_ramp_fixed_ms"].get<double>(), r["release_to_ramp_adaptive_ms"].get<double>());
   }
-  std::fprintf(stderr, "\n| send Hz | profile | cold start: window within 10 %% of settled after | settled window | false stops before |\n|---|---|---|---|---|\n");
+  std::fprintf(stderr,
+               "\n| send Hz | profile | cold start: within 10 %% of settled after, median [min, max] | settled window | "
+               "window at 10 s | false stops in the first 10 / 30 / 60 s (of %d cold starts) | over %.0f s |\n"
+               "|---|---|---|---|---|---|---|\n",
+               kColdStartSeeds, kColdDriveS);
   for (const json& c : cold) {
-    std::fprintf(stderr, "| %.0f | %s | %.1f s | %.1f ms | %lld |\n", c["send_hz"].get<double>(), c["profile"].get<std::string>().c_str(),
-                 c["within_10pct_after_s"].get<double>(), c["settled_window_ms"].get<double>(),
-                 static_cast<long long>(c["false_stops_before"].get<int64_t>()));
+    const json& t = c["within_10pct_of_settled_after_s"];
+    std::fprintf(stderr, "| %.0f | %s | %.1f s [%.1f, %.1f] | %.1f ms | %.1f ms | %lld / %lld / %lld | %.3f %% |\n",
+                 c["send_hz"].get<double>(), c["profile"].get<std::string>().c_str(), t["median"].get<double>(),
+                 t["min"].get<double>(), t["max"].get<double>(), c["settled_window_ms"]["median"].get<double>(),
+                 c["window_at_10s_ms"]["median"].get<double>(),
+                 static_cast<long long>(c["false_stops_first_10s"].get<int64_t>()),
+                 static_cast<long long>(c["false_stops_first_30s"].get<int64_t>()),
+                 static_cast<long long>(c["false_stops_first_60s"].get<int64_t>()),
+                 c["false_stops_pct_of_driven_s"].get<double>());
   }
 }
 
@@ -319,7 +421,8 @@ void print_table(const json& rows, const json& cold) {
 int main(int argc, char** argv) {
   try {
     const int holds = argc > 1 ? std::max(10, std::atoi(argv[1])) : 1500;
-    const uint64_t seed = argc > 2 ? std::strtoull(argv[2], nullptr, 10) : 1;
+    const std::vector<uint64_t> seeds = parse_seeds(argc > 2 ? argv[2] : "1");
+    const uint64_t seed = seeds.front();
     const std::vector<std::string> profiles = split(argc > 3 ? argv[3] : "lan|wifi|lte|lte-bad");
     const std::vector<std::string> rates = split(argc > 4 ? argv[4] : "50|100|200");
     if (argc > 5) g_budget_fraction = std::stod(argv[5]);
@@ -329,6 +432,7 @@ int main(int argc, char** argv) {
     report["bench"] = "fogbot-bench-stop-latency";
     report["holds_per_run"] = holds;
     report["seed"] = seed;
+    report["seeds_pooled"] = seeds;
     report["tick_us"] = kTickUs;
     report["model_budget_fraction"] = edge_config(LivenessMode::adaptive).adaptive.model_budget_fraction;
     report["drive_datagram_bytes"] = {{"datagram", datagram}, {"on_wire_with_udp_ip", wire_bytes}};
@@ -342,13 +446,13 @@ int main(int argc, char** argv) {
       const std::string key = rate + "hz";
       report["teleop"][key] = json::object();
       for (const std::string& profile : profiles) {
-        NoStop silent = no_stop(profile, period_us, holds, seed, wire_bytes);
+        NoStop silent = no_stop(profile, period_us, holds, seeds, wire_bytes);
         json per_profile;
-        per_profile["explicit_stop"] = explicit_stop(profile, period_us, holds, seed, wire_bytes);
+        per_profile["explicit_stop"] = explicit_stop(profile, period_us, holds, seeds, wire_bytes);
         per_profile["no_stop"] = silent.entry;
         report["teleop"][key][profile] = per_profile;
         report["summary"].push_back(silent.row);
-        report["cold_start"].push_back(cold_start_json(profile, period_us, seed));
+        report["cold_start"].push_back(cold_starts_json(profile, period_us, seed));
       }
     }
     // The cloud controller's IBVS stream: 4 Hz, +-25 ms sender cadence jitter, holds of 5 to 20 s.
@@ -356,10 +460,12 @@ int main(int argc, char** argv) {
     for (const std::string& profile : profiles) {
       RunSpec spec{profile, edge_config(LivenessMode::fixed), false, Source::pickup, 250000, 25000, 5.0, 20.0,
                    std::max(10, holds / 10), seed + 1};
+      std::vector<uint64_t> pickup_seeds;
+      for (const uint64_t s : seeds) pickup_seeds.push_back(s + 1);
       json entry;
-      entry["fixed_250ms"] = to_json(spec, fogbot::bench::run(spec));
+      entry["fixed_250ms"] = to_json(spec, pooled(run_seeds(spec, pickup_seeds)));
       spec.edge = edge_config(LivenessMode::adaptive);
-      entry["adaptive"] = to_json(spec, fogbot::bench::run(spec));
+      entry["adaptive"] = to_json(spec, pooled(run_seeds(spec, pickup_seeds)));
       report["pickup_4hz"][profile] = entry;
     }
     // The trade-off the false-stop budget makes under lte at 50 Hz: a larger budget buys a shorter window.
@@ -367,7 +473,7 @@ int main(int argc, char** argv) {
     for (const double budget : {1e-2, 3e-3, 1e-3, 3e-4}) {
       RunSpec spec{"lte", edge_config(LivenessMode::adaptive), false, Source::teleop, 20000, 0, 0.3, 4.0, holds, seed};
       spec.edge.adaptive.false_stop_budget_per_s = budget;
-      const RunResult r = fogbot::bench::run(spec);
+      const RunResult r = pooled(run_seeds(spec, seeds));
       report["lte_budget_sweep_no_stop"].push_back(
           json{{"false_stop_budget_per_s", budget},
                {"loss_detection_after_last_fresh_arrival_ms", summary(r.detect_fresh_ms)},
@@ -379,6 +485,9 @@ int main(int argc, char** argv) {
     print_table(report["summary"], report["cold_start"]);
     std::cout << report.dump(2) << std::endl;
     return 0;
+  } catch (const std::invalid_argument& error) {
+    std::fprintf(stderr, "fogbot-bench-stop-latency: %s\n", error.what());
+    return 2;
   } catch (const std::exception& error) {
     std::fprintf(stderr, "fogbot-bench-stop-latency: %s\n", error.what());
     return 1;

@@ -57,33 +57,48 @@ double shortest(std::vector<double> needed, std::size_t allowed) {
 }  // namespace
 
 Oracles oracles(const RunResult& run, double budget_per_s) {
+  return oracles(std::vector<const RunResult*>{&run}, budget_per_s);
+}
+
+Oracles oracles(const std::vector<const RunResult*>& runs, double budget_per_s) {
   Oracles o;
-  o.held_s = run.held_s;
-  o.allowed_false_stops = static_cast<std::size_t>(std::floor(budget_per_s * run.held_s));
-  // The newest seq of each hold (it may arrive after the release) decides the deadline in silence.
-  std::vector<LastFresh> newest_of_hold;
-  const Requirements r = requirements(run.fates);
-  uint64_t newest = 0;
-  for (const HoldFates& hold : run.fates) {
-    LastFresh fresh;
-    for (const Arrival& a : hold.arrivals) {
-      if (a.seq > newest) {
-        newest = a.seq;
-        fresh = LastFresh{a.sent_us, a.arrival_us, true};
+  Requirements r;
+  // Each run's holds, with the newest seq of each hold (it may arrive after the release), which
+  // decides the deadline in silence. Seqs start over in every run, so each is read on its own.
+  struct Hold {
+    const HoldFates* fates;
+    LastFresh newest;
+  };
+  std::vector<Hold> holds;
+  for (const RunResult* run : runs) {
+    o.held_s += run->held_s;
+    const Requirements one = requirements(run->fates);
+    r.all.insert(r.all.end(), one.all.begin(), one.all.end());
+    r.fresh.insert(r.fresh.end(), one.fresh.begin(), one.fresh.end());
+    r.send.insert(r.send.end(), one.send.begin(), one.send.end());
+    uint64_t newest = 0;
+    for (const HoldFates& hold : run->fates) {
+      LastFresh fresh;
+      for (const Arrival& a : hold.arrivals) {
+        if (a.seq > newest) {
+          newest = a.seq;
+          fresh = LastFresh{a.sent_us, a.arrival_us, true};
+        }
       }
+      holds.push_back(Hold{&hold, fresh});
     }
-    newest_of_hold.push_back(fresh);
   }
+  o.allowed_false_stops = static_cast<std::size_t>(std::floor(budget_per_s * o.held_s));
   o.all_arrivals.window_ms = shortest(r.all, o.allowed_false_stops);
   o.fresh_arrivals.window_ms = shortest(r.fresh, o.allowed_false_stops);
   o.send_time.window_ms = shortest(r.send, o.allowed_false_stops);
   std::vector<double> all_detect, all_release, fresh_detect, fresh_release, send_detect, send_release;
-  for (std::size_t h = 0; h < run.fates.size(); ++h) {
-    const LastFresh& f = newest_of_hold[h];
+  for (const Hold& hold : holds) {
+    const LastFresh& f = hold.newest;
     if (!f.any) continue;
     int64_t last_any = INT64_MIN;
-    for (const Arrival& a : run.fates[h].arrivals) last_any = std::max(last_any, a.arrival_us);
-    const auto release = static_cast<double>(run.fates[h].release_us) * 1e-3;
+    for (const Arrival& a : hold.fates->arrivals) last_any = std::max(last_any, a.arrival_us);
+    const auto release = static_cast<double>(hold.fates->release_us) * 1e-3;
     const double arrival = static_cast<double>(f.arrival_us) * 1e-3;
     const double any = static_cast<double>(last_any) * 1e-3;
     const double sent = static_cast<double>(f.sent_us) * 1e-3;
@@ -104,7 +119,7 @@ Oracles oracles(const RunResult& run, double budget_per_s) {
   for (const double divisor : {4.0, 3.0, 2.0}) {
     const double w = 250.0 / divisor;
     const auto over = static_cast<double>(std::count_if(r.all.begin(), r.all.end(), [&](double g) { return g > w; }));
-    o.all_arrivals_at.emplace_back(w, run.held_s > 0 ? 100.0 * over / run.held_s : 0.0);
+    o.all_arrivals_at.emplace_back(w, o.held_s > 0 ? 100.0 * over / o.held_s : 0.0);
   }
   return o;
 }

@@ -35,5 +35,8 @@ struct Oracles {
 };
 
 Oracles oracles(const RunResult& run, double budget_per_s);
+/// The same over several runs pooled (e.g. seeds): the budget applies to their held seconds together,
+/// so the window is not set by the few longest gaps of one run.
+Oracles oracles(const std::vector<const RunResult*>& runs, double budget_per_s);
 
 }  // namespace fogbot::bench
