@@ -387,14 +387,15 @@ std::vector<uint64_t> parse_seeds(const std::string& text) {
 void print_table(const json& rows, const json& cold) {
   std::fprintf(stderr,
                "| send Hz | profile | bytes/s | adaptive, x sooner than 250 ms | oracle bound | share of the bound | "
-               "adaptive false stops | best fixed window through the core | send-time oracle | share of it | "
+               "adaptive false stops, mean [seeds' range] | best fixed window through the core | send-time oracle | share of it | "
                "release to ramp in silence, fixed / adaptive |\n"
                "|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const json& r : rows) {
-    std::fprintf(stderr, "| %.0f | %s | %.0f | %.2fx | %.2fx | %.2f | %.3f %% | %.2fx | %.2fx | %.2f | %.0f / %.0f ms |\n",
+    std::fprintf(stderr, "| %.0f | %s | %.0f | %.2fx | %.2fx | %.2f | %.3f %% [%.3f, %.3f] | %.2fx | %.2fx | %.2f | %.0f / %.0f ms |\n",
                  r["send_hz"].get<double>(), r["profile"].get<std::string>().c_str(), r["bytes_per_s"].get<double>(),
                  r["adaptive_x_sooner"].get<double>(), r["oracle_ratio"].get<double>(), r["share_of_bound"].get<double>(),
-                 r["adaptive_false_stops_pct"].get<double>(), r["best_fixed_through_core_x"].get<double>(),
+                 r["adaptive_false_stops_pct"].get<double>(), r["adaptive_false_stops_pct_seed_range"][0].get<double>(),
+                 r["adaptive_false_stops_pct_seed_range"][1].get<double>(), r["best_fixed_through_core_x"].get<double>(),
                  r["send_time_oracle_x"].get<double>(), r["share_of_send_time_oracle"].get<double>(),
                  r["release_to_ramp_fixed_ms"].get<double>(), r["release_to_ramp_adaptive_ms"].get<double>());
   }

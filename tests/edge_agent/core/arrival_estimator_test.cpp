@@ -42,14 +42,15 @@ TEST(ArrivalEstimator, InitialWindowUntilWarm) {
 // A clean 50 Hz link (constant 0.2 ms delay, exact cadence) from a cold start. The pessimistic prior,
 // 1 % of packets starting bursts, halves every 40 resolved slots; the budget per packet is
 // 1e-3 /s * 0.7 * 20 ms = 1.4e-5.
-// * After 250 packets (5 s): 186 slots resolved, prior 0.01 * 2^(-4.65) = 4e-4, far over 1.4e-5,
+// * After 250 packets (5 s): 185 slots resolved at the last refresh, prior 0.01 * 2^(-4.6) = 4e-4, far over 1.4e-5,
 //   so the window still rides through several lost packets (over 100 ms).
-// * After 500 packets (10 s; last refresh at packet 484, 420 slots resolved): prior 0.01 *
-//   2^(-10.5) = 6.9e-6. The cadence spread (a pessimistic T/4 at the start, gain 1/16) has decayed to
-//   nothing, the delay is constant: the spread is the 100 us floor. A window between T and 2 T is
-//   silent if packet n+1 is lost (6.9e-6) or late: Q(z) <= 1.4e-5 - 6.9e-6 = 7.1e-6 gives z = 4.34,
-//   send window 20 + 0.2 + 0.434 = 20.63 ms, window after the mean delay 20.43 ms: one period plus
-//   half a millisecond, the oracle's window on lan.
+// * After 500 packets (10 s; the send window follows every packet up to the 255th, while the
+//   delay's memory fills, then every 16th: the last refresh is at packet 495, 430 slots resolved):
+//   prior 0.01 * 2^(-10.75) = 5.8e-6. The cadence spread (a pessimistic T/4 at the start, gain 1/16)
+//   has decayed to nothing, the delay is constant: the spread is the 100 us floor. A window between
+//   T and 2 T is silent if packet n+1 is lost (5.8e-6) or late: Q(z) <= 1.4e-5 - 5.8e-6 = 8.2e-6
+//   gives z = 4.31, send window 20 + 0.2 + 0.431 = 20.63 ms, window after the mean delay 20.43 ms:
+//   one period plus half a millisecond, the oracle's window on lan.
 TEST(ArrivalEstimator, CleanFiftyHertzSettlesWithinTenSeconds) {
   ArrivalEstimator estimator(AdaptiveConfig{}, Source::teleop);
   feed_regular(estimator, 250, 20000, 200, true);
