@@ -89,7 +89,9 @@ double g_budget_fraction = 0.0;
 // Several runs (seeds) of one spec as one: their holds, held seconds and false stops together.
 RunResult pooled(const std::vector<RunResult>& runs) {
   RunResult out;
-  auto append = [](std::vector<double>& to, const std::vector<double>& from) { to.insert(to.end(), from.begin(), from.end()); };
+  auto append = [](std::vector<double>& to, const std::vector<double>& from) {
+    to.insert(to.end(), from.begin(), from.end());
+  };
   for (const RunResult& r : runs) {
     append(out.ramp_start_ms, r.ramp_start_ms);
     append(out.zero_ms, r.zero_ms);
@@ -187,7 +189,8 @@ struct NoStop {
 
 NoStop no_stop(const std::string& profile, int64_t period_us, int holds, const std::vector<uint64_t>& seeds,
                std::size_t wire_bytes) {
-  RunSpec spec{profile, edge_config(LivenessMode::fixed), false, Source::teleop, period_us, 0, 0.3, 4.0, holds, seeds.front()};
+  RunSpec spec{profile, edge_config(LivenessMode::fixed), false, Source::teleop, period_us, 0, 0.3, 4.0, holds,
+               seeds.front()};
   spec.packet_bytes = wire_bytes;
   const RunResult fixed = pooled(run_seeds(spec, seeds));
   const json fixed_json = to_json(spec, fixed);
@@ -244,7 +247,8 @@ NoStop no_stop(const std::string& profile, int64_t period_us, int holds, const s
 
 json explicit_stop(const std::string& profile, int64_t period_us, int holds, const std::vector<uint64_t>& seeds,
                    std::size_t wire_bytes) {
-  RunSpec spec{profile, edge_config(LivenessMode::fixed), true, Source::teleop, period_us, 0, 0.3, 4.0, holds, seeds.front()};
+  RunSpec spec{profile, edge_config(LivenessMode::fixed), true, Source::teleop, period_us, 0, 0.3, 4.0, holds,
+               seeds.front()};
   spec.packet_bytes = wire_bytes;
   json entry;
   entry["fixed_250ms"] = to_json(spec, pooled(run_seeds(spec, seeds)));
@@ -287,9 +291,11 @@ json cold_starts_json(const std::string& profile, int64_t period_us, uint64_t fi
     settled_ms.push_back(settled);
     at_10s_ms.push_back(at_10s);
     for (std::size_t w = 0; w < kWithinS.size(); ++w) {
-      within[w] += std::count_if(c.false_stop_at_s.begin(), c.false_stop_at_s.end(), [&](double t) { return t < kWithinS[w]; });
+      within[w] += std::count_if(c.false_stop_at_s.begin(), c.false_stop_at_s.end(),
+                                 [&](double t) { return t < kWithinS[w]; });
     }
-    seeds_with_one_in_60s += std::any_of(c.false_stop_at_s.begin(), c.false_stop_at_s.end(), [](double t) { return t < 60.0; });
+    seeds_with_one_in_60s +=
+        std::any_of(c.false_stop_at_s.begin(), c.false_stop_at_s.end(), [](double t) { return t < 60.0; });
     total += static_cast<int64_t>(c.false_stop_at_s.size());
   }
   return json{{"send_hz", 1e6 / static_cast<double>(period_us)},
