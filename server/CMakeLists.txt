@@ -16,12 +16,14 @@ target_link_libraries(fogbot_server_core
 
 # The fleet (docs/fleet.md): fogbot::cluster_core (pure), fogbot::nats_link and fogbot::fleet_link.
 add_subdirectory(cluster)
+# Detection workers (docs/fleet.md, "Detection workers"): fogbot::detect_core (pure), fogbot-detector.
+add_subdirectory(detect)
 
 # fogbot::server_node: the adapter (socket, ticks, camera ingest, view encoder) around the core.
 add_library(fogbot_server_node server_node.cpp server_config.cpp camera_ingest.cpp view_encoder.cpp)
 add_library(fogbot::server_node ALIAS fogbot_server_node)
 target_link_libraries(fogbot_server_node
-  PUBLIC fogbot::server_core fogbot::fleet_link fogbot::transport fogbot::vision fogbot::ibvs fogbot::json
+  PUBLIC fogbot::server_core fogbot::fleet_link fogbot::detect_core fogbot::transport fogbot::vision fogbot::ibvs fogbot::json
   PRIVATE fogbot::opencv fogbot::warnings)
 
 add_executable(fogbot-server main.cpp)

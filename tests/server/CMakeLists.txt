@@ -27,3 +27,6 @@ fogbot_add_test(fogbot_server_alloc_tests SOURCES relay_alloc_test.cpp LIBS fogb
 
 # The fleet: its pure parts, and the relay nodes on a real NATS cluster.
 add_subdirectory(cluster)
+
+# Detection workers: the jobs' codec, the offload policy, a job through the pipeline.
+add_subdirectory(detect)

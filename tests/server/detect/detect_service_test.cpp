@@ -1,0 +1,162 @@
+// A robot's frames detected by workers, the search state travelling with each frame, against the
+// node's own pipeline on the same frames: the same tags, bit for bit, so the same recall and the same
+// corner accuracy. And the worker's handling of jobs: replies under the node's key, replays and
+// strangers refused and counted.
+#include "server/detect/detect_service.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <vector>
+
+#include "server/detect/detector_node.hpp"
+#include "tests/server/vision/vision_scene.hpp"
+
+namespace fogbot::server::detect {
+namespace {
+
+using vision::testing::Scene;
+
+constexpr std::uint32_t kNode = 1, kRobot = 10;
+constexpr std::int64_t kFramePeriodUs = 66'667;  // 15 Hz camera
+
+struct Keys {
+  protocol::Key node = protocol::generate_key();
+  protocol::Key robot = protocol::generate_key();
+  protocol::Keyring ring = [&] {
+    protocol::Keyring r;
+    r.add(kNode, protocol::PeerRole::server, node);
+    r.add(kRobot, protocol::PeerRole::robot, robot);
+    return r;
+  }();
+};
+
+DetectorNodeConfig node_config() {
+  DetectorNodeConfig c;
+  c.servers = {"nats://127.0.0.1:4222"};  // not connected: serve() is called directly
+  c.worker_id = 5;
+  return c;
+}
+
+TEST(DetectService, WorkersGivenTheStateWithEachFrameDetectExactlyWhatTheNodeDetects) {
+  // 60 frames approaching from 6 m to 0.5 m (the ROI test's sequence), as JPEG. The node's own
+  // pipeline runs them in order; the offloaded path sends each through the codec to one of two
+  // workers in turn (each with its own pipeline), carrying the state of the previous reply.
+  Scene scene;
+  const auto sequence = vision::testing::approach_sequence(60);
+  Keys k;
+  vision::FramePipeline local(vision::DetectorConfig{});
+  DetectorNode worker_a(node_config(), k.ring), worker_b(node_config(), k.ring);
+  vision::TrackingState carried;
+  int local_found = 0, offloaded_found = 0, roi_frames = 0;
+  double local_error_sum = 0, offloaded_error_sum = 0;
+  for (std::size_t i = 0; i < sequence.size(); ++i) {
+    const auto frame = scene.render(sequence[i]);
+    const auto jpeg = vision::testing::encode_jpeg(frame.gray);
+    const auto frame_id = static_cast<std::uint32_t>(i);
+    const std::int64_t capture_us = static_cast<std::int64_t>(i) * kFramePeriodUs;
+    const auto mine = local.process(frame_id, capture_us, jpeg);
+    ASSERT_TRUE(mine.has_value());
+
+    DetectJob job{kNode, 1000 + i, kRobot, frame_id, capture_us, camera::CameraModel{}, carried, jpeg};
+    const auto job_bytes = encode_job(job, k.node);
+    ASSERT_FALSE(job_bytes.empty());
+    std::uint32_t node_id = 0;
+    const auto reply_bytes = (i % 2 == 0 ? worker_a : worker_b).serve(job_bytes, node_id);
+    EXPECT_EQ(node_id, kNode);
+    const auto reply = decode_reply(reply_bytes, k.ring);
+    ASSERT_TRUE(reply.ok()) << to_string(reply.reject) << " " << reply.field;
+    ASSERT_EQ(reply.value.status, DetectStatus::ok);
+    carried = reply.value.tracking;
+
+    const auto& theirs = reply.value.result;
+    EXPECT_EQ(theirs.frame_id, frame_id);
+    EXPECT_EQ(theirs.timings.used_roi, mine->timings.used_roi) << i;
+    roi_frames += theirs.timings.used_roi;
+    ASSERT_EQ(theirs.tags.size(), mine->tags.size()) << i;
+    for (std::size_t t = 0; t < theirs.tags.size(); ++t) {
+      EXPECT_EQ(theirs.tags[t].id, mine->tags[t].id);
+      EXPECT_EQ(theirs.tags[t].corners_px, mine->tags[t].corners_px) << i;
+      EXPECT_EQ(theirs.tags[t].undistorted.corners_px, mine->tags[t].undistorted.corners_px) << i;
+      EXPECT_EQ(theirs.tags[t].decision_margin, mine->tags[t].decision_margin) << i;
+    }
+    if (!mine->tags.empty()) {
+      ++local_found;
+      local_error_sum += vision::testing::median_corner_error_px(mine->tags[0].corners_px, frame.truth_px);
+    }
+    if (!theirs.tags.empty()) {
+      ++offloaded_found;
+      offloaded_error_sum += vision::testing::median_corner_error_px(theirs.tags[0].corners_px, frame.truth_px);
+    }
+  }
+  EXPECT_GE(local_found, 57);  // the ROI test's bound: every frame but the acquisition's (3)
+  EXPECT_EQ(offloaded_found, local_found);
+  EXPECT_EQ(offloaded_error_sum, local_error_sum);
+  EXPECT_GE(roi_frames, 45);  // the ROI tracking ran on the workers, from the carried state
+  EXPECT_EQ(worker_a.counts().answered + worker_b.counts().answered, 60u);
+}
+
+TEST(DetectService, ABadFrameOrCameraIsAReplyThatLeavesTheStateAsItWas) {
+  DetectService service(vision::DetectorConfig{}, 3);
+  DetectJob job;
+  job.node_id = kNode;
+  job.job_id = 1;
+  job.robot_id = kRobot;
+  job.tracking.frames_since_full = 6;
+  job.jpeg = {1, 2, 3};
+  DetectReply r = service.run(job);
+  EXPECT_EQ(r.status, DetectStatus::frame_rejected);
+  EXPECT_EQ(r.frame_error, vision::FrameError::not_jpeg);
+  EXPECT_EQ(r.tracking.frames_since_full, 6);
+  EXPECT_EQ(r.worker_id, 3u);
+  job.camera.fx_px = -1;
+  r = service.run(job);
+  EXPECT_EQ(r.status, DetectStatus::bad_camera);
+  EXPECT_EQ(r.tracking.frames_since_full, 6);
+  EXPECT_EQ(service.stats().frames_rejected, 1u);
+  EXPECT_EQ(service.stats().bad_camera, 1u);
+}
+
+TEST(DetectorNode, AnswersUnderTheNodesKeyAndCountsReplaysAndStrangers) {
+  Keys k;
+  DetectorNode worker(node_config(), k.ring);
+  DetectJob job;
+  job.node_id = kNode;
+  job.job_id = 500;
+  job.robot_id = kRobot;
+  job.jpeg = {1, 2, 3};  // not a JPEG: answered as frame_rejected, still answered
+  const auto bytes = encode_job(job, k.node);
+  std::uint32_t node_id = 0;
+  const auto reply = worker.serve(bytes, node_id);
+  ASSERT_FALSE(reply.empty());
+  EXPECT_TRUE(decode_reply(reply, k.ring).ok());
+  EXPECT_TRUE(worker.serve(bytes, node_id).empty());  // the same job again: a replay
+  EXPECT_EQ(worker.counts().replayed, 1u);
+  job.job_id = 501;
+  job.node_id = kRobot;  // a robot cannot send jobs
+  EXPECT_TRUE(worker.serve(encode_job(job, k.robot), node_id).empty());
+  EXPECT_EQ(worker.counts().rejects[static_cast<std::size_t>(DetectReject::unknown_sender)], 1u);
+  const std::vector<std::uint8_t> garbage(100, 0xAB);
+  EXPECT_TRUE(worker.serve(garbage, node_id).empty());
+  EXPECT_EQ(worker.counts().rejects[static_cast<std::size_t>(DetectReject::bad_magic)], 1u);
+  EXPECT_EQ(worker.counts().received, 4u);
+  EXPECT_EQ(worker.counts().answered, 1u);
+  EXPECT_EQ(worker.report()["jobs"]["rejected"]["unknown_sender"], 1);
+}
+
+TEST(DetectorNode, RefusesAKeyDirectoryWithoutNodeKeysAndABadConfiguration) {
+  protocol::Keyring robots_only;
+  robots_only.add(kRobot, protocol::PeerRole::robot, protocol::generate_key());
+  EXPECT_THROW(DetectorNode(node_config(), robots_only), std::invalid_argument);
+  Keys k;
+  DetectorNodeConfig no_servers = node_config();
+  no_servers.servers.clear();
+  EXPECT_THROW(DetectorNode(no_servers, k.ring), std::invalid_argument);
+  DetectorNodeConfig pending = node_config();
+  pending.max_pending_jobs = 0;
+  EXPECT_THROW(DetectorNode(pending, k.ring), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace fogbot::server::detect
