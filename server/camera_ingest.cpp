@@ -1,7 +1,10 @@
 #include "server/camera_ingest.hpp"
 
+#include <sys/resource.h>
+
 #include <chrono>
 #include <stdexcept>
+#include <thread>
 
 namespace fogbot::server {
 
@@ -41,8 +44,115 @@ FrameIngest CameraIngest::hand_over(std::uint32_t robot_id, Camera& camera, std:
     camera.last_view_us = now_us;
     views_->submit(robot_id, frame.info.frame_id, frame.info.capture_time_us, jpeg);
   }
+  if (offload_) {
+    // The local worker's state may leave with this frame only when it has nothing in hand.
+    std::optional<vision::TrackingState> idle_state;
+    if (camera.detector->wait_idle(std::chrono::milliseconds(0))) idle_state = camera.detector->tracking_state();
+    return carry_out(offload_->schedule.on_frame(
+        robot_id, detect::Frame{frame.info.frame_id, frame.info.capture_time_us, std::move(jpeg)}, now_us, idle_state));
+  }
   camera.detector->submit(frame.info.frame_id, frame.info.capture_time_us, std::move(jpeg));
   return FrameIngest::submitted;
+}
+
+void CameraIngest::enable_offload(const detect::OffloadConfig& config, std::uint32_t node_id,
+                                  const protocol::Key& node_key, std::uint64_t first_job_id,
+                                  std::function<bool(std::vector<std::uint8_t>)> publish_job) {
+  offload_.emplace(config, first_job_id);
+  offload_->node_id = node_id;
+  offload_->own_key.add(node_id, protocol::PeerRole::server, node_key);
+  offload_->publish_job = std::move(publish_job);
+}
+
+FrameIngest CameraIngest::carry_out(detect::FrameStep step) {
+  Camera& camera = camera_of(step.robot_id);
+  switch (step.kind) {
+    case detect::FrameStep::Kind::none: return FrameIngest::submitted;  // waits behind its robot's job
+    case detect::FrameStep::Kind::local:
+      if (step.tracking) camera.detector->restore_tracking(std::move(*step.tracking));
+      camera.detector->submit(step.frame.frame_id, step.frame.capture_us, std::move(step.frame.jpeg));
+      return FrameIngest::submitted;
+    case detect::FrameStep::Kind::job: break;
+  }
+  const detect::DetectJob job{offload_->node_id, step.job_id,       step.robot_id,          step.frame.frame_id,
+                              step.frame.capture_us, camera.current_model, std::move(*step.tracking),
+                              std::move(step.frame.jpeg)};
+  std::vector<std::uint8_t> bytes = detect::encode_job(job, *offload_->own_key.find(offload_->node_id));
+  if (bytes.empty()) {
+    ++offload_->encode_failed;  // beyond a capacity: lost at its deadline like any unanswered job
+  } else if (!offload_->publish_job(std::move(bytes))) {
+    ++offload_->publish_refused;
+  }
+  return FrameIngest::submitted;
+}
+
+void CameraIngest::on_detect_reply(std::span<const std::uint8_t> bytes, std::int64_t now_us) {
+  if (!offload_) return;
+  const auto reply = detect::decode_reply(bytes, offload_->own_key);
+  if (!reply.ok()) {
+    ++offload_->reply_rejects[static_cast<std::size_t>(reply.reject)];
+    return;
+  }
+  detect::FrameStep next;
+  if (offload_->schedule.on_reply(reply.value, now_us, next) != detect::ReplyUse::accepted) return;  // counted
+  if (reply.value.status == detect::DetectStatus::ok) {
+    offload_->ready.emplace_back(reply.value.robot_id, reply.value.result);
+  } else {
+    ++offload_->answered_with_error;
+  }
+  if (next.kind != detect::FrameStep::Kind::none) carry_out(std::move(next));
+}
+
+void CameraIngest::offload_tick(std::int64_t now_us) {
+  offload_->steps.clear();
+  offload_->schedule.on_tick(now_us, offload_->steps);
+  for (detect::FrameStep& step : offload_->steps) carry_out(std::move(step));
+  if (now_us >= offload_->next_sample_us) {
+    offload_->next_sample_us = now_us + 100'000;
+    offload_->schedule.gate().on_sample(now_us, load_sample());
+  }
+}
+
+detect::LoadSample CameraIngest::load_sample() const {
+  detect::LoadSample sample;
+  for (const auto& [id, camera] : cameras_) {
+    if (!camera->detector) continue;
+    const auto s = camera->detector->stats();
+    sample.local_submitted += s.submitted;
+    sample.local_dropped += s.dropped;
+  }
+  rusage usage{};
+  if (getrusage(RUSAGE_SELF, &usage) == 0) {
+    sample.cpu_s = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+                   static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) * 1e-6;
+  }
+  sample.cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return sample;
+}
+
+std::optional<nlohmann::json> CameraIngest::offload_report(std::int64_t now_us) const {
+  if (!offload_) return std::nullopt;
+  const auto& c = offload_->schedule.counts();
+  const auto& gate = offload_->schedule.gate();
+  nlohmann::json rejects = nlohmann::json::object();
+  for (std::size_t i = 1; i < detect::kDetectRejectReasons; ++i) {
+    rejects[detect::to_string(static_cast<detect::DetectReject>(i))] = offload_->reply_rejects[i];
+  }
+  return nlohmann::json{{"offloading", gate.offloading(now_us)},
+                        {"reason", detect::to_string(gate.reason(now_us))},
+                        {"switches", gate.switches()},
+                        {"last_drop_fraction", gate.last_drop_fraction()},
+                        {"last_cpu_fraction", gate.last_cpu_fraction()},
+                        {"frames", {{"local", c.local},
+                                    {"jobs", c.jobs},
+                                    {"answered", c.answered},
+                                    {"answered_with_error", offload_->answered_with_error},
+                                    {"timed_out", c.timed_out},
+                                    {"replaced", c.replaced},
+                                    {"stale_replies", c.stale},
+                                    {"publish_refused", offload_->publish_refused},
+                                    {"encode_failed", offload_->encode_failed}}},
+                        {"replies_rejected", rejects}};
 }
 
 void CameraIngest::prepare_detector(Camera& camera) {
@@ -102,6 +212,9 @@ std::vector<CameraStreamReport> CameraIngest::streams() const {
 }
 
 vision::TrackingState CameraIngest::tracking_state(std::uint32_t robot_id) const {
+  if (offload_) {
+    if (auto held = offload_->schedule.held_tracking(robot_id)) return *held;  // its frames are with the workers
+  }
   const auto it = cameras_.find(robot_id);
   if (it == cameras_.end()) return {};
   if (it->second->detector) return it->second->detector->tracking_state();
@@ -110,6 +223,16 @@ vision::TrackingState CameraIngest::tracking_state(std::uint32_t robot_id) const
 
 void CameraIngest::set_camera(std::uint32_t robot_id, const camera::CameraModel& model) {
   Camera& camera = camera_of(robot_id);
+  camera.current_model = model;
+  if (offload_) {
+    // As FramePipeline::set_camera: a camera of another size than the held search's forgets its tracks.
+    if (auto held = offload_->schedule.held_tracking(robot_id);
+        held && (held->frame_size.width != model.width_px || held->frame_size.height != model.height_px)) {
+      held->tracker = {};
+      held->frames_since_full = 0;
+      offload_->schedule.set_held_tracking(robot_id, *held);
+    }
+  }
   if (camera.detector) {
     camera.detector->set_camera(model);
   } else {
@@ -118,6 +241,7 @@ void CameraIngest::set_camera(std::uint32_t robot_id, const camera::CameraModel&
 }
 
 void CameraIngest::restore_tracking(std::uint32_t robot_id, const vision::TrackingState& state) {
+  if (offload_ && offload_->schedule.set_held_tracking(robot_id, state)) return;
   Camera& camera = camera_of(robot_id);
   if (camera.detector) {
     camera.detector->restore_tracking(state);

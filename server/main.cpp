@@ -29,7 +29,8 @@ std::string read_text(const std::string& path) {
 struct Flags {
   std::string listen = "127.0.0.1:47100", keys_dir, acl_path, report_path, trace_path;
   std::string worker_priority = "idle", net_priority = "normal";
-  std::string cluster, cluster_prefix = "fogbot";
+  std::string cluster, cluster_prefix = "fogbot", detect_offload = "never";
+  double detect_deadline_ms = 250;
   int cluster_replicas = 0;  // 0: the number of --cluster servers, at most 3
   std::uint32_t server_id = 1, max_sessions = 1024, detector_threads = 1;
   double session_timeout_ms = 3000, ibvs_rate_hz = 5, decimate = 2, view_rate_hz = 5, target_size_px = 0, lambda = 0;
@@ -78,6 +79,14 @@ void add_options(CLI::App& app, Flags& f) {
                  "join a fleet of relay nodes on this NATS cluster with JetStream: nats://HOST:PORT[,nats://HOST:PORT...] "
                  "(docs/fleet.md); --server-id is this node's id and the key directory must hold its key of role server. "
                  "Without it: a single server");
+  app.add_option("--detect-offload", f.detect_offload,
+                 "with --cluster: hand camera frames to the fleet's fogbot-detector workers: never (default), auto (while "
+                 "this node's detection does not keep up: its workers drop frames or its CPU is high) or always (while "
+                 "workers answer); docs/fleet.md, \"Detection workers\"")
+      ->check(CLI::IsMember({"never", "auto", "always"}));
+  app.add_option("--detect-deadline-ms", f.detect_deadline_ms,
+                 "an offloaded frame not answered within this is lost and the robot's next frame goes on, 1..10000")
+      ->check(kFinite);
   app.add_option("--cluster-replicas", f.cluster_replicas,
                  "JetStream replicas of the fleet's buckets, 1..5 (default: the number of --cluster servers, at most 3)")
       ->check(CLI::Range(1, 5));
@@ -121,6 +130,9 @@ server::ServerConfig build(const Flags& f) {
     cluster.replicas = f.cluster_replicas > 0 ? f.cluster_replicas : static_cast<int>(std::min<std::size_t>(cluster.servers.size(), 3));
     config.cluster = cluster;
   }
+  config.offload.mode = *server::detect::parse_offload_mode(f.detect_offload.c_str());  // checked by the flag
+  if (std::abs(f.detect_deadline_ms) > 1e9) throw std::invalid_argument("--detect-deadline-ms is out of range");
+  config.offload.deadline_us = static_cast<std::int64_t>(f.detect_deadline_ms * 1000);
   server::validate(config);
   return config;
 }

@@ -35,6 +35,10 @@ void validate(const ServerConfig& config) {
   config.detector.validate();
   if (!(config.view_rate_hz > 0 && config.view_rate_hz <= 30)) throw std::invalid_argument("view_rate_hz must be in (0, 30]");
   if (config.cluster) config.cluster->validate();
+  config.offload.validate();
+  if (config.offload.mode != detect::OffloadMode::never && !config.cluster) {
+    throw std::invalid_argument("--detect-offload needs --cluster: detection workers serve relay nodes of a fleet");
+  }
 }
 
 }  // namespace fogbot::server

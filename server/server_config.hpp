@@ -10,6 +10,7 @@
 
 #include "protocol/transport/endpoint.hpp"
 #include "server/cluster/cluster_config.hpp"
+#include "server/detect/offload_policy.hpp"
 #include "server/ibvs/pickup_controller.hpp"
 #include "server/relay.hpp"
 #include "server/vision/detector_config.hpp"
@@ -47,6 +48,9 @@ struct ServerConfig {
   /// A relay node of a fleet (--cluster, docs/fleet.md); nothing: the single server, which makes no
   /// NATS call at all.
   std::optional<cluster::ClusterConfig> cluster;
+  /// Where a relay node's frames are detected (--detect-offload, docs/fleet.md "Detection workers");
+  /// anything but never needs `cluster`.
+  detect::OffloadConfig offload;
 };
 
 /// The relay's share of the configuration.

@@ -44,6 +44,7 @@ ServerNode::ServerNode(transport::asio::io_context& io, const ServerConfig& conf
   start_us_ = transport::now_us();
   for (const std::uint32_t id : keys.ids_of(protocol::PeerRole::robot)) known_robots_.insert(id);
   if (config_.cluster) {
+    const bool offloading = config_.offload.mode != detect::OffloadMode::never;
     fleet_ = std::make_unique<cluster::FleetLink>(
         io, config_.server_id, *config_.cluster, keys,
         cluster::FleetHost{relay_, outbox_, [this] { flush(); },
@@ -52,7 +53,21 @@ ServerNode::ServerNode(transport::asio::io_context& io, const ServerConfig& conf
                              return adopt_checkpoint(checkpoint, delta_us);
                            },
                            [] { return transport::now_us(); },
-                           [] { return static_cast<std::int64_t>(transport::wall_us()); }});
+                           [] { return static_cast<std::int64_t>(transport::wall_us()); },
+                           offloading ? std::function<void(std::span<const std::uint8_t>)>(
+                                            [this](std::span<const std::uint8_t> bytes) {
+                                              cameras_.on_detect_reply(bytes, transport::now_us());
+                                            })
+                                      : std::function<void(std::span<const std::uint8_t>)>()});
+    if (offloading) {
+      // Job ids start at the wall clock in microseconds: a restarted node's are never its earlier ones.
+      cameras_.enable_offload(config_.offload, config_.server_id, *keys.find(config_.server_id),
+                              static_cast<std::uint64_t>(transport::wall_us()),
+                              [this](std::vector<std::uint8_t> bytes) { return fleet_->publish_detect_job(std::move(bytes)); });
+      log("detection offload " + std::string(detect::to_string(config_.offload.mode)) + " to the workers on " +
+          detect::jobs_subject(config_.cluster->prefix) + ", deadline " +
+          std::to_string(config_.offload.deadline_us / 1000) + " ms");
+    }
     std::string servers;
     for (const std::string& url : config_.cluster->servers) servers += (servers.empty() ? "" : ",") + url;
     log("relay node " + std::to_string(config_.server_id) + " of fleet '" + config_.cluster->prefix + "' on NATS " +
@@ -235,6 +250,7 @@ nlohmann::json ServerNode::report() const {
       .worker_priority = config_.worker_priority,
   });
   if (fleet_) report["cluster"] = fleet_->report();
+  if (auto offload = cameras_.offload_report(transport::now_us())) report["detect_offload"] = std::move(*offload);
   return report;
 }
 

@@ -18,4 +18,4 @@ target_link_libraries(fogbot_nats_link PUBLIC fogbot::cluster_core fogbot::asio 
 add_library(fogbot_fleet_link fleet_link.cpp fleet_link_store.cpp fleet_report.cpp)
 add_library(fogbot::fleet_link ALIAS fogbot_fleet_link)
 target_link_libraries(fogbot_fleet_link PUBLIC fogbot::cluster_core fogbot::nats_link fogbot::json
-                      PRIVATE fogbot::stats_json fogbot::warnings)
+                      PRIVATE fogbot::detect_core fogbot::stats_json fogbot::warnings)

@@ -23,6 +23,7 @@ const char* to_string(SubjectKind kind) {
     case SubjectKind::robot_up: return "robot_up";
     case SubjectKind::node: return "node";
     case SubjectKind::health: return "health";
+    case SubjectKind::detect: return "detect";
   }
   return "?";
 }

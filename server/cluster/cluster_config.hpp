@@ -16,8 +16,9 @@ enum class SubjectKind : std::uint8_t {
   robot_up = 1,    // <prefix>.robot.<R>.up: robot R's traffic for operators on other nodes
   node = 2,        // <prefix>.node.<N>: ping and pong to node N
   health = 3,      // <prefix>.health.<N>: node N's 1 Hz summary of its robots
+  detect = 4,      // <prefix>.detect.jobs (published) and <prefix>.detect.reply.<N> (received): detection workers
 };
-inline constexpr std::size_t kSubjectKinds = 4;
+inline constexpr std::size_t kSubjectKinds = 5;
 const char* to_string(SubjectKind kind);
 
 /// The fleet's part of fogbot-server's configuration.

@@ -4,6 +4,8 @@
 #include <type_traits>
 #include <variant>
 
+#include "server/detect/detect_job.hpp"
+
 namespace fogbot::server::cluster {
 namespace {
 
@@ -140,8 +142,17 @@ bool FleetLink::robot_here(std::uint32_t robot_id) const {
   return s != nullptr && s->role == protocol::PeerRole::robot && registry_.attached_here(robot_id);
 }
 
+bool FleetLink::publish_detect_job(std::vector<std::uint8_t> bytes) {
+  return link_->publish(detect::jobs_subject(config_.prefix), std::move(bytes), SubjectKind::detect);
+}
+
 void FleetLink::on_message(const Subscription& on, std::span<const std::uint8_t> bytes) {
   const std::int64_t now_us = host_.now_us();
+  if (on.kind == SubjectKind::detect) {
+    // Not an envelope: a worker's reply, signed with this node's key, checked by its owner.
+    if (host_.on_detect_reply) host_.on_detect_reply(bytes);
+    return;
+  }
   const protocol::EnvelopeResult result = receiver_.accept(bytes);
   if (!result.ok()) return;  // counted by reason in the receiver
   const protocol::Envelope& e = result.envelope;
@@ -154,6 +165,7 @@ void FleetLink::on_message(const Subscription& on, std::span<const std::uint8_t>
   switch (on.kind) {
     case SubjectKind::robot_down: on_down(e, now_us); break;
     case SubjectKind::robot_up: on_up(e); break;
+    case SubjectKind::detect: break;  // handled above
     case SubjectKind::node:
       if (const auto* ping = std::get_if<protocol::Ping>(&e.message)) {
         send(SubjectKind::node, node_subject(config_.prefix, e.header.sender_id), 0, 0,
@@ -231,6 +243,7 @@ void FleetLink::apply_watch_changes() {
 void FleetLink::sync_subscriptions() {
   subscriptions_dirty_ = false;
   std::set<Subscription> wanted{{SubjectKind::node, node_id_}, {SubjectKind::health, 0}};
+  if (host_.on_detect_reply) wanted.insert({SubjectKind::detect, node_id_});
   for (const auto& [robot_id, epoch] : attached_epoch_) {
     if (robot_here(robot_id)) wanted.insert({SubjectKind::robot_down, robot_id});
   }
@@ -244,6 +257,7 @@ void FleetLink::sync_subscriptions() {
       case SubjectKind::robot_up: return robot_up_subject(config_.prefix, sub.id);
       case SubjectKind::node: return node_subject(config_.prefix, sub.id);
       case SubjectKind::health: return health_wildcard(config_.prefix);
+      case SubjectKind::detect: return detect::reply_subject(config_.prefix, sub.id);
     }
     return std::string();
   };

@@ -13,6 +13,7 @@
 #include <functional>
 #include <memory>
 #include <set>
+#include <span>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -48,6 +49,9 @@ struct FleetHost {
   /// (checkpoint ages).
   std::function<std::int64_t()> now_us;
   std::function<std::int64_t()> wall_now_us;
+  /// A detection worker's reply to this node (docs/fleet.md, "Detection workers"), bytes valid
+  /// during the call; empty: the node offloads no detection and does not subscribe to replies.
+  std::function<void(std::span<const std::uint8_t> bytes)> on_detect_reply = {};
 };
 
 class FleetLink {
@@ -63,6 +67,10 @@ class FleetLink {
 
   /// Ends the NATS link (bounded: see NatsLink::stop). Nothing is published afterwards.
   void shutdown();
+
+  /// Queues a signed detection job (detect::encode_job) for the workers' queue group. False when
+  /// the publish queue was full (the oldest waiting message made room).
+  bool publish_detect_job(std::vector<std::uint8_t> bytes);
 
   /// Whether a robot's hello may be accepted (AttachRegistry::admits).
   bool admit_robot_hello(std::uint32_t robot_id, const protocol::Hello& hello);

@@ -91,6 +91,8 @@ class ScriptedRobot {
       send(node, t);
     }
   }
+  /// Sends a message to the attached node (camera fragments, for the detection workers' tests).
+  void send_attached(const protocol::Message& m) { send(nodes_[current_], m); }
   /// Stops hearing and talking to the attached node, as if cut off from it, and moves on at once.
   void cut_off_and_move(std::int64_t now_us) { move_on(now_us); }
 
@@ -182,6 +184,7 @@ class ScriptedOperator {
   [[nodiscard]] std::uint64_t telemetry() const { return telemetry_; }
   [[nodiscard]] const std::vector<protocol::Event>& events() const { return events_; }
   [[nodiscard]] const std::optional<protocol::RobotList>& list() const { return list_; }
+  [[nodiscard]] const std::vector<protocol::Detections>& detections() const { return detections_; }
 
  private:
   void on_packet(const protocol::Packet& p) {
@@ -194,6 +197,7 @@ class ScriptedOperator {
     if (std::holds_alternative<protocol::Telemetry>(p.message)) ++telemetry_;
     if (const auto* e = std::get_if<protocol::Event>(&p.message)) events_.push_back(*e);
     if (const auto* l = std::get_if<protocol::RobotList>(&p.message)) list_ = *l;
+    if (const auto* d = std::get_if<protocol::Detections>(&p.message)) detections_.push_back(*d);
   }
 
   protocol::Key key_;
@@ -208,6 +212,7 @@ class ScriptedOperator {
   std::uint64_t telemetry_ = 0;
   std::vector<protocol::Event> events_;
   std::optional<protocol::RobotList> list_;
+  std::vector<protocol::Detections> detections_;
 };
 
 /// Runs io and the peers' ticks until done() or the limit (which only bounds a hang).

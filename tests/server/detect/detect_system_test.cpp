@@ -1,0 +1,178 @@
+// Detection workers through the real programs (docs/fleet.md, "Detection workers"): a NATS server,
+// a fogbot-server relay node with --detect-offload always, two fogbot-detector workers (the second
+// started mid-stream, with no change to the node), a scripted robot streaming rendered camera frames
+// and a scripted operator who receives the detections. The detections must be those of the server's
+// own pipeline on the same frames (replayed here), and a worker killed (SIGKILL) mid-stream must cost
+// at most one frame, after which detection goes on.
+#include <unistd.h>
+
+#include <csignal>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <optional>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "protocol/frame_assembly.hpp"
+#include "scenario/nats_cluster.hpp"
+#include "scenario/process.hpp"
+#include "server/detection_mapping.hpp"
+#include "server/vision/frame_pipeline.hpp"
+#include "tests/server/cluster/fleet_support.hpp"
+#include "tests/server/vision/vision_scene.hpp"
+
+#ifndef FOGBOT_BIN_DIR
+#error "FOGBOT_BIN_DIR must be defined"
+#endif
+
+namespace fogbot::fleettest {
+namespace {
+
+unsigned short free_udp_port() {
+  transport::asio::io_context io;
+  transport::udp::socket s(io, transport::udp::endpoint(transport::asio::ip::make_address("127.0.0.1"), 0));
+  return s.local_endpoint().port();
+}
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  return in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
+std::string tail(const std::string& path) {
+  const std::string all = read_text(path);
+  return "--- " + path + ":\n" + (all.size() > 3000 ? all.substr(all.size() - 3000) : all);
+}
+
+/// A program of the test, as a child process with its log and report in the key folder.
+struct Program {
+  std::string report, log;
+  std::unique_ptr<scenario::ChildProcess> process;
+  Program(const FleetKeys& keys, const std::string& name, const std::string& program, std::vector<std::string> args) {
+    report = keys.path(name + ".json");
+    log = keys.path(name + ".log");
+    args.insert(args.end(), {"--report", report});
+    process = std::make_unique<scenario::ChildProcess>(
+        scenario::SpawnSpec{name, std::string(FOGBOT_BIN_DIR) + "/" + program, args, log});
+  }
+  nlohmann::json stop() {
+    process->terminate(std::chrono::milliseconds(5000));
+    return read_json(report);
+  }
+  bool log_has(const std::string& text) const { return read_text(log).find(text) != std::string::npos; }
+};
+
+bool same_tags(const protocol::Detections& a, const protocol::Detections& b) {
+  return a.frame_id == b.frame_id && a.capture_time_us == b.capture_time_us && a.width_px == b.width_px &&
+         a.height_px == b.height_px && a.count == b.count && a.tags == b.tags;
+}
+
+TEST(DetectionWorkers, OffloadedDetectionsAreTheNodesOwnAndAKilledWorkerCostsAtMostAFrame) {
+  FleetKeys keys("detect", 1);
+  scenario::NatsClusterConfig nats_config;
+  nats_config.servers = 1;
+  nats_config.seed = static_cast<std::uint32_t>(::getpid()) * 13 + 7;
+  nats_config.name = "detecttest";
+  scenario::NatsCluster nats(nats_config);
+  const unsigned short port = free_udp_port();
+  // A 250 ms deadline under the 333 ms frame period: a frame lost with its worker is that frame only.
+  Program node(keys, "node1", "fogbot-server",
+               {"--listen", "127.0.0.1:" + std::to_string(port), "--keys", keys.path("keys"), "--server-id", "1",
+                "--cluster", nats.url(0), "--no-view", "--worker-priority", "normal", "--detect-offload", "always",
+                "--detect-deadline-ms", "250"});
+  Program worker_a(keys, "worker1", "fogbot-detector", {"--nats", nats.url(0), "--keys", keys.path("keys"), "--worker-id", "1"});
+  const auto ready_by = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (!worker_a.log_has("serving") && std::chrono::steady_clock::now() < ready_by) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_TRUE(worker_a.log_has("serving")) << tail(worker_a.log);
+  std::optional<Program> worker_b;  // joins mid-stream: the node is told nothing
+
+  transport::asio::io_context io;
+  const NodeAddress address{1, transport::parse_endpoint("127.0.0.1:" + std::to_string(port))};
+  ScriptedRobot robot(io, keys.robot, {address}, static_cast<std::uint64_t>(transport::wall_us()));
+  ScriptedOperator op(io, keys.op, address);
+  auto tick = [&](std::int64_t now_us) {
+    robot.tick(now_us);
+    op.tick(now_us);
+  };
+  ASSERT_TRUE(run_until(io, tick, [&] { return robot.accepted_at_us() && op.accepted(); }, 15s)) << tail(node.log);
+
+  // 42 frames of the vision tests' approach (6 m to 0.5 m) at 3 Hz; worker 2 starts after 8 frames,
+  // worker 1 is killed after 24.
+  server::vision::testing::Scene scene;
+  const auto sequence = server::vision::testing::approach_sequence(42);
+  std::vector<std::vector<std::uint8_t>> jpegs;
+  for (const auto& placement : sequence) jpegs.push_back(server::vision::testing::encode_jpeg(scene.render(placement).gray));
+  std::vector<std::int64_t> capture_us(jpegs.size());
+  constexpr std::size_t kJoinAfter = 8, kKillAfter = 24;
+  constexpr std::int64_t kPeriodUs = 333'333;
+  const std::int64_t start_us = transport::now_us();
+  for (std::size_t i = 0; i < jpegs.size(); ++i) {
+    const std::int64_t due_us = start_us + static_cast<std::int64_t>(i) * kPeriodUs;
+    run_until(io, tick, [&] { return transport::now_us() >= due_us; }, 5s);
+    if (i == kJoinAfter) {
+      worker_b.emplace(keys, "worker2", "fogbot-detector",
+                       std::vector<std::string>{"--nats", nats.url(0), "--keys", keys.path("keys"), "--worker-id", "2"});
+    }
+    // Killed as a frame goes out: its job goes to worker 2, or to worker 1 as it dies (then lost).
+    if (i == kKillAfter) worker_a.process->send_signal(SIGKILL);
+    capture_us[i] = transport::now_us();
+    const protocol::FrameInfo info{static_cast<std::uint32_t>(i + 1), capture_us[i], 640, 480};
+    protocol::for_each_fragment(info, jpegs[i], [&](const protocol::FrameFragment& f) { robot.send_attached(f); });
+  }
+  const std::int64_t end_us = transport::now_us() + 1'000'000;
+  run_until(io, tick, [&] { return transport::now_us() >= end_us; }, 5s);
+  const nlohmann::json node_report = node.stop();
+  ASSERT_TRUE(worker_b->log_has("serving")) << tail(worker_b->log);
+  const nlohmann::json b_report = worker_b->stop();
+
+  std::map<std::uint32_t, protocol::Detections> received;
+  for (const protocol::Detections& d : op.detections()) received[d.frame_id] = d;
+  // The node's search ran over exactly the frames it detected (a frame lost or replaced leaves the
+  // search as it was), so the server's own pipeline on those frames, in order, must give the same.
+  server::vision::FramePipeline local(server::vision::DetectorConfig{});
+  std::size_t compared = 0, with_tag = 0;
+  for (const auto& [frame_id, theirs] : received) {
+    const std::size_t i = frame_id - 1;
+    ASSERT_LT(i, jpegs.size());
+    const auto mine = local.process(frame_id, capture_us[i], jpegs[i]);
+    ASSERT_TRUE(mine.has_value());
+    EXPECT_TRUE(same_tags(server::operator_detections(*mine), theirs)) << "frame " << frame_id;
+    ++compared;
+    with_tag += theirs.count > 0;
+  }
+  std::size_t lost_before = 0, lost_after = 0;
+  for (std::size_t i = 0; i < jpegs.size(); ++i) {
+    const bool got = received.count(static_cast<std::uint32_t>(i + 1)) != 0;
+    (i < kKillAfter ? lost_before : lost_after) += !got;
+  }
+  const auto& frames = node_report["detect_offload"]["frames"];
+  std::cerr << "detections " << compared << " (with the tag " << with_tag << "), lost before the kill " << lost_before
+            << ", after " << lost_after << "; node " << frames.dump() << "; worker 2 " << b_report["jobs"].dump() << "\n";
+  // Before the kill: every frame but the first one or two (the node's own worker starts at the
+  // first frame, and frames are offloaded from it once it is idle).
+  EXPECT_LE(lost_before, 2u) << tail(node.log);
+  EXPECT_LE(lost_after, 1u) << tail(node.log);
+  for (std::size_t i = jpegs.size() - 5; i < jpegs.size(); ++i) EXPECT_EQ(received.count(static_cast<std::uint32_t>(i + 1)), 1u) << i;
+  EXPECT_GE(with_tag, compared - 4);  // the approach is in view throughout; acquisition takes up to 3 frames
+  EXPECT_GE(frames["jobs"].get<std::uint64_t>(), jpegs.size() - 2);
+  EXPECT_LE(frames["timed_out"].get<std::uint64_t>(), 1u);
+  EXPECT_EQ(frames["local"].get<std::uint64_t>(), 0u);
+  // Both workers served: worker 2, which joined mid-stream, answered some of the jobs, not all.
+  const auto b_answered = b_report["jobs"]["answered"].get<std::uint64_t>();
+  EXPECT_GT(b_answered, 0u);
+  EXPECT_LT(b_answered, frames["answered"].get<std::uint64_t>());
+  EXPECT_EQ(b_report["jobs"]["replayed"].get<std::uint64_t>(), 0u);
+}
+
+}  // namespace
+}  // namespace fogbot::fleettest
