@@ -1,0 +1,325 @@
+// fogbot-bench-detect-offload: streaming robots served by one relay node with its own detection only,
+// and with two fogbot-detector workers (docs/fleet.md, "Detection workers"), through the real programs
+// on loopback.
+//
+// For each mode it starts a nats-server (scenario::NatsCluster, one server), one fogbot-server relay
+// node (--cluster, --detect-offload never or always) and, for offload, two fogbot-detector processes.
+// This process plays N robots and N operators (each its own key and UDP socket; operator k bound to
+// robot k): the robots stream rendered camera frames (the vision tests' approach from 6 m to 0.5 m,
+// 640x480 JPEG q80, cycled) at rate_hz each, and the operators receive the node's detections. Robots
+// are added count by count; each count streams for a second of warm-up, then `seconds` measured.
+//
+//   fogbot-bench-detect-offload [seconds=6] [robots=2,4,8,16] [rate_hz=15] [worker_priority=idle] [bin_dir]
+// worker_priority is the node's --worker-priority (idle, the server's default: its own detection runs
+// on spare CPU only; low; normal). The fogbot-detector processes run at normal priority.
+// Prints JSON: per mode and robot count, the frames sent and detected in the window, the fraction
+// detected, the robots served (at least 90 % of their frames detected), the latency from a frame's
+// last fragment sent to its detections at the operator (median, p90, p99), and the CPU (in cores) of
+// the node, of the workers and of this process. {"error": ...} and exit 1 when it cannot run.
+#include <unistd.h>
+
+#include <sys/resource.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "common/percentiles_json.hpp"
+#include "protocol/frame_assembly.hpp"
+#include "protocol/transport/endpoint.hpp"
+#include "scenario/harness_config.hpp"
+#include "scenario/nats_cluster.hpp"
+#include "scenario/process.hpp"
+#include "tests/server/vision/vision_scene.hpp"
+
+#ifndef FOGBOT_BIN_DIR
+#error "FOGBOT_BIN_DIR must be defined"
+#endif
+
+namespace {
+
+using namespace fogbot;
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+using transport::udp;
+
+constexpr std::uint32_t kNode = 1, kFirstRobot = 100, kFirstOperator = 1000;
+
+std::optional<double> cpu_seconds(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  const auto close = text.rfind(')');
+  if (close == std::string::npos) return std::nullopt;
+  std::stringstream fields(text.substr(close + 2));
+  std::string f;
+  double ticks = 0;
+  for (int i = 3; i <= 15 && fields >> f; ++i) {
+    if (i >= 14) ticks += std::stod(f);
+  }
+  return ticks / static_cast<double>(::sysconf(_SC_CLK_TCK));
+}
+
+double self_cpu_seconds() {
+  rusage u{};
+  ::getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+std::vector<std::size_t> parse_counts(const std::string& text) {
+  std::vector<std::size_t> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) out.push_back(static_cast<std::size_t>(std::stoul(item)));
+  return out;
+}
+
+/// A robot or an operator of the bench.
+struct Peer {
+  protocol::KeyFile key;
+  protocol::Keyring ring;
+  std::unique_ptr<transport::Endpoint> endpoint;
+  bool accepted = false;
+  std::uint32_t next_frame_id = 1;
+  std::int64_t next_frame_us = 0, next_telemetry_us = 0, next_hello_us = 0;
+  std::map<std::uint32_t, std::int64_t> sent_us;      // robot: frame id -> its last fragment's send time
+  std::map<std::uint32_t, std::int64_t> detected_us;  // operator: frame id -> its detections' arrival
+};
+
+struct Processes {
+  fs::path dir;
+  std::vector<std::unique_ptr<scenario::ChildProcess>> all;
+  scenario::ChildProcess& spawn(const std::string& name, const std::string& program, const std::vector<std::string>& args) {
+    all.push_back(std::make_unique<scenario::ChildProcess>(
+        scenario::SpawnSpec{name, program, args, (dir / (name + ".log")).string()}));
+    return *all.back();
+  }
+  ~Processes() {
+    for (auto it = all.rbegin(); it != all.rend(); ++it) (*it)->terminate(3000ms);
+  }
+};
+
+int fail(const std::string& why) {
+  std::cout << nlohmann::json{{"bench", "detect_offload"}, {"error", why}}.dump(2) << "\n";
+  return 1;
+}
+
+/// One mode's run over every robot count; the points are appended to `points`.
+std::string run_mode(bool offload, const std::vector<std::size_t>& counts, double seconds, double rate_hz,
+                     const std::string& worker_priority, const std::string& bin_dir, const std::string& nats_program,
+                     const std::vector<std::vector<std::uint8_t>>& frames, nlohmann::json& points) {
+  const std::size_t max_robots = *std::max_element(counts.begin(), counts.end());
+  const fs::path dir = fs::temp_directory_path() / ("fogbot-bench-detect-" + std::to_string(::getpid()) +
+                                                    (offload ? "-offload" : "-local"));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "keys");
+  const auto make_key = [](std::uint32_t id, protocol::PeerRole role) {
+    return protocol::KeyFile{id, role, protocol::generate_key()};
+  };
+  const protocol::KeyFile node_key = make_key(kNode, protocol::PeerRole::server);
+  protocol::write_key_file(dir / "keys/node-1.key", node_key, true);
+  transport::asio::io_context io;
+  std::vector<Peer> robots(max_robots), operators(max_robots);
+  for (std::size_t i = 0; i < max_robots; ++i) {
+    robots[i].key = make_key(kFirstRobot + static_cast<std::uint32_t>(i), protocol::PeerRole::robot);
+    operators[i].key = make_key(kFirstOperator + static_cast<std::uint32_t>(i), protocol::PeerRole::operator_console);
+    for (Peer* p : {&robots[i], &operators[i]}) {
+      protocol::write_key_file(dir / "keys" / ("peer-" + std::to_string(p->key.id) + ".key"), p->key, true);
+      p->ring.add(kNode, protocol::PeerRole::server, p->key.key);
+    }
+  }
+  std::string error;
+  {
+    Processes processes;
+    processes.dir = dir;
+    std::unique_ptr<scenario::NatsCluster> nats;
+    try {
+      scenario::NatsClusterConfig config;
+      config.program = nats_program;
+      config.servers = 1;
+      config.seed = static_cast<std::uint32_t>(::getpid()) + (offload ? 1u : 0u);
+      config.work_dir = dir / "nats";
+      config.keep_files = true;
+      nats = std::make_unique<scenario::NatsCluster>(config);
+    } catch (const std::exception& e) {
+      return e.what();
+    }
+    const std::uint16_t port = scenario::free_udp_port();
+    scenario::ChildProcess& node = processes.spawn(
+        "node", bin_dir + "/fogbot-server",
+        {"--listen", "127.0.0.1:" + std::to_string(port), "--keys", (dir / "keys").string(), "--server-id", "1",
+         "--cluster", nats->url(0), "--no-view", "--max-sessions", "4096", "--worker-priority", worker_priority,
+         "--detect-offload", offload ? "always" : "never",
+         "--report", (dir / "node.json").string()});
+    std::vector<scenario::ChildProcess*> workers;
+    if (offload) {
+      for (int w = 1; w <= 2; ++w) {
+        workers.push_back(&processes.spawn("worker-" + std::to_string(w), bin_dir + "/fogbot-detector",
+                                           {"--nats", nats->url(0), "--keys", (dir / "keys").string(), "--worker-id",
+                                            std::to_string(w)}));
+      }
+    }
+    std::this_thread::sleep_for(2000ms);
+    const udp::endpoint relay(transport::asio::ip::make_address("127.0.0.1"), port);
+    for (std::size_t i = 0; i < max_robots; ++i) {
+      Peer& r = robots[i];
+      r.endpoint = std::make_unique<transport::Endpoint>(
+          io, transport::parse_endpoint("127.0.0.1:0"), r.ring, r.key.id,
+          [&r, relay](const protocol::Packet& p, const udp::endpoint&) {
+            if (const auto* ack = std::get_if<protocol::HelloAck>(&p.message)) r.accepted = ack->result == protocol::HelloResult::accepted;
+            if (const auto* ping = std::get_if<protocol::Ping>(&p.message)) {
+              r.endpoint->send(relay, r.key.key, protocol::Pong{ping->ping_id, p.header.send_time_us, transport::now_us()});
+            }
+          });
+      Peer& o = operators[i];
+      o.endpoint = std::make_unique<transport::Endpoint>(
+          io, transport::parse_endpoint("127.0.0.1:0"), o.ring, o.key.id,
+          [&o, relay](const protocol::Packet& p, const udp::endpoint&) {
+            const std::int64_t now_us = transport::now_us();
+            if (const auto* ack = std::get_if<protocol::HelloAck>(&p.message)) o.accepted = ack->result == protocol::HelloResult::accepted;
+            if (const auto* ping = std::get_if<protocol::Ping>(&p.message)) {
+              o.endpoint->send(relay, o.key.key, protocol::Pong{ping->ping_id, p.header.send_time_us, now_us});
+            }
+            if (const auto* d = std::get_if<protocol::Detections>(&p.message)) o.detected_us.emplace(d->frame_id, now_us);
+          });
+    }
+    const auto period_us = static_cast<std::int64_t>(1e6 / rate_hz);
+    const std::uint64_t epoch = static_cast<std::uint64_t>(transport::wall_us());
+    std::size_t streaming = 0;
+    // Hellos, telemetry and frames of the first `streaming` robots, until `until_us`.
+    const auto run = [&](std::int64_t until_us) {
+      while (transport::now_us() < until_us) {
+        const std::int64_t now_us = transport::now_us();
+        for (std::size_t i = 0; i < max_robots; ++i) {
+          Peer& r = robots[i];
+          Peer& o = operators[i];
+          if (!r.accepted && now_us >= r.next_hello_us) {
+            r.next_hello_us = now_us + 200'000;
+            r.endpoint->send(relay, r.key.key, protocol::Hello{protocol::PeerRole::robot, 0, "bench", epoch});
+          }
+          if (r.accepted && !o.accepted && now_us >= o.next_hello_us) {
+            o.next_hello_us = now_us + 200'000;
+            o.endpoint->send(relay, o.key.key, protocol::Hello{protocol::PeerRole::operator_console, r.key.id, "bench", 0});
+          }
+          if (r.accepted && now_us >= r.next_telemetry_us) {
+            r.next_telemetry_us = now_us + 100'000;
+            protocol::Telemetry t;
+            t.robot_time_us = now_us;
+            r.endpoint->send(relay, r.key.key, t);
+          }
+          if (o.accepted && now_us >= o.next_telemetry_us) {  // the operator's keep-alive
+            o.next_telemetry_us = now_us + 500'000;
+            o.endpoint->send(relay, o.key.key, protocol::Ping{r.next_frame_id});
+          }
+          if (i < streaming && r.accepted && now_us >= r.next_frame_us) {
+            // A tick late sends one frame and restarts the schedule, as a camera would (no burst).
+            r.next_frame_us = std::max(r.next_frame_us + period_us, now_us);
+            const std::uint32_t id = r.next_frame_id++;
+            const auto& jpeg = frames[id % frames.size()];
+            const protocol::FrameInfo info{id, now_us, 640, 480};
+            protocol::for_each_fragment(info, jpeg, [&](const protocol::FrameFragment& f) { r.endpoint->send(relay, r.key.key, f); });
+            r.sent_us[id] = transport::now_us();
+          }
+        }
+        io.run_for(1ms);
+        io.restart();
+      }
+    };
+    run(transport::now_us() + 2'000'000);  // every peer says hello
+    for (const std::size_t count : counts) {
+      streaming = count;
+      run(transport::now_us() + 1'000'000);  // warm-up: the new robots' workers start
+      const std::int64_t from_us = transport::now_us();
+      const double node_cpu0 = cpu_seconds(node.pid()).value_or(0), self0 = self_cpu_seconds();
+      double workers0 = 0;
+      for (auto* w : workers) workers0 += cpu_seconds(w->pid()).value_or(0);
+      run(from_us + static_cast<std::int64_t>(seconds * 1e6));
+      const std::int64_t to_us = transport::now_us();
+      const double wall_s = static_cast<double>(to_us - from_us) / 1e6;
+      const double node_cpu = (cpu_seconds(node.pid()).value_or(0) - node_cpu0) / wall_s;
+      double workers1 = 0;
+      for (auto* w : workers) workers1 += cpu_seconds(w->pid()).value_or(0);
+      run(to_us + 500'000);  // detections of the window's last frames
+      std::uint64_t sent = 0, detected = 0;
+      std::size_t served = 0;
+      std::vector<double> latency_ms;
+      for (std::size_t i = 0; i < count; ++i) {
+        std::uint64_t robot_sent = 0, robot_detected = 0;
+        for (const auto& [id, at_us] : robots[i].sent_us) {
+          if (at_us < from_us || at_us >= to_us) continue;
+          ++robot_sent;
+          const auto it = operators[i].detected_us.find(id);
+          if (it == operators[i].detected_us.end()) continue;
+          ++robot_detected;
+          latency_ms.push_back(static_cast<double>(it->second - at_us) / 1000.0);
+        }
+        sent += robot_sent;
+        detected += robot_detected;
+        served += robot_sent > 0 && static_cast<double>(robot_detected) >= 0.9 * static_cast<double>(robot_sent);
+      }
+      using stats::Stat;
+      points.push_back({{"mode", offload ? "two_workers" : "local"},
+                        {"robots", count},
+                        {"rate_hz", rate_hz},
+                        {"frames_sent", sent},
+                        {"frames_detected", detected},
+                        {"detected_fraction", sent ? static_cast<double>(detected) / static_cast<double>(sent) : 0.0},
+                        {"robots_served", served},
+                        {"latency", stats::to_json(stats::summarize(latency_ms), {Stat::median, Stat::p90, Stat::p99}, "_ms")},
+                        {"node_cpu_cores", node_cpu},
+                        {"workers_cpu_cores", (workers1 - workers0) / wall_s},
+                        {"bench_cpu_cores", (self_cpu_seconds() - self0) / wall_s}});
+      std::cerr << points.back().dump() << "\n";
+    }
+    streaming = 0;
+  }
+  fs::remove_all(dir);
+  return error;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const double seconds = argc > 1 ? std::atof(argv[1]) : 6.0;
+  std::vector<std::size_t> counts;
+  try {
+    counts = parse_counts(argc > 2 ? argv[2] : "2,4,8,16");
+  } catch (const std::exception&) {
+    counts.clear();
+  }
+  const double rate_hz = argc > 3 ? std::atof(argv[3]) : 15.0;
+  const std::string worker_priority = argc > 4 ? argv[4] : "idle";
+  const std::string bin_dir = argc > 5 ? argv[5] : FOGBOT_BIN_DIR;
+  if (!(seconds >= 1 && seconds <= 600) || counts.empty() || counts.front() == 0 || *std::max_element(counts.begin(), counts.end()) > 200 ||
+      !(rate_hz >= 1 && rate_hz <= 60) ||
+      (worker_priority != "idle" && worker_priority != "low" && worker_priority != "normal")) {
+    std::cerr << "fogbot-bench-detect-offload: [seconds 1..600] [robots, e.g. 2,4,8 (1..200)] [rate_hz 1..60] "
+                 "[worker_priority idle|low|normal] [bin_dir]\n";
+    return 2;
+  }
+  const std::string nats = scenario::find_program("nats-server");
+  if (nats.empty()) return fail("nats-server is not installed");
+  server::vision::testing::Scene scene;
+  std::vector<std::vector<std::uint8_t>> frames;
+  for (const auto& placement : server::vision::testing::approach_sequence(30)) {
+    frames.push_back(server::vision::testing::encode_jpeg(scene.render(placement).gray, 80));
+  }
+  nlohmann::json points = nlohmann::json::array();
+  for (const bool offload : {false, true}) {
+    const std::string error = run_mode(offload, counts, seconds, rate_hz, worker_priority, bin_dir, nats, frames, points);
+    if (!error.empty()) return fail(error);
+  }
+  std::cout << nlohmann::json{{"bench", "detect_offload"},
+                              {"seconds_per_point", seconds},
+                              {"node_worker_priority", worker_priority},
+                              {"cores", std::thread::hardware_concurrency()},
+                              {"points", points}}
+                   .dump(2)
+            << "\n";
+  return 0;
+}
