@@ -112,7 +112,8 @@ int fail(const std::string& why) {
 /// One mode's run over every robot count; the points are appended to `points`.
 std::string run_mode(bool offload, const std::vector<std::size_t>& counts, double seconds, double rate_hz,
                      const std::string& worker_priority, const std::string& bin_dir, const std::string& nats_program,
-                     const std::vector<std::vector<std::uint8_t>>& frames, nlohmann::json& points) {
+                     const std::vector<std::vector<std::uint8_t>>& frames, nlohmann::json& points,
+                     nlohmann::json& summaries) {
   const std::size_t max_robots = *std::max_element(counts.begin(), counts.end());
   const fs::path dir = fs::temp_directory_path() / ("fogbot-bench-detect-" + std::to_string(::getpid()) +
                                                     (offload ? "-offload" : "-local"));
@@ -277,6 +278,22 @@ std::string run_mode(bool offload, const std::vector<std::size_t>& counts, doubl
       std::cerr << points.back().dump() << "\n";
     }
     streaming = 0;
+    // The node's own account of where the frames went (its report's detect_offload and cameras).
+    node.terminate(5000ms);
+    std::ifstream in(dir / "node.json");
+    const nlohmann::json report = in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
+    if (report.is_object()) {
+      nlohmann::json summary{{"mode", offload ? "two_workers" : "local"}};
+      if (report.contains("detect_offload")) summary["detect_offload"] = report["detect_offload"];
+      std::uint64_t dropped = 0, processed = 0;
+      const auto per_robot = report["vision"].value("per_robot", nlohmann::json::object());
+      for (const auto& [robot, camera] : per_robot.items()) {
+        dropped += camera.value("dropped", std::uint64_t{0});
+        processed += camera.value("processed", std::uint64_t{0});
+      }
+      summary["local_worker_frames"] = {{"processed", processed}, {"dropped", dropped}};
+      summaries.push_back(summary);
+    }
   }
   fs::remove_all(dir);
   return error;
@@ -309,16 +326,17 @@ int main(int argc, char** argv) {
   for (const auto& placement : server::vision::testing::approach_sequence(30)) {
     frames.push_back(server::vision::testing::encode_jpeg(scene.render(placement).gray, 80));
   }
-  nlohmann::json points = nlohmann::json::array();
+  nlohmann::json points = nlohmann::json::array(), summaries = nlohmann::json::array();
   for (const bool offload : {false, true}) {
-    const std::string error = run_mode(offload, counts, seconds, rate_hz, worker_priority, bin_dir, nats, frames, points);
+    const std::string error = run_mode(offload, counts, seconds, rate_hz, worker_priority, bin_dir, nats, frames, points, summaries);
     if (!error.empty()) return fail(error);
   }
   std::cout << nlohmann::json{{"bench", "detect_offload"},
                               {"seconds_per_point", seconds},
                               {"node_worker_priority", worker_priority},
                               {"cores", std::thread::hardware_concurrency()},
-                              {"points", points}}
+                              {"points", points},
+                              {"nodes", summaries}}
                    .dump(2)
             << "\n";
   return 0;

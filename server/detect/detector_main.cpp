@@ -21,7 +21,7 @@ void on_signal(int) { g_stop.store(true); }
 struct Flags {
   std::string nats, keys_dir, prefix = "fogbot", report_path;
   std::uint32_t worker_id = 0, detector_threads = 1;
-  int max_pending = 4;
+  int max_pending = 64;
   double decimate = 2;
   bool no_roi = false;
 };

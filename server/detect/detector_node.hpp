@@ -28,7 +28,7 @@ struct DetectorNodeConfig {
   std::vector<std::string> servers;  // "nats://HOST:PORT", tried in this order
   std::string prefix = "fogbot";
   std::uint32_t worker_id = 0;
-  int max_pending_jobs = 4;  // jobs waiting in the subscription, 1..1024
+  int max_pending_jobs = 64;  // jobs waiting in the subscription, 1..1024
   vision::DetectorConfig detector;
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;

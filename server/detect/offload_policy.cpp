@@ -55,7 +55,7 @@ void OffloadConfig::validate() const {
   require(fraction(cpu_low_fraction) && cpu_low_fraction < cpu_high_fraction, "cpu_low_fraction",
           "must be in [0, cpu_high_fraction)");
   require(hold_us >= 0 && hold_us <= 600'000'000, "hold_us", "must be in [0, 600 s]");
-  require(absent_after_timeouts >= 1 && absent_after_timeouts <= 1000, "absent_after_timeouts", "must be in [1, 1000]");
+  require(workers_silent_us >= 0 && workers_silent_us <= 600'000'000, "workers_silent_us", "must be in [0, 600 s]");
   require(workers_absent_us >= 0 && workers_absent_us <= 600'000'000, "workers_absent_us", "must be in [0, 600 s]");
 }
 
@@ -94,11 +94,10 @@ void OffloadGate::on_sample(std::int64_t now_us, const LoadSample& sample) {
   }
 }
 
-void OffloadGate::on_answered() { timeouts_in_a_row_ = 0; }
+void OffloadGate::on_answered(std::int64_t now_us) { last_answer_us_ = now_us; }
 
 void OffloadGate::on_timed_out(std::int64_t now_us) {
-  if (++timeouts_in_a_row_ < config_.absent_after_timeouts) return;
-  timeouts_in_a_row_ = 0;
+  if (last_answer_us_ && now_us - *last_answer_us_ < config_.workers_silent_us) return;  // slow, not gone
   absent_until_us_ = now_us + config_.workers_absent_us;
 }
 
@@ -175,7 +174,7 @@ ReplyUse OffloadSchedule::on_reply(const DetectReply& reply, std::int64_t now_us
   Robot& robot = it->second;
   robot.job_id.reset();
   ++counts_.answered;
-  gate_.on_answered();
+  gate_.on_answered(now_us);
   // A frame the pipeline refused leaves the search where it was, as on the node.
   if (reply.status == DetectStatus::ok) robot.tracking = reply.tracking;
   if (robot.waiting) {

@@ -46,9 +46,10 @@ struct OffloadConfig {
   /// come straight back).
   double cpu_low_fraction = 0.50;
   std::int64_t hold_us = 5'000'000;
-  /// This many offloaded frames in a row without an answer mean no worker is there: frames stay on
-  /// the node for workers_absent_us, then offloading is tried again.
-  int absent_after_timeouts = 3;
+  /// An offloaded frame lost at its deadline when no reply at all came for workers_silent_us (or
+  /// none ever did) means no worker is there: frames stay on the node for workers_absent_us, then
+  /// offloading is tried again. Lost frames while replies flow are overload, not absence.
+  std::int64_t workers_silent_us = 1'000'000;
   std::int64_t workers_absent_us = 5'000'000;
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
@@ -74,7 +75,7 @@ class OffloadGate {
   /// A load sample at now_us; a window ends when window_us has passed since the last one judged.
   void on_sample(std::int64_t now_us, const LoadSample& sample);
   /// An offloaded frame answered, or lost at its deadline.
-  void on_answered();
+  void on_answered(std::int64_t now_us);
   void on_timed_out(std::int64_t now_us);
 
   /// Whether frames go to workers now.
@@ -92,7 +93,7 @@ class OffloadGate {
   bool busy_ = false;  // automatic: the node's own detection is judged behind
   GateReason busy_reason_ = GateReason::keeping_up;
   std::int64_t busy_since_us_ = 0;
-  int timeouts_in_a_row_ = 0;
+  std::optional<std::int64_t> last_answer_us_;
   std::optional<std::int64_t> absent_until_us_;
   std::uint64_t switches_ = 0;
   double last_drop_fraction_ = 0, last_cpu_fraction_ = 0;

@@ -46,7 +46,7 @@ TEST(OffloadConfig, RefusesValuesOutOfRangeByName) {
     EXPECT_NE(std::string(e.what()).find("cpu_low_fraction"), std::string::npos);
   }
   c = OffloadConfig{};
-  c.absent_after_timeouts = 0;
+  c.workers_silent_us = -1;
   EXPECT_THROW(OffloadGate{c}, std::invalid_argument);
   EXPECT_EQ(parse_offload_mode("auto"), OffloadMode::automatic);
   EXPECT_EQ(parse_offload_mode("sometimes"), std::nullopt);
@@ -107,16 +107,24 @@ TEST(OffloadGate, OffloadsWhenTheCpuIsHighAndStaysWhileItIsNotLow) {
 TEST(OffloadGate, StopsOffloadingWhileNoWorkerAnswersThenTriesAgain) {
   OffloadGate gate(config(OffloadMode::always));
   EXPECT_TRUE(gate.offloading(0));
-  gate.on_timed_out(100 * kMs);
-  gate.on_answered();  // an answer restarts the count
-  gate.on_timed_out(200 * kMs);
-  gate.on_timed_out(300 * kMs);
-  EXPECT_TRUE(gate.offloading(300 * kMs));
-  gate.on_timed_out(400 * kMs);  // third in a row
-  EXPECT_FALSE(gate.offloading(400 * kMs));
-  EXPECT_EQ(gate.reason(400 * kMs), GateReason::workers_absent);
-  EXPECT_FALSE(gate.offloading(5399 * kMs));
-  EXPECT_TRUE(gate.offloading(5400 * kMs));  // 400 ms + 5 s
+  gate.on_answered(100 * kMs);
+  // Frames lost while replies flow (within workers_silent_us = 1 s of the last one): overload.
+  gate.on_timed_out(400 * kMs);
+  gate.on_timed_out(1099 * kMs);
+  EXPECT_TRUE(gate.offloading(1099 * kMs));
+  // A frame lost 1 s after the last reply: no worker is there, for workers_absent_us = 5 s.
+  gate.on_timed_out(1100 * kMs);
+  EXPECT_FALSE(gate.offloading(1100 * kMs));
+  EXPECT_EQ(gate.reason(1100 * kMs), GateReason::workers_absent);
+  EXPECT_FALSE(gate.offloading(6099 * kMs));
+  EXPECT_TRUE(gate.offloading(6100 * kMs));
+}
+
+TEST(OffloadGate, AFrameLostBeforeAnyReplyMeansNoWorkerYet) {
+  OffloadGate gate(config(OffloadMode::always));
+  gate.on_timed_out(250 * kMs);
+  EXPECT_EQ(gate.reason(250 * kMs), GateReason::workers_absent);
+  EXPECT_TRUE(gate.offloading(5250 * kMs));
 }
 
 TEST(OffloadSchedule, ModeNeverKeepsEveryFrameLocalWithoutTouchingTheState) {
@@ -175,23 +183,27 @@ TEST(OffloadSchedule, AWorkerThatDiesMidFrameCostsThatFrameOnly) {
   OffloadConfig c = config(OffloadMode::always);
   c.deadline_us = 250 * kMs;
   OffloadSchedule schedule(c, 1);
-  const FrameStep a = schedule.on_frame(kRobot, frame(1), 0, state(5));
-  schedule.on_frame(kRobot, frame(2), 33 * kMs, std::nullopt);  // waits behind frame 1
+  FrameStep next;
+  const FrameStep first = schedule.on_frame(kRobot, frame(0), 0, state(5));
+  ASSERT_EQ(schedule.on_reply(answer(first, 5), 10 * kMs, next), ReplyUse::accepted);  // workers answer
+  const FrameStep a = schedule.on_frame(kRobot, frame(1), 20 * kMs, std::nullopt);
+  ASSERT_EQ(a.kind, FrameStep::Kind::job);
+  schedule.on_frame(kRobot, frame(2), 53 * kMs, std::nullopt);  // waits behind frame 1
   std::vector<FrameStep> steps;
-  schedule.on_tick(249 * kMs, steps);
+  schedule.on_tick(269 * kMs, steps);
   EXPECT_TRUE(steps.empty());
-  schedule.on_tick(250 * kMs, steps);  // frame 1's deadline: lost, frame 2 goes on
+  schedule.on_tick(270 * kMs, steps);  // frame 1's deadline (20 + 250 ms): lost, frame 2 goes on
   ASSERT_EQ(steps.size(), 1u);
   EXPECT_EQ(steps[0].kind, FrameStep::Kind::job);
   EXPECT_EQ(steps[0].frame.frame_id, 2u);
   EXPECT_EQ(steps[0].tracking->frames_since_full, 5);  // the state before the lost frame
   EXPECT_EQ(schedule.counts().timed_out, 1u);
+  EXPECT_TRUE(schedule.gate().offloading(270 * kMs));  // a reply 260 ms ago: the workers are there
   // The dead worker's reply, if it ever comes, is stale and changes nothing.
-  FrameStep next;
   EXPECT_EQ(schedule.on_reply(answer(a, 50), 300 * kMs, next), ReplyUse::stale);
   EXPECT_EQ(schedule.held_tracking(kRobot)->frames_since_full, 5);
   EXPECT_EQ(schedule.on_reply(answer(steps[0], 6), 310 * kMs, next), ReplyUse::accepted);
-  EXPECT_EQ(schedule.counts().answered, 1u);
+  EXPECT_EQ(schedule.counts().answered, 2u);
   EXPECT_EQ(schedule.counts().stale, 1u);
 }
 
@@ -206,12 +218,10 @@ TEST(OffloadSchedule, ARefusedFrameLeavesTheSearchWhereItWas) {
 }
 
 TEST(OffloadSchedule, WhenWorkersAreAbsentTheStateGoesBackToTheLocalWorkerWithTheNextFrame) {
-  OffloadConfig c = config(OffloadMode::always);
-  c.absent_after_timeouts = 1;
-  OffloadSchedule schedule(c, 1);
+  OffloadSchedule schedule(config(OffloadMode::always), 1);
   schedule.on_frame(kRobot, frame(1), 0, state(5));
   std::vector<FrameStep> steps;
-  schedule.on_tick(300 * kMs, steps);  // lost; no worker: the gate closes for 5 s
+  schedule.on_tick(300 * kMs, steps);  // lost, and no reply ever: no worker, the gate closes for 5 s
   EXPECT_FALSE(schedule.gate().offloading(300 * kMs));
   const FrameStep b = schedule.on_frame(kRobot, frame(2), 310 * kMs, state(0));
   ASSERT_EQ(b.kind, FrameStep::Kind::local);
