@@ -49,7 +49,8 @@ FrameIngest CameraIngest::hand_over(std::uint32_t robot_id, Camera& camera, std:
     std::optional<vision::TrackingState> idle_state;
     if (camera.detector->wait_idle(std::chrono::milliseconds(0))) idle_state = camera.detector->tracking_state();
     return carry_out(offload_->schedule.on_frame(
-        robot_id, detect::Frame{frame.info.frame_id, frame.info.capture_time_us, std::move(jpeg)}, now_us, idle_state));
+        robot_id, detect::Frame{frame.info.frame_id, frame.info.capture_time_us, std::move(jpeg)}, now_us, idle_state),
+        now_us);
   }
   camera.detector->submit(frame.info.frame_id, frame.info.capture_time_us, std::move(jpeg));
   return FrameIngest::submitted;
@@ -62,9 +63,10 @@ void CameraIngest::enable_offload(const detect::OffloadConfig& config, std::uint
   offload_->node_id = node_id;
   offload_->own_key.add(node_id, protocol::PeerRole::server, node_key);
   offload_->publish_job = std::move(publish_job);
+  offload_->deadline_us = config.deadline_us;
 }
 
-FrameIngest CameraIngest::carry_out(detect::FrameStep step) {
+FrameIngest CameraIngest::carry_out(detect::FrameStep step, std::int64_t now_us) {
   Camera& camera = camera_of(step.robot_id);
   switch (step.kind) {
     case detect::FrameStep::Kind::none: return FrameIngest::submitted;  // waits behind its robot's job
@@ -74,8 +76,9 @@ FrameIngest CameraIngest::carry_out(detect::FrameStep step) {
       return FrameIngest::submitted;
     case detect::FrameStep::Kind::job: break;
   }
-  const detect::DetectJob job{offload_->node_id, step.job_id,       step.robot_id,          step.frame.frame_id,
-                              step.frame.capture_us, camera.current_model, std::move(*step.tracking),
+  const detect::DetectJob job{offload_->node_id,      step.job_id,          step.robot_id,
+                              step.frame.frame_id,    step.frame.capture_us, now_us,
+                              offload_->deadline_us,  camera.current_model,  std::move(*step.tracking),
                               std::move(step.frame.jpeg)};
   std::vector<std::uint8_t> bytes = detect::encode_job(job, *offload_->own_key.find(offload_->node_id));
   if (bytes.empty()) {
@@ -100,13 +103,13 @@ void CameraIngest::on_detect_reply(std::span<const std::uint8_t> bytes, std::int
   } else {
     ++offload_->answered_with_error;
   }
-  if (next.kind != detect::FrameStep::Kind::none) carry_out(std::move(next));
+  if (next.kind != detect::FrameStep::Kind::none) carry_out(std::move(next), now_us);
 }
 
 void CameraIngest::offload_tick(std::int64_t now_us) {
   offload_->steps.clear();
   offload_->schedule.on_tick(now_us, offload_->steps);
-  for (detect::FrameStep& step : offload_->steps) carry_out(std::move(step));
+  for (detect::FrameStep& step : offload_->steps) carry_out(std::move(step), now_us);
   if (now_us >= offload_->next_sample_us) {
     offload_->next_sample_us = now_us + 100'000;
     offload_->schedule.gate().on_sample(now_us, load_sample());

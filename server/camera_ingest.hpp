@@ -151,7 +151,7 @@ class CameraIngest {
   /// Offloaded frames past their deadline, and the gate's load sample every 100 ms.
   void offload_tick(std::int64_t now_us);
   /// Carries out where the offload schedule sent a frame.
-  FrameIngest carry_out(detect::FrameStep step);
+  FrameIngest carry_out(detect::FrameStep step, std::int64_t now_us);
   /// The load the offload gate judges: the local workers' frames and drops, this process's CPU.
   [[nodiscard]] detect::LoadSample load_sample() const;
   /// Starts building the robot's detection worker off the network thread, once.
@@ -173,7 +173,7 @@ class CameraIngest {
     std::vector<std::pair<std::uint32_t, vision::DetectionResult>> ready;  // replies for take_results
     std::array<std::uint64_t, detect::kDetectRejectReasons> reply_rejects{};
     std::uint64_t publish_refused = 0, encode_failed = 0, answered_with_error = 0;
-    std::int64_t next_sample_us = 0;
+    std::int64_t next_sample_us = 0, deadline_us = 0;
     std::vector<detect::FrameStep> steps;  // reused
   };
   std::optional<Offload> offload_;

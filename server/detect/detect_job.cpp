@@ -49,6 +49,8 @@ void job_fields(Io& io, Ref<Io, DetectJob> job) {
   io.unsigned32("job.robot_id", job.robot_id);
   io.unsigned32("job.frame_id", job.frame_id);
   io.time("job.capture_us", job.capture_us);
+  io.time("job.sent_us", job.sent_us);
+  io.duration("job.budget_us", job.budget_us);
   camera_model(io, job.camera);
   checkpoint::layout(io, job.tracking);
 }

@@ -43,6 +43,11 @@ struct DetectJob {
   std::uint32_t robot_id = 0;
   std::uint32_t frame_id = 0;
   std::int64_t capture_us = 0;  // the robot's clock, passed through
+  /// When the node sent the job (its monotonic clock) and how long it waits for the reply: a worker
+  /// that takes the job later than that (JobAges) drops it rather than spend a core on a frame its
+  /// node has given up on.
+  std::int64_t sent_us = 0;
+  std::int64_t budget_us = 0;
   camera::CameraModel camera;
   vision::TrackingState tracking;  // the robot's search state before this frame
   std::vector<std::uint8_t> jpeg;

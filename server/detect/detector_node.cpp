@@ -22,7 +22,8 @@ DetectorNode::DetectorNode(const DetectorNodeConfig& config, const protocol::Key
   }
 }
 
-std::vector<std::uint8_t> DetectorNode::serve(std::span<const std::uint8_t> job_bytes, std::uint32_t& node_id) {
+std::vector<std::uint8_t> DetectorNode::serve(std::span<const std::uint8_t> job_bytes, std::int64_t now_us,
+                                              std::uint32_t& node_id) {
   ++counts_.received;
   const Decoded<DetectJob> job = decode_job(job_bytes, keys_);
   if (!job.ok()) {
@@ -32,6 +33,10 @@ std::vector<std::uint8_t> DetectorNode::serve(std::span<const std::uint8_t> job_
   // The window moves only for an authenticated job, as for datagrams (RFC 4303 3.4.3).
   if (windows_[job.value.node_id].accept(job.value.job_id) != protocol::Reject::none) {
     ++counts_.replayed;
+    return {};
+  }
+  if (ages_.age_us(job.value.node_id, job.value.sent_us, now_us) > job.value.budget_us) {
+    ++counts_.expired;  // waited here past its node's deadline: the node has moved on
     return {};
   }
   node_id = job.value.node_id;
@@ -80,7 +85,9 @@ int DetectorNode::run(const std::atomic<bool>& stop, const std::function<void(co
     const auto* data = reinterpret_cast<const std::uint8_t*>(natsMsg_GetData(msg));
     std::uint32_t node_id = 0;
     const std::vector<std::uint8_t> reply =
-        serve(std::span<const std::uint8_t>(data, static_cast<std::size_t>(natsMsg_GetDataLength(msg))), node_id);
+        serve(std::span<const std::uint8_t>(data, static_cast<std::size_t>(natsMsg_GetDataLength(msg))),
+              std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now().time_since_epoch()).count(),
+              node_id);
     natsMsg_Destroy(msg);
     if (reply.empty()) continue;
     const std::string to = reply_subject(config_.prefix, node_id);
@@ -107,6 +114,7 @@ nlohmann::json DetectorNode::report() const {
           {"jobs", {{"received", counts_.received},
                     {"answered", counts_.answered},
                     {"replayed", counts_.replayed},
+                    {"expired", counts_.expired},
                     {"rejected", rejects},
                     {"dropped_by_nats", counts_.dropped_by_nats},
                     {"publish_errors", counts_.publish_errors}}},

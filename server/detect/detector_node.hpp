@@ -21,6 +21,7 @@
 #include "protocol/replay_window.hpp"
 #include "server/detect/detect_job.hpp"
 #include "server/detect/detect_service.hpp"
+#include "server/detect/job_ages.hpp"
 
 namespace fogbot::server::detect {
 
@@ -37,7 +38,7 @@ struct DetectorNodeConfig {
 class DetectorNode {
  public:
   struct Counts {
-    std::uint64_t received = 0, answered = 0, replayed = 0, publish_errors = 0, dropped_by_nats = 0;
+    std::uint64_t received = 0, answered = 0, replayed = 0, expired = 0, publish_errors = 0, dropped_by_nats = 0;
     std::array<std::uint64_t, kDetectRejectReasons> rejects{};
   };
 
@@ -50,8 +51,9 @@ class DetectorNode {
   /// not be made before the stop.
   int run(const std::atomic<bool>& stop, const std::function<void(const std::string&)>& log);
 
-  /// Takes one job's bytes: the reply's bytes, or nothing (rejected: counted). For tests and run().
-  std::vector<std::uint8_t> serve(std::span<const std::uint8_t> job_bytes, std::uint32_t& node_id);
+  /// Takes one job's bytes at now_us (this machine's monotonic clock): the reply's bytes, or nothing
+  /// (rejected, replayed, or taken after its budget: counted). For tests and run().
+  std::vector<std::uint8_t> serve(std::span<const std::uint8_t> job_bytes, std::int64_t now_us, std::uint32_t& node_id);
 
   [[nodiscard]] const Counts& counts() const { return counts_; }
   [[nodiscard]] nlohmann::json report() const;
@@ -61,6 +63,7 @@ class DetectorNode {
   const protocol::Keyring& keys_;
   DetectService service_;
   std::map<std::uint32_t, protocol::ReplayWindow> windows_;  // per node, on job ids
+  JobAges ages_;
   Counts counts_;
 };
 

@@ -2,6 +2,7 @@
 // refusal (tampering, a key that is not a node's, truncation at every length, values out of range
 // under a valid signature, seeded damage).
 #include "server/detect/detect_job.hpp"
+#include "server/detect/job_ages.hpp"
 
 #include <sodium.h>
 
@@ -52,6 +53,8 @@ DetectJob job() {
   j.robot_id = kRobot;
   j.frame_id = 77;
   j.capture_us = 9'876'543;
+  j.sent_us = 123'456'789;
+  j.budget_us = 250'000;
   j.camera.k1 = -0.1;
   j.camera.p2 = 0.001;
   j.tracking.frame_size = {640, 480};
@@ -111,9 +114,9 @@ void resign(std::vector<std::uint8_t>& bytes, const protocol::Key& key) {
 TEST(DetectJob, RoundTripsWithItsFrameCameraAndSearchState) {
   Keys k;
   const auto bytes = encode_job(job(), k.node);
-  // 7 preamble bytes; job_id 8, robot 4, frame 4, capture 8; camera 9 * 8 + 2 * 4 = 80; search state
-  // 18 + 8 + 2 * 81 = 188; jpeg length 4 and 7 bytes; tag 32.
-  EXPECT_EQ(bytes.size(), 7u + 24 + 80 + 188 + 4 + 7 + 32);
+  // 7 preamble bytes; job_id 8, robot 4, frame 4, capture 8, sent 8, budget 8; camera 9 * 8 + 2 * 4 =
+  // 80; search state 18 + 8 + 2 * 81 = 188; jpeg length 4 and 7 bytes; tag 32.
+  EXPECT_EQ(bytes.size(), 7u + 40 + 80 + 188 + 4 + 7 + 32);
   const auto decoded = decode_job(bytes, k.ring);
   ASSERT_TRUE(decoded.ok()) << to_string(decoded.reject) << " " << decoded.field;
   const DetectJob& j = decoded.value;
@@ -122,6 +125,8 @@ TEST(DetectJob, RoundTripsWithItsFrameCameraAndSearchState) {
   EXPECT_EQ(j.robot_id, kRobot);
   EXPECT_EQ(j.frame_id, 77u);
   EXPECT_EQ(j.capture_us, 9'876'543);
+  EXPECT_EQ(j.sent_us, 123'456'789);
+  EXPECT_EQ(j.budget_us, 250'000);
   EXPECT_EQ(j.camera, job().camera);
   EXPECT_EQ(j.jpeg, job().jpeg);
   expect_same(j.tracking, job().tracking);
@@ -262,6 +267,22 @@ TEST(DetectJob, SeededDamageNeverDecodesWrongly) {
     }
   }
   EXPECT_EQ(refused_unsigned, 3000);
+}
+
+TEST(JobAges, AreMeasuredBeyondTheQuickestJobOfTheLastWindows) {
+  JobAges ages(30'000'000);
+  // The node's clock is 1 h ahead: differences near -3.6e9 us. The first job is the quickest: 0.
+  constexpr std::int64_t kAhead = 3'600'000'000;
+  EXPECT_EQ(ages.age_us(1, kAhead + 0, 1'000), 0);
+  EXPECT_EQ(ages.age_us(1, kAhead + 100'000, 181'000), 80'000);  // 80 ms slower than the first
+  EXPECT_EQ(ages.age_us(1, kAhead + 200'000, 200'500), 0);       // 500 us quicker: the new smallest
+  EXPECT_EQ(ages.age_us(2, 0, 7), 0);                            // another node: its own
+  // 31 s later a new window starts; the previous window's smallest still counts in it.
+  EXPECT_EQ(ages.age_us(1, kAhead + 31'000'000, 31'001'000), 500);
+  // The clocks drift 2 ms apart: in the next window the jobs look 2 ms old (the previous window's
+  // smallest, 1000 us, still counts), and a window later the drift is followed (age 0).
+  EXPECT_EQ(ages.age_us(1, kAhead + 62'000'000, 62'003'000), 2'000);
+  EXPECT_EQ(ages.age_us(1, kAhead + 93'000'000, 93'003'000), 0);
 }
 
 TEST(DetectSubjects, AreFixedSoThatAWorkerNeedsNoConfiguration) {

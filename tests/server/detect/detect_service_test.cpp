@@ -59,11 +59,11 @@ TEST(DetectService, WorkersGivenTheStateWithEachFrameDetectExactlyWhatTheNodeDet
     const auto mine = local.process(frame_id, capture_us, jpeg);
     ASSERT_TRUE(mine.has_value());
 
-    DetectJob job{kNode, 1000 + i, kRobot, frame_id, capture_us, camera::CameraModel{}, carried, jpeg};
+    DetectJob job{kNode, 1000 + i, kRobot, frame_id, capture_us, 0, 250'000, camera::CameraModel{}, carried, jpeg};
     const auto job_bytes = encode_job(job, k.node);
     ASSERT_FALSE(job_bytes.empty());
     std::uint32_t node_id = 0;
-    const auto reply_bytes = (i % 2 == 0 ? worker_a : worker_b).serve(job_bytes, node_id);
+    const auto reply_bytes = (i % 2 == 0 ? worker_a : worker_b).serve(job_bytes, 0, node_id);
     EXPECT_EQ(node_id, kNode);
     const auto reply = decode_reply(reply_bytes, k.ring);
     ASSERT_TRUE(reply.ok()) << to_string(reply.reject) << " " << reply.field;
@@ -128,21 +128,47 @@ TEST(DetectorNode, AnswersUnderTheNodesKeyAndCountsReplaysAndStrangers) {
   job.jpeg = {1, 2, 3};  // not a JPEG: answered as frame_rejected, still answered
   const auto bytes = encode_job(job, k.node);
   std::uint32_t node_id = 0;
-  const auto reply = worker.serve(bytes, node_id);
+  const auto reply = worker.serve(bytes, 0, node_id);
   ASSERT_FALSE(reply.empty());
   EXPECT_TRUE(decode_reply(reply, k.ring).ok());
-  EXPECT_TRUE(worker.serve(bytes, node_id).empty());  // the same job again: a replay
+  EXPECT_TRUE(worker.serve(bytes, 0, node_id).empty());  // the same job again: a replay
   EXPECT_EQ(worker.counts().replayed, 1u);
   job.job_id = 501;
   job.node_id = kRobot;  // a robot cannot send jobs
-  EXPECT_TRUE(worker.serve(encode_job(job, k.robot), node_id).empty());
+  EXPECT_TRUE(worker.serve(encode_job(job, k.robot), 0, node_id).empty());
   EXPECT_EQ(worker.counts().rejects[static_cast<std::size_t>(DetectReject::unknown_sender)], 1u);
   const std::vector<std::uint8_t> garbage(100, 0xAB);
-  EXPECT_TRUE(worker.serve(garbage, node_id).empty());
+  EXPECT_TRUE(worker.serve(garbage, 0, node_id).empty());
   EXPECT_EQ(worker.counts().rejects[static_cast<std::size_t>(DetectReject::bad_magic)], 1u);
   EXPECT_EQ(worker.counts().received, 4u);
   EXPECT_EQ(worker.counts().answered, 1u);
   EXPECT_EQ(worker.report()["jobs"]["rejected"]["unknown_sender"], 1);
+}
+
+TEST(DetectorNode, DropsAJobTakenAfterItsNodesDeadline) {
+  // The node's clock runs 5 s ahead of the worker's. Job 1, sent at 5.000 s and taken at 0.001 s:
+  // difference -4.999 s, the smallest yet, age 0. Job 2, sent at 5.100 s and taken at 0.401 s:
+  // difference -4.699 s, 300 ms beyond the smallest, over its 250 ms budget: dropped, no reply.
+  Keys k;
+  DetectorNode worker(node_config(), k.ring);
+  DetectJob job;
+  job.node_id = kNode;
+  job.robot_id = kRobot;
+  job.budget_us = 250'000;
+  job.jpeg = {1, 2, 3};
+  std::uint32_t node_id = 0;
+  job.job_id = 1;
+  job.sent_us = 5'000'000;
+  EXPECT_FALSE(worker.serve(encode_job(job, k.node), 1'000, node_id).empty());
+  job.job_id = 2;
+  job.sent_us = 5'100'000;
+  EXPECT_TRUE(worker.serve(encode_job(job, k.node), 401'000, node_id).empty());
+  EXPECT_EQ(worker.counts().expired, 1u);
+  // Job 3 waited 200 ms: within its budget.
+  job.job_id = 3;
+  job.sent_us = 5'200'000;
+  EXPECT_FALSE(worker.serve(encode_job(job, k.node), 401'000, node_id).empty());
+  EXPECT_EQ(worker.counts().answered, 2u);
 }
 
 TEST(DetectorNode, RefusesAKeyDirectoryWithoutNodeKeysAndABadConfiguration) {
