@@ -96,14 +96,14 @@ void CameraIngest::on_detect_reply(std::span<const std::uint8_t> bytes, std::int
     ++offload_->reply_rejects[static_cast<std::size_t>(reply.reject)];
     return;
   }
-  detect::FrameStep next;
-  if (offload_->schedule.on_reply(reply.value, now_us, next) != detect::ReplyUse::accepted) return;  // counted
+  offload_->steps.clear();
+  if (offload_->schedule.on_reply(reply.value, now_us, offload_->steps) != detect::ReplyUse::accepted) return;  // counted
   if (reply.value.status == detect::DetectStatus::ok) {
     offload_->ready.emplace_back(reply.value.robot_id, reply.value.result);
   } else {
     ++offload_->answered_with_error;
   }
-  if (next.kind != detect::FrameStep::Kind::none) carry_out(std::move(next), now_us);
+  for (detect::FrameStep& step : offload_->steps) carry_out(std::move(step), now_us);
 }
 
 void CameraIngest::offload_tick(std::int64_t now_us) {
@@ -144,6 +144,7 @@ std::optional<nlohmann::json> CameraIngest::offload_report(std::int64_t now_us) 
   return nlohmann::json{{"offloading", gate.offloading(now_us)},
                         {"reason", detect::to_string(gate.reason(now_us))},
                         {"switches", gate.switches()},
+                        {"in_flight_window", offload_->schedule.window()},
                         {"last_drop_fraction", gate.last_drop_fraction()},
                         {"last_cpu_fraction", gate.last_cpu_fraction()},
                         {"frames", {{"local", c.local},
@@ -151,6 +152,7 @@ std::optional<nlohmann::json> CameraIngest::offload_report(std::int64_t now_us) 
                                     {"answered", c.answered},
                                     {"answered_with_error", offload_->answered_with_error},
                                     {"timed_out", c.timed_out},
+                                    {"held_for_window", c.held_for_window},
                                     {"replaced", c.replaced},
                                     {"stale_replies", c.stale},
                                     {"publish_refused", offload_->publish_refused},

@@ -1,6 +1,7 @@
 #include "server/detect/offload_policy.hpp"
 
 #include <cmath>
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -56,6 +57,8 @@ void OffloadConfig::validate() const {
           "must be in [0, cpu_high_fraction)");
   require(hold_us >= 0 && hold_us <= 600'000'000, "hold_us", "must be in [0, 600 s]");
   require(workers_silent_us >= 0 && workers_silent_us <= 600'000'000, "workers_silent_us", "must be in [0, 600 s]");
+  require(max_in_flight >= 1 && max_in_flight <= 65536, "max_in_flight", "must be in [1, 65536]");
+  require(initial_in_flight >= 1 && initial_in_flight <= max_in_flight, "initial_in_flight", "must be in [1, max_in_flight]");
   require(workers_absent_us >= 0 && workers_absent_us <= 600'000'000, "workers_absent_us", "must be in [0, 600 s]");
 }
 
@@ -120,7 +123,7 @@ GateReason OffloadGate::reason(std::int64_t now_us) const {
 }
 
 OffloadSchedule::OffloadSchedule(const OffloadConfig& config, std::uint64_t first_job_id)
-    : config_(config), gate_(config), next_job_id_(first_job_id) {}
+    : config_(config), gate_(config), next_job_id_(first_job_id), window_(config.initial_in_flight) {}
 
 FrameStep OffloadSchedule::dispatch(std::uint32_t robot_id, Robot& robot, Frame frame, std::int64_t now_us,
                                     const std::optional<vision::TrackingState>& local_idle_state) {
@@ -132,7 +135,18 @@ FrameStep OffloadSchedule::dispatch(std::uint32_t robot_id, Robot& robot, Frame 
       robot.remote = true;  // the state leaves the idle local worker with this frame
       robot.tracking = *local_idle_state;
     }
+    if (robot.remote && in_flight_ >= static_cast<int>(window_)) {
+      // No room in the window: the frame waits here, newest wins, and the robot takes its turn.
+      ++counts_.held_for_window;
+      robot.waiting = std::move(step.frame);
+      if (!robot.queued) {
+        robot.queued = true;
+        window_queue_.push_back(robot_id);
+      }
+      return FrameStep{FrameStep::Kind::none, robot_id, {}, 0, std::nullopt};
+    }
     if (robot.remote) {
+      ++in_flight_;
       step.kind = FrameStep::Kind::job;
       step.job_id = next_job_id_++;
       step.tracking = robot.tracking;
@@ -156,7 +170,7 @@ FrameStep OffloadSchedule::dispatch(std::uint32_t robot_id, Robot& robot, Frame 
 FrameStep OffloadSchedule::on_frame(std::uint32_t robot_id, Frame frame, std::int64_t now_us,
                                     const std::optional<vision::TrackingState>& local_idle_state) {
   Robot& robot = robots_[robot_id];
-  if (robot.job_id) {
+  if (robot.job_id || robot.queued) {
     if (robot.waiting) ++counts_.replaced;  // newest frame wins, as in the local worker's slot
     robot.waiting = std::move(frame);
     return FrameStep{FrameStep::Kind::none, robot_id, {}, 0, std::nullopt};
@@ -164,8 +178,7 @@ FrameStep OffloadSchedule::on_frame(std::uint32_t robot_id, Frame frame, std::in
   return dispatch(robot_id, robot, std::move(frame), now_us, local_idle_state);
 }
 
-ReplyUse OffloadSchedule::on_reply(const DetectReply& reply, std::int64_t now_us, FrameStep& next) {
-  next = FrameStep{};
+ReplyUse OffloadSchedule::on_reply(const DetectReply& reply, std::int64_t now_us, std::vector<FrameStep>& steps) {
   const auto it = robots_.find(reply.robot_id);
   if (it == robots_.end() || !it->second.job_id || *it->second.job_id != reply.job_id) {
     ++counts_.stale;
@@ -173,15 +186,19 @@ ReplyUse OffloadSchedule::on_reply(const DetectReply& reply, std::int64_t now_us
   }
   Robot& robot = it->second;
   robot.job_id.reset();
+  --in_flight_;
+  window_ = std::min(window_ + 1.0, static_cast<double>(config_.max_in_flight));
   ++counts_.answered;
   gate_.on_answered(now_us);
   // A frame the pipeline refused leaves the search where it was, as on the node.
   if (reply.status == DetectStatus::ok) robot.tracking = reply.tracking;
-  if (robot.waiting) {
+  if (robot.waiting && !robot.queued) {
     Frame frame = std::move(*robot.waiting);
     robot.waiting.reset();
-    next = dispatch(reply.robot_id, robot, std::move(frame), now_us, std::nullopt);
+    FrameStep next = dispatch(reply.robot_id, robot, std::move(frame), now_us, std::nullopt);
+    if (next.kind != FrameStep::Kind::none) steps.push_back(std::move(next));
   }
+  release(now_us, steps);
   return ReplyUse::accepted;
 }
 
@@ -189,13 +206,30 @@ void OffloadSchedule::on_tick(std::int64_t now_us, std::vector<FrameStep>& steps
   for (auto& [id, robot] : robots_) {
     if (!robot.job_id || now_us < robot.deadline_us) continue;
     robot.job_id.reset();  // lost: its reply, if it ever comes, is stale
+    --in_flight_;
+    window_ = std::max(1.0, window_ / 2);
     ++counts_.timed_out;
     gate_.on_timed_out(now_us);
-    if (robot.waiting) {
+    if (robot.waiting && !robot.queued) {
       Frame frame = std::move(*robot.waiting);
       robot.waiting.reset();
-      steps.push_back(dispatch(id, robot, std::move(frame), now_us, std::nullopt));
+      FrameStep next = dispatch(id, robot, std::move(frame), now_us, std::nullopt);
+      if (next.kind != FrameStep::Kind::none) steps.push_back(std::move(next));
     }
+  }
+  release(now_us, steps);
+}
+
+void OffloadSchedule::release(std::int64_t now_us, std::vector<FrameStep>& steps) {
+  while (!window_queue_.empty() && (in_flight_ < static_cast<int>(window_) || !gate_.offloading(now_us))) {
+    const std::uint32_t id = window_queue_.front();
+    window_queue_.pop_front();
+    Robot& robot = robots_[id];
+    robot.queued = false;
+    if (!robot.waiting) continue;
+    Frame frame = std::move(*robot.waiting);
+    robot.waiting.reset();
+    steps.push_back(dispatch(id, robot, std::move(frame), now_us, std::nullopt));
   }
 }
 

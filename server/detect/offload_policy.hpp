@@ -12,6 +12,7 @@
 // worker that dies mid-frame costs that frame: at its deadline the waiting frame goes on.
 #include <cstddef>
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <optional>
 #include <vector>
@@ -51,6 +52,11 @@ struct OffloadConfig {
   /// offloading is tried again. Lost frames while replies flow are overload, not absence.
   std::int64_t workers_silent_us = 1'000'000;
   std::int64_t workers_absent_us = 5'000'000;
+  /// Jobs in flight from this node at once, a window that grows by one per answered job and halves
+  /// per lost one (between 1 and max_in_flight), so that under overload jobs wait here, newest frame
+  /// per robot and robots in turn, instead of in the workers' queues until their deadlines pass.
+  int initial_in_flight = 4;
+  int max_in_flight = 256;
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
 };
@@ -135,6 +141,7 @@ class OffloadSchedule {
     std::uint64_t stale = 0;         // replies not accepted
     std::uint64_t replaced = 0;      // waiting frames replaced by a newer one (dropped)
     std::uint64_t local = 0;         // frames detected on the node
+    std::uint64_t held_for_window = 0;  // frames that waited for a place in the in-flight window
   };
 
   /// job ids start at first_job_id (the node's wall clock in microseconds at start, so that a
@@ -149,9 +156,9 @@ class OffloadSchedule {
   /// frames move to the workers only from an idle local worker, so that no frame's state is lost.
   FrameStep on_frame(std::uint32_t robot_id, Frame frame, std::int64_t now_us,
                      const std::optional<vision::TrackingState>& local_idle_state);
-  /// A reply from a worker (authenticated by the caller). When accepted, the robot's next waiting
-  /// frame's step is `next` (kind none when there is none).
-  ReplyUse on_reply(const DetectReply& reply, std::int64_t now_us, FrameStep& next);
+  /// A reply from a worker (authenticated by the caller). When accepted, the steps of the frames
+  /// that go on now (this robot's waiting one, robots waiting for the window) are appended.
+  ReplyUse on_reply(const DetectReply& reply, std::int64_t now_us, std::vector<FrameStep>& steps);
   /// Jobs past their deadline are lost; each robot's waiting frame goes on (its steps appended).
   void on_tick(std::int64_t now_us, std::vector<FrameStep>& steps);
 
@@ -161,6 +168,9 @@ class OffloadSchedule {
   /// robot's state is not held here (its owner is the local worker).
   bool set_held_tracking(std::uint32_t robot_id, const vision::TrackingState& state);
   [[nodiscard]] bool in_flight(std::uint32_t robot_id) const;
+  /// Jobs in flight now, and the window's size.
+  [[nodiscard]] int jobs_in_flight() const { return in_flight_; }
+  [[nodiscard]] double window() const { return window_; }
   [[nodiscard]] const Counts& counts() const { return counts_; }
 
  private:
@@ -170,15 +180,22 @@ class OffloadSchedule {
     std::optional<std::uint64_t> job_id;
     std::int64_t deadline_us = 0;
     std::optional<Frame> waiting;
+    bool queued = false;  // in window_queue_: its waiting frame goes when the window has room
   };
   /// The step of a robot's frame when nothing is in flight.
   /// local_idle_state as in on_frame; only read for a robot whose state is in the local worker.
   FrameStep dispatch(std::uint32_t robot_id, Robot& robot, Frame frame, std::int64_t now_us,
                      const std::optional<vision::TrackingState>& local_idle_state);
 
+  /// Frames of robots waiting for the window, in turn, while it has room (or offloading stopped).
+  void release(std::int64_t now_us, std::vector<FrameStep>& steps);
+
   OffloadConfig config_;
   OffloadGate gate_;
   std::uint64_t next_job_id_;
+  double window_;
+  int in_flight_ = 0;
+  std::deque<std::uint32_t> window_queue_;
   std::map<std::uint32_t, Robot> robots_;
   Counts counts_;
 };

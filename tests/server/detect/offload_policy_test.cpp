@@ -46,6 +46,9 @@ TEST(OffloadConfig, RefusesValuesOutOfRangeByName) {
     EXPECT_NE(std::string(e.what()).find("cpu_low_fraction"), std::string::npos);
   }
   c = OffloadConfig{};
+  c.initial_in_flight = 300;  // beyond max_in_flight
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+  c = OffloadConfig{};
   c.workers_silent_us = -1;
   EXPECT_THROW(OffloadGate{c}, std::invalid_argument);
   EXPECT_EQ(parse_offload_mode("auto"), OffloadMode::automatic);
@@ -143,9 +146,9 @@ TEST(OffloadSchedule, TheStateTravelsWithEachFrameAndComesBackWithItsReply) {
   EXPECT_EQ(a.job_id, 1000u);
   ASSERT_TRUE(a.tracking.has_value());
   EXPECT_EQ(a.tracking->frames_since_full, 3);  // the local worker's state, taken when it was idle
-  FrameStep next;
+  std::vector<FrameStep> next;
   EXPECT_EQ(schedule.on_reply(answer(a, 4), 20 * kMs, next), ReplyUse::accepted);
-  EXPECT_EQ(next.kind, FrameStep::Kind::none);
+  EXPECT_TRUE(next.empty());
   EXPECT_EQ(schedule.held_tracking(kRobot)->frames_since_full, 4);
   // The next frame carries the state the reply brought back, whatever the local worker says now.
   const FrameStep b = schedule.on_frame(kRobot, frame(2), 33 * kMs, state(99));
@@ -172,18 +175,50 @@ TEST(OffloadSchedule, OneJobInFlightPerRobotAndTheNewestWaitingFrameWins) {
   EXPECT_EQ(schedule.counts().replaced, 1u);  // frame 2
   // Another robot is not held up.
   EXPECT_EQ(schedule.on_frame(kOther, frame(1), 66 * kMs, state(0)).kind, FrameStep::Kind::job);
-  FrameStep next;
+  std::vector<FrameStep> next;
   ASSERT_EQ(schedule.on_reply(answer(a, 7), 80 * kMs, next), ReplyUse::accepted);
-  ASSERT_EQ(next.kind, FrameStep::Kind::job);
-  EXPECT_EQ(next.frame.frame_id, 3u);
-  EXPECT_EQ(next.tracking->frames_since_full, 7);  // the state after frame 1
+  ASSERT_EQ(next.size(), 1u);
+  ASSERT_EQ(next[0].kind, FrameStep::Kind::job);
+  EXPECT_EQ(next[0].frame.frame_id, 3u);
+  EXPECT_EQ(next[0].tracking->frames_since_full, 7);  // the state after frame 1
+}
+
+TEST(OffloadSchedule, JobsInFlightAreBoundedByAWindowThatGrowsPerAnswerAndHalvesPerLoss) {
+  OffloadSchedule schedule(config(OffloadMode::always), 1);  // window 4 at start
+  std::vector<FrameStep> first;
+  for (std::uint32_t robot = 1; robot <= 6; ++robot) first.push_back(schedule.on_frame(robot, frame(1), 0, state(0)));
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(first[static_cast<std::size_t>(i)].kind, FrameStep::Kind::job) << i;
+  EXPECT_EQ(first[4].kind, FrameStep::Kind::none);  // robots 5 and 6 wait here, not in a worker's queue
+  EXPECT_EQ(first[5].kind, FrameStep::Kind::none);
+  EXPECT_EQ(schedule.counts().held_for_window, 2u);
+  EXPECT_EQ(schedule.on_frame(5, frame(2), 33 * kMs, std::nullopt).kind, FrameStep::Kind::none);
+  EXPECT_EQ(schedule.counts().replaced, 1u);  // robot 5's frame 1: the newest waits
+  // Robot 1 answered: 3 in flight, the window grows to 5: room for two, robots 5 (frame 2) and 6 in turn.
+  std::vector<FrameStep> steps;
+  ASSERT_EQ(schedule.on_reply(answer(first[0], 1), 10 * kMs, steps), ReplyUse::accepted);
+  ASSERT_EQ(steps.size(), 2u);
+  EXPECT_EQ(steps[0].robot_id, 5u);
+  EXPECT_EQ(steps[0].frame.frame_id, 2u);
+  EXPECT_EQ(steps[1].robot_id, 6u);
+  EXPECT_EQ(schedule.jobs_in_flight(), 5);
+  EXPECT_DOUBLE_EQ(schedule.window(), 5.0);
+  // All five lost at their deadlines: the window halves, 5 -> 2.5 -> 1.25 -> 1 -> 1 -> 1.
+  steps.clear();
+  schedule.on_tick(300 * kMs, steps);
+  EXPECT_TRUE(steps.empty());
+  EXPECT_EQ(schedule.jobs_in_flight(), 0);
+  EXPECT_DOUBLE_EQ(schedule.window(), 1.0);
+  EXPECT_TRUE(schedule.gate().offloading(300 * kMs));  // a reply 290 ms ago: overload, not absence
+  // One job at a time now: robot 2's next frame goes, robot 3's waits.
+  EXPECT_EQ(schedule.on_frame(2, frame(3), 310 * kMs, std::nullopt).kind, FrameStep::Kind::job);
+  EXPECT_EQ(schedule.on_frame(3, frame(3), 311 * kMs, std::nullopt).kind, FrameStep::Kind::none);
 }
 
 TEST(OffloadSchedule, AWorkerThatDiesMidFrameCostsThatFrameOnly) {
   OffloadConfig c = config(OffloadMode::always);
   c.deadline_us = 250 * kMs;
   OffloadSchedule schedule(c, 1);
-  FrameStep next;
+  std::vector<FrameStep> next;
   const FrameStep first = schedule.on_frame(kRobot, frame(0), 0, state(5));
   ASSERT_EQ(schedule.on_reply(answer(first, 5), 10 * kMs, next), ReplyUse::accepted);  // workers answer
   const FrameStep a = schedule.on_frame(kRobot, frame(1), 20 * kMs, std::nullopt);
@@ -212,7 +247,7 @@ TEST(OffloadSchedule, ARefusedFrameLeavesTheSearchWhereItWas) {
   const FrameStep a = schedule.on_frame(kRobot, frame(1), 0, state(5));
   DetectReply r = answer(a, 9);
   r.status = DetectStatus::frame_rejected;
-  FrameStep next;
+  std::vector<FrameStep> next;
   EXPECT_EQ(schedule.on_reply(r, 10 * kMs, next), ReplyUse::accepted);
   EXPECT_EQ(schedule.held_tracking(kRobot)->frames_since_full, 5);
 }
@@ -235,7 +270,7 @@ TEST(OffloadSchedule, WhenWorkersAreAbsentTheStateGoesBackToTheLocalWorkerWithTh
 TEST(OffloadSchedule, AReplyForAnotherRobotOrAnUnknownJobIsStale) {
   OffloadSchedule schedule(config(OffloadMode::always), 1);
   const FrameStep a = schedule.on_frame(kRobot, frame(1), 0, state(0));
-  FrameStep next;
+  std::vector<FrameStep> next;
   DetectReply wrong_robot = answer(a, 1);
   wrong_robot.robot_id = kOther;
   EXPECT_EQ(schedule.on_reply(wrong_robot, 1, next), ReplyUse::stale);
