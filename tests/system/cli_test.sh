@@ -3,7 +3,7 @@
 set -u
 bin=$1
 status=0
-for p in fogbot-keygen fogbot-server fogbot-edge fogbot-console fogbot-sim fogbot-scenario fogbot-netem fogbot-calibrate; do
+for p in fogbot-keygen fogbot-server fogbot-edge fogbot-console fogbot-sim fogbot-scenario fogbot-netem fogbot-calibrate fogbot-detector; do
   help=$("$bin/$p" --help 2>&1)
   rc=$?
   if [[ $rc -ne 0 ]] || ! grep -q -- '--' <<<"$help"; then
@@ -50,5 +50,18 @@ err=$("$bin/fogbot-server" --keys "$tmp/keys" --server-id 3 --cluster nats://127
 [[ $rc -eq 2 ]] && grep -q 'role server for --server-id 3' <<<"$err" || { echo "FAIL server in cluster mode without its own key: $rc $err"; status=1; }
 err=$("$bin/fogbot-server" --keys "$tmp/keys" --server-id 2 --cluster nats://127.0.0.1:4222 --cluster-prefix a.b 2>&1); rc=$?
 [[ $rc -eq 2 ]] && grep -q 'prefix' <<<"$err" || { echo "FAIL server with a bad --cluster-prefix: $rc $err"; status=1; }
+
+# Detection workers: offload needs --cluster; a worker refuses a bad URL, a key directory with no
+# node key (role server) and a bad queue bound, naming the reason, before any NATS call.
+err=$("$bin/fogbot-server" --keys "$tmp/keys" --server-id 2 --detect-offload always 2>&1); rc=$?
+[[ $rc -eq 2 ]] && grep -q 'needs --cluster' <<<"$err" || { echo "FAIL server offloading without --cluster: $rc $err"; status=1; }
+err=$("$bin/fogbot-detector" --nats 127.0.0.1:4222 --keys "$tmp/keys" 2>&1); rc=$?
+[[ $rc -eq 2 ]] && grep -q 'nats://HOST:PORT' <<<"$err" || { echo "FAIL detector with a bad --nats URL: $rc $err"; status=1; }
+err=$("$bin/fogbot-detector" --nats nats://127.0.0.1:4222 --keys "$tmp/keys" --max-pending 0 2>&1); rc=$?
+[[ $rc -eq 2 ]] && grep -q 'max-pending' <<<"$err" || { echo "FAIL detector with --max-pending 0: $rc $err"; status=1; }
+mkdir -p "$tmp/robot-keys"
+cp "$tmp/r.key" "$tmp/robot-keys/"
+err=$("$bin/fogbot-detector" --nats nats://127.0.0.1:4222 --keys "$tmp/robot-keys" 2>&1); rc=$?
+[[ $rc -eq 2 ]] && grep -q 'role server' <<<"$err" || { echo "FAIL detector without node keys: $rc $err"; status=1; }
 rm -rf "$tmp"
 exit $status
