@@ -2,7 +2,7 @@
 # forward error correction (ISA-L). Pure.
 add_library(fogbot_protocol
   codec.cpp payload_writer.cpp payload_reader.cpp messages.cpp keys.cpp receiver.cpp replay_window.cpp clock_sync.cpp frame_assembly.cpp session_keeper.cpp
-  cluster_envelope.cpp frame_fec.cpp fec_fragmenter.cpp fec_policy.cpp fragment_loss.cpp)
+  cluster_envelope.cpp frame_fec.cpp fec_fragmenter.cpp fec_policy.cpp fragment_loss.cpp stream_rate.cpp video_pacer.cpp)
 add_library(fogbot::protocol ALIAS fogbot_protocol)
 target_link_libraries(fogbot_protocol PUBLIC fogbot::root_include fogbot::camera_model PRIVATE fogbot::sodium fogbot::isal fogbot::warnings)
 

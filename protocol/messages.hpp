@@ -383,10 +383,19 @@ struct CameraInfoAck {
 /// frame's fragments 16 frames later) and are cumulative since it first heard the robot's camera,
 /// wrapping at 2^32: a lost report loses nothing. The edge's FEC policy takes the loss and the mean
 /// loss burst from the differences of successive reports (protocol/fragment_loss.hpp).
+/// What the receiver measures of the stream's rate (an optional tail of camera_feedback): the
+/// sender's bandwidth estimate and its delay-based congestion signal (protocol/stream_rate.hpp).
+struct StreamRateReport {
+  std::uint32_t bytes_received = 0;  // camera datagram bytes received, cumulative, wrapping at 2^32
+  std::uint32_t queue_delay_us = 0;  // the stream's one-way delay now above its recent minimum
+  bool operator==(const StreamRateReport&) const = default;
+};
+
 struct CameraFeedback {
   std::uint32_t fragments_expected = 0;  // data and parity fragments of the settled frames
   std::uint32_t fragments_lost = 0;      // of those, the ones that never arrived
   std::uint32_t loss_runs = 0;           // runs of consecutive lost fragment indices among them
+  std::optional<StreamRateReport> rate;  // absent from a server that does not measure it
   bool operator==(const CameraFeedback&) const = default;
 };
 

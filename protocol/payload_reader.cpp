@@ -314,6 +314,8 @@ Reject read_payload(MessageType type, WireReader& r, Message& out) {
       m.fragments_expected = f.get<std::uint32_t>();
       m.fragments_lost = f.get<std::uint32_t>();
       m.loss_runs = f.get<std::uint32_t>();
+      // The rate tail is optional: a server that does not measure the rate sends the 12 bytes alone.
+      if (r.remaining() == 8) m.rate = StreamRateReport{f.get<std::uint32_t>(), f.get<std::uint32_t>()};
       out = m;
       break;
     }

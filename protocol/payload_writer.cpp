@@ -185,6 +185,10 @@ struct PayloadWriter {
     w.put(m.fragments_expected);
     w.put(m.fragments_lost);
     w.put(m.loss_runs);
+    if (m.rate) {
+      w.put(m.rate->bytes_received);
+      w.put(m.rate->queue_delay_us);
+    }
   }
 };
 

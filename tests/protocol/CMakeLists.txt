@@ -1,7 +1,7 @@
 fogbot_add_test(protocol_test
   SOURCES codec_test.cpp replay_window_test.cpp clock_sync_test.cpp frame_assembly_test.cpp keys_test.cpp
           session_keeper_test.cpp cluster_envelope_test.cpp frame_fec_test.cpp fec_policy_test.cpp fragment_loss_test.cpp
-          golden_test.cpp
+          golden_test.cpp stream_rate_test.cpp video_pacer_test.cpp
   LIBS fogbot::protocol fogbot::sodium)
 target_compile_definitions(protocol_test PRIVATE FOGBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -111,7 +111,7 @@ std::vector<Message> one_of_each() {
           list,
           camera_info(),
           CameraInfoAck{0xC0FFEE},
-          CameraFeedback{4'000'000'000u, 390'000'000u, 100'000'000u}};
+          CameraFeedback{4'000'000'000u, 390'000'000u, 100'000'000u, StreamRateReport{3'000'000'000u, 45'000}}};
 }
 
 TEST(Codec, EveryMessageRoundTrips) {
@@ -248,6 +248,31 @@ TEST_F(Rejects, APickupStatusWithoutItsPickupIdIsRefused) {
   const auto decoded = decode(full, ring);
   ASSERT_TRUE(decoded.ok());
   EXPECT_EQ(std::get<PickupStatus>(decoded.packet.message).pickup_id, 77u);
+}
+
+TEST_F(Rejects, CameraFeedbackTakesBothLayoutsAndNothingBetween) {
+  // 12 bytes (a server that does not measure the rate) and 20 (with bytes_received and
+  // queue_delay_us) decode; 16 or 24 are bad_length.
+  const CameraFeedback old_layout{10, 2, 1, {}};
+  const CameraFeedback with_rate{10, 2, 1, StreamRateReport{123'456, 7'000}};
+  for (const CameraFeedback& m : {old_layout, with_rate}) {
+    const auto bytes = encode_vec(header(), m, key);
+    EXPECT_EQ(bytes.size(), kHeaderBytes + kTagBytes + (m.rate ? 20u : 12u));
+    const DecodeResult r = decode(bytes, ring);
+    ASSERT_TRUE(r.ok()) << to_string(r.reject);
+    EXPECT_EQ(std::get<CameraFeedback>(r.packet.message), m);
+  }
+  const auto full = encode_vec(header(), with_rate, key);
+  const auto with_payload_bytes = [&](std::size_t n) {
+    auto b = full;
+    b.resize(kHeaderBytes + n);  // the tag is re-made by resign()
+    b.resize(kHeaderBytes + n + kTagBytes, 0);
+    b[24] = static_cast<std::uint8_t>(n);
+    b[25] = static_cast<std::uint8_t>(n >> 8);
+    return resign(b);
+  };
+  EXPECT_EQ(verdict(with_payload_bytes(16)), Reject::bad_length);
+  EXPECT_EQ(verdict(with_payload_bytes(24)), Reject::bad_length);
 }
 
 TEST_F(Rejects, UnknownSender) {

@@ -24,15 +24,15 @@ TEST(FragmentLossMeter, SettlesTheOldestFrameWithItsLossAndRuns) {
   }
   meter.on_fragment(fragment(1, 5));
   // Nothing is settled while frame 1 waits.
-  EXPECT_EQ(meter.feedback(), (CameraFeedback{0, 0, 0}));
+  EXPECT_EQ(meter.feedback(), (CameraFeedback{0, 0, 0, {}}));
   // kFrames newer frames: the last one settles frame 1.
   for (std::uint32_t id = 2; id <= FragmentLossMeter::kFrames + 1; ++id) {
     for (std::uint16_t i = 0; i < 12; ++i) meter.on_fragment(fragment(id, i));
   }
-  EXPECT_EQ(meter.feedback(), (CameraFeedback{12, 3, 2}));
+  EXPECT_EQ(meter.feedback(), (CameraFeedback{12, 3, 2, {}}));
   // Frame 1 is settled: a late fragment of it changes nothing.
   meter.on_fragment(fragment(1, 3));
-  EXPECT_EQ(meter.feedback(), (CameraFeedback{12, 3, 2}));
+  EXPECT_EQ(meter.feedback(), (CameraFeedback{12, 3, 2, {}}));
 }
 
 TEST(FragmentLossMeter, ReorderedFramesWaitAndBadIndicesAreNotCounted) {
@@ -45,9 +45,9 @@ TEST(FragmentLossMeter, ReorderedFramesWaitAndBadIndicesAreNotCounted) {
   meter.on_fragment(fragment(101, 0, 250, 10));  // 260 shards: no such code
   for (std::uint32_t id = 4; id < 4 + FragmentLossMeter::kFrames - 1; ++id) meter.on_fragment(fragment(id, 0, 1, 0));
   // 17 frames seen, 16 places: frame 2 (2 of 2) is settled first, then frame 3 (1 of 2, one run).
-  EXPECT_EQ(meter.feedback(), (CameraFeedback{2, 0, 0}));
+  EXPECT_EQ(meter.feedback(), (CameraFeedback{2, 0, 0, {}}));
   meter.on_fragment(fragment(40, 0, 1, 0));
-  EXPECT_EQ(meter.feedback(), (CameraFeedback{4, 1, 1}));
+  EXPECT_EQ(meter.feedback(), (CameraFeedback{4, 1, 1, {}}));
 }
 
 TEST(FragmentLossMeter, ASenderCountingAfreshIsHeard) {
@@ -65,29 +65,29 @@ TEST(FragmentLossEstimate, LossAndBurstFromTheDifferencesOfReports) {
   FragmentLossEstimate e(c);
   EXPECT_LT(e.loss(), 0.0);
   EXPECT_LT(e.mean_burst(), 0.0);
-  e.on_feedback({1000, 100, 50});  // the reference only
+  e.on_feedback({1000, 100, 50, {}});  // the reference only
   EXPECT_LT(e.loss(), 0.0);
-  e.on_feedback({1100, 110, 53});  // 100 expected, 10 lost in 3 runs
+  e.on_feedback({1100, 110, 53, {}});  // 100 expected, 10 lost in 3 runs
   EXPECT_NEAR(e.loss(), 0.1, 1e-12);
   EXPECT_NEAR(e.mean_burst(), 10.0 / 3.0, 1e-12);
   // 100 expected, none lost: lost sum 10 * 0.5 = 5; expected 100 * 0.5 + 100 = 150; runs 1.5.
-  e.on_feedback({1200, 110, 53});
+  e.on_feedback({1200, 110, 53, {}});
   EXPECT_NEAR(e.loss(), 5.0 / 150.0, 1e-12);
   EXPECT_NEAR(e.mean_burst(), 5.0 / 1.5, 1e-12);
 }
 
 TEST(FragmentLossEstimate, WrapsRestartsAndImpossibleSteps) {
   FragmentLossEstimate e;
-  e.on_feedback({0xFFFF'FFF0u, 0xFFFF'FFFFu, 7});
-  e.on_feedback({0x10u, 0x1u, 8});  // across the wrap: 32 expected, 2 lost, 1 run
+  e.on_feedback({0xFFFF'FFF0u, 0xFFFF'FFFFu, 7, {}});
+  e.on_feedback({0x10u, 0x1u, 8, {}});  // across the wrap: 32 expected, 2 lost, 1 run
   EXPECT_NEAR(e.loss(), 2.0 / 32.0, 1e-12);
   EXPECT_EQ(e.restarts(), 0u);
   // The server restarted: its counts went back. A new reference, nothing counted.
-  e.on_feedback({5, 0, 0});
+  e.on_feedback({5, 0, 0, {}});
   EXPECT_EQ(e.restarts(), 1u);
   EXPECT_NEAR(e.loss(), 2.0 / 32.0, 1e-12);
-  e.on_feedback({10, 6, 0});  // 6 lost of 5 expected: impossible, a new reference
-  e.on_feedback({20, 7, 3});  // 3 runs of 1 lost: impossible
+  e.on_feedback({10, 6, 0, {}});  // 6 lost of 5 expected: impossible, a new reference
+  e.on_feedback({20, 7, 3, {}});  // 3 runs of 1 lost: impossible
   EXPECT_EQ(e.restarts(), 3u);
   EXPECT_EQ(e.reports(), 5u);
 }

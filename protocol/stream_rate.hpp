@@ -1,0 +1,114 @@
+#pragma once
+// How fast the camera stream may go: the receiver measures what arrives (bytes, and how far the
+// stream's one-way delay has risen above its recent minimum: a queue building at the bottleneck)
+// and reports it in camera_feedback (StreamRateMeter); the sender turns the reports into the rate
+// it paces its fragments at (RateController) and the JPEG quality of its next frame
+// (next_jpeg_quality). A delay-based controller in the manner of Google's congestion control
+// (draft-ietf-rmcat-gcc: over-use of the delay gradient, then a multiplicative decrease to a share
+// of the received rate, and a multiplicative increase while the delay stays flat), much simplified:
+// one threshold on the queueing delay instead of a Kalman-filtered gradient. Pure: callers pass
+// every time in.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+
+#include "protocol/messages.hpp"
+
+namespace fogbot::protocol {
+
+/// The bytes a camera fragment takes in its datagram: its data, the header, the fragment's fields
+/// and the tag. Sender and receiver count a stream's bytes alike with it.
+inline std::size_t fragment_wire_bytes(const FrameFragment& fragment) {
+  return fragment.data.size() + kHeaderBytes + 30 + kTagBytes;
+}
+
+/// The receiver's side: per stream, on the network thread.
+class StreamRateMeter {
+ public:
+  /// Intervals (one per report) over which the baseline delay is the minimum: 40 of 250 ms, 10 s.
+  static constexpr std::size_t kBaseIntervals = 40;
+  static constexpr std::size_t kLowest = 1;
+
+  /// A camera datagram of `bytes`, sent at `sent_us` on the sender's clock (its header time),
+  /// arrived at `arrival_us` on ours. The clocks' offset cancels: only changes of the delay count.
+  void on_datagram(std::size_t bytes, std::int64_t sent_us, std::int64_t arrival_us);
+  /// The report at the end of an interval: the cumulative bytes, and the interval's delay above the
+  /// lowest of the last kBaseIntervals (the previous value when nothing arrived). The interval's
+  /// delay is its kLowest-th lowest (its lowest when fewer arrived). kLowest 1, the lowest: the 4th
+  /// lowest ignored netem's reordered datagrams (sent without their delay) but showed lte-bad's
+  /// 60 ms jitter as a queue, and the rate collapsed (73 frames in 30 s, tests/system's lte-bad run).
+  [[nodiscard]] StreamRateReport report();
+
+ private:
+  std::uint32_t bytes_ = 0;
+  std::array<std::int64_t, kLowest> lowest_{};  // the interval's lowest delays, ascending
+  std::size_t interval_count_ = 0;
+  std::array<std::int64_t, kBaseIntervals> mins_{};
+  std::size_t filled_ = 0, next_ = 0;
+  std::uint32_t last_delay_us_ = 0;
+};
+
+struct RateControlConfig {
+  /// Before the reports. Higher starts (20 Mbit/s) left a 1 Mbit/s link a queue of 800 ms at the
+  /// start, and the decrease that drained it cost the stream half its frames for seconds.
+  double start_kbps = 1000;
+  double min_kbps = 64;     ///< a few small frames a second still get through
+  /// Far above what a 640x480 stream at 15 Hz needs (lte-bad with its parity: about 3 Mbit/s), so
+  /// that where the link has room a frame leaves within the pacer's burst, as good as unpaced.
+  double max_kbps = 20000;
+  /// A queue longer than this at the bottleneck is over-use: commands' replies and the telemetry
+  /// would wait behind it.
+  std::int64_t overuse_delay_us = 25'000;
+  /// Reports in a row over the delay before it counts: a jittery link (lte: 20 ms per datagram)
+  /// shows one now and then without a queue; a queue stays.
+  int overuse_reports = 2;
+  /// On over-use: this share of the rate that arrived, less the share that drains the reported
+  /// queue in about a second (a 300 ms queue: 0.85 - 0.3 of it).
+  double decrease = 0.85;
+  double increase = 1.05;      ///< per report without over-use, while the stream uses its rate
+  /// A stream sending below this share of its rate is limited by its frames, not the link: its
+  /// rate does not grow (it would otherwise climb far above what was ever tried).
+  double app_limited_share = 0.6;
+  void validate() const;  ///< throws std::invalid_argument naming the field
+};
+
+/// The sender's side: the pacing rate from the receiver's reports.
+class RateController {
+ public:
+  explicit RateController(const RateControlConfig& config = {});  // throws std::invalid_argument
+
+  /// One report, with the receiver's send time of it (its header time, the receiver's clock);
+  /// `sent_kbps` is what the sender sent since the last report. A report without a rate tail changes
+  /// nothing. Loss is not a signal here: a lossy radio link loses without a queue (lte-bad loses 10 %),
+  /// and parity answers it (fec_policy.hpp); a queue that overflows has long shown its delay.
+  void on_feedback(const CameraFeedback& report, std::int64_t receiver_time_us, double sent_kbps);
+  [[nodiscard]] double target_kbps() const { return target_kbps_; }
+  /// The rate the receiver saw between its last two reports; negative before two.
+  [[nodiscard]] double received_kbps() const { return received_kbps_; }
+  [[nodiscard]] std::uint32_t queue_delay_us() const { return queue_delay_us_; }
+  [[nodiscard]] std::uint64_t decreases() const { return decreases_; }
+
+ private:
+  RateControlConfig config_;
+  double target_kbps_;
+  double received_kbps_ = -1;
+  std::uint32_t queue_delay_us_ = 0;
+  std::optional<std::pair<std::uint32_t, std::int64_t>> last_;  // bytes and receiver time of the last report
+  int hold_ = 0;  // reports left before the rate may change again after a decrease
+  int over_ = 0;  // reports in a row over the delay
+  std::uint64_t decreases_ = 0;
+};
+
+struct QualityConfig {
+  int min_quality = 20;
+  int max_quality = 60;  ///< the stream's configured quality
+  void validate() const;  ///< throws std::invalid_argument
+};
+
+/// The JPEG quality of the next frame: down by 10 when the last frame (of `quality`) took more than
+/// 1.2 times its share of the rate (target / frame rate), up by 5 below 0.6 times, within the bounds.
+int next_jpeg_quality(int quality, std::size_t last_frame_bytes, double target_kbps, double frame_rate_hz,
+                      const QualityConfig& config);
+
+}  // namespace fogbot::protocol
