@@ -14,6 +14,7 @@
 
 #include "protocol/fragment_loss.hpp"
 #include "protocol/frame_assembly.hpp"
+#include "protocol/stream_rate.hpp"
 #include "server/server_report.hpp"
 #include "server/server_trace.hpp"
 #include "server/view_encoder.hpp"
@@ -38,13 +39,14 @@ class CameraIngest {
   CameraIngest(const CameraIngest&) = delete;
   CameraIngest& operator=(const CameraIngest&) = delete;
 
-  /// A camera fragment of robot_id. watched() says whether operators are bound to the robot; it is
-  /// asked only when a view is due.
+  /// A camera fragment of robot_id, sent at sent_us on the robot's clock (its header time).
+  /// watched() says whether operators are bound to the robot; it is asked only when a view is due.
   template <typename Watched>
-  FrameIngest on_fragment(std::uint32_t robot_id, const protocol::FrameFragment& fragment, std::int64_t now_us,
-                          Watched&& watched) {
+  FrameIngest on_fragment(std::uint32_t robot_id, const protocol::FrameFragment& fragment, std::int64_t sent_us,
+                          std::int64_t now_us, Watched&& watched) {
     Camera& camera = camera_of(robot_id);
     camera.loss.on_fragment(fragment);
+    camera.rate.on_datagram(protocol::fragment_wire_bytes(fragment), sent_us, now_us);
     if (camera.assembler.add(fragment, now_us) != protocol::FrameAssembler::Result::complete) {
       return FrameIngest::incomplete;
     }
@@ -63,7 +65,9 @@ class CameraIngest {
       if (camera->assembler.stats().fragments == 0) continue;  // made by set_camera: no stream yet
       if (now_us >= camera->next_feedback_us) {
         camera->next_feedback_us = now_us + kFeedbackPeriodUs;
-        send(id, camera->loss.feedback());
+        protocol::CameraFeedback feedback = camera->loss.feedback();
+        feedback.rate = camera->rate.report();
+        send(id, feedback);
       }
       if (camera->have_frame && now_us >= camera->next_age_sample_us) {
         camera->next_age_sample_us = now_us + kAgeSamplePeriodUs;
@@ -106,6 +110,7 @@ class CameraIngest {
   struct Camera {
     protocol::FrameAssembler assembler{protocol::AssemblerConfig{}};
     protocol::FragmentLossMeter loss;
+    protocol::StreamRateMeter rate;
     std::int64_t next_feedback_us = 0, next_age_sample_us = 0;
     bool have_frame = false;
     std::int64_t newest_capture_us = 0;  // the robot's clock

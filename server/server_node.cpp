@@ -129,7 +129,7 @@ void ServerNode::on_packet(const protocol::Packet& packet, const transport::udp:
   if (delivery == Delivery::camera_fragment) {
     const auto& fragment = std::get<protocol::FrameFragment>(packet.message);
     const FrameIngest ingest =
-        cameras_.on_fragment(id, fragment, now_us, [&] { return relay_.has_operators(id); });
+        cameras_.on_fragment(id, fragment, packet.header.send_time_us, now_us, [&] { return relay_.has_operators(id); });
     if (ingest != FrameIngest::incomplete) ++measured_.frames_completed;
     if (ingest == FrameIngest::submitted) measured_.frame_us.add(static_cast<double>(transport::now_us() - now_us));
     return;

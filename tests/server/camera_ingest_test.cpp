@@ -49,11 +49,15 @@ TEST(CameraIngest, ReportsLossEvery250MsAndSamplesTheNewestFramesAge) {
   };
   tick(0, 0);
   EXPECT_TRUE(reports.empty());  // no stream yet
-  // 20 frames of 3 data + 2 parity, each losing its fragment 1: all recovered.
+  // 20 frames of 3 data + 2 parity, each losing its fragment 1: all recovered. Each fragment
+  // arrives 5 ms after it was sent (on the robot's clock), so the stream's delay never rises.
+  std::uint32_t bytes = 0;
   for (std::uint32_t id = 1; id <= 20; ++id) {
     const Sent s = frame(fragmenter, id, 1000 * id, 2);
     for (std::size_t i = 0; i < s.fragments.size(); ++i) {
-      if (i != 1) ingest.on_fragment(kRobot, s.fragments[i], 1000 * id, [] { return false; });
+      if (i == 1) continue;
+      ingest.on_fragment(kRobot, s.fragments[i], 1000 * id - 5000, 1000 * id, [] { return false; });
+      bytes += static_cast<std::uint32_t>(protocol::fragment_wire_bytes(s.fragments[i]));
     }
   }
   EXPECT_EQ(ingest.counts(kRobot).assembly.recovered, 20u);
@@ -62,8 +66,9 @@ TEST(CameraIngest, ReportsLossEvery250MsAndSamplesTheNewestFramesAge) {
   tick(200'000, std::int64_t{50'000});
   tick(350'000, std::int64_t{50'000});
   ASSERT_EQ(reports.size(), 2u);
-  // Frames 1..4 are settled (20 frames seen, 16 wait): 4 x 5 expected, 4 lost in 4 runs.
-  EXPECT_EQ(reports[1], (protocol::CameraFeedback{20, 4, 4}));
+  // Frames 1..4 are settled (20 frames seen, 16 wait): 4 x 5 expected, 4 lost in 4 runs; the bytes
+  // of the 80 fragments that arrived, and no queueing delay.
+  EXPECT_EQ(reports[1], (protocol::CameraFeedback{20, 4, 4, protocol::StreamRateReport{bytes, 0}}));
   // The newest frame (20) was captured at 20 ms robot time = 70 ms server time: 130 ms and 280 ms old.
   const auto streams = ingest.streams();
   ASSERT_EQ(streams.size(), 1u);

@@ -32,7 +32,7 @@ TEST(ServerReport, HasEveryKeyWithTheCountsItWasGiven) {
   ReportSamples ages;
   ages.add(120);
   ages.add(180);
-  const CameraStreamReport stream{kRobot, assembly, protocol::CameraFeedback{240, 30, 12}, &ages};
+  const CameraStreamReport stream{kRobot, assembly, protocol::CameraFeedback{240, 30, 12, {}}, &ages};
   const nlohmann::json r = server_report(ServerReportInput{.run_s = 2.5,
                                                            .relay = rig.relay,
                                                            .datagrams = datagrams,
