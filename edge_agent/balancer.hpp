@@ -27,6 +27,7 @@ struct BalancerSetpoint {
 struct CameraImage {
   std::int64_t capture_us = 0;
   int width_px = 0, height_px = 0;
+  int jpeg_quality = 0;  // what it was encoded at (0: not known)
   std::vector<std::uint8_t> jpeg;
 };
 
@@ -45,6 +46,9 @@ class Balancer {
   [[nodiscard]] virtual std::optional<RobotReport> report() const = 0;
   /// A camera frame captured since the last call, if any.
   virtual std::optional<CameraImage> take_frame() = 0;
+  /// The JPEG quality of the frames from now on (the stream's rate adaptation); ignored by a
+  /// backend whose frames are not its own to encode.
+  virtual void set_jpeg_quality(int /*quality*/) {}
   /// Facts only a simulation knows (falls, how long the box was held clear), for the edge's
   /// --report and trace, where a scenario judges them; {} for hardware. Times in it are on the edge's
   /// run clock: seconds since the first command() (the edge's first tick).

@@ -66,6 +66,8 @@ class CameraCapture {
 
   /// The newest encoded frame, if one finished since the last call. Never blocks on capture.
   std::optional<CameraImage> take();
+  /// The JPEG quality of the frames from now on (the stream's rate adaptation).
+  void set_jpeg_quality(int quality) { encoder_.set_quality(quality); }
   [[nodiscard]] CameraCaptureStatus status() const;
   [[nodiscard]] bool stopped() const { return stopped_.load(); }
   /// The frames' size (the first frame's, or the asked size).

@@ -12,6 +12,10 @@ void add_camera_options(CLI::App& app, EdgeCameraOptions& o) {
   app.add_option("--camera", o.source,
                  "frames from a real camera instead of the balancer's: a V4L2 device (/dev/video0 or 0), a video "
                  "file, or an image sequence (frames/%04d.png); a missing device exits 2");
+  app.add_option("--camera-stream", o.stream,
+                 "on (default): the camera's frames go to the server; off: no frames (the simulated camera renders "
+                 "nothing; for measuring what the stream costs the commands)")
+      ->check(CLI::IsMember({"on", "off"}));
   app.add_option("--camera-size", o.size, "with --camera: WxH asked of the device, frames resized to it (default: its own)");
   app.add_option("--camera-rate-hz", o.rate_hz,
                  "with --camera: a device's frame rate (0: its own), the pace of a file or sequence (0: 15 Hz)")
@@ -50,6 +54,10 @@ EdgeCameraSetup build_camera_setup(const EdgeCameraOptions& o, SimBalancerConfig
   }
   if (sim != nullptr) sim::use_camera_preset(sim->scene, *preset);
   if (sim != nullptr && !o.source.empty()) sim->scene.camera = false;  // the real camera's frames replace it
+  if (o.stream == "off") {
+    if (!o.source.empty()) throw std::invalid_argument("--camera-stream off and --camera: give one of them");
+    if (sim != nullptr) sim->scene.camera = false;
+  }
 
   camera::RobotCamera& c = setup.camera;
   if (!o.model_path.empty()) {

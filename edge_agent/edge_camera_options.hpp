@@ -16,6 +16,7 @@ namespace fogbot::edge {
 /// The camera flags as given.
 struct EdgeCameraOptions {
   std::string source;               // --camera
+  std::string stream = "on";        // --camera-stream: off sends no frames at all
   std::string size;                 // --camera-size WxH
   double rate_hz = 0;               // --camera-rate-hz
   int jpeg_quality = 60;            // --camera-jpeg-quality

@@ -1,6 +1,7 @@
 #include "edge_agent/edge_node.hpp"
 
 #include <iostream>
+#include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <variant>
@@ -57,11 +58,34 @@ AttachConfig attach_config(const EdgeNodeConfig& config) {
   return attach;
 }
 
+protocol::PacerConfig pacer_config(const VideoRateConfig& video) {
+  protocol::PacerConfig pacer;
+  switch (video.mode) {
+    case VideoRateMode::adaptive: pacer.rate_kbps = video.control.start_kbps; break;
+    case VideoRateMode::fixed: pacer.rate_kbps = video.fixed_kbps; break;
+    case VideoRateMode::off: pacer.rate_kbps = 0; break;
+  }
+  return pacer;
+}
+
+const EdgeNodeConfig& validated(const EdgeNodeConfig& config) {
+  config.fec_policy.validate();
+  config.video.validate();
+  return config;
+}
+
 }  // namespace
+
+void VideoRateConfig::validate() const {
+  control.validate();
+  quality.validate();
+  if (mode == VideoRateMode::fixed && !(fixed_kbps > 0)) throw std::invalid_argument("video rate: fixed_kbps must be > 0");
+  if (!(frame_rate_hz > 0)) throw std::invalid_argument("video rate: frame_rate_hz must be > 0");
+}
 
 EdgeNode::EdgeNode(transport::asio::io_context& io, const EdgeNodeConfig& config, Balancer& balancer,
                    CameraCapture* camera)
-    : config_(config),
+    : config_(validated(config)),
       balancer_(balancer),
       camera_(camera),
       attach_(attach_config(config), now()),
@@ -69,8 +93,9 @@ EdgeNode::EdgeNode(transport::asio::io_context& io, const EdgeNodeConfig& config
       session_(config.session, hello(attach_.epoch()), now()),
       start_us_(now()),
       camera_loss_(protocol::LossEstimateConfig{}),
+      pacer_(pacer_config(config.video)),
+      rate_(config.video.control),
       tick_(io, config.core.tick_us, [this](std::int64_t t) { tick(t); }) {
-  config.fec_policy.validate();
   if (config.camera_info) camera_info_.emplace(*config.camera_info);
   // Every node of the fleet shares this robot's key; the node's id says which one sent a datagram.
   for (const transport::RelayNode& node : config.nodes) keys_.add(node.id, protocol::PeerRole::server, config.key.key);
@@ -125,6 +150,7 @@ void EdgeNode::on_packet(const protocol::Packet& packet, const transport::udp::e
           c.height_rate_mps = m.height_rate_mps;
           c.deadman = m.deadman;
           c.ttl_ms = m.ttl_ms;
+          note_drive_arrival(m.origin_seq, static_cast<double>(t - c.sent_us) * 1e-3, t);
           if (unit_.on_drive(c, t) == DriveVerdict::accepted) {
             stops_.on_command_sent(c.sent_us);
             attach_.on_command_obeyed(true, t);
@@ -177,8 +203,7 @@ void EdgeNode::on_packet(const protocol::Packet& packet, const transport::udp::e
             }
           }
         } else if constexpr (std::is_same_v<M, protocol::CameraFeedback>) {
-          ++counters_.camera_feedbacks;
-          camera_loss_.on_feedback(m);
+          on_camera_feedback(m, packet.header.send_time_us, t);
         } else if constexpr (std::is_same_v<M, protocol::CameraInfoAck>) {
           if (camera_info_ && !camera_info_->acknowledged() && camera_info_->on_ack(m)) {
             log("the server took the camera: " + camera::describe(camera_info_->info().camera));
@@ -216,14 +241,15 @@ void EdgeNode::tick(std::int64_t t) {
   balancer_.command(BalancerSetpoint{out.setpoint, out.arm}, t);
 
   if (camera_ != nullptr) {
-    if (auto frame = camera_->take()) send_frame(*frame);
+    if (auto frame = camera_->take()) send_frame(*frame, t);
     if (camera_->stopped() && !camera_stop_logged_) {
       camera_stop_logged_ = true;
       log("camera stopped: " + camera_->status().why_stopped + " (the robot keeps running; the pickup sees no frames)");
     }
   } else if (auto frame = balancer_.take_frame()) {
-    send_frame(*frame);
+    send_frame(*frame, t);
   }
+  release_video(t);
   if (camera_info_ && session_.registered()) {
     if (auto info = camera_info_->due(t)) send(*info);
   }
@@ -271,20 +297,70 @@ void EdgeNode::raise_events(const TickOutput& out) {
   }
 }
 
-void EdgeNode::send_frame(const CameraImage& image) {
+void EdgeNode::note_drive_arrival(std::uint64_t origin_seq, double age_ms, std::int64_t t) {
+  if (drive_age_ms_.size() < kDriveAgeSamples) {
+    drive_age_ms_.push_back(age_ms);
+  } else {
+    drive_age_ms_[drive_age_next_] = age_ms;
+    drive_age_next_ = (drive_age_next_ + 1) % kDriveAgeSamples;
+  }
+  if (config_.trace && trace_drives_.size() < kTraceDrives) {
+    trace_drives_.push_back({static_cast<double>(origin_seq), static_cast<double>(t) * 1e-6, age_ms});
+  }
+}
+
+void EdgeNode::send_frame(const CameraImage& image, std::int64_t t) {
   const protocol::FrameInfo info{++frame_id_, image.capture_us, static_cast<std::uint16_t>(image.width_px),
                                  static_cast<std::uint16_t>(image.height_px)};
   const std::size_t data = protocol::fragment_count(image.jpeg.size());
   const std::uint8_t parity =
       config_.fec ? protocol::parity_for(data, camera_loss_.loss(), camera_loss_.mean_burst(), config_.fec_policy) : 0;
-  const protocol::FragmentsSent sent =
-      fragmenter_.send(info, image.jpeg, parity, [this](const protocol::FrameFragment& f) { send(f); });
+  // The fragments go to the pacer, which lets them out at the link's rate (all at once with
+  // --video-rate off); the datagrams of control are sent at once and never wait behind them.
+  frame_fragments_.clear();
+  const protocol::FragmentsSent sent = fragmenter_.send(
+      info, image.jpeg, parity, [this](const protocol::FrameFragment& f) { frame_fragments_.push_back(f); });
   if (sent.data == 0) return;
+  pacer_.add_frame(frame_fragments_);
+  frame_fragments_.clear();  // their data viewed the image and the fragmenter's buffer
   ++counters_.frames_sent;
   counters_.fragments_sent += sent.data;
   counters_.jpeg_bytes_sent += image.jpeg.size();
   counters_.parity_fragments_sent += sent.parity;
   counters_.parity_bytes_sent += sent.parity_bytes;
+  release_video(t);
+  if (config_.video.mode != VideoRateMode::adaptive || image.jpeg_quality == 0) return;
+  const int quality = protocol::next_jpeg_quality(image.jpeg_quality, image.jpeg.size() + sent.parity_bytes,
+                                                  rate_.target_kbps(), config_.video.frame_rate_hz, config_.video.quality);
+  if (quality != (jpeg_quality_ != 0 ? jpeg_quality_ : image.jpeg_quality)) {
+    jpeg_quality_ = quality;
+    ++counters_.quality_changes;
+    if (camera_ != nullptr) {
+      camera_->set_jpeg_quality(quality);
+    } else {
+      balancer_.set_jpeg_quality(quality);
+    }
+  }
+}
+
+void EdgeNode::release_video(std::int64_t t) {
+  pacer_.release(t, [this](const protocol::FrameFragment& f) { send(f); });
+}
+
+void EdgeNode::on_camera_feedback(const protocol::CameraFeedback& feedback, std::int64_t receiver_time_us,
+                                  std::int64_t t) {
+  ++counters_.camera_feedbacks;
+  camera_loss_.on_feedback(feedback);
+  const std::uint64_t paced = pacer_.counts().bytes_sent;
+  const double sent_kbps = last_feedback_us_ != 0 && t > last_feedback_us_
+                               ? static_cast<double>(paced - paced_bytes_at_feedback_) * 8000.0 /
+                                     static_cast<double>(t - last_feedback_us_)
+                               : 0.0;
+  paced_bytes_at_feedback_ = paced;
+  last_feedback_us_ = t;
+  if (config_.video.mode != VideoRateMode::adaptive) return;
+  rate_.on_feedback(feedback, receiver_time_us, sent_kbps);
+  pacer_.set_rate_kbps(rate_.target_kbps());
 }
 
 }  // namespace fogbot::edge

@@ -5,6 +5,7 @@
 // the robot moves, which arm and mode requests act), the SessionKeeper (hello, ping, clock sync, link
 // time-out), to_telemetry() (the telemetry message), and the Balancer it drives, whose connected() it
 // hands to the CommandUnit as the balancer link's state. It holds no policy of its own.
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -25,11 +26,27 @@
 #include "protocol/fragment_loss.hpp"
 #include "protocol/keys.hpp"
 #include "protocol/session_keeper.hpp"
+#include "protocol/stream_rate.hpp"
+#include "protocol/video_pacer.hpp"
 #include "protocol/transport/endpoint.hpp"
 #include "protocol/transport/fixed_tick.hpp"
 #include "protocol/transport/relay_nodes.hpp"
 
 namespace fogbot::edge {
+
+/// How the camera stream's rate follows the link (docs/camera.md, "Rate and priority"): adaptive,
+/// paced at the rate the server's reports allow with the JPEG quality following it; fixed, paced at
+/// fixed_kbps; off, every fragment of a frame sent at once (as before pacing).
+enum class VideoRateMode : std::uint8_t { adaptive, fixed, off };
+
+struct VideoRateConfig {
+  VideoRateMode mode = VideoRateMode::off;
+  double fixed_kbps = 0;  ///< mode fixed: the pacing rate
+  protocol::RateControlConfig control;
+  protocol::QualityConfig quality;  ///< max_quality: the camera's configured quality
+  double frame_rate_hz = 15;        ///< the camera's rate, for a frame's share of the rate
+  void validate() const;            ///< throws std::invalid_argument
+};
 
 struct EdgeNodeConfig {
   /// The relay nodes in the order the edge tries them (--server, --server-id): the first is attached
@@ -53,6 +70,7 @@ struct EdgeNodeConfig {
   /// fec false (--fec off): none.
   bool fec = true;
   protocol::FecPolicyConfig fec_policy;
+  VideoRateConfig video;
   /// Called every 100 ms with one trace record (docs/design.md, "Traces"); empty: no trace.
   std::function<void(const nlohmann::json&)> trace;
 };
@@ -78,9 +96,13 @@ class EdgeNode {
   [[nodiscard]] protocol::Hello hello(std::uint64_t epoch) const;
   [[nodiscard]] nlohmann::json relay_report() const;
   void send(const protocol::Message& message);
-  void send_frame(const CameraImage& image);
+  void send_frame(const CameraImage& image, std::int64_t now_us);
+  void release_video(std::int64_t now_us);
+  void on_camera_feedback(const protocol::CameraFeedback& feedback, std::int64_t receiver_time_us, std::int64_t now_us);
+  [[nodiscard]] nlohmann::json video_rate_report() const;
   void raise_events(const TickOutput& out);
   void write_trace(const TickOutput& out, std::int64_t now_us);
+  void note_drive_arrival(std::uint64_t origin_seq, double age_ms, std::int64_t now_us);
   /// Seconds of the run clock, which starts at the first tick (the balancer's truth uses it too).
   [[nodiscard]] double run_s(std::int64_t at_us) const { return static_cast<double>(at_us - start_us_) * 1e-6; }
 
@@ -104,14 +126,27 @@ class EdgeNode {
   std::uint32_t frame_id_ = 0;
   protocol::FecFragmenter fragmenter_;
   protocol::FragmentLossEstimate camera_loss_;
+  std::vector<protocol::FrameFragment> frame_fragments_;  // one frame's, on their way to the pacer
+  protocol::VideoPacer pacer_;
+  protocol::RateController rate_;
+  int jpeg_quality_ = 0;  // asked of the camera; 0: never changed
+  std::uint64_t paced_bytes_at_feedback_ = 0;
+  std::int64_t last_feedback_us_ = 0;
   bool balancer_up_ = false;  // the balancer's connected() at the last tick
+  /// Each drive's age on arrival as this edge judges it (arrival minus its origin time mapped through
+  /// the clock sync), the newest kDriveAgeSamples; and, for the trace, the drives that arrived since
+  /// its last record (seq, arrival, age), at most kTraceDrives.
+  static constexpr std::size_t kDriveAgeSamples = 16384, kTraceDrives = 64;
+  std::vector<double> drive_age_ms_;
+  std::size_t drive_age_next_ = 0;
+  std::vector<std::array<double, 3>> trace_drives_;
   bool stopping_ = false;
 
   struct Counters {
     std::uint64_t drives = 0, drives_unsynced = 0, stops = 0, estops = 0, frames_sent = 0, fragments_sent = 0,
                   telemetry_sent = 0, window_expiries = 0, pickup_cancels_by_operator = 0, arm_requests = 0,
                   dropped_unknown_node = 0, jpeg_bytes_sent = 0, parity_fragments_sent = 0, parity_bytes_sent = 0,
-                  camera_feedbacks = 0;
+                  camera_feedbacks = 0, quality_changes = 0;
   } counters_;
   transport::FixedTick tick_;  // last: it starts ticking once everything above exists
 };

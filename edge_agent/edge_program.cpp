@@ -80,6 +80,20 @@ void add_edge_options(CLI::App& app, EdgeOptions& o) {
                  "on (default): Reed-Solomon parity on camera frames, as much as the loss the server reports "
                  "needs; off: none")
       ->check(CLI::IsMember({"on", "off"}));
+  app.add_option("--video-rate", o.video_rate,
+                 "off (default): every fragment of a frame sent at once; adaptive: camera fragments are paced at "
+                 "the rate the server's reports allow, and the JPEG quality follows it (for a capped link; a "
+                 "jittery one such as lte-bad misleads it: docs/camera.md); a number: paced at that many kbit/s")
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            if (text == "adaptive" || text == "off") return {};
+            double kbps = 0;
+            if (!CLI::detail::lexical_cast(text, kbps) || !(kbps >= 16 && kbps <= 1e6)) {
+              return "adaptive, off, or kbit/s in 16..1000000, not '" + text + "'";
+            }
+            return {};
+          },
+          "adaptive|off|KBPS"));
   add_camera_options(app, o.camera);
   app.add_option("--report", o.report_path, "write a JSON summary here at exit");
   app.add_option("--trace", o.trace_path,
@@ -120,6 +134,24 @@ EdgeProgramConfig build_edge_config(const EdgeOptions& o) {
     config.balancer = sim;
   }
   EdgeCameraSetup camera = build_camera_setup(o.camera, std::get_if<SimBalancerConfig>(&config.balancer));
+  VideoRateConfig& video = node.video;
+  if (o.video_rate == "adaptive") {
+    video.mode = VideoRateMode::adaptive;
+  } else if (o.video_rate == "off") {
+    video.mode = VideoRateMode::off;
+  } else {
+    video.mode = VideoRateMode::fixed;
+    video.fixed_kbps = std::stod(o.video_rate);  // checked by the flag's validator
+  }
+  if (const auto* sim = std::get_if<SimBalancerConfig>(&config.balancer); sim != nullptr && o.camera.source.empty()) {
+    video.quality.max_quality = sim->jpeg_quality;
+    video.frame_rate_hz = sim->scene.camera_rate_hz;
+  } else {
+    video.quality.max_quality = o.camera.jpeg_quality;
+    video.frame_rate_hz = o.camera.rate_hz > 0 ? o.camera.rate_hz : 15.0;
+  }
+  video.quality.min_quality = std::min(video.quality.min_quality, video.quality.max_quality);
+  video.validate();
   node.camera_info = camera.camera;
   config.camera = camera.capture;
   config.report_path = o.report_path;

@@ -83,6 +83,23 @@ nlohmann::json EdgeNode::relay_report() const {
           {"dropped_unknown_node", counters_.dropped_unknown_node}};
 }
 
+nlohmann::json EdgeNode::video_rate_report() const {
+  const char* mode = config_.video.mode == VideoRateMode::adaptive ? "adaptive"
+                     : config_.video.mode == VideoRateMode::fixed  ? "fixed"
+                                                                   : "off";
+  const protocol::PacerCounts& p = pacer_.counts();
+  return {{"mode", mode},
+          {"pacing_kbps", pacer_.rate_kbps()},
+          {"received_kbps", rate_.received_kbps() >= 0 ? nlohmann::json(rate_.received_kbps()) : nlohmann::json()},
+          {"queue_delay_ms", static_cast<double>(rate_.queue_delay_us()) * 1e-3},
+          {"decreases", rate_.decreases()},
+          {"frames_replaced_unsent", p.frames_replaced},
+          {"fragments_paced", p.fragments_sent},
+          {"bytes_paced", p.bytes_sent},
+          {"jpeg_quality", jpeg_quality_ != 0 ? nlohmann::json(jpeg_quality_) : nlohmann::json()},
+          {"quality_changes", counters_.quality_changes}};
+}
+
 nlohmann::json EdgeNode::report() const {
   const PickupActivity& pickup = unit_.pickup_activity();
   const protocol::ClockSync& clock = session_.clock();
@@ -112,8 +129,13 @@ nlohmann::json EdgeNode::report() const {
         {"send_errors", endpoint_->send_errors()}}},
       {"drives", counters_.drives},
       {"drives_before_clock_sync", counters_.drives_unsynced},
+      // Over the newest drives: arrival minus the origin time mapped through the clock sync, so an
+      // error of the sync (a queue on one direction of a link biases it by half) is part of it.
+      {"drive_age_ms", summary(drive_age_ms_)},
       {"arm_requests", counters_.arm_requests},
-      {"frames_sent", counters_.frames_sent},
+      // A frame a newer one replaced in the pacer before any of it left is not sent.
+      {"frames_sent", counters_.frames_sent - pacer_.counts().frames_replaced},
+      {"video_rate", video_rate_report()},
       {"frame_fec",
        {{"enabled", config_.fec},
         {"fragments_sent", counters_.fragments_sent},

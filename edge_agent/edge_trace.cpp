@@ -17,6 +17,9 @@ void EdgeNode::write_trace(const TickOutput& out, std::int64_t t) {
                            {"height_m", out.setpoint.height_m},
                            {"pickup_active", out.pickup_active},
                            {"frames_sent", counters_.frames_sent}};
+  // The drives that arrived since the last record: [origin seq, mono_s of arrival, age ms as judged].
+  record["drives"] = trace_drives_;
+  trace_drives_.clear();
   if (auto r = balancer_.report()) record["arm_phase"] = protocol::to_string(r->arm_phase);
   nlohmann::json truth = balancer_.truth();
   if (!truth.empty()) record["truth"] = std::move(truth);

@@ -2,6 +2,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace fogbot::edge {
@@ -36,6 +37,8 @@ std::optional<CameraImage> JpegEncoder::take() {
   return out;
 }
 
+void JpegEncoder::set_quality(int quality) { quality_ = std::clamp(quality, 10, 100); }
+
 std::uint64_t JpegEncoder::dropped() const {
   std::lock_guard lock(mutex_);
   return dropped_;
@@ -53,7 +56,8 @@ void JpegEncoder::run() {
     out.capture_us = capture_us;
     out.width_px = image.cols;
     out.height_px = image.rows;
-    cv::imencode(".jpg", image, out.jpeg, {cv::IMWRITE_JPEG_QUALITY, quality_});
+    out.jpeg_quality = quality_;
+    cv::imencode(".jpg", image, out.jpeg, {cv::IMWRITE_JPEG_QUALITY, out.jpeg_quality});
     lock.lock();
     if (done_) ++dropped_;
     done_ = std::move(out);

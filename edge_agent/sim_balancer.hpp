@@ -26,6 +26,7 @@ class SimBalancer final : public Balancer {
   void command(const BalancerSetpoint& setpoint, std::int64_t now_us) override;
   [[nodiscard]] std::optional<RobotReport> report() const override;
   std::optional<CameraImage> take_frame() override;
+  void set_jpeg_quality(int quality) override { encoder_.set_quality(quality); }
   [[nodiscard]] nlohmann::json truth() const override;
 
   sim::World& world() { return *world_; }

@@ -29,7 +29,8 @@ UdpBalancer::UdpBalancer(transport::asio::io_context& io, const UdpBalancerConfi
             const auto frame = assembler_.frame();
             // The controller's capture time is on its clock; on one machine (CI) both are the same
             // monotonic clock. Over a real link the arrival time bounds it from above.
-            frame_ = CameraImage{std::min(frame.info.capture_time_us, now), frame.info.width_px, frame.info.height_px,
+            // Quality 0: the controller encoded it, at a quality the edge does not know or set.
+            frame_ = CameraImage{std::min(frame.info.capture_time_us, now), frame.info.width_px, frame.info.height_px, 0,
                                  {frame.bytes.begin(), frame.bytes.end()}};
           }
         }

@@ -80,6 +80,29 @@ TEST_F(EdgeProgramTest, DefaultsBuildTheDocumentedConfiguration) {
   EXPECT_FALSE(config.node.trace);
 }
 
+TEST_F(EdgeProgramTest, TheVideoRateIsOffByDefaultAdaptiveOrFixed) {
+  ASSERT_FALSE(parse({"--key", path("robot.key")}));
+  EdgeProgramConfig config = build_edge_config(options_);
+  EXPECT_EQ(config.node.video.mode, VideoRateMode::off);
+  // Adaptive, with the simulated camera's quality (60) as the ceiling and its 15 Hz.
+  ASSERT_FALSE(parse({"--key", path("robot.key"), "--video-rate", "adaptive"}));
+  config = build_edge_config(options_);
+  EXPECT_EQ(config.node.video.mode, VideoRateMode::adaptive);
+  EXPECT_EQ(config.node.video.quality.max_quality, 60);
+  EXPECT_DOUBLE_EQ(config.node.video.frame_rate_hz, 15.0);
+  ASSERT_FALSE(parse({"--key", path("robot.key"), "--video-rate", "750"}));
+  config = build_edge_config(options_);
+  EXPECT_EQ(config.node.video.mode, VideoRateMode::fixed);
+  EXPECT_DOUBLE_EQ(config.node.video.fixed_kbps, 750.0);
+  ASSERT_FALSE(parse({"--key", path("robot.key"), "--video-rate", "off", "--camera-stream", "off"}));
+  config = build_edge_config(options_);
+  EXPECT_EQ(config.node.video.mode, VideoRateMode::off);
+  EXPECT_FALSE(std::get<SimBalancerConfig>(config.balancer).scene.camera);  // no frames at all
+  // No stream and a camera to stream: one of them.
+  EXPECT_NE(refusal({"--key", path("robot.key"), "--camera-stream", "off", "--camera", "/dev/video9"}).find("--camera-stream"),
+            std::string::npos);
+}
+
 TEST_F(EdgeProgramTest, AShortLinkTimeoutPingsTwicePerTimeout) {
   ASSERT_FALSE(parse({"--key", path("robot.key"), "--link-timeout-ms", "100", "--liveness", "fixed", "--window-ms",
                       "100"}));
@@ -160,6 +183,9 @@ TEST_F(EdgeProgramTest, BadFlagsAndValuesExitTwoNamingTheFlag) {
       {{"--key", "k", "--server-id", "1,0"}, "--server-id: '0' is not an id in 1..4294967295"},
       {{"--key", "k", "--server-id", "1,1"}, "--server-id: id 1 is repeated"},
       {{"--key", "k", "--server-id", "1,"}, "--server-id: an empty element"},
+      {{"--key", "k", "--video-rate", "fast"}, "--video-rate"},
+      {{"--key", "k", "--video-rate", "8"}, "--video-rate"},
+      {{"--key", "k", "--camera-stream", "maybe"}, "--camera-stream"},
   };
   for (const auto& [args, flag] : cases) {
     EXPECT_EQ(parse(args), 2) << args.size();
@@ -202,7 +228,7 @@ TEST_F(EdgeProgramTest, HelpListsEveryFlag) {
   EXPECT_EQ(parse({"--help"}), 0);
   for (const char* flag : {"--server", "--bind", "--key", "--server-id", "--balancer", "--scene", "--seed", "--lowlevel",
                            "--lowlevel-key", "--device", "--baud", "--flow", "--liveness", "--window-ms", "--link-timeout-ms", "--duration-s",
-                           "--report", "--trace"}) {
+                           "--report", "--trace", "--video-rate", "--camera-stream"}) {
     EXPECT_NE(out_.str().find(flag), std::string::npos) << flag;
   }
 }
