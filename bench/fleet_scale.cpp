@@ -15,11 +15,13 @@
 // per robot, their resident memory above what they held before the first robot (VmRSS) per robot, the
 // NATS servers' and this process's CPU, and how late this process's 20 ms drive ticks were (when this
 // process cannot keep up, the figures measure it, not the relay).
-// With flood_hz > 0 each count gets a second window in which one undriven robot also sends telemetry
-// at flood_hz: its p99 is compared with the first window's.
+// With a flood rate each count gets a second window in which one undriven robot also sends telemetry
+// at flood_hz: its p99 is compared with the first window's. `flood` is HZ or HZxPAIRS: PAIRS steady and
+// flood windows taken in turn (steady, flood, steady, flood, ...), so that the comparison is of two
+// sets of windows measured alternately in one run, with their medians and spreads ("flood_pairs").
 //
 //   fogbot-bench-fleet-scale [nodes=1,2,3] [robots=50,200,500,1000] [driven=20] [seconds=10]
-//                            [path=local|cross] [flood_hz=0] [priority=normal|realtime]
+//                            [path=local|cross] [flood=0|HZ|HZxPAIRS] [priority=normal|realtime]
 //                            [bin_dir=the build's bin/]
 // priority is the nodes' --net-priority (realtime: their network thread at SCHED_FIFO, as a
 // deployment runs them, docs/fleet.md).
@@ -28,10 +30,13 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <sstream>
 #include <thread>
 
@@ -140,6 +145,7 @@ struct Options {
   double seconds = 10;
   bool cross = false;
   double flood_hz = 0;
+  std::size_t flood_pairs = 1;  // steady and flood windows taken in turn, per robot count
   bool realtime = false;
   std::string bin_dir = FOGBOT_BIN_DIR;
 };
@@ -253,8 +259,45 @@ class FleetRun {
                             {"operators_accepted", static_cast<std::size_t>(std::count_if(
                                 operators_.begin(), operators_.end(), [](const OperatorPeer& o) { return o.accepted; }))}};
     point["steady"] = window_json(measured(false), count);
-    if (options_.flood_hz > 0 && count > operators_.size()) point["flood"] = window_json(measured(true), count);
+    if (options_.flood_hz > 0 && count > operators_.size()) {
+      point["flood"] = window_json(measured(true), count);
+      if (options_.flood_pairs > 1) point["flood_pairs"] = flood_pairs_json(point, count);
+    }
     return point;
+  }
+
+  /// The further steady and flood windows, taken in turn after the first pair, and the added p99
+  /// of both sets (the first pair included): each window's, their median, least and most.
+  nlohmann::json flood_pairs_json(const nlohmann::json& point, std::size_t count) {
+    std::vector<double> steady, flood;
+    auto p99 = [](const nlohmann::json& w) {
+      return w.contains("added") ? w["added"]["p99_us"].get<double>() : std::numeric_limits<double>::quiet_NaN();
+    };
+    steady.push_back(p99(point["steady"]));
+    flood.push_back(p99(point["flood"]));
+    for (std::size_t k = 1; k < options_.flood_pairs; ++k) {
+      steady.push_back(p99(window_json(measured(false), count)));
+      flood.push_back(p99(window_json(measured(true), count)));
+    }
+    auto summary = [](std::vector<double> v) {
+      nlohmann::json each = v;
+      std::erase_if(v, [](double x) { return std::isnan(x); });
+      nlohmann::json j = {{"added_p99_us_each", each}, {"windows", v.size()}};
+      if (v.empty()) return j;
+      std::sort(v.begin(), v.end());
+      const std::size_t n = v.size();
+      j["added_p99_us_median"] = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+      j["added_p99_us_min"] = v.front();
+      j["added_p99_us_max"] = v.back();
+      return j;
+    };
+    nlohmann::json out = {{"pairs", options_.flood_pairs}, {"steady", summary(steady)}, {"flood", summary(flood)}};
+    // Flood windows whose added p99 is above every steady window's: with no effect, the chance that
+    // a given one is is 1/(steady windows + 1).
+    const double steady_max = out["steady"].value("added_p99_us_max", std::numeric_limits<double>::infinity());
+    out["flood_windows_above_every_steady"] = static_cast<std::size_t>(
+        std::count_if(flood.begin(), flood.end(), [&](double x) { return !std::isnan(x) && x > steady_max; }));
+    return out;
   }
 
   [[nodiscard]] std::size_t accepted_robots() const {
@@ -496,7 +539,18 @@ int main(int argc, char** argv) {
     if (argc > 3) options.driven = std::stoul(argv[3]);
     if (argc > 4) options.seconds = std::stod(argv[4]);
     if (argc > 5) options.cross = std::string(argv[5]) == "cross";
-    if (argc > 6) options.flood_hz = std::stod(argv[6]);
+    if (argc > 6) {
+      const std::string flood = argv[6];
+      const auto x = flood.find('x');
+      std::size_t used = 0;
+      options.flood_hz = std::stod(flood.substr(0, x), &used);
+      if (used != (x == std::string::npos ? flood.size() : x)) throw std::invalid_argument("flood");
+      if (x != std::string::npos) {
+        const std::string pairs = flood.substr(x + 1);
+        options.flood_pairs = std::stoul(pairs, &used);
+        if (used != pairs.size()) throw std::invalid_argument("flood");
+      }
+    }
     if (argc > 7) options.realtime = std::string(argv[7]) == "realtime";
     if (argc > 8) options.bin_dir = argv[8];
   } catch (const std::exception&) {
@@ -510,8 +564,8 @@ int main(int argc, char** argv) {
     if (r < 1 || r > 5000) return std::cerr << "fogbot-bench-fleet-scale: robots must be 1..5000\n", 2;
   }
   if (options.driven < 1 || options.driven > 200 || !(options.seconds >= 2 && options.seconds <= 600) ||
-      options.flood_hz < 0 || options.flood_hz > 100'000) {
-    std::cerr << "fogbot-bench-fleet-scale: driven 1..200, seconds 2..600, flood_hz 0..100000\n";
+      options.flood_hz < 0 || options.flood_hz > 100'000 || options.flood_pairs < 1 || options.flood_pairs > 50) {
+    std::cerr << "fogbot-bench-fleet-scale: driven 1..200, seconds 2..600, flood HZ 0..100000 with 1..50 pairs\n";
     return 2;
   }
   std::sort(options.robot_counts.begin(), options.robot_counts.end());
@@ -537,6 +591,7 @@ int main(int argc, char** argv) {
                               {"driven", options.driven},
                               {"path", options.cross ? "cross" : "local"},
                               {"flood_hz", options.flood_hz},
+                              {"flood_pairs", options.flood_pairs},
                               {"net_priority", options.realtime ? "realtime" : "normal"},
                               {"points", points}}
                    .dump(2)
