@@ -1,7 +1,10 @@
 #include "console/console_app.hpp"
 
+#include <algorithm>
+#include <array>
 #include <fstream>
 #include <iostream>
+#include <span>
 #include <sstream>
 
 #include "console/core/action_feedback.hpp"
@@ -169,6 +172,10 @@ void ConsoleApp::on_packet(const protocol::Packet& packet, const transport::udp:
         } else if constexpr (std::is_same_v<M, protocol::Detections>) {
           camera_.on_detections(m, t);
           publisher_.detections(m);
+          std::array<std::int32_t, protocol::kMaxTagsPerFrame> ids{};
+          const std::size_t count = std::min<std::size_t>(m.count, ids.size());
+          for (std::size_t i = 0; i < count; ++i) ids[i] = m.tags[i].id;
+          arbiter_.set_tags_in_view(std::span<const std::int32_t>(ids.data(), count));
         } else if constexpr (std::is_same_v<M, protocol::FrameFragment>) {
           const auto jpeg = camera_.on_fragment(m, t);
           if (!jpeg.empty()) {
@@ -304,6 +311,7 @@ void ConsoleApp::update_link_view(std::int64_t t) {
                                view_.link.stats.health == LinkHealth::degraded;
   view_.robot.speed_scale = arbiter_.keyboard().speed_scale();
   view_.robot.latched_mode = arbiter_.keyboard().latched();
+  view_.robot.pickup_tag = arbiter_.keyboard().pickup_tag();
 }
 
 void ConsoleApp::draw(std::int64_t t) {

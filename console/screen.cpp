@@ -234,7 +234,9 @@ void Screen::draw(const ConsoleView& view) {
   put(layout.robot, 5,
       format("send %+.2f %+.2f x%.1f", view.robot.sent.linear_mps, view.robot.sent.yaw_rate_radps,
              view.robot.speed_scale) +
-          (view.robot.latched_mode ? " latched" : " held") + (view.robot.driving ? " DRIVE" : ""),
+          (view.robot.latched_mode ? " latched" : " held") +
+          (view.robot.pickup_tag >= 0 ? " p:tag " + std::to_string(view.robot.pickup_tag) : "") +
+          (view.robot.driving ? " DRIVE" : ""),
       view.robot.driving ? COLOR_PAIR(kGreen) | A_BOLD : 0);
 
   const PickupView& p = view.pickup;

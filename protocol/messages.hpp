@@ -124,9 +124,13 @@ struct Arm {
 };
 
 enum class ModeKind : std::uint8_t { teleop = 1, start_pickup = 2, cancel_pickup = 3 };
+/// The largest tag id of the tag36h11 family; a Mode naming another id is refused (Reject::bad_value).
+inline constexpr std::int32_t kMaxTagId = 586;
 struct Mode {
   ModeKind mode = ModeKind::teleop;
-  std::int32_t tag_id = -1;  // -1: any tag
+  /// start_pickup: the tag to pick up (`pickup start TAG`), 0..kMaxTagId; -1: none named, the server
+  /// follows the robot's configured box tag, else the largest in view (docs/ibvs.md, "Which tag").
+  std::int32_t tag_id = -1;
   std::uint64_t origin_seq = 0;
   bool operator==(const Mode&) const = default;
 };

@@ -127,6 +127,7 @@ Reject read_payload(MessageType type, WireReader& r, Message& out) {
       Mode m;
       m.mode = f.enumeration<ModeKind>(1, 3);
       m.tag_id = f.get<std::int32_t>();
+      if (m.tag_id < -1 || m.tag_id > kMaxTagId) f.bad_value = true;
       m.origin_seq = f.get<std::uint64_t>();
       out = m;
       break;

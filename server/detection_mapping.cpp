@@ -8,16 +8,22 @@ ibvs::Features target_features(const vision::DetectionResult& result, int target
                                const protocol::ClockSync& robot_clock, std::int64_t now_us) {
   ibvs::Features f;
   f.capture_us = robot_clock.valid() ? robot_clock.to_local(result.capture_us) : now_us;
+  const vision::TagDetection* chosen = nullptr;
   for (const auto& tag : result.tags) {
-    if (target_tag_id >= 0 && tag.id != target_tag_id) continue;
-    f.visible = true;
-    f.tag_id = tag.id;
-    // The controller's pinhole model: the geometry in undistorted pixels.
-    f.centre_x_px = tag.undistorted.centre_px.x;
-    f.centre_y_px = tag.undistorted.centre_px.y;
-    f.size_px = tag.undistorted.size_px;
-    break;
+    if (target_tag_id >= 0) {
+      if (tag.id != target_tag_id) continue;
+      chosen = &tag;
+      break;
+    }
+    if (chosen == nullptr || tag.undistorted.size_px > chosen->undistorted.size_px) chosen = &tag;
   }
+  if (chosen == nullptr) return f;
+  f.visible = true;
+  f.tag_id = chosen->id;
+  // The controller's pinhole model: the geometry in undistorted pixels.
+  f.centre_x_px = chosen->undistorted.centre_px.x;
+  f.centre_y_px = chosen->undistorted.centre_px.y;
+  f.size_px = chosen->undistorted.size_px;
   return f;
 }
 

@@ -11,9 +11,11 @@
 
 namespace fogbot::server {
 
-/// The first detected tag with target_tag_id (any tag when it is negative), or !visible when there
-/// is none; its centre and size in undistorted pixels (TagDetection::undistorted), which the
-/// controller's pinhole model takes. The capture time is brought to the server's clock through robot_clock when it is synced;
+/// The detected tag with target_tag_id, or !visible when there is none. When target_tag_id is
+/// negative (the pickup follows no tag yet) the largest tag in view, by its undistorted size: the
+/// nearest one for tags of one printed size, which the controller then locks on and follows alone
+/// (docs/ibvs.md, "Which tag"); the first of equal sizes. Its centre and size in undistorted pixels
+/// (TagDetection::undistorted), which the controller's pinhole model takes. The capture time is brought to the server's clock through robot_clock when it is synced;
 /// otherwise it is now_us (the controller is not fed unsynced frames, but operators and the trace
 /// still see them).
 ibvs::Features target_features(const vision::DetectionResult& result, int target_tag_id,

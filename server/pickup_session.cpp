@@ -82,20 +82,22 @@ void PickupSession::reconfigure(const PickupSessionConfig& config) {
   next_config_.reset();
 }
 
-void PickupSession::start(std::int64_t now_us, std::uint64_t pickup_id, PickupOutput& out) {
+void PickupSession::start(std::int64_t now_us, std::uint64_t pickup_id, int tag_id, PickupOutput& out) {
   if (next_config_) {
     config_ = *next_config_;
     controller_ = ibvs::PickupController(config_.controller, config_.camera);
     next_config_.reset();
   }
   final_status_.reset();  // an earlier run's outcome must not be repeated into this one
-  controller_.start(now_us);
+  controller_.start(now_us, tag_id);
   active_ = true;
   started_us_ = now_us;
   pickup_id_ = pickup_id;
   grasp_sent_ = false;
   last_phase_ = ibvs::Phase::idle;
-  out.log.push_back("pickup started for robot " + std::to_string(robot_id_));
+  const int target = controller_.status().tag_id;
+  out.log.push_back("pickup started for robot " + std::to_string(robot_id_) +
+                    (target >= 0 ? " (tag " + std::to_string(target) + ")" : " (the largest tag in view)"));
   out.to_operators.push_back(protocol::Event{EventCode::pickup_started, "automatic pickup started"});
 }
 

@@ -90,10 +90,11 @@ class PickupSession {
   PickupSession(std::uint32_t robot_id, const PickupSessionConfig& config);
 
   /// An operator's start request (a new one: copies are filtered by the relay), `pickup_id` its
-  /// origin_seq. Starts, or restarts from any phase; the outcome of an earlier run is no longer
-  /// repeated. Every status of this pickup carries pickup_id, so that an operator tells it from a
-  /// status of the one before that was still in flight.
-  void start(std::int64_t now_us, std::uint64_t pickup_id, PickupOutput& out);
+  /// origin_seq, `tag_id` its Mode's tag (-1: none named; ibvs::PickupController::start says which
+  /// tag is then followed). Starts, or restarts from any phase; the outcome of an earlier run is no
+  /// longer repeated. Every status of this pickup carries pickup_id, so that an operator tells it
+  /// from a status of the one before that was still in flight.
+  void start(std::int64_t now_us, std::uint64_t pickup_id, int tag_id, PickupOutput& out);
   /// Ends an active pickup: the controller stops, the robot gets stop_copies explicit Stops of the
   /// pickup source and a cancel Mode (rather than waiting for the source's window to expire), the
   /// operators an Event `code` "pickup ended: why". Unless the step had an outcome already, they also

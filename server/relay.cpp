@@ -122,7 +122,7 @@ void Relay::from_operator(const OperatorView& op, const protocol::Message& messa
             if (m.origin_seq != last) {
               last = m.origin_seq;
               ++counters_.pickups_started;
-              pickup_of(op.robot_id).start(now_us, m.origin_seq, pickup_out_);
+              pickup_of(op.robot_id).start(now_us, m.origin_seq, m.tag_id, pickup_out_);
               deliver(op.robot_id, out);
               // The robot must learn of the new pickup even if only one operator copy got here: the
               // first is forwarded as several copies (the edge acts on one).

@@ -87,6 +87,8 @@ class InputArbiter {
   [[nodiscard]] InputSource main_input() const;
   [[nodiscard]] bool stopping() const { return stopping_; }
   [[nodiscard]] const KeyboardDriver& keyboard() const { return keyboard_; }
+  /// The tags the camera shows now, for the keyboard's `t` (KeyboardDriver::set_tags_in_view).
+  void set_tags_in_view(std::span<const std::int32_t> ids) { keyboard_.set_tags_in_view(ids); }
   /// Foxglove's teleop input, when configured.
   [[nodiscard]] const std::optional<RemoteTeleop>& remote() const { return remote_; }
 

@@ -24,6 +24,7 @@ std::optional<KeyAction> map_key(int code) {
     case '4': return KeyAction::arm_release;
     case 'p': return KeyAction::pickup_start;
     case 'c': return KeyAction::pickup_cancel;
+    case 't': return KeyAction::pickup_next_tag;
     case 'l': return KeyAction::toggle_latch;
     case 'h': case '?': return KeyAction::toggle_help;
     case 'q': return KeyAction::quit;
@@ -41,7 +42,8 @@ const std::vector<KeyBinding>& key_bindings() {
       {"R (shift)", "release the e-stop"},
       {"+ / -", "speed scale up / down"},
       {"1 2 3 4", "arm: grasp, clap, disco, release"},
-      {"p / c", "start / cancel automatic pickup"},
+      {"p / c", "start / cancel automatic pickup (of the tag t chose)"},
+      {"t", "pickup tag: next tag in view, then any (the largest)"},
       {"l", "toggle latched drive mode"},
       {"h or ?", "this help"},
       {"q", "quit (sends a stop)"},
@@ -123,7 +125,19 @@ KeyResult KeyboardDriver::on_key(int code, std::int64_t now_us) {
       break;
     case KeyAction::arm_clap: result.command = PlayerAction{CommandKind::arm, ArmAction::clap}; break;
     case KeyAction::arm_disco: result.command = PlayerAction{CommandKind::arm, ArmAction::disco}; break;
-    case KeyAction::pickup_start: result.command = PlayerAction{CommandKind::pickup_start}; break;
+    case KeyAction::pickup_start:
+      result.command = PlayerAction{CommandKind::pickup_start, ArmAction::grasp, pickup_tag_};
+      break;
+    case KeyAction::pickup_next_tag: {
+      // The smallest id in view above the current one; none: back to any.
+      std::int32_t next = -1;
+      for (std::size_t i = 0; i < tag_count_; ++i) {
+        const std::int32_t id = tags_in_view_[i];
+        if (id > pickup_tag_ && (next < 0 || id < next)) next = id;
+      }
+      pickup_tag_ = next;
+      break;
+    }
     case KeyAction::pickup_cancel: result.command = PlayerAction{CommandKind::pickup_cancel}; break;
     case KeyAction::toggle_latch:
       latched_ = !latched_;
@@ -137,6 +151,11 @@ KeyResult KeyboardDriver::on_key(int code, std::int64_t now_us) {
       break;
   }
   return result;
+}
+
+void KeyboardDriver::set_tags_in_view(std::span<const std::int32_t> ids) {
+  tag_count_ = std::min(ids.size(), tags_in_view_.size());
+  std::copy_n(ids.begin(), tag_count_, tags_in_view_.begin());
 }
 
 std::optional<DriveSetpoint> KeyboardDriver::drive(std::int64_t now_us) const {

@@ -4,8 +4,10 @@
 // waits about 0.5 s before autorepeat starts), short after a repeat (~30 Hz repeats follow).
 // The latched drive mode instead steps a velocity per press and keeps it until space.
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -27,7 +29,7 @@ inline constexpr int page_down = 0x110006;
 enum class KeyAction : std::uint8_t {
   forward, backward, left, right, height_up, height_down,  // held (or latched) motion
   stop, estop, estop_release, speed_up, speed_down,
-  arm_grasp, arm_release, arm_clap, arm_disco, pickup_start, pickup_cancel,
+  arm_grasp, arm_release, arm_clap, arm_disco, pickup_start, pickup_cancel, pickup_next_tag,
   toggle_latch, toggle_help, quit,
 };
 
@@ -92,6 +94,15 @@ class KeyboardDriver {
   /// The drive the keys hold at now_us (nullopt: none).
   [[nodiscard]] std::optional<DriveSetpoint> drive(std::int64_t now_us) const;
 
+  /// The tags the camera shows now (the newest detections; the first kMaxTagsInView are kept), for
+  /// `t`, which steps the tag the next `p` names.
+  void set_tags_in_view(std::span<const std::int32_t> ids);
+  /// The tag `p` names (-1: none, the server takes the largest in view). `t` steps it through the
+  /// tags in view in increasing id, then back to -1; it stays when its tag leaves the view (the
+  /// pickup then searches for it).
+  [[nodiscard]] std::int32_t pickup_tag() const { return pickup_tag_; }
+  static constexpr std::size_t kMaxTagsInView = 8;
+
   [[nodiscard]] double speed_scale() const { return speed_scale_; }
   [[nodiscard]] bool latched() const { return latched_; }
 
@@ -103,6 +114,9 @@ class KeyboardDriver {
   std::array<HeldKey, kMotionCount> keys_{};
   int latched_linear_ = 0;  // -1, 0, +1 steps in latched mode
   int latched_yaw_ = 0;
+  std::array<std::int32_t, kMaxTagsInView> tags_in_view_{};
+  std::size_t tag_count_ = 0;
+  std::int32_t pickup_tag_ = -1;
 };
 
 }  // namespace fogbot::console

@@ -28,6 +28,7 @@ struct RobotView {
   std::string input = "keyboard";  // keyboard, joystick, script
   double speed_scale = 0;
   bool latched_mode = false;
+  std::int32_t pickup_tag = -1;    // the tag the key `p` names (-1: any, the largest in view)
   bool estop_latched = false;      // our own latch (what we send)
   DriveSetpoint sent;              // what this tick sends
   bool driving = false;

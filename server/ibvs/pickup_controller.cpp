@@ -38,13 +38,13 @@ void PickupController::set_phase(Phase phase, Reason reason) {
   set_reason(reason);
 }
 
-void PickupController::start(int64_t now_us) {
+void PickupController::start(int64_t now_us, int tag_id) {
   if (phase_ == Phase::grasp || phase_ == Phase::back_off) grasp_.request_abort();
   start_us_ = now_us;
   pending_count_ = 0;
   newest_arrived_capture_us_ = INT64_MIN;
   estimator_.forget_target();
-  locked_tag_id_ = config_.target_tag_id;
+  locked_tag_id_ = tag_id >= 0 ? tag_id : config_.target_tag_id;
   newest_frame_capture_us_ = now_us;
   lost_since_us_ = INT64_MIN;
   search_.wait();

@@ -74,8 +74,12 @@ class PickupController {
   /// Validates both (std::invalid_argument naming the field).
   PickupController(const PickupConfig& config, const CameraModel& camera);
 
-  /// Operator start: begins phase 1 (or restarts from any phase).
-  void start(int64_t now_us);
+  /// Operator start: begins phase 1 (or restarts from any phase). tag_id: the tag to servo on, as
+  /// the operator named it (`pickup start TAG`); -1 (none named) takes the configuration's
+  /// target_tag_id, and when that is -1 too the first tag accepted after the start (the caller offers
+  /// the largest in view: detection_mapping.hpp). Either way the controller follows that one tag only
+  /// until the pickup ends; a restart chooses again.
+  void start(int64_t now_us, int tag_id = -1);
   /// Operator cancel: back to idle with a zero command.
   void cancel(int64_t now_us);
   /// The newest detection of the target tag in one frame, or !visible when it was not found.

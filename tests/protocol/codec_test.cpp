@@ -97,7 +97,7 @@ std::vector<Message> one_of_each() {
           EStop{1, 77},
           EStopRelease{0, 78},
           Arm{ArmActionKind::disco, 4},
-          Mode{ModeKind::start_pickup, -1, 8},
+          Mode{ModeKind::start_pickup, 586, 8},
           t,
           d,
           f,
@@ -352,6 +352,16 @@ TEST_F(Rejects, ACameraInfoTheServerCouldNotUseIsABadValue) {
   // 60 bytes of payload: one byte short is a length error, not a value error.
   auto b = encode_vec(header(), good_info, key);
   EXPECT_EQ(b[24], 60);
+}
+
+TEST_F(Rejects, AModeNamingNoTag36h11TagIsABadValue) {
+  // A start names a tag of the family, 0..586, or none (-1); anything else is refused, not clamped.
+  for (const std::int32_t id : {-1, 0, 3, 586}) {
+    EXPECT_EQ(verdict(encode_vec(header(), Mode{ModeKind::start_pickup, id, 5}, key)), Reject::none) << id;
+  }
+  for (const std::int32_t id : {-2, 587, 100000}) {
+    EXPECT_EQ(verdict(encode_vec(header(), Mode{ModeKind::start_pickup, id, 5}, key)), Reject::bad_value) << id;
+  }
 }
 
 TEST_F(Rejects, FragmentOutsideItsFrame) {

@@ -39,7 +39,7 @@ struct SessionRig {
   }
   void start() {
     out.clear();
-    session.start(now, 41, out);
+    session.start(now, 41, -1, out);
   }
   /// A detection captured 100 ms ago (or its absence).
   void frame(double u, double v, double size, bool visible = true) {

@@ -42,9 +42,22 @@ TEST(TargetFeatures, TheControllerGetsTheUndistortedGeometryOperatorsTheImagesCo
   EXPECT_FLOAT_EQ(d.tags[0].size_px, 96);
 }
 
-TEST(TargetFeatures, AnyTagTakesTheFirstAndAMissingTargetIsNotVisible) {
+TEST(TargetFeatures, AnyTagTakesTheLargestAndAMissingTargetIsNotVisible) {
   const auto result = detection(1, 0, {square_tag(3, 10, 20, 30), square_tag(7, 300, 200, 96)});
-  EXPECT_EQ(target_features(result, -1, protocol::ClockSync{}, 5).tag_id, 3);
+  // The larger (nearer) tag wins wherever it stands in the list: 96 px over 30 px.
+  EXPECT_EQ(target_features(result, -1, protocol::ClockSync{}, 5).tag_id, 7);
+  const auto reversed = detection(1, 0, {square_tag(7, 300, 200, 96), square_tag(3, 10, 20, 30)});
+  EXPECT_EQ(target_features(reversed, -1, protocol::ClockSync{}, 5).tag_id, 7);
+  // The size compared is the undistorted one (what the controller servos on), not the image's.
+  auto near_edge = square_tag(3, 20, 20, 90);
+  near_edge.undistorted.size_px = 110;  // a barrel lens shrinks the corner tag in the image
+  const auto lens = detection(1, 0, {square_tag(7, 300, 200, 96), near_edge});
+  EXPECT_EQ(target_features(lens, -1, protocol::ClockSync{}, 5).tag_id, 3);
+  // Equal sizes: the first in the list.
+  const auto tie = detection(1, 0, {square_tag(5, 10, 20, 50), square_tag(6, 300, 200, 50)});
+  EXPECT_EQ(target_features(tie, -1, protocol::ClockSync{}, 5).tag_id, 5);
+  // A named target is taken even when another tag is larger.
+  EXPECT_EQ(target_features(result, 3, protocol::ClockSync{}, 5).tag_id, 3);
   const ibvs::Features missing = target_features(result, 9, protocol::ClockSync{}, 5);
   EXPECT_FALSE(missing.visible);
   EXPECT_EQ(missing.tag_id, -1);

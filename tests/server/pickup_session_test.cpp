@@ -54,7 +54,7 @@ struct Rig {
   }
   void start(std::uint64_t pickup_id = 1) {
     out.clear();
-    session.start(now, pickup_id, out);
+    session.start(now, pickup_id, -1, out);
   }
   /// Steps until the controller commits to the grasp; the output is that step's.
   void reach_grasp() {
@@ -111,6 +111,28 @@ TEST(PickupSession, EveryStatusNamesTheStartItAnswersAndTheRepeatedOutcomeKeepsT
   EXPECT_EQ(rig.session.checkpoint().pickup_id, 202u);
 }
 
+TEST(PickupSession, AStartNamingATagFollowsThatTagOnlyAndTheNextStartChoosesAgain) {
+  // `pickup start 3`: the rig's frames show tag 7, which this pickup refuses; its statuses name tag 3
+  // and it never leaves the wait for its tag. A later start without a name takes tag 7.
+  Rig rig;
+  rig.out.clear();
+  rig.session.start(rig.now, 301, 3, rig.out);
+  EXPECT_EQ(rig.session.target_tag_id(), 3);
+  ASSERT_FALSE(rig.out.log.empty());
+  EXPECT_NE(rig.out.log[0].find("(tag 3)"), std::string::npos) << rig.out.log[0];
+  for (int k = 0; k < 3; ++k) rig.period();
+  const auto statuses = all_of<protocol::PickupStatus>(rig.out.to_operators);
+  ASSERT_EQ(statuses.size(), 1u);
+  EXPECT_EQ(statuses[0].tag_id, 3);
+  EXPECT_EQ(statuses[0].pickup_id, 301u);
+  EXPECT_EQ(rig.session.controller().counters().features_other_tag, 3u);
+  EXPECT_EQ(rig.session.controller().counters().features_accepted, 0u);
+  rig.start(302);
+  EXPECT_EQ(rig.session.target_tag_id(), -1);
+  rig.period();
+  EXPECT_EQ(rig.session.target_tag_id(), 7);
+}
+
 TEST(PickupSession, IdleSendsNothingAndStartTellsTheOperators) {
   Rig rig;
   EXPECT_FALSE(rig.period().stepped);
@@ -120,7 +142,7 @@ TEST(PickupSession, IdleSendsNothingAndStartTellsTheOperators) {
   EXPECT_TRUE(rig.session.active());
   ASSERT_EQ(rig.out.to_operators.size(), 1u);
   EXPECT_EQ(std::get<protocol::Event>(rig.out.to_operators[0]).code, EventCode::pickup_started);
-  EXPECT_EQ(rig.out.log, std::vector<std::string>{"pickup started for robot 10"});
+  EXPECT_EQ(rig.out.log, std::vector<std::string>{"pickup started for robot 10 (the largest tag in view)"});
 }
 
 TEST(PickupSession, EachStepIsAPickupSourceDriveAndAStatus) {

@@ -170,7 +170,7 @@ TEST(ServerNode, APickupCheckpointResumesThePickupAndTheSearchOnThisNodesClock) 
   // Another node's pickup, started at 5 s of its clock, and its ROI search updated at 4.9 s.
   PickupSession elsewhere(kRobot, PickupSessionConfig{});
   PickupOutput out;
-  elsewhere.start(5'000'000, 1, out);
+  elsewhere.start(5'000'000, 1, -1, out);
   RobotCheckpoint checkpoint{kRobot, elsewhere.checkpoint(), {}};
   checkpoint.roi.frame_size = {640, 480};
   checkpoint.roi.tracker.last_update_us = 4'900'000;

@@ -1,3 +1,5 @@
+#include <vector>
+
 #include <gtest/gtest.h>
 
 #include "console/core/keyboard.hpp"
@@ -93,6 +95,39 @@ TEST(KeyboardDriver, DiscreteKeys) {
   const auto unbound = keyboard.on_key('z', 0);
   EXPECT_FALSE(unbound.action);
   EXPECT_FALSE(unbound.command);
+}
+
+TEST(KeyboardDriver, TStepsThePickupTagThroughTheTagsInView) {
+  KeyboardDriver keyboard;
+  // Nothing chosen: `p` names no tag (the server takes the largest in view).
+  EXPECT_EQ(keyboard.on_key('p', 0).command->tag_id, -1);
+  EXPECT_FALSE(keyboard.on_key('t', 0).command);  // nothing in view: t changes nothing
+  EXPECT_EQ(keyboard.pickup_tag(), -1);
+  const std::vector<std::int32_t> in_view{9, 3, 5};
+  keyboard.set_tags_in_view(in_view);
+  // Increasing id, then back to any: 3, 5, 9, -1, 3.
+  for (const std::int32_t expected : {3, 5, 9, -1, 3}) {
+    keyboard.on_key('t', 0);
+    EXPECT_EQ(keyboard.pickup_tag(), expected);
+  }
+  const auto start = keyboard.on_key('p', 0).command;
+  ASSERT_TRUE(start);
+  EXPECT_EQ(start->kind, CommandKind::pickup_start);
+  EXPECT_EQ(start->tag_id, 3);
+  // The chosen tag stays when it leaves the view; the next t steps among what is in view now.
+  const std::vector<std::int32_t> later{7};
+  keyboard.set_tags_in_view(later);
+  EXPECT_EQ(keyboard.on_key('p', 0).command->tag_id, 3);
+  keyboard.on_key('t', 0);
+  EXPECT_EQ(keyboard.pickup_tag(), 7);
+  keyboard.on_key('t', 0);
+  EXPECT_EQ(keyboard.pickup_tag(), -1);
+  // More ids than a frame carries: the first kMaxTagsInView are kept.
+  std::vector<std::int32_t> many;
+  for (std::int32_t id = 20; id > 0; --id) many.push_back(id);
+  keyboard.set_tags_in_view(many);
+  keyboard.on_key('t', 0);
+  EXPECT_EQ(keyboard.pickup_tag(), 13);  // the smallest of 20..13
 }
 
 TEST(KeyboardDriver, LatchedModeStepsAndHolds) {

@@ -277,6 +277,51 @@ TEST(PickupController, BadInputIsCountedNotUsed) {
   EXPECT_EQ(rig.controller.counters().features_dropped_full, 24u);
 }
 
+TEST(PickupController, TheNamedTagIsFollowedOverTheConfiguredOne) {
+  // The robot's configuration names tag 7; the operator's `pickup start 3` names 3: only 3 is used.
+  PickupConfig c = plain_config();
+  c.target_tag_id = 7;
+  Rig rig(c);
+  rig.controller.start(rig.now, 3);
+  EXPECT_EQ(rig.controller.status().tag_id, 3);
+  rig.frame(319.5, 239.5, 96);  // tag 7, the configured one: refused
+  rig.step();
+  EXPECT_EQ(rig.controller.counters().features_other_tag, 1u);
+  EXPECT_EQ(rig.controller.counters().features_accepted, 0u);
+  EXPECT_EQ(rig.controller.status().reason_code, Reason::waiting_for_tag);
+  rig.frame(400, 239.5, 96, 100'000, true, 3);
+  const PickupCommand cmd = rig.step();
+  EXPECT_EQ(rig.controller.counters().features_accepted, 1u);
+  EXPECT_EQ(rig.controller.status().tag_id, 3);
+  EXPECT_LT(cmd.yaw_rate_radps, 0);  // tag 3 is right of the centre line: turn right towards it
+  // A restart without a name goes back to the configured tag.
+  rig.controller.start(rig.now);
+  EXPECT_EQ(rig.controller.status().tag_id, 7);
+}
+
+TEST(PickupController, WithoutANameTheFirstTagAcceptedIsKeptToTheEnd) {
+  // The caller offers the largest tag in view (target_features); once the controller has accepted
+  // tag 5, a larger tag 9 coming into view later is refused: the pickup never switches mid-way.
+  Rig rig(plain_config());
+  rig.controller.start(rig.now, -1);
+  EXPECT_EQ(rig.controller.status().tag_id, -1);
+  rig.frame(300, 239.5, 80, 100'000, true, 5);
+  rig.step();
+  EXPECT_EQ(rig.controller.status().tag_id, 5);
+  for (int k = 0; k < 5; ++k) {
+    rig.frame(330, 239.5, 150, 100'000, true, 9);
+    rig.step();
+  }
+  EXPECT_EQ(rig.controller.status().tag_id, 5);
+  EXPECT_EQ(rig.controller.counters().features_other_tag, 5u);
+  EXPECT_EQ(rig.controller.counters().features_accepted, 1u);
+  // A new start chooses again.
+  rig.controller.start(rig.now, -1);
+  rig.frame(330, 239.5, 150, 100'000, true, 9);
+  rig.step();
+  EXPECT_EQ(rig.controller.status().tag_id, 9);
+}
+
 TEST(PickupController, PickupTimeout) {
   PickupConfig c;
   c.pickup_timeout_us = 1'000'000;
