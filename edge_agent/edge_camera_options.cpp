@@ -29,8 +29,8 @@ void add_camera_options(CLI::App& app, EdgeCameraOptions& o) {
                  "exposure, lens distortion, tag-like clutter: docs/camera.md)")
       ->check(CLI::IsMember({"clean", "real"}));
   app.add_option("--box-tag-id", o.box_tag_id,
-                 "the tag36h11 id on the box, -1: the first tag seen (default: the simulated scene's tag with "
-                 "--balancer sim, else -1)")
+                 "the tag36h11 id on the box, -1: none (the operator names one, else the largest in view; "
+                 "default: the simulated scene's tag with --balancer sim and one box, else -1)")
       ->check(CLI::Range(-2, 586));
   app.add_option("--tag-size-m", o.tag_size_m, "the box tag's black square, metres")->check(CLI::Range(0.01, 2.0));
   app.add_option("--grasp-distance-m", o.grasp_distance_m,
@@ -57,7 +57,10 @@ EdgeCameraSetup build_camera_setup(const EdgeCameraOptions& o, SimBalancerConfig
   } else if (sim != nullptr && o.source.empty()) {
     c.model = sim->scene.camera_config.intrinsics;  // the frames are the simulated camera's
   }
-  c.pickup.box_tag_id = o.box_tag_id >= -1 ? o.box_tag_id : (sim != nullptr ? sim->scene.tag_id : -1);
+  // A scene of several boxes has no one box: the operator names the tag, or the server takes the
+  // largest in view.
+  const bool one_box = sim != nullptr && !sim->scene.second_box;
+  c.pickup.box_tag_id = o.box_tag_id >= -1 ? o.box_tag_id : (one_box ? sim->scene.tag_id : -1);
   c.pickup.tag_size_m = o.tag_size_m;
   c.pickup.target_size_px = c.model.fx_px * o.tag_size_m / o.grasp_distance_m;
   if (o.grasp_height_m >= 0) {

@@ -58,7 +58,9 @@ void add_edge_options(CLI::App& app, EdgeOptions& o) {
                  "sim (in-process simulation), udp (external low-level controller over UDP) or serial (a "
                  "microcontroller on a UART or USB serial line, or fogbot-serial-emulator)")
       ->check(CLI::IsMember({"sim", "udp", "serial"}));
-  app.add_option("--scene", o.scene, "with --balancer sim: static, turned (the tag out of view at the start), carrier or empty");
+  app.add_option("--scene", o.scene,
+                 "with --balancer sim: static, turned (the tag out of view at the start), anywhere (0.6 to 5 m "
+                 "from the tag, any heading), two_boxes (a second, fixed box nearer), carrier or empty");
   app.add_option("--seed", o.seed, "with --balancer sim: scene variation seed (0: the nominal scene)");
   app.add_option("--lowlevel", o.lowlevel, "with --balancer udp: the low-level controller's HOST:PORT");
   app.add_option("--lowlevel-key", o.lowlevel_key_path,

@@ -82,7 +82,7 @@ nlohmann::json SimBalancer::truth() const {
   if (const auto start_us = box_clear_.longest_start_us()) {
     box_clear_start = static_cast<double>(*start_us - first_now_us_) * 1e-6;
   }
-  return {{"fell", fell_},
+  nlohmann::json truth = {{"fell", fell_},
           {"peak_lean_rad", peak_lean_rad_},
           {"box_present", t.box_present},
           {"box_clear_of_support_s", t.box_clear_of_support_s},
@@ -97,6 +97,26 @@ nlohmann::json SimBalancer::truth() const {
           {"box_z_m", t.box_position_m.z()},
           {"carrier_holding", t.carrier_holding},
           {"sim_time_s", static_cast<double>(t.time_us) * 1e-6}};
+  const sim::SceneConfig& scene = world_->config();
+  if (scene.box == sim::BoxPlacement::table) {
+    // Where the robot started, seen from the box's tag (the "anywhere" scene's draw): the distance
+    // from the tag's centre on the floor, that line's angle off the tag's normal, and the robot's
+    // heading off the direction to the tag (positive: turned left). The harness bins results by them.
+    const double tag_x = scene.box_position_m.x() - std::cos(scene.box_yaw_rad) * scene.box_size_m / 2.0;
+    const double tag_y = scene.box_position_m.y() - std::sin(scene.box_yaw_rad) * scene.box_size_m / 2.0;
+    const double dx = tag_x - scene.robot_start.x_m;
+    const double dy = tag_y - scene.robot_start.y_m;
+    const double to_tag = std::atan2(dy, dx);
+    const auto wrap_deg = [](double rad) { return std::remainder(rad, 2.0 * M_PI) * 180.0 / M_PI; };
+    truth["start"] = {{"distance_m", std::hypot(dx, dy)},
+                      {"off_normal_deg", wrap_deg(to_tag - scene.box_yaw_rad)},
+                      {"bearing_deg", wrap_deg(scene.robot_start.yaw_rad - to_tag)}};
+  }
+  if (t.second_box_present) {
+    truth["second_box_x_m"] = t.second_box_position_m.x();
+    truth["second_box_y_m"] = t.second_box_position_m.y();
+  }
+  return truth;
 }
 
 }  // namespace fogbot::edge

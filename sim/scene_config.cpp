@@ -1,5 +1,6 @@
 #include "sim/scene_config.hpp"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -28,6 +29,14 @@ void SceneConfig::validate() const {
   require(tag_id >= 0 && tag_id <= 586, "tag_id must be in [0, 586] (tag36h11)");
   require(in_range(tag_size_m, 0.01, box_size_m * 0.8), "tag_size_m must fit on the box face");
   if (box == BoxPlacement::carrier) carrier.validate();
+  if (second_box) {
+    require(second_box->position_m.allFinite() && std::isfinite(second_box->yaw_rad), "second_box pose must be finite");
+    require(second_box->tag_id >= 0 && second_box->tag_id <= 586 && second_box->tag_id != tag_id,
+            "second_box.tag_id must be in [0, 586] (tag36h11) and differ from tag_id");
+    // A table's diagonal is 1 m (0.8 x 0.6): boxes at least that far apart keep their tables apart.
+    require(box == BoxPlacement::none || (second_box->position_m - box_position_m).norm() >= 1.0,
+            "second_box must stand at least 1 m from the box (their tables would overlap)");
+  }
   require(in_range(slope_rad, -fault_limits::kMaxSlopeRad, fault_limits::kMaxSlopeRad),
           "slope_rad must be in [-0.35, 0.35]");
   require(in_range(floor_friction, fault_limits::kMinFloorFriction, fault_limits::kMaxFloorFriction),

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 
 #include <Eigen/Core>
 
@@ -27,6 +28,15 @@ enum class BoxPlacement : uint8_t {
   carrier,  ///< held by the kinematic carrier
   floor,    ///< on the floor at box_position_m (x, y)
   none,     ///< no box, no table
+};
+
+/// A second tagged box, on a table of its own at the first box's height, fixed in place: no body, so it
+/// cannot be lifted or pushed (the grasp aid holds the first box only), but the camera sees it and the
+/// robot's chassis and hands bump into it and its table. The scene of a pickup among several tags.
+struct FixedBoxConfig {
+  Eigen::Vector2d position_m{2.0, 1.0};  ///< box centre (x, y)
+  double yaw_rad = 0.0;                  ///< 0: the tag face looks along -x
+  int tag_id = 1;                        ///< tag36h11 id, [0, 586], not the first box's
 };
 
 /// IMU imperfections (accelerometer and gyro in the chassis frame).
@@ -60,6 +70,7 @@ struct SceneConfig {
   int tag_id = scene::kTagId;
   double tag_size_m = scene::kTagSizeM;
   CarrierConfig carrier{};  ///< used when box == carrier
+  std::optional<FixedBoxConfig> second_box;  ///< none by default; same size and tag size as the box
   // Faults.
   double slope_rad = 0.0;       ///< gravity tilt about world y: the floor rises towards +x
   double floor_friction = 1.0;  ///< Coulomb mu of wheel and box contacts with the floor

@@ -54,6 +54,7 @@ World::World(const SceneConfig& config) : config_(config), controller_(config.co
     }
     build_box(p.ode, config_, held_at);
   }
+  build_second_box(p.ode, config_);
   p.sensors.emplace(p.ode);
   if (config_.camera) {
     CameraConfig camera = config_.camera_config;

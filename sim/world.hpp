@@ -39,6 +39,8 @@ struct GroundTruth {
   Eigen::Vector3d box_position_m = Eigen::Vector3d::Zero();
   Eigen::Quaterniond box_orientation = Eigen::Quaterniond::Identity();
   bool box_present = false;
+  bool second_box_present = false;   ///< SceneConfig::second_box, fixed at second_box_position_m
+  Eigen::Vector3d second_box_position_m = Eigen::Vector3d::Zero();
   bool box_attached = false;         ///< the attachment aid (fixed joints to both hands) engaged
   bool box_on_support = false;       ///< touching the table or floor, or held by the carrier
   double box_clear_of_support_s = 0.0;  ///< continuous time clear of every support

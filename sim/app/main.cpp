@@ -58,8 +58,8 @@ int main(int argc, char** argv) {
                   ->check(CLI::ExistingFile);
   app.add_option("--serve", serve, "serve as the external low-level controller on HOST:PORT instead of running a scene")
       ->needs(key);
-  app.add_option("--serve-scene", serve_scene, "with --serve: static, turned, carrier or empty, varied by --seed")
-      ->check(CLI::IsMember({"static", "turned", "carrier", "empty"}));
+  app.add_option("--serve-scene", serve_scene, "with --serve: static, turned, anywhere, two_boxes, carrier or empty, varied by --seed")
+      ->check(CLI::IsMember({"static", "turned", "anywhere", "two_boxes", "carrier", "empty"}));
   if (const auto status = program.parse(argc, argv)) return *status;
 
   try {

@@ -1,7 +1,9 @@
 #include "sim/camera/painter.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <vector>
 
 #include "sim/camera/paint_order.hpp"
@@ -46,11 +48,18 @@ cv::Rect paint_scene(const CameraConfig& config, double exposure_gain, const Pos
   SurfaceCanvas surfaces{config, exposure_gain, camera_from_world, canvas, cv::Rect()};
   const Eigen::Vector3d camera_position = world_from_camera.translation_m;
   std::vector<Piece> pieces;
-  const bool box_ok = scene.box && valid_box(*scene.box, tags.code_count());
-  const bool table_ok = scene.table && valid_table(*scene.table);
+  // Boxes and tables by index: 0 the box (and its table), 1 the second box (and its table).
+  const std::array<const std::optional<BoxView>*, 2> boxes{&scene.box, &scene.second_box};
+  const std::array<const std::optional<TableView>*, 2> tables{&scene.table, &scene.second_table};
+  std::array<bool, 2> box_ok{};
+  std::array<bool, 2> table_ok{};
+  for (std::size_t i = 0; i < 2; ++i) {
+    box_ok[i] = boxes[i]->has_value() && valid_box(**boxes[i], tags.code_count());
+    table_ok[i] = tables[i]->has_value() && valid_table(**tables[i]);
+    invalid.box = invalid.box || (boxes[i]->has_value() && !box_ok[i]);
+    invalid.table = invalid.table || (tables[i]->has_value() && !table_ok[i]);
+  }
   const bool person_ok = scene.person && valid_person(*scene.person);
-  invalid.box = scene.box && !box_ok;
-  invalid.table = scene.table && !table_ok;
   invalid.person = scene.person && !person_ok;
 
   auto add_cuboid_piece = [&](PieceKind kind, int index, const Pose3& world_from_object, const Eigen::Vector3d& centre,
@@ -71,17 +80,23 @@ cv::Rect paint_scene(const CameraConfig& config, double exposure_gain, const Pos
     const double y = (leg & 2) ? 0.5 * table.size_m.y() - half.y() : -0.5 * table.size_m.y() + half.y();
     centre = Eigen::Vector3d(x, y, -table.top_thickness_m - 0.5 * leg_height);
   };
-  if (box_ok) {
-    add_cuboid_piece(PieceKind::kBox, 0, scene.box->world_from_box, Eigen::Vector3d::Zero(), 0.5 * scene.box->size_m);
-  }
-  if (table_ok) {
-    Eigen::Vector3d centre;
-    Eigen::Vector3d half;
-    table_top_geometry(*scene.table, centre, half);
-    add_cuboid_piece(PieceKind::kTableTop, 0, scene.table->world_from_table, centre, half);
-    for (int leg = 0; leg < 4; ++leg) {
-      table_leg_geometry(*scene.table, leg, centre, half);
-      add_cuboid_piece(PieceKind::kTableLeg, leg, scene.table->world_from_table, centre, half);
+  // A table leg's piece index is leg + 4 * the table's index.
+  for (std::size_t i = 0; i < 2; ++i) {
+    const int index = static_cast<int>(i);
+    if (box_ok[i]) {
+      const BoxView& box = **boxes[i];
+      add_cuboid_piece(PieceKind::kBox, index, box.world_from_box, Eigen::Vector3d::Zero(), 0.5 * box.size_m);
+    }
+    if (table_ok[i]) {
+      const TableView& table = **tables[i];
+      Eigen::Vector3d centre;
+      Eigen::Vector3d half;
+      table_top_geometry(table, centre, half);
+      add_cuboid_piece(PieceKind::kTableTop, index, table.world_from_table, centre, half);
+      for (int leg = 0; leg < 4; ++leg) {
+        table_leg_geometry(table, leg, centre, half);
+        add_cuboid_piece(PieceKind::kTableLeg, leg + 4 * index, table.world_from_table, centre, half);
+      }
     }
   }
   // Person: legs to 47 % of the height, torso to 82 %, head of radius 6.5 % centred at 88.5 %.
@@ -105,7 +120,7 @@ cv::Rect paint_scene(const CameraConfig& config, double exposure_gain, const Pos
   for (const Piece& piece : painter_order(std::move(pieces), camera_position.z())) {
     switch (piece.kind) {
       case PieceKind::kBox: {
-        const BoxView& box = *scene.box;
+        const BoxView& box = **boxes[static_cast<std::size_t>(piece.index)];
         surfaces.cuboid(box.world_from_box, Eigen::Vector3d::Zero(), 0.5 * box.size_m, box.albedo * kCardboardTint);
         paint_tag(surfaces, tags, resources.scratch, box);
         break;
@@ -114,12 +129,14 @@ cv::Rect paint_scene(const CameraConfig& config, double exposure_gain, const Pos
       case PieceKind::kTableLeg: {
         Eigen::Vector3d centre;
         Eigen::Vector3d half;
+        const int table_index = piece.kind == PieceKind::kTableTop ? piece.index : piece.index / 4;
+        const TableView& table = **tables[static_cast<std::size_t>(table_index)];
         if (piece.kind == PieceKind::kTableTop) {
-          table_top_geometry(*scene.table, centre, half);
+          table_top_geometry(table, centre, half);
         } else {
-          table_leg_geometry(*scene.table, piece.index, centre, half);
+          table_leg_geometry(table, piece.index % 4, centre, half);
         }
-        surfaces.cuboid(scene.table->world_from_table, centre, half, kWoodBgr);
+        surfaces.cuboid(table.world_from_table, centre, half, kWoodBgr);
         break;
       }
       case PieceKind::kPersonLegs:

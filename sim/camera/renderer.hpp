@@ -133,6 +133,8 @@ struct BoardView {
 struct SceneView {
   std::optional<BoxView> box;
   std::optional<TableView> table;
+  std::optional<BoxView> second_box;      ///< another tagged box (SceneConfig::second_box)
+  std::optional<TableView> second_table;  ///< the second box's table
   std::optional<PersonView> person;
   std::optional<BoardView> board;
 };

@@ -8,6 +8,15 @@
 
 namespace fogbot::sim {
 
+Pose2 anywhere_start(const Eigen::Vector2d& box_position_m, const StartDraw& draw) {
+  const double off_normal = draw.off_normal_deg * M_PI / 180.0;
+  const double tag_x = box_position_m.x() - scene::kBoxSizeM / 2.0;  // the tag face looks along -x
+  const double x = tag_x - draw.distance_m * std::cos(off_normal);
+  const double y = box_position_m.y() - draw.distance_m * std::sin(off_normal);
+  const double facing = std::atan2(box_position_m.y() - y, tag_x - x);
+  return Pose2{x, y, facing + draw.bearing_deg * M_PI / 180.0};
+}
+
 SceneConfig make_scene(const std::string& name, std::uint64_t seed) {
   SceneConfig config;
   config.seed = seed == 0 ? 1 : seed;
@@ -40,6 +49,27 @@ SceneConfig make_scene(const std::string& name, std::uint64_t seed) {
     const double y = -distance * std::sin(bearing);
     const double facing = std::atan2(0.0 - y, scene::kBoxStartXM - x);
     config.robot_start = Pose2{x, y, facing + away * M_PI / 180.0};
+  } else if (name == "anywhere") {
+    // Wherever teleoperation may leave the robot: 0.6 to 5 m from the tag (wheel midpoint to the tag's
+    // centre, on the floor), up to 50 degrees off the tag's normal, heading anywhere in a full turn
+    // relative to the tag. Seed 0: 2 m straight ahead, facing it.
+    config.box = BoxPlacement::table;
+    config.box_position_m = {scene::kBoxStartXM, 0.0};
+    const StartDraw draw = seed == 0 ? StartDraw{2.0, 0.0, 0.0}
+                                     : StartDraw{uniform(0.6, 5.0), uniform(-50.0, 50.0), uniform(-180.0, 180.0)};
+    config.robot_start = anywhere_start(config.box_position_m, draw);
+  } else if (name == "two_boxes") {
+    // Two tagged boxes in view, each on its own table: the one that can be lifted (tag 0) 2.2 m ahead
+    // and 0.35 m to the right, and a fixed one (tag 1, FixedBoxConfig) nearer, 1.6 m ahead and 0.55 m
+    // to the left. From the start its tag is the larger in the image (1.55 m away against 2.08 m), so
+    // `pickup start` (the largest in view) takes it and `pickup start 0` must ignore it. Seed 0: the
+    // robot at the origin facing +x; other seeds move it up to 0.1 m and turn it up to 5 degrees.
+    config.box = BoxPlacement::table;
+    config.box_position_m = {2.2, -0.35};
+    config.second_box = FixedBoxConfig{{1.6, 0.55}, 0.0, 1};
+    if (seed != 0) {
+      config.robot_start = Pose2{uniform(-0.1, 0.1), uniform(-0.1, 0.1), uniform(-5.0, 5.0) * M_PI / 180.0};
+    }
   } else if (name == "carrier") {
     // A person carrying the box, starting up to 6 m away, walking a seeded random path.
     config.box = BoxPlacement::carrier;
@@ -60,7 +90,7 @@ SceneConfig make_scene(const std::string& name, std::uint64_t seed) {
   } else if (name == "empty") {
     config.box = BoxPlacement::none;
   } else {
-    throw std::invalid_argument("unknown scene '" + name + "' (static, turned, carrier or empty)");
+    throw std::invalid_argument("unknown scene '" + name + "' (static, turned, anywhere, two_boxes, carrier or empty)");
   }
   return config;
 }

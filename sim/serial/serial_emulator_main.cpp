@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
   app.add_option("--link", config.link_path, "keep a symlink to the pty's slave at PATH (replaced at a replug)")
       ->check(cli::writable_file());
   app.add_option("--scene", scene, "static, turned, carrier or empty, varied by --seed")
-      ->check(CLI::IsMember({"static", "turned", "carrier", "empty"}));
+      ->check(CLI::IsMember({"static", "turned", "anywhere", "two_boxes", "carrier", "empty"}));
   app.add_option("--seed", scene_seed, "seed of the scene's variation and of the faults")->check(cli::not_negative());
   app.add_option("--duration-s", config.duration_s, "exit after this long (0: until SIGINT or SIGTERM)")
       ->check(CLI::Range(0.0, 1e9));

@@ -87,6 +87,15 @@ ContactFlags Contacts::collide(OdeScene& o, double arm_length_m, bool carried, b
   if (o.table_top != nullptr) {
     for (size_t i = 0; i < 2; ++i) collide_pair(o, o.hand_geom[i], o.table_top, kHandTableMu);
   }
+  if (o.second_box_geom != nullptr) {
+    // The fixed second box and its table: solid to the chassis and the hands, never held.
+    collide_pair(o, o.chassis_geom, o.second_table_top, kChassisTableMu);
+    collide_pair(o, o.chassis_geom, o.second_box_geom, kChassisBoxMu);
+    for (size_t i = 0; i < 2; ++i) {
+      collide_pair(o, o.hand_geom[i], o.second_table_top, kHandTableMu);
+      collide_pair(o, o.hand_geom[i], o.second_box_geom, kHandBoxMu);
+    }
+  }
   box_on_support_ = flags.box_on_support;
   return flags;
 }

@@ -37,6 +37,8 @@ void measure_robot(const OdeScene& o, const RobotModel& model, GroundTruth& t) {
 }
 
 void measure_box(const OdeScene& o, GroundTruth& t) {
+  t.second_box_present = o.second_box_geom != nullptr;
+  t.second_box_position_m = o.second_box_centre_m;
   t.box_present = o.box != nullptr;
   if (!t.box_present) return;
   t.box_position_m = body_position(o.box);

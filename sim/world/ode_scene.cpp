@@ -34,7 +34,7 @@ OdeScene::OdeScene(int solver_iterations) {
 
 OdeScene::~OdeScene() {
   for (dGeomID g : {ground, chassis_geom, box_geom, table_top, wheel_geom[0], wheel_geom[1], hand_geom[0],
-                    hand_geom[1]}) {
+                    hand_geom[1], second_box_geom, second_table_top}) {
     if (g != nullptr) dGeomDestroy(g);
   }
   if (contacts != nullptr) dJointGroupDestroy(contacts);
@@ -165,6 +165,39 @@ StartPose build_robot(OdeScene& o, const SceneConfig& config) {
   return {hip0, knee0};
 }
 
+namespace {
+
+// A table top (static geom) under a box of size s centred at box_centre, turned by yaw: the box's near
+// face stands kBoxInsetFromTableEdgeM behind the table's near edge. `top_centre` gets the centre of
+// the top surface.
+dGeomID make_table_top(const Eigen::Vector3d& box_centre, double yaw_rad, double s, Eigen::Vector3d& top_centre) {
+  const double table_height = box_centre.z() - s / 2.0;
+  const double offset = scene::kTableLengthM / 2.0 - s / 2.0 - scene::kBoxInsetFromTableEdgeM;
+  top_centre = box_centre + rot_z(yaw_rad) * Eigen::Vector3d(offset, 0.0, 0.0);
+  top_centre.z() = table_height;
+  dGeomID top = dCreateBox(nullptr, scene::kTableLengthM, scene::kTableWidthM, scene::kTableTopThicknessM);
+  dGeomSetPosition(top, top_centre.x(), top_centre.y(), table_height - scene::kTableTopThicknessM / 2.0);
+  dMatrix3 r;
+  dRFromAxisAndAngle(r, 0.0, 0.0, 1.0, yaw_rad);
+  dGeomSetRotation(top, r);
+  return top;
+}
+
+}  // namespace
+
+void build_second_box(OdeScene& o, const SceneConfig& config) {
+  if (!config.second_box) return;
+  const double s = config.box_size_m;
+  const FixedBoxConfig& b = *config.second_box;
+  o.second_box_centre_m = Eigen::Vector3d(b.position_m.x(), b.position_m.y(), config.box_height_m);
+  o.second_table_top = make_table_top(o.second_box_centre_m, b.yaw_rad, s, o.second_table_centre_m);
+  o.second_box_geom = dCreateBox(nullptr, s, s, s);
+  dGeomSetPosition(o.second_box_geom, o.second_box_centre_m.x(), o.second_box_centre_m.y(), o.second_box_centre_m.z());
+  dMatrix3 r;
+  dRFromAxisAndAngle(r, 0.0, 0.0, 1.0, b.yaw_rad);
+  dGeomSetRotation(o.second_box_geom, r);
+}
+
 void build_box(OdeScene& o, const SceneConfig& config, const std::optional<Eigen::Vector3d>& held_at) {
   const double s = config.box_size_m;
   dMass mass;
@@ -179,18 +212,8 @@ void build_box(OdeScene& o, const SceneConfig& config, const std::optional<Eigen
   if (config.box == BoxPlacement::table) {
     box_centre.z() = config.box_height_m;
     dBodyDisable(o.box);  // resting exactly on the top: it sleeps until the robot comes near
-    const double table_height = config.box_height_m - s / 2.0;
     o.table_yaw_rad = config.box_yaw_rad;
-    // The box's near face stands kBoxInsetFromTableEdgeM behind the table's near edge.
-    const double offset = scene::kTableLengthM / 2.0 - s / 2.0 - scene::kBoxInsetFromTableEdgeM;
-    o.table_centre_m = box_centre + rb * Eigen::Vector3d(offset, 0.0, 0.0);
-    o.table_centre_m.z() = table_height;
-    o.table_top = dCreateBox(nullptr, scene::kTableLengthM, scene::kTableWidthM, scene::kTableTopThicknessM);
-    dGeomSetPosition(o.table_top, o.table_centre_m.x(), o.table_centre_m.y(),
-                     table_height - scene::kTableTopThicknessM / 2.0);
-    dMatrix3 r;
-    dRFromAxisAndAngle(r, 0.0, 0.0, 1.0, o.table_yaw_rad);
-    dGeomSetRotation(o.table_top, r);
+    o.table_top = make_table_top(box_centre, config.box_yaw_rad, s, o.table_centre_m);
   } else if (held_at) {
     box_centre = *held_at;
     dBodySetKinematic(o.box);

@@ -42,6 +42,10 @@ struct OdeScene {
   double box_mass_kg = 0.0;
   Eigen::Vector3d table_centre_m = Eigen::Vector3d::Zero();  ///< centre of the table's top surface
   double table_yaw_rad = 0.0;
+  /// The fixed second box and its table (SceneConfig::second_box): static geoms, no bodies.
+  dGeomID second_box_geom = nullptr, second_table_top = nullptr;
+  Eigen::Vector3d second_box_centre_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d second_table_centre_m = Eigen::Vector3d::Zero();  ///< its top surface's centre
 
   /// Measured shoulder angles of arm i (conventions in robot_model.hpp).
   ArmAngles arm_angles(size_t i) const;
@@ -76,5 +80,9 @@ StartPose build_robot(OdeScene& scene, const SceneConfig& config);
 /// disabled (asleep, contacts.hpp) until the robot comes near; `held_at` (BoxPlacement::carrier) is
 /// where the carrier holds it, and it is built kinematic there.
 void build_box(OdeScene& scene, const SceneConfig& config, const std::optional<Eigen::Vector3d>& held_at);
+
+/// Builds config.second_box (when set): the box and its table top as static geoms at the first box's
+/// height (box_height_m), the table placed under it as build_box places the first one's.
+void build_second_box(OdeScene& scene, const SceneConfig& config);
 
 }  // namespace fogbot::sim::world_internal

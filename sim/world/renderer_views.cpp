@@ -48,6 +48,21 @@ SceneView scene_view(const OdeScene& o, const SceneConfig& config, const Carried
     table.top_thickness_m = scene::kTableTopThicknessM;
     view.table = table;
   }
+  if (o.second_box_geom != nullptr) {
+    BoxView box;
+    box.world_from_box.rotation = rot_z(config.second_box->yaw_rad);
+    box.world_from_box.translation_m = o.second_box_centre_m;
+    box.size_m = Eigen::Vector3d::Constant(config.box_size_m);
+    box.tag_id = config.second_box->tag_id;
+    box.tag_size_m = config.tag_size_m;
+    view.second_box = box;
+    TableView table;
+    table.world_from_table.rotation = rot_z(config.second_box->yaw_rad);
+    table.world_from_table.translation_m = o.second_table_centre_m;
+    table.size_m = {scene::kTableLengthM, scene::kTableWidthM, o.second_table_centre_m.z()};
+    table.top_thickness_m = scene::kTableTopThicknessM;
+    view.second_table = table;
+  }
   if (carried != nullptr) {
     // The person stands behind the box (on its +x side), facing the robot.
     PersonView person;

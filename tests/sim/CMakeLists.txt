@@ -4,7 +4,8 @@ fogbot_add_test(fogbot_balance_tests
   LIBS fogbot_balance)
 fogbot_add_test(fogbot_sim_world_tests
   SOURCES carrier_test.cpp scene_geometry_test.cpp world_config_test.cpp world_balance_test.cpp world_grasp_test.cpp
-  LIBS fogbot_sim)
+          scenes_test.cpp
+  LIBS fogbot_sim fogbot_sim_scenes)
 
 # The world's behaviour fingerprint (world_trace.hpp): a library for the tests and fogbot-sim-trace,
 # the tool that prints it to compare two builds.

@@ -1,6 +1,9 @@
 // The automatic pickup judged through the real programs: fogbot-server (detection + IBVS) and
 // fogbot-edge with the simulated robot, a static box 2 m ahead, started by an in-test operator.
+#include <cmath>
 #include <fstream>
+#include <functional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -135,6 +138,110 @@ TEST(PickupSystem, OperatorTakesOverThenRestartsAtOnce) {
   EXPECT_TRUE(pickup_succeeded(edge)) << edge.dump(2);
   EXPECT_EQ(server["pickups"]["started"].get<int>(), 2) << server.dump(2);
   EXPECT_EQ(server["pickups"]["done"].get<int>(), 1) << server.dump(2);
+}
+
+// Two tagged boxes in view ("two_boxes" scene, sim/lowlevel/scenes.hpp): the box that can be lifted,
+// tag 0, 2.2 m ahead and 0.35 m right, and a fixed one, tag 1, nearer (1.6 m ahead, 0.55 m left) and
+// so larger in the image. Runs a pickup started with `tag_id`, polling its statuses; returns the tag
+// ids its statuses named (>= 0) and stops once `until` holds or 60 s have passed.
+std::set<int> run_two_box_pickup(System& sys, TestOperator& op, std::int32_t tag_id,
+                                 const std::function<bool()>& until) {
+  std::set<int> tags;
+  if (!op.run_until([&] { return op.accepted() && op.synced() && op.detections() > 3; }, 15s)) {
+    ADD_FAILURE() << "no detections reached the operator\n" << sys.logs();
+    return tags;
+  }
+  // Both tags are in the camera's view before the pickup starts.
+  const auto seen = [&](int id) {
+    for (const auto& d : op.detection_log()) {
+      for (std::size_t i = 0; i < d.count; ++i) {
+        if (d.tags[i].id == id) return true;
+      }
+    }
+    return false;
+  };
+  EXPECT_TRUE(op.run_until([&] { return seen(0) && seen(1); }, 5s)) << "both tags were not in view";
+  op.send(protocol::Mode{protocol::ModeKind::start_pickup, tag_id, 1});
+  const bool ended = op.run_until(
+      [&] {
+        if (op.pickup() && op.pickup()->pickup_id == 1 && op.pickup()->tag_id >= 0) tags.insert(op.pickup()->tag_id);
+        return until();
+      },
+      60s);
+  if (!ended) {
+    ADD_FAILURE() << "the pickup did not get there; last reason: " << (op.pickup() ? op.pickup()->reason : "none")
+                  << "\n" << sys.logs();
+  }
+  return tags;
+}
+
+TEST(PickupSystem, TheNamedTagIsPickedUpWhenALargerOneIsInView) {
+  // `pickup start 0`: the server servoes on tag 0 only, though tag 1 is nearer; the simulator's
+  // truth says the box with tag 0 was lifted and held clear (the fixed box cannot be).
+  System sys("pickup-named");
+  sys.start_server();
+  sys.start_edge("two_boxes");
+  TestOperator op(sys.keys.op, sys.server_addr, 100);
+  const auto ended = [&] {
+    return op.pickup() && op.pickup()->pickup_id == 1 &&
+           (op.pickup()->phase == kPhaseDone || op.pickup()->phase == kPhaseFailed);
+  };
+  const std::set<int> tags = run_two_box_pickup(sys, op, 0, ended);
+  op.run_for(3s);  // the box must stay held clear for 2 s
+  const auto edge = sys.stop_edge();
+  sys.stop_server();
+  ASSERT_TRUE(op.pickup().has_value());
+  EXPECT_EQ(op.pickup()->phase, kPhaseDone) << op.pickup()->reason << "\n" << sys.logs();
+  EXPECT_EQ(tags, std::set<int>{0});  // every status named tag 0, from the start
+  ASSERT_TRUE(edge.is_object()) << sys.logs();
+  EXPECT_FALSE(edge["fell"].get<bool>());
+  EXPECT_TRUE(pickup_succeeded(edge)) << edge.dump(2);
+  EXPECT_TRUE(edge["truth"].contains("second_box_x_m")) << edge["truth"].dump(2);
+}
+
+TEST(PickupSystem, WithoutANameTheLargestTagInViewIsTakenAndKept) {
+  // `pickup start`: the documented rule takes the largest tag in view at the first sighting, tag 1
+  // (the nearer box), and keeps it. Judged by the simulator's truth once the controller is aligning
+  // the height (phase 2, the robot at its grasp distance): the robot stands in front of the fixed
+  // box, facing it, and far from the other one.
+  System sys("pickup-largest");
+  sys.start_server();
+  sys.start_edge("two_boxes");
+  TestOperator op(sys.keys.op, sys.server_addr, 100);
+  const auto aligning = [&] {
+    return op.pickup() && op.pickup()->pickup_id == 1 &&
+           (op.pickup()->phase == protocol::PickupPhase::align_height ||
+            op.pickup()->phase == protocol::PickupPhase::grasp || op.pickup()->phase == kPhaseDone ||
+            op.pickup()->phase == kPhaseFailed);
+  };
+  const std::set<int> tags = run_two_box_pickup(sys, op, -1, aligning);
+  ASSERT_TRUE(op.pickup().has_value());
+  const auto phase = op.pickup()->phase;
+  // Cancel before the arms reach for a box that cannot be lifted, and let the robot come to rest.
+  op.send(protocol::Mode{protocol::ModeKind::cancel_pickup, -1, 2});
+  op.run_for(2s);
+  const auto edge = sys.stop_edge();
+  sys.stop_server();
+  EXPECT_EQ(tags, std::set<int>{1}) << "the pickup did not keep to the largest tag, 1";
+  EXPECT_TRUE(phase == protocol::PickupPhase::align_height || phase == protocol::PickupPhase::grasp)
+      << protocol::to_string(phase) << ": " << op.pickup()->reason;
+  ASSERT_TRUE(edge.is_object()) << sys.logs();
+  EXPECT_FALSE(edge["fell"].get<bool>());
+  const auto& truth = edge["truth"];
+  ASSERT_TRUE(truth.contains("second_box_x_m")) << truth.dump(2);
+  const double x = truth["robot_x_m"].get<double>(), y = truth["robot_y_m"].get<double>();
+  // From 1.69 m at the start the robot came within 0.8 m of the fixed box's centre (the grasp
+  // standoff is 0.70 m; the IBVS approach comes along the line of sight, not the tag's normal), it
+  // faces that box within 20 degrees, and it is over 1 m from the liftable one.
+  const double fixed_dx = truth["second_box_x_m"].get<double>() - x;
+  const double fixed_dy = truth["second_box_y_m"].get<double>() - y;
+  const double to_liftable = std::hypot(truth["box_x_m"].get<double>() - x, truth["box_y_m"].get<double>() - y);
+  EXPECT_LT(std::hypot(fixed_dx, fixed_dy), 0.8) << truth.dump(2);
+  const double facing_error = std::remainder(std::atan2(fixed_dy, fixed_dx) - truth["robot_yaw_rad"].get<double>(),
+                                             2.0 * M_PI);
+  EXPECT_LT(std::abs(facing_error), 20.0 * M_PI / 180.0) << truth.dump(2);
+  EXPECT_GT(to_liftable, 1.0) << truth.dump(2);
+  EXPECT_FALSE(pickup_succeeded(edge));  // the liftable box was never lifted
 }
 
 // The same pickup seen through the realistic camera (docs/camera.md, "Realism": noise, motion blur
