@@ -84,9 +84,10 @@ class CommandLine {
     app.footer("Exit status: 0 all trials passed, 1 a trial failed or the run was interrupted, 2 bad command\n"
                "line. The report schema, the scenarios and the pass criteria: docs/scenario.md.");
     app.add_option("--scenario", kind_, "what to run: a pickup of a box at rest (static; turned: the robot turned 90 to 180 "
-                   "degrees away from it) or carried by a walking person, the teleop course, the "
+                   "degrees away from it; anywhere: 0.6 to 5 m from it, up to 50 degrees off its tag's normal, "
+                   "any heading) or carried by a walking person, the teleop course, the "
                    "fault timeline over a drive loop, or a relay fleet losing the robot's node (failover)")
-        ->check(CLI::IsMember({"static", "turned", "carrier", "teleop", "faults", "failover"}));
+        ->check(CLI::IsMember({"static", "turned", "anywhere", "carrier", "teleop", "faults", "failover"}));
     app.add_option("--failover-variant", variant_,
                    "failover: drive (the robot's node killed while driving), pickup (killed during a pickup's "
                    "phase 1 or 2), partition (the robot's hop to its node cut), or mixed (trial i: the i-th of "

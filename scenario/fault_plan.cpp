@@ -91,6 +91,7 @@ FaultPlan make_fault_plan(Kind kind, uint64_t trial_seed, double time_scale, Fai
   switch (kind) {
     case Kind::static_pickup:
     case Kind::turned_pickup:
+    case Kind::anywhere_pickup:
     case Kind::carrier_pickup: break;
     case Kind::teleop: plan_link_cut(plan); break;
     case Kind::faults: plan_faults(plan); break;

@@ -109,6 +109,7 @@ class Trial {
     switch (config_.kind) {
       case Kind::static_pickup:
       case Kind::turned_pickup:
+      case Kind::anywhere_pickup:
       case Kind::carrier_pickup: return pickup_script(config_.pickup_timeout_s);
       case Kind::teleop: return teleop_course_script();
       case Kind::faults: return drive_loop_script(plan_.drive_loop_s);

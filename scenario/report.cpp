@@ -1,6 +1,8 @@
 #include "scenario/report.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <set>
 #include <sstream>
@@ -183,6 +185,13 @@ void absorb_edge_report(TrialResult& trial, const json& report, const std::strin
       trial.pickup_succeeded = trial.pickup_succeeded || succeeded;
     }
   }
+  if (!trial.start && report.contains("truth") && report["truth"].is_object() && report["truth"].contains("start")) {
+    const json& start = report["truth"]["start"];
+    const auto distance = number_at(start, "distance_m");
+    const auto off_normal = number_at(start, "off_normal_deg");
+    const auto bearing = number_at(start, "bearing_deg");
+    if (distance && off_normal && bearing) trial.start = StartPose{*distance, *off_normal, *bearing};
+  }
   if (report.contains("stops") && report["stops"].is_object()) {
     for (const auto& [cause, entry] : report["stops"].items()) {
       // The contract's "<cause>": [ms, ...], or fogbot-edge's {"samples_ms": [ms, ...], ...}.
@@ -304,6 +313,11 @@ json to_json(const TrialResult& t) {
   j["pickup"] = {{"attempted", t.pickup_attempted},
                  {"succeeded", t.pickup_succeeded},
                  {"time_s", t.pickup_time_s ? json(*t.pickup_time_s) : json(nullptr)}};
+  if (t.start) {
+    j["start"] = {{"distance_m", t.start->distance_m},
+                  {"off_normal_deg", t.start->off_normal_deg},
+                  {"bearing_deg", t.start->bearing_deg}};
+  }
   j["fell"] = t.fell;
   j["peak_lean_rad"] = t.peak_lean_rad;
   j["stops_ms"] = json::object();
@@ -346,6 +360,58 @@ json to_json(const TrialResult& t) {
   if (t.failover) j["failover"] = failover_json(*t.failover);
   return j;
 }
+
+namespace {
+
+// The index of the bin of `value` between consecutive edges (the last bin includes its upper edge);
+// values outside go to the nearest end bin.
+template <std::size_t N>
+std::size_t bin_of(double value, const double (&edges)[N]) {
+  for (std::size_t i = 1; i + 1 < N; ++i) {
+    if (value < edges[i]) return i - 1;
+  }
+  return N - 2;
+}
+
+template <std::size_t N>
+std::string bin_name(std::size_t i, const double (&edges)[N], const char* unit) {
+  return format_double(edges[i], 1) + "-" + format_double(edges[i + 1], 1) + " " + unit;
+}
+
+// The trials with a start pose, binned by distance and by |bearing| (docs/scenario.md, "by_start"):
+// per bin the trials, those that passed, the pickups that succeeded and the falls.
+json start_bins(const std::vector<TrialResult>& trials) {
+  constexpr std::size_t kD = std::size(kStartDistanceEdgesM) - 1;
+  constexpr std::size_t kB = std::size(kStartBearingEdgesDeg) - 1;
+  struct Count {
+    int trials = 0, passed = 0, pickups = 0, falls = 0;
+  };
+  std::array<std::array<Count, kB>, kD> cells{};
+  for (const auto& t : trials) {
+    if (!t.start) continue;
+    Count& c = cells[bin_of(t.start->distance_m, kStartDistanceEdgesM)][bin_of(std::abs(t.start->bearing_deg),
+                                                                               kStartBearingEdgesDeg)];
+    ++c.trials;
+    c.passed += t.passed() ? 1 : 0;
+    c.pickups += t.pickup_succeeded ? 1 : 0;
+    c.falls += t.fell ? 1 : 0;
+  }
+  json out = json::array();
+  for (std::size_t d = 0; d < kD; ++d) {
+    for (std::size_t b = 0; b < kB; ++b) {
+      const Count& c = cells[d][b];
+      out.push_back({{"distance", bin_name(d, kStartDistanceEdgesM, "m")},
+                     {"bearing", bin_name(b, kStartBearingEdgesDeg, "deg")},
+                     {"trials", c.trials},
+                     {"passed", c.passed},
+                     {"pickups_succeeded", c.pickups},
+                     {"falls", c.falls}});
+    }
+  }
+  return out;
+}
+
+}  // namespace
 
 json run_report(const RunInfo& info, const std::vector<TrialResult>& trials) {
   json j;
@@ -437,6 +503,9 @@ json run_report(const RunInfo& info, const std::vector<TrialResult>& trials) {
                            {"old_node_obeyed_after_move", violations},
                            {"pickups", {{"trials", failover_pickups}, {"succeeded", failover_pickups_done}}}};
   }
+  if (std::any_of(trials.begin(), trials.end(), [](const TrialResult& t) { return t.start.has_value(); })) {
+    summary["by_start"] = start_bins(trials);
+  }
   j["summary"] = summary;
   j["passed"] = passed == static_cast<int>(trials.size()) && !trials.empty();
   j["trials"] = json::array();
@@ -475,6 +544,17 @@ std::string run_table(const RunInfo& info, const std::vector<TrialResult>& trial
       std::snprintf(line, sizeof line, "  %-24s %-6zu %-8.1f %-8.1f %-8.1f %-8.1f\n", cause.c_str(),
                     p["count"].get<std::size_t>(), p["median"].get<double>(), p["p95"].get<double>(),
                     p["p99"].get<double>(), p["max"].get<double>());
+      out << line;
+    }
+  }
+  if (s.contains("by_start")) {
+    out << "\nby start (distance from the tag, |bearing| off the direction to it): passed/trials, pickups, falls\n";
+    for (const auto& bin : s["by_start"]) {
+      if (bin["trials"].get<int>() == 0) continue;
+      std::snprintf(line, sizeof line, "  %-12s %-14s %3d/%-3d  pickups %-3d falls %d\n",
+                    bin["distance"].get<std::string>().c_str(), bin["bearing"].get<std::string>().c_str(),
+                    bin["passed"].get<int>(), bin["trials"].get<int>(), bin["pickups_succeeded"].get<int>(),
+                    bin["falls"].get<int>());
       out << line;
     }
   }

@@ -80,6 +80,19 @@ struct FailoverOutcome {
   bool edge_relay_seen = false;          ///< the edge report had its relay section
 };
 
+/// Where the simulated robot started, seen from the box's tag (the edge report's truth.start; the
+/// "anywhere" scene draws it): distance from the tag's centre on the floor, that line's angle off the
+/// tag's normal, the robot's heading off the direction to the tag (positive: turned left).
+struct StartPose {
+  double distance_m = 0;
+  double off_normal_deg = 0;
+  double bearing_deg = 0;
+};
+
+/// The bins of the summary's "by_start" (docs/scenario.md): distance from the tag, and |bearing|.
+inline constexpr double kStartDistanceEdgesM[] = {0.6, 1.5, 3.0, 5.0};
+inline constexpr double kStartBearingEdgesDeg[] = {0.0, 30.0, 90.0, 180.0};
+
 struct TrialResult {
   int index = 0;
   uint64_t seed = 0;
@@ -92,6 +105,7 @@ struct TrialResult {
   bool pickup_attempted = false;
   bool pickup_succeeded = false;
   std::optional<double> pickup_time_s;
+  std::optional<StartPose> start;  ///< from the first edge report with a truth.start
   bool fell = false;
   double peak_lean_rad = 0;
   std::map<std::string, std::vector<double>> stops_ms;  ///< cause -> latencies

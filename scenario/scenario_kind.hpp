@@ -6,12 +6,12 @@
 
 namespace fogbot::scenario {
 
-/// What a trial does: a pickup of a box at rest (the robot facing it, or turned away so that the tag
-/// is out of view at the start) or carried by a walking person, a teleop course, the fault timeline
+/// What a trial does: a pickup of a box at rest (the robot facing it, turned away so that the tag
+/// is out of view at the start, or anywhere: 0.6 to 5 m away, any heading) or carried by a walking person, a teleop course, the fault timeline
 /// over a drive loop, or a relay fleet losing the robot's node (docs/fleet.md).
-enum class Kind { static_pickup, turned_pickup, carrier_pickup, teleop, faults, failover };
+enum class Kind { static_pickup, turned_pickup, anywhere_pickup, carrier_pickup, teleop, faults, failover };
 
-/// "static", "turned", "carrier", "teleop", "faults", "failover".
+/// "static", "turned", "anywhere", "carrier", "teleop", "faults", "failover".
 std::string_view to_string(Kind kind);
 
 /// The inverse of to_string; throws std::invalid_argument naming the known scenarios.

@@ -121,7 +121,8 @@ void account_process(TrialResult& trial, TrialProcess& p, const MemoryTrendConfi
 }
 
 void judge(TrialResult& trial, Kind kind, Criteria criteria) {
-  criteria.require_pickup = kind == Kind::static_pickup || kind == Kind::turned_pickup || kind == Kind::carrier_pickup ||
+  criteria.require_pickup = kind == Kind::static_pickup || kind == Kind::turned_pickup ||
+                            kind == Kind::anywhere_pickup || kind == Kind::carrier_pickup ||
                             (kind == Kind::failover && trial.failover && trial.failover->variant == "pickup");
   evaluate(trial, criteria);
 }

@@ -54,6 +54,7 @@ std::string_view edge_scene(Kind kind, FailoverVariant variant) {
   switch (kind) {
     case Kind::static_pickup: return "static";
     case Kind::turned_pickup: return "turned";
+    case Kind::anywhere_pickup: return "anywhere";
     case Kind::carrier_pickup: return "carrier";
     case Kind::teleop:
     case Kind::faults: return "empty";

@@ -335,6 +335,50 @@ TEST(RunReport, SummaryAndTable) {
   EXPECT_NE(table.find("edge_to_server"), std::string::npos);
 }
 
+TEST(RunReport, TrialsAreBinnedByTheirStartPose) {
+  // Three trials with the edge's truth.start: 0.8 m at 10 deg and 4.2 m at -120 deg (passed), 4.9 m
+  // at 179 deg (its pickup failed). Bins: distance 0.6-1.5 / 1.5-3.0 / 3.0-5.0 m by |bearing| 0-30 /
+  // 30-90 / 90-180 deg, 9 in all; the last distance bin includes 5.0, |-120| falls in 90-180.
+  auto with_start = [](double distance, double bearing, bool succeeded, int index) {
+    TrialResult t;
+    t.index = index;
+    t.console_exit_code = 0;
+    json report = edge_report(false, 0.05, succeeded, {});
+    report["truth"]["start"] = {{"distance_m", distance}, {"off_normal_deg", 20.0}, {"bearing_deg", bearing}};
+    absorb_edge_report(t, report, "edge");
+    t.budgets["edge"].garbage = 4;
+    Criteria criteria;
+    criteria.require_pickup = true;
+    evaluate(t, criteria);
+    return t;
+  };
+  const std::vector<TrialResult> trials{with_start(0.8, 10, true, 0), with_start(4.2, -120, true, 1),
+                                        with_start(5.0, 179, false, 2)};
+  ASSERT_TRUE(trials[0].start.has_value());
+  EXPECT_DOUBLE_EQ(trials[0].start->off_normal_deg, 20.0);
+  RunInfo info{.scenario = "anywhere", .profile = "lte-bad", .seed = 3, .trials = 3, .jobs = 2};
+  const auto r = run_report(info, trials);
+  const json& bins = r["summary"]["by_start"];
+  ASSERT_EQ(bins.size(), 9u);
+  auto bin = [&](const std::string& distance, const std::string& bearing) {
+    for (const auto& b : bins) {
+      if (b["distance"] == distance && b["bearing"] == bearing) return b;
+    }
+    ADD_FAILURE() << "no bin " << distance << " " << bearing;
+    return json::object();
+  };
+  EXPECT_EQ(bin("0.6-1.5 m", "0.0-30.0 deg")["passed"].get<int>(), 1);
+  const json far = bin("3.0-5.0 m", "90.0-180.0 deg");
+  EXPECT_EQ(far["trials"].get<int>(), 2);
+  EXPECT_EQ(far["passed"].get<int>(), 1);
+  EXPECT_EQ(far["pickups_succeeded"].get<int>(), 1);
+  EXPECT_EQ(bin("1.5-3.0 m", "30.0-90.0 deg")["trials"].get<int>(), 0);
+  EXPECT_EQ(r["trials"][1]["start"]["bearing_deg"].get<double>(), -120.0);
+  EXPECT_NE(run_table(info, trials).find("by start"), std::string::npos);
+  // Trials without a start pose (no simulated box) leave the summary without bins.
+  EXPECT_FALSE(run_report(info, {passing_trial()})["summary"].contains("by_start"));
+}
+
 // An edge report's relay section: attached to node 1 at 100 s, moved to node 2 at 107.02 s (the
 // fault at 106 s, the 1 s link time-out), the first drive obeyed through node 2 at `first_drive_s`;
 // node 1's last command that acted arrived at `node1_last_s`, and 40 of its datagrams were dropped.
