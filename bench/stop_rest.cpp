@@ -1,0 +1,145 @@
+// fogbot-bench-stop-rest: how the simulated robot comes to rest after a stop (issue 16's target:
+// |v| < 0.05 m/s within 1.5 s of the stop and no motion after). The 200 Hz balance controller on the
+// ODE model (no camera), driven as the edge drives it: up to speed at the edge's 1 m/s^2 (yaw at
+// 2 rad/s^2), 3 s of cruise, then the commanded speed ramps down at the edge's stop deceleration
+// (2 m/s^2; an e-stop 4 m/s^2; yaw twice that in rad/s^2), then 6 s at zero. Per stop: when the
+// true speed and yaw rate were first under 0.05 (m/s, rad/s) with the command at zero ("settle"),
+// the largest speed and yaw rate after that, when the speed first rose to 0.05 m/s again
+// ("rebound"), and how far the robot moved after settling. Prints JSON: every stop, and per case the
+// median and the spread over the seeds.
+// Usage: fogbot-bench-stop-rest [seeds, default 3]
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "common/percentiles.hpp"
+#include "sim/world.hpp"
+
+namespace {
+
+constexpr int64_t kTickUs = 5000;
+constexpr double kTickS = 0.005;
+constexpr double kRestMps = 0.05;
+constexpr double kRestRadps = 0.05;
+
+struct Case {
+  const char* name;
+  double linear_mps, yaw_radps, decel_mps2;
+};
+
+struct Rest {
+  double settle_s = -1;       // -1: never settled
+  double speed_after_mps = 0;
+  double yaw_after_radps = 0;
+  double rebound_after_settle_s = -1;  // -1: no rebound
+  double drift_after_m = 0;
+};
+
+double towards(double value, double target, double step) {
+  return value < target ? std::min(value + step, target) : std::max(value - step, target);
+}
+
+Rest stop_once(const Case& c, uint64_t seed) {
+  fogbot::sim::SceneConfig config;
+  config.seed = seed;
+  config.camera = false;
+  config.box = fogbot::sim::BoxPlacement::none;
+  fogbot::sim::World world(config);
+  fogbot::sim::BalancerCommand command;
+  world.set_command(command);
+  for (int i = 0; i < 200; ++i) world.step(kTickUs);  // 1 s standing
+  for (int i = 0; i < 600; ++i) {                      // up to speed, cruise: 3 s
+    command.linear_mps = towards(command.linear_mps, c.linear_mps, 1.0 * kTickS);
+    command.yaw_rate_radps = towards(command.yaw_rate_radps, c.yaw_radps, 2.0 * kTickS);
+    world.set_command(command);
+    world.step(kTickUs);
+  }
+  Rest rest;
+  Eigen::Vector3d settled_at = Eigen::Vector3d::Zero();
+  for (int i = 1; i <= 1400; ++i) {  // 7 s from the stop
+    command.linear_mps = towards(command.linear_mps, 0.0, c.decel_mps2 * kTickS);
+    command.yaw_rate_radps = towards(command.yaw_rate_radps, 0.0, 2.0 * c.decel_mps2 * kTickS);
+    world.set_command(command);
+    world.step(kTickUs);
+    const double t = i * kTickS;
+    const fogbot::sim::GroundTruth truth = world.truth();
+    const double v = std::abs(truth.forward_speed_mps);
+    const double w = std::abs(truth.yaw_rate_radps);
+    if (rest.settle_s < 0) {
+      if (v < kRestMps && w < kRestRadps && command.linear_mps == 0.0 && command.yaw_rate_radps == 0.0) {
+        rest.settle_s = t;
+        settled_at = truth.chassis_position_m;
+      }
+      continue;
+    }
+    rest.speed_after_mps = std::max(rest.speed_after_mps, v);
+    rest.yaw_after_radps = std::max(rest.yaw_after_radps, w);
+    if (rest.rebound_after_settle_s < 0 && v >= kRestMps) rest.rebound_after_settle_s = t - rest.settle_s;
+    rest.drift_after_m = std::max(rest.drift_after_m, (truth.chassis_position_m - settled_at).head<2>().norm());
+  }
+  return rest;
+}
+
+nlohmann::json spread(const std::vector<double>& v) {
+  const fogbot::stats::Percentiles p = fogbot::stats::summarize(v);
+  return {{"median", p.median}, {"min", p.min}, {"max", p.max}};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int seeds = argc > 1 ? std::atoi(argv[1]) : 3;
+  if (seeds < 1 || seeds > 100) {
+    std::cerr << "usage: fogbot-bench-stop-rest [seeds 1..100]\n";
+    return 2;
+  }
+  const Case cases[] = {{"straight 0.4", 0.4, 0.0, 2.0},
+                        {"turning 0.4, 0.6 rad/s", 0.4, 0.6, 2.0},
+                        {"reverse 0.3", -0.3, 0.0, 2.0},
+                        {"e-stop 0.4", 0.4, 0.0, 4.0},
+                        {"full speed 0.6", 0.6, 0.0, 2.0}};
+  nlohmann::json out;
+  out["bench"] = "fogbot-bench-stop-rest";
+  out["target"] = {{"settle_within_s", 1.5}, {"rest_mps", kRestMps}, {"rest_radps", kRestRadps}};
+  out["cases"] = nlohmann::json::array();
+  int meeting = 0, stops = 0;
+  for (const Case& c : cases) {
+    std::vector<double> settle, speed_after, rebound, drift;
+    nlohmann::json runs = nlohmann::json::array();
+    for (int s = 1; s <= seeds; ++s) {
+      const Rest r = stop_once(c, static_cast<uint64_t>(s));
+      const bool meets = r.settle_s >= 0 && r.settle_s <= 1.5 && r.speed_after_mps < kRestMps &&
+                         r.yaw_after_radps < kRestRadps;
+      meeting += meets ? 1 : 0;
+      ++stops;
+      runs.push_back({{"seed", s},
+                      {"settle_s", r.settle_s},
+                      {"speed_after_mps", r.speed_after_mps},
+                      {"yaw_after_radps", r.yaw_after_radps},
+                      {"rebound_after_settle_s", r.rebound_after_settle_s},
+                      {"drift_after_m", r.drift_after_m},
+                      {"meets_target", meets}});
+      settle.push_back(r.settle_s);
+      speed_after.push_back(r.speed_after_mps);
+      if (r.rebound_after_settle_s >= 0) rebound.push_back(r.rebound_after_settle_s);
+      drift.push_back(r.drift_after_m);
+    }
+    out["cases"].push_back({{"case", c.name},
+                            {"settle_s", spread(settle)},
+                            {"speed_after_mps", spread(speed_after)},
+                            {"rebound_after_settle_s", spread(rebound)},
+                            {"rebounds", rebound.size()},
+                            {"drift_after_m", spread(drift)},
+                            {"runs", runs}});
+  }
+  out["stops"] = stops;
+  out["stops_meeting_target"] = meeting;
+  std::cout << out.dump(2) << "\n";
+  return 0;
+}
