@@ -50,26 +50,6 @@ using transport::udp;
 
 constexpr std::uint32_t kNode = 1, kFirstRobot = 100, kFirstOperator = 1000;
 
-std::optional<double> cpu_seconds(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
-  std::string text((std::istreambuf_iterator<char>(in)), {});
-  const auto close = text.rfind(')');
-  if (close == std::string::npos) return std::nullopt;
-  std::stringstream fields(text.substr(close + 2));
-  std::string f;
-  double ticks = 0;
-  for (int i = 3; i <= 15 && fields >> f; ++i) {
-    if (i >= 14) ticks += std::stod(f);
-  }
-  return ticks / static_cast<double>(::sysconf(_SC_CLK_TCK));
-}
-
-double self_cpu_seconds() {
-  rusage u{};
-  ::getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
 
 std::vector<std::size_t> parse_counts(const std::string& text) {
   std::vector<std::size_t> out;
@@ -236,15 +216,15 @@ std::string run_mode(bool offload, const std::vector<std::size_t>& counts, doubl
       streaming = count;
       run(transport::now_us() + 1'000'000);  // warm-up: the new robots' workers start
       const std::int64_t from_us = transport::now_us();
-      const double node_cpu0 = cpu_seconds(node.pid()).value_or(0), self0 = self_cpu_seconds();
+      const double node_cpu0 = scenario::read_cpu_seconds(node.pid()).value_or(0), self0 = scenario::self_cpu_seconds();
       double workers0 = 0;
-      for (auto* w : workers) workers0 += cpu_seconds(w->pid()).value_or(0);
+      for (auto* w : workers) workers0 += scenario::read_cpu_seconds(w->pid()).value_or(0);
       run(from_us + static_cast<std::int64_t>(seconds * 1e6));
       const std::int64_t to_us = transport::now_us();
       const double wall_s = static_cast<double>(to_us - from_us) / 1e6;
-      const double node_cpu = (cpu_seconds(node.pid()).value_or(0) - node_cpu0) / wall_s;
+      const double node_cpu = (scenario::read_cpu_seconds(node.pid()).value_or(0) - node_cpu0) / wall_s;
       double workers1 = 0;
-      for (auto* w : workers) workers1 += cpu_seconds(w->pid()).value_or(0);
+      for (auto* w : workers) workers1 += scenario::read_cpu_seconds(w->pid()).value_or(0);
       run(to_us + 500'000);  // detections of the window's last frames
       std::uint64_t sent = 0, detected = 0;
       std::size_t served = 0;
@@ -274,7 +254,7 @@ std::string run_mode(bool offload, const std::vector<std::size_t>& counts, doubl
                         {"latency", stats::to_json(stats::summarize(latency_ms), {Stat::median, Stat::p90, Stat::p99}, "_ms")},
                         {"node_cpu_cores", node_cpu},
                         {"workers_cpu_cores", (workers1 - workers0) / wall_s},
-                        {"bench_cpu_cores", (self_cpu_seconds() - self0) / wall_s}});
+                        {"bench_cpu_cores", (scenario::self_cpu_seconds() - self0) / wall_s}});
       std::cerr << points.back().dump() << "\n";
     }
     streaming = 0;

@@ -74,26 +74,6 @@ std::vector<std::size_t> parse_list(const std::string& text) {
   return out;
 }
 
-/// utime + stime of a process in seconds (fields 14 and 15 of /proc/PID/stat, after the command's
-/// parenthesised name); nothing when it is gone.
-std::optional<double> cpu_seconds(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
-  std::string text((std::istreambuf_iterator<char>(in)), {});
-  const auto close = text.rfind(')');
-  if (close == std::string::npos) return std::nullopt;
-  std::stringstream fields(text.substr(close + 2));
-  std::string f;
-  double ticks = 0;
-  for (int i = 3; i <= 15 && fields >> f; ++i) {
-    if (i >= 14) ticks += std::stod(f);
-  }
-  return ticks / static_cast<double>(::sysconf(_SC_CLK_TCK));
-}
-double self_cpu_seconds() {
-  rusage u{};
-  ::getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
 double rss_kib(pid_t pid) {
   const auto m = scenario::read_proc_status(pid);
   return m ? static_cast<double>(m->vm_rss_kib) : 0.0;
@@ -428,20 +408,20 @@ class FleetRun {
     std::uint64_t late_before = 0;
     for (std::size_t i = 0; i < active_; ++i) late_before += robots_[i].robot->counters().telemetry_late;
     std::vector<double> node_before, nats_before;
-    for (auto& n : processes_.nodes) node_before.push_back(cpu_seconds(n->pid()).value_or(0));
+    for (auto& n : processes_.nodes) node_before.push_back(scenario::read_cpu_seconds(n->pid()).value_or(0));
     const std::vector<pid_t> nats = nats_pids();
-    for (pid_t p : nats) nats_before.push_back(cpu_seconds(p).value_or(0));
-    const double self_before = self_cpu_seconds();
+    for (pid_t p : nats) nats_before.push_back(scenario::read_cpu_seconds(p).value_or(0));
+    const double self_before = scenario::self_cpu_seconds();
     const std::int64_t from = transport::now_us();
     measuring_ = true;
     run(std::chrono::milliseconds(static_cast<std::int64_t>(options_.seconds * 1000)), flood);
     measuring_ = false;
     window_.wall_s = 1e-6 * static_cast<double>(transport::now_us() - from);
-    window_.self_cpu_s = self_cpu_seconds() - self_before;
+    window_.self_cpu_s = scenario::self_cpu_seconds() - self_before;
     for (std::size_t n = 0; n < processes_.nodes.size(); ++n) {
-      window_.node_cpu_s.push_back(cpu_seconds(processes_.nodes[n]->pid()).value_or(0) - node_before[n]);
+      window_.node_cpu_s.push_back(scenario::read_cpu_seconds(processes_.nodes[n]->pid()).value_or(0) - node_before[n]);
     }
-    for (std::size_t n = 0; n < nats.size(); ++n) window_.nats_cpu_s.push_back(cpu_seconds(nats[n]).value_or(0) - nats_before[n]);
+    for (std::size_t n = 0; n < nats.size(); ++n) window_.nats_cpu_s.push_back(scenario::read_cpu_seconds(nats[n]).value_or(0) - nats_before[n]);
     for (std::size_t i = 0; i < active_; ++i) window_.telemetry_late += robots_[i].robot->counters().telemetry_late;
     window_.telemetry_late -= late_before;
     return window_;

@@ -34,6 +34,13 @@ std::optional<MemorySample> parse_proc_status(std::string_view text);
 /// Reads /proc/PID/status; nullopt when the process is gone or the file lacks the fields.
 std::optional<MemorySample> read_proc_status(pid_t pid);
 
+/// utime + stime of a process in seconds (fields 14 and 15 of /proc/PID/stat, after the command's
+/// parenthesised name); nullopt when it is gone. For the benches' CPU per robot.
+std::optional<double> read_cpu_seconds(pid_t pid);
+
+/// This process's own utime + stime in seconds.
+double self_cpu_seconds();
+
 struct SpawnSpec {
   std::string name;               ///< for logs and reports ("server", "edge#2")
   std::string program;            ///< path to the executable

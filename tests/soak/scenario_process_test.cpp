@@ -4,12 +4,15 @@
 #include <gtest/gtest.h>
 
 #include <signal.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 namespace fogbot::scenario {
 namespace {
@@ -55,6 +58,22 @@ TEST(ChildProcess, ExitCodeAndLogFile) {
   text << in.rdbuf();
   EXPECT_EQ(text.str(), "out\nerr\n");
   std::filesystem::remove(log);
+}
+
+TEST(ProcessCpu, ABusyChildAndThisProcessCountTheirCpuAndAReapedOneHasNone) {
+  ChildProcess busy({"busy", "/bin/sh", {"-c", "i=0; while [ $i -lt 200000 ]; do i=$((i+1)); done; sleep 30"}, ""});
+  const double self_before = self_cpu_seconds();
+  volatile double x = 0;
+  for (int i = 0; i < 20'000'000; ++i) x = x + 1e-9 * i;
+  EXPECT_GT(self_cpu_seconds(), self_before);
+  // The child's loop costs it CPU time (well above one clock tick) before it sleeps.
+  std::optional<double> child;
+  for (int i = 0; i < 200 && (!(child = read_cpu_seconds(busy.pid())) || *child < 0.02); ++i) std::this_thread::sleep_for(50ms);
+  ASSERT_TRUE(child.has_value());
+  EXPECT_GE(*child, 0.02);
+  const pid_t pid = busy.pid();
+  busy.terminate(1000ms);  // reaped
+  EXPECT_FALSE(read_cpu_seconds(pid).has_value());
 }
 
 TEST(ChildProcess, MissingProgramThrows) {
