@@ -8,12 +8,15 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <map>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "protocol/clock_sync.hpp"
 #include "protocol/keys.hpp"
@@ -23,6 +26,12 @@ namespace fogbot::fleettest {
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
+
+/// A program's JSON report, or null when it is missing or not JSON (yet).
+inline nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  return in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
+}
 
 inline constexpr std::uint32_t kRobot = 10, kOperator = 100;
 

@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "scenario/harness_config.hpp"
 #include "scenario/nats_cluster.hpp"
 #include "scenario/process.hpp"
 #include "tests/server/cluster/fleet_support.hpp"
@@ -24,21 +25,10 @@
 namespace fogbot::fleettest {
 namespace {
 
-unsigned short free_udp_port() {
-  transport::asio::io_context io;
-  transport::udp::socket s(io, transport::udp::endpoint(transport::asio::ip::make_address("127.0.0.1"), 0));
-  return s.local_endpoint().port();
-}
-
-nlohmann::json read_json(const std::string& path) {
-  std::ifstream in(path);
-  return in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
-}
-
 /// One fogbot-server relay node as a child process.
 struct Node {
   std::uint32_t id = 0;
-  unsigned short port = free_udp_port();
+  unsigned short port = scenario::free_udp_port();
   std::string report, log;
   std::unique_ptr<scenario::ChildProcess> process;
 

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "protocol/frame_assembly.hpp"
+#include "scenario/harness_config.hpp"
 #include "scenario/nats_cluster.hpp"
 #include "scenario/process.hpp"
 #include "server/detection_mapping.hpp"
@@ -30,17 +31,6 @@
 
 namespace fogbot::fleettest {
 namespace {
-
-unsigned short free_udp_port() {
-  transport::asio::io_context io;
-  transport::udp::socket s(io, transport::udp::endpoint(transport::asio::ip::make_address("127.0.0.1"), 0));
-  return s.local_endpoint().port();
-}
-
-nlohmann::json read_json(const std::string& path) {
-  std::ifstream in(path);
-  return in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
-}
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path);
@@ -82,7 +72,7 @@ TEST(DetectionWorkers, OffloadedDetectionsAreTheNodesOwnAndAKilledWorkerCostsAtM
   nats_config.seed = static_cast<std::uint32_t>(::getpid()) * 13 + 7;
   nats_config.name = "detecttest";
   scenario::NatsCluster nats(nats_config);
-  const unsigned short port = free_udp_port();
+  const unsigned short port = scenario::free_udp_port();
   // A 250 ms deadline under the 333 ms frame period: a frame lost with its worker is that frame only.
   Program node(keys, "node1", "fogbot-server",
                {"--listen", "127.0.0.1:" + std::to_string(port), "--keys", keys.path("keys"), "--server-id", "1",
