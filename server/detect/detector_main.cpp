@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "common/cli.hpp"
+#include "common/cli_checks.hpp"
 #include "server/cluster/cluster_config.hpp"
 #include "server/detect/detector_node.hpp"
 
@@ -46,7 +47,7 @@ int main(int argc, char** argv) {
   app.add_option("--decimate", f.decimate, "AprilTag quad decimation of the full-frame search (as the nodes')");
   app.add_option("--detector-threads", f.detector_threads, "libapriltag threads (as the nodes')");
   app.add_flag("--no-roi", f.no_roi, "search every frame in full (as nodes run with --no-roi)");
-  app.add_option("--report", f.report_path, "write a JSON summary here at exit");
+  app.add_option("--report", f.report_path, "write a JSON summary here at exit")->check(cli::writable_file());
   if (const auto status = program.parse(argc, argv)) return *status;
 
   server::detect::DetectorNodeConfig config;
