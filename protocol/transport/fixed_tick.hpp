@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 
 #include "common/tick_schedule.hpp"
 #include "protocol/transport/endpoint.hpp"
@@ -18,6 +19,11 @@ class FixedTick {
 
   /// The first tick is due at once. Throws std::invalid_argument for a period <= 0.
   FixedTick(asio::io_context& io, std::int64_t period_us, Callback on_tick);
+  /// Stops: a tick whose expiry is already queued in the io_context (the timer cannot cancel it any
+  /// more) finds the tick gone and does nothing.
+  ~FixedTick();
+  FixedTick(const FixedTick&) = delete;
+  FixedTick& operator=(const FixedTick&) = delete;
   /// Cancels the timer: no tick runs after this returns.
   void stop();
 
@@ -30,6 +36,8 @@ class FixedTick {
   TickSchedule schedule_;
   Callback on_tick_;
   bool stopped_ = false;
+  // Shared with the pending wait's handler, which may outlive this object.
+  std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
 };
 
 }  // namespace fogbot::transport
