@@ -5,7 +5,7 @@ add_library(fogbot::edge_wire ALIAS fogbot_edge_wire)
 target_link_libraries(fogbot_edge_wire PUBLIC fogbot::edge_core fogbot::protocol PRIVATE fogbot::warnings)
 
 add_library(fogbot_edge_node
-  edge_node.cpp edge_report.cpp edge_trace.cpp stop_meter.cpp box_clear_record.cpp sim_balancer.cpp udp_balancer.cpp
+  edge_node.cpp edge_report.cpp edge_trace.cpp stop_meter.cpp box_clear_record.cpp path_at_limit.cpp sim_balancer.cpp udp_balancer.cpp
   serial_device.cpp serial_link_health.cpp serial_wire.cpp serial_balancer.cpp jpeg_encoder.cpp edge_program.cpp
   camera_capture.cpp camera_info_sender.cpp edge_camera_options.cpp)
 add_library(fogbot::edge_node ALIAS fogbot_edge_node)

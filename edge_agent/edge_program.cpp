@@ -133,6 +133,7 @@ EdgeProgramConfig build_edge_config(const EdgeOptions& o) {
   } else {
     SimBalancerConfig sim;
     sim.scene = for_flag("--scene", [&] { return sim::make_scene(o.scene, o.seed); });
+    sim.limits = SpeedLimits{node.core.linear.max_abs, node.core.yaw.max_abs};
     config.balancer = sim;
   }
   EdgeCameraSetup camera = build_camera_setup(o.camera, std::get_if<SimBalancerConfig>(&config.balancer));

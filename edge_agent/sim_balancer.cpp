@@ -21,7 +21,10 @@ sim::ArmAction to_sim(ArmRequest request) {
 }  // namespace
 
 SimBalancer::SimBalancer(const SimBalancerConfig& config)
-    : config_(config), world_(std::make_unique<sim::World>(config.scene)), encoder_(config.jpeg_quality) {}
+    : config_(config),
+      world_(std::make_unique<sim::World>(config.scene)),
+      encoder_(config.jpeg_quality),
+      approach_(config.limits) {}
 
 HeightRange SimBalancer::height_range() const {
   const auto& model = world_->config().controller.model;
@@ -57,6 +60,11 @@ void SimBalancer::command(const BalancerSetpoint& setpoint, std::int64_t now_us)
   peak_lean_rad_ = std::max(peak_lean_rad_, std::abs(truth.true_lean_rad));
   fell_ = fell_ || truth.fallen;
   box_clear_.on_step(truth.box_clear_of_support_s, truth.box_clear_max_s, now_us);
+  approach_.on_pose(now_us, truth.chassis_position_m.x(), truth.chassis_position_m.y(), truth.yaw_rad);
+  if (!grasp_start_us_ && world_->state().arm == sim::ArmPhase::moving) {
+    grasp_start_us_ = now_us;
+    approach_.close();
+  }
   if (world_->camera_due()) {
     sim::CameraFrame frame = world_->render();
     encoder_.submit(std::move(frame.image), frame.capture_time_us + sim_to_edge_us_);
@@ -97,6 +105,13 @@ nlohmann::json SimBalancer::truth() const {
           {"box_z_m", t.box_position_m.z()},
           {"carrier_holding", t.carrier_holding},
           {"sim_time_s", static_cast<double>(t.time_us) * 1e-6}};
+  // The path from the first tick to the first grasp (the arms begin to reach), and the time it takes
+  // at the edge's speed limits; the harness sets it against the pickup's approach time.
+  truth["approach"] = {{"grasp_start_s", grasp_start_us_ ? nlohmann::json(static_cast<double>(*grasp_start_us_ - first_now_us_) * 1e-6)
+                                                          : nlohmann::json()},
+                       {"path_m", approach_.length_m()},
+                       {"rotation_rad", approach_.rotation_rad()},
+                       {"at_limit_s", approach_.at_limit_s()}};
   const sim::SceneConfig& scene = world_->config();
   if (scene.box == sim::BoxPlacement::table) {
     // Where the robot started, seen from the box's tag (the "anywhere" scene's draw): the distance

@@ -1,13 +1,15 @@
 #pragma once
 // The in-process balancer backend: the ODE simulation of sim/, stepped in step with the edge's clock,
 // its camera rendered at its own rate and JPEG-encoded for the uplink. Its truth() reports what only
-// a simulation knows, for a scenario to judge: falls, the peak lean, and the longest interval the box
-// was held clear of every support with the time it began on the edge's run clock.
+// a simulation knows, for a scenario to judge: falls, the peak lean, the longest interval the box was
+// held clear of every support with the time it began on the edge's run clock, and the path driven
+// before the first grasp with the time it takes at the edge's speed limits.
 #include <memory>
 
 #include "edge_agent/balancer.hpp"
 #include "edge_agent/box_clear_record.hpp"
 #include "edge_agent/jpeg_encoder.hpp"
+#include "edge_agent/path_at_limit.hpp"
 #include "sim/lowlevel/scenes.hpp"
 #include "sim/world.hpp"
 
@@ -17,6 +19,8 @@ struct SimBalancerConfig {
   sim::SceneConfig scene;
   int jpeg_quality = 60;  // 640x480 at q60 is about 10 fragments: fewer to lose on a lossy link
   double max_step_s = 0.05;  // a stalled process never makes the physics jump further than this
+  /// The edge's speed limits, the yardstick of the approach's time (truth "approach").
+  SpeedLimits limits;
 };
 
 class SimBalancer final : public Balancer {
@@ -42,6 +46,8 @@ class SimBalancer final : public Balancer {
   double peak_lean_rad_ = 0;
   bool fell_ = false;
   BoxClearRecord box_clear_;
+  PathAtLimit approach_;  // the path from the first tick to the first grasp
+  std::optional<std::int64_t> grasp_start_us_;
 };
 
 }  // namespace fogbot::edge

@@ -39,6 +39,11 @@ json percentiles_json(const Percentiles& p) {
   return {{"count", p.count}, {"median", p.median}, {"p95", p.p95}, {"p99", p.p99}, {"max", p.max}};
 }
 
+// Ratios are quoted with their spread: min, median, p90, max.
+json spread_json(const Percentiles& p) {
+  return {{"count", p.count}, {"min", p.min}, {"median", p.median}, {"p90", p.p90}, {"max", p.max}};
+}
+
 json hop_json(const HopCounters& h) {
   return {{"sent", h.sent},           {"delivered", h.delivered},   {"lost", h.lost},
           {"duplicated", h.duplicated}, {"reordered", h.reordered}, {"out_of_order", h.out_of_order},
@@ -58,6 +63,26 @@ std::string format_double(double v, int precision) {
   char buffer[64];
   std::snprintf(buffer, sizeof buffer, "%.*f", precision, v);
   return buffer;
+}
+
+// A successful pickup's time against the physical limit, from the edge's truth "approach" (the path
+// from the edge's first tick to the first grasp; in a pickup trial the robot stands still before the
+// pickup starts, so the path is the pickup's). nullopt without one or with a grasp before the start.
+std::optional<TimeAgainstLimit> time_against_limit(double pickup_time_s, double start_s, const json& truth) {
+  if (!truth.contains("approach") || !truth["approach"].is_object()) return std::nullopt;
+  const json& approach = truth["approach"];
+  const auto grasp_s = number_at(approach, "grasp_start_s");
+  const auto at_limit_s = number_at(approach, "at_limit_s");
+  if (!grasp_s || !at_limit_s || *grasp_s < start_s || *grasp_s - start_s > pickup_time_s) return std::nullopt;
+  TimeAgainstLimit t;
+  t.approach_s = *grasp_s - start_s;
+  t.at_limit_s = *at_limit_s;
+  t.path_m = number_at(approach, "path_m").value_or(0);
+  t.rotation_rad = number_at(approach, "rotation_rad").value_or(0);
+  constexpr double kNothingToDriveS = 0.1;
+  if (t.at_limit_s >= kNothingToDriveS) t.approach_ratio = t.approach_s / t.at_limit_s;
+  t.pickup_ratio = pickup_time_s / (pickup_time_s - t.approach_s + t.at_limit_s);
+  return t;
 }
 
 // The failover criteria (docs/fleet.md): the edge moved off the hit node, control came back through
@@ -181,7 +206,10 @@ void absorb_edge_report(TrialResult& trial, const json& report, const std::strin
     if (start_s && held_s && held_from_s) {
       const double done_s = std::max(*start_s, *held_from_s) + kHoldS;
       const bool succeeded = done_s <= *held_from_s + *held_s;
-      if (succeeded && !trial.pickup_succeeded) trial.pickup_time_s = done_s - *start_s;
+      if (succeeded && !trial.pickup_succeeded) {
+        trial.pickup_time_s = done_s - *start_s;
+        trial.against_limit = time_against_limit(*trial.pickup_time_s, *start_s, truth);
+      }
       trial.pickup_succeeded = trial.pickup_succeeded || succeeded;
     }
   }
@@ -313,6 +341,15 @@ json to_json(const TrialResult& t) {
   j["pickup"] = {{"attempted", t.pickup_attempted},
                  {"succeeded", t.pickup_succeeded},
                  {"time_s", t.pickup_time_s ? json(*t.pickup_time_s) : json(nullptr)}};
+  if (t.against_limit) {
+    const TimeAgainstLimit& a = *t.against_limit;
+    j["pickup"]["against_limit"] = {{"approach_s", a.approach_s},
+                                    {"at_limit_s", a.at_limit_s},
+                                    {"path_m", a.path_m},
+                                    {"rotation_rad", a.rotation_rad},
+                                    {"approach_ratio", a.approach_ratio ? json(*a.approach_ratio) : json(nullptr)},
+                                    {"pickup_ratio", a.pickup_ratio}};
+  }
   if (t.start) {
     j["start"] = {{"distance_m", t.start->distance_m},
                   {"off_normal_deg", t.start->off_normal_deg},
@@ -429,7 +466,7 @@ json run_report(const RunInfo& info, const std::vector<TrialResult>& trials) {
   int passed = 0, falls = 0, crashes = 0, pickups = 0;
   uint64_t false_stops = 0;
   double peak_lean = 0;
-  std::vector<double> pickup_times;
+  std::vector<double> pickup_times, pickup_ratios, approach_ratios;
   std::map<std::string, std::vector<double>> stops;
   std::map<std::string, HopCounters> hops;
   std::map<std::string, std::map<std::string, uint64_t>> rejected;
@@ -456,6 +493,10 @@ json run_report(const RunInfo& info, const std::vector<TrialResult>& trials) {
     false_stops += t.false_stops;
     peak_lean = std::max(peak_lean, t.peak_lean_rad);
     if (t.pickup_succeeded && t.pickup_time_s) pickup_times.push_back(*t.pickup_time_s);
+    if (t.pickup_succeeded && t.against_limit) {
+      pickup_ratios.push_back(t.against_limit->pickup_ratio);
+      if (t.against_limit->approach_ratio) approach_ratios.push_back(*t.against_limit->approach_ratio);
+    }
     for (const auto& [cause, v] : t.stops_ms) stops[cause].insert(stops[cause].end(), v.begin(), v.end());
     for (const auto& [name, h] : t.hops) {
       auto& total = hops[name];
@@ -484,6 +525,10 @@ json run_report(const RunInfo& info, const std::vector<TrialResult>& trials) {
   summary["success_rate"] = trials.empty() ? 0.0 : static_cast<double>(passed) / static_cast<double>(trials.size());
   summary["pickups_succeeded"] = pickups;
   summary["pickup_time_s"] = percentiles_json(summarize(pickup_times));
+  if (!pickup_ratios.empty()) {
+    summary["against_limit"] = {{"pickup_ratio", spread_json(summarize(pickup_ratios))},
+                                {"approach_ratio", spread_json(summarize(approach_ratios))}};
+  }
   summary["falls"] = falls;
   summary["peak_lean_rad"] = peak_lean;
   summary["false_stops"] = false_stops;
@@ -546,6 +591,15 @@ std::string run_table(const RunInfo& info, const std::vector<TrialResult>& trial
                     p["p99"].get<double>(), p["max"].get<double>());
       out << line;
     }
+  }
+  if (s.contains("against_limit")) {
+    const json& pickup = s["against_limit"]["pickup_ratio"];
+    const json& approach = s["against_limit"]["approach_ratio"];
+    out << "\npickup time against the same path at the speed limits: median " << format_double(pickup["median"].get<double>(), 2)
+        << "x (min " << format_double(pickup["min"].get<double>(), 2) << ", max " << format_double(pickup["max"].get<double>(), 2)
+        << "); the approach alone: median "
+        << (approach["count"].get<std::size_t>() > 0 ? format_double(approach["median"].get<double>(), 2) + "x" : std::string("-"))
+        << "\n";
   }
   if (s.contains("by_start")) {
     out << "\nby start (distance from the tag, |bearing| off the direction to it): passed/trials, pickups, falls\n";

@@ -93,6 +93,20 @@ struct StartPose {
 inline constexpr double kStartDistanceEdgesM[] = {0.6, 1.5, 3.0, 5.0};
 inline constexpr double kStartBearingEdgesDeg[] = {0.0, 30.0, 90.0, 180.0};
 
+/// A successful pickup's time against the physical limit (docs/scenario.md, "Time against the limit"):
+/// its approach (pickup start to the first grasp) against the time the same path takes at the edge's
+/// speed limits (the simulator's truth "approach"); the grasp, lift and hold count at their own time.
+struct TimeAgainstLimit {
+  double approach_s = 0;  ///< pickup start to the arms' first reach
+  double at_limit_s = 0;  ///< the approach's path at the speed limits
+  double path_m = 0;
+  double rotation_rad = 0;
+  /// approach_s / at_limit_s; nullopt for a path under 0.1 s at the limits (nothing to drive).
+  std::optional<double> approach_ratio;
+  /// pickup time / (pickup time - approach_s + at_limit_s).
+  double pickup_ratio = 1;
+};
+
 struct TrialResult {
   int index = 0;
   uint64_t seed = 0;
@@ -106,6 +120,7 @@ struct TrialResult {
   bool pickup_succeeded = false;
   std::optional<double> pickup_time_s;
   std::optional<StartPose> start;  ///< from the first edge report with a truth.start
+  std::optional<TimeAgainstLimit> against_limit;  ///< a successful pickup with the edge's truth.approach
   bool fell = false;
   double peak_lean_rad = 0;
   std::map<std::string, std::vector<double>> stops_ms;  ///< cause -> latencies

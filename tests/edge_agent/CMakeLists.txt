@@ -4,7 +4,7 @@ fogbot_add_test(fogbot_edge_wire_tests
   SOURCES wire_mapping_test.cpp telemetry_test.cpp
   LIBS fogbot::edge_wire)
 fogbot_add_test(fogbot_edge_node_tests
-  SOURCES box_clear_record_test.cpp edge_program_test.cpp camera_info_sender_test.cpp camera_capture_test.cpp
+  SOURCES box_clear_record_test.cpp path_at_limit_test.cpp edge_program_test.cpp camera_info_sender_test.cpp camera_capture_test.cpp
   LIBS fogbot::edge_node fogbot::opencv)
 
 # The serial balancer link: its pure parts, and the device and backend over pseudo-terminal pairs.

@@ -309,6 +309,62 @@ TEST(Evaluate, OnlyTheTimeHeldClearAfterTheStartCounts) {
   EXPECT_FALSE(t.pickup_succeeded);
 }
 
+// A pickup started at 10 s, held clear from 30 s (time 22 s), whose approach (first tick to the first
+// grasp, on the edge's run clock) is given.
+TrialResult judged_with_approach(const json& approach) {
+  TrialResult t;
+  absorb_edge_report(t,
+                     json{{"fell", false},
+                          {"peak_lean_rad", 0.1},
+                          {"pickup", {{"starts", 1}, {"first_start_s", 10.0}}},
+                          {"truth", {{"box_clear_max_s", 5.0}, {"box_clear_max_start_s", 30.0}, {"approach", approach}}}},
+                     "edge");
+  return t;
+}
+
+TEST(TimeAgainstLimit, TheApproachIsSetAgainstItsPathAtTheSpeedLimits) {
+  // The grasp began at 26 s: a 16 s approach whose path takes 5 s at the limits; the other 6 s of
+  // the 22 s pickup (grasp, lift, hold) count at their own time: 22 / (6 + 5) = 2.
+  const auto t = judged_with_approach({{"grasp_start_s", 26.0}, {"path_m", 2.4}, {"rotation_rad", 1.0}, {"at_limit_s", 5.0}});
+  ASSERT_TRUE(t.against_limit.has_value());
+  EXPECT_DOUBLE_EQ(t.against_limit->approach_s, 16.0);
+  EXPECT_DOUBLE_EQ(*t.against_limit->approach_ratio, 16.0 / 5.0);
+  EXPECT_DOUBLE_EQ(t.against_limit->pickup_ratio, 2.0);
+  EXPECT_DOUBLE_EQ(t.against_limit->path_m, 2.4);
+  const json j = to_json(t);
+  EXPECT_DOUBLE_EQ(j["pickup"]["against_limit"]["pickup_ratio"].get<double>(), 2.0);
+}
+
+TEST(TimeAgainstLimit, NothingToDriveHasNoApproachRatioAndNonsenseIsLeftOut) {
+  // A robot already at the box: 0.05 s at the limits is no yardstick for the approach.
+  auto t = judged_with_approach({{"grasp_start_s", 11.0}, {"path_m", 0.01}, {"rotation_rad", 0.0}, {"at_limit_s", 0.05}});
+  ASSERT_TRUE(t.against_limit.has_value());
+  EXPECT_FALSE(t.against_limit->approach_ratio.has_value());
+  EXPECT_NEAR(t.against_limit->pickup_ratio, 22.0 / (21.0 + 0.05), 1e-12);
+  // A grasp before the pickup started, or none at all: no figure.
+  EXPECT_FALSE(judged_with_approach({{"grasp_start_s", 5.0}, {"at_limit_s", 3.0}}).against_limit.has_value());
+  EXPECT_FALSE(judged_with_approach({{"grasp_start_s", nullptr}, {"at_limit_s", 3.0}}).against_limit.has_value());
+  EXPECT_TRUE(judged_with_approach({{"grasp_start_s", 26.0}, {"at_limit_s", 3.0}}).pickup_succeeded);
+}
+
+TEST(TimeAgainstLimit, TheSummaryQuotesTheMedianRatioWithItsSpread) {
+  std::vector<TrialResult> trials;
+  for (double at_limit : {2.0, 5.0, 8.0}) {
+    auto t = judged_with_approach({{"grasp_start_s", 26.0}, {"path_m", 1.0}, {"rotation_rad", 0.0}, {"at_limit_s", at_limit}});
+    evaluate(t, {.require_console_success = false});
+    trials.push_back(t);
+  }
+  RunInfo info{.scenario = "anywhere", .profile = "lte", .seed = 1, .trials = 3, .jobs = 1};
+  const json r = run_report(info, trials);
+  const json& ratio = r["summary"]["against_limit"]["pickup_ratio"];
+  EXPECT_EQ(ratio["count"].get<std::size_t>(), 3u);
+  EXPECT_DOUBLE_EQ(ratio["median"].get<double>(), 2.0);          // 22 / 11
+  EXPECT_DOUBLE_EQ(ratio["max"].get<double>(), 22.0 / 8.0);      // the 2 s path
+  EXPECT_DOUBLE_EQ(ratio["min"].get<double>(), 22.0 / 14.0);     // the 8 s path
+  EXPECT_DOUBLE_EQ(r["summary"]["against_limit"]["approach_ratio"]["median"].get<double>(), 16.0 / 5.0);
+  EXPECT_NE(run_table(info, trials).find("speed limits: median 2.00x"), std::string::npos);
+}
+
 TEST(RunReport, SummaryAndTable) {
   auto a = passing_trial();
   a.index = 0;
