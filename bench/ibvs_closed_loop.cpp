@@ -87,7 +87,7 @@ nlohmann::json step_cost() {
   for (int k = 0; k < 20'000; ++k) {
     now += 200'000;
     controller.on_robot_motion({now, 0, 0, 0, 0.5});
-    controller.on_features({true, 300.0 + (k % 7), 250.0, 100.0, 7, now - 100'000});
+    controller.on_features({true, 300.0 + (k % 7), 250.0, 100.0, 7, now - 100'000, std::nullopt});
     const auto t0 = std::chrono::steady_clock::now();
     const PickupCommand c = controller.step(now);
     const auto t1 = std::chrono::steady_clock::now();

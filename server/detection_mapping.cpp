@@ -5,7 +5,8 @@
 namespace fogbot::server {
 
 ibvs::Features target_features(const vision::DetectionResult& result, int target_tag_id,
-                               const protocol::ClockSync& robot_clock, std::int64_t now_us) {
+                               const protocol::ClockSync& robot_clock, std::int64_t now_us,
+                               const ibvs::CameraModel& camera, double min_edge_difference) {
   ibvs::Features f;
   f.capture_us = robot_clock.valid() ? robot_clock.to_local(result.capture_us) : now_us;
   const vision::TagDetection* chosen = nullptr;
@@ -24,6 +25,9 @@ ibvs::Features target_features(const vision::DetectionResult& result, int target
   f.centre_x_px = chosen->undistorted.centre_px.x;
   f.centre_y_px = chosen->undistorted.centre_px.y;
   f.size_px = chosen->undistorted.size_px;
+  std::array<Eigen::Vector2d, 4> corners;
+  for (std::size_t k = 0; k < 4; ++k) corners[k] = {chosen->undistorted.corners_px[k].x, chosen->undistorted.corners_px[k].y};
+  f.off_normal_rad = ibvs::off_normal_from_corners(corners, camera, min_edge_difference);
   return f;
 }
 

@@ -17,9 +17,11 @@ namespace fogbot::server {
 /// (docs/ibvs.md, "Which tag"); the first of equal sizes. Its centre and size in undistorted pixels
 /// (TagDetection::undistorted), which the controller's pinhole model takes. The capture time is brought to the server's clock through robot_clock when it is synced;
 /// otherwise it is now_us (the controller is not fed unsynced frames, but operators and the trace
-/// still see them).
+/// still see them). Its angle off the tag's normal from the undistorted corners in `camera`, the
+/// controller's model (ibvs::off_normal_from_corners with min_edge_difference).
 ibvs::Features target_features(const vision::DetectionResult& result, int target_tag_id,
-                               const protocol::ClockSync& robot_clock, std::int64_t now_us);
+                               const protocol::ClockSync& robot_clock, std::int64_t now_us,
+                               const ibvs::CameraModel& camera, double min_edge_difference);
 
 /// The operators' view of a detection: every tag up to protocol::kMaxTagsPerFrame, in the result's
 /// order, capture time on the robot's clock as the robot stamped it.

@@ -221,7 +221,10 @@ DetectionUse Relay::on_detection(std::uint32_t robot_id, const vision::Detection
   PickupSession& pickup = pickup_of(robot_id);
   const Session* robot = sessions_.find(robot_id);
   const protocol::ClockSync& clock = robot ? robot->clock : kUnsynced;
-  DetectionUse use{target_features(result, pickup.target_tag_id(), clock, now_us), pickup.active()};
+  const PickupSessionConfig& pickup_config = pickup.config();
+  DetectionUse use{target_features(result, pickup.target_tag_id(), clock, now_us, pickup_config.camera,
+                                   pickup_config.controller.normal_min_edge_difference),
+                   pickup.active()};
   // Without clock sync the capture time cannot be placed on the server's clock: the controller would
   // take an old frame for a fresh one.
   if (clock.valid()) pickup.on_features(use.features);

@@ -22,6 +22,7 @@ nlohmann::json detection_record(const TraceClock& clock, std::uint32_t robot_id,
                  {"x_px", f.centre_x_px},
                  {"y_px", f.centre_y_px},
                  {"size_px", f.size_px},
+                 {"off_normal_deg", f.off_normal_rad ? nlohmann::json(*f.off_normal_rad * 180.0 / M_PI) : nlohmann::json()},
                  {"total_ms", result.timings.total_ms}});
   return record;
 }
@@ -40,6 +41,7 @@ nlohmann::json step_record(const TraceClock& clock, const StepRecord& record, co
               {"height_rate_mps", cmd.height_rate_mps},
               {"grasp", cmd.grasp},
               {"lambda", st.lambda_used},
+              {"steer_x_px", st.steer_x_px},
               {"delay_s", st.delay_s},
               {"target_speed_mps", st.target_speed_mps},
               {"frames", camera.frames},

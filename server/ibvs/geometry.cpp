@@ -1,5 +1,6 @@
 #include "server/ibvs/geometry.hpp"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <numbers>
@@ -51,6 +52,27 @@ Features features_from_camera_point(const Eigen::Vector3d& point, const CameraMo
   out.centre_y_px = camera.cy_px + camera.fy_px * point.y() / point.z();
   out.size_px = camera.fx_px * tag_size_m / point.z();
   return out;
+}
+
+std::optional<double> off_normal_from_corners(const std::array<Eigen::Vector2d, 4>& corners_px,
+                                              const CameraModel& camera, double min_edge_difference) {
+  std::array<Eigen::Vector2d, 4> n;
+  for (std::size_t i = 0; i < 4; ++i) {
+    if (!corners_px[i].allFinite()) return std::nullopt;
+    n[i] = {(corners_px[i].x() - camera.cx_px) / camera.fx_px, (corners_px[i].y() - camera.cy_px) / camera.fy_px};
+  }
+  const Eigen::Vector2d& bottom_left = n[0];
+  const Eigen::Vector2d& bottom_right = n[1];
+  const Eigen::Vector2d& top_right = n[2];
+  const Eigen::Vector2d& top_left = n[3];
+  const double left = (top_left - bottom_left).norm();
+  const double right = (top_right - bottom_right).norm();
+  const double height = 0.5 * (left + right);
+  const double width = 0.5 * ((bottom_right - bottom_left).norm() + (top_right - top_left).norm());
+  if (!(height > 0) || !(width > 0)) return std::nullopt;
+  if (std::abs(right - left) < min_edge_difference * height) return std::nullopt;
+  const double magnitude = std::acos(std::clamp(width / height, 0.0, 1.0));
+  return right > left ? magnitude : -magnitude;
 }
 
 Eigen::Vector3d world_from_camera(const RobotPose& pose, const Eigen::Vector3d& camera_point) {

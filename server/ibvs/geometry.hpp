@@ -7,7 +7,9 @@
 //   robot R:  forward, left, up; the camera sits on the yaw axis and looks forward, so
 //             forward = z_c, left = -x_c, up = -y_c;
 //   odometry W: the robot's own odometry frame (x, y, heading counter-clockwise from above, height).
+#include <array>
 #include <cstdint>
+#include <optional>
 
 #include <Eigen/Core>
 
@@ -32,6 +34,8 @@ struct Features {
   double size_px = 0;  // mean edge length of the tag in the image
   int tag_id = -1;
   int64_t capture_us = 0;
+  /// The view's angle off the tag's normal (off_normal_from_corners), where the corners told it.
+  std::optional<double> off_normal_rad;
 };
 
 /// The robot's odometry as reported in telemetry (about 20 Hz), time on the server's clock.
@@ -78,6 +82,17 @@ Eigen::Vector3d camera_point_from_features(const Features& features, const Camer
 /// Requires point.z() > 0.
 Features features_from_camera_point(const Eigen::Vector3d& point, const CameraModel& camera,
                                     double tag_size_m, const Features& like);
+
+/// The camera's viewing angle off the tag's normal, about the vertical, from the tag's undistorted
+/// corners in libapriltag's order (bottom-left, bottom-right, top-right, top-left of the upright tag).
+/// In normalised image coordinates a square tag turned by phi looks cos(phi) as wide as it is high,
+/// and its nearer vertical edge is the taller: |phi| = acos(width / height), positive when the right
+/// edge is the taller, that is when the camera stands to the right of the tag's normal as it faces
+/// the tag (it reaches the normal by moving to its left). nullopt when the two edges differ by less
+/// than min_edge_difference of their mean (the sign is then noise: far away or nearly on the normal)
+/// or the corners are degenerate.
+std::optional<double> off_normal_from_corners(const std::array<Eigen::Vector2d, 4>& corners_px,
+                                              const CameraModel& camera, double min_edge_difference);
 
 /// A camera-frame point moved into the odometry frame, given the camera pose.
 Eigen::Vector3d world_from_camera(const RobotPose& pose, const Eigen::Vector3d& camera_point);

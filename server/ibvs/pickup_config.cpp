@@ -54,6 +54,15 @@ void validate(const PickupConfig& c, const CameraModel& camera) {
   require(positive_finite(c.max_target_speed_mps), "max_target_speed_mps must be finite and > 0");
   require(c.edge_margin_px >= 0 && std::isfinite(c.edge_margin_px), "edge_margin_px must be >= 0");
   require(c.fallback_factor >= 1 && std::isfinite(c.fallback_factor), "fallback_factor must be >= 1");
+  require(c.normal_steer_gain >= 0 && std::isfinite(c.normal_steer_gain), "normal_steer_gain must be >= 0");
+  require(c.normal_steer_max >= 0 && c.normal_steer_max <= 0.5, "normal_steer_max must be in [0, 0.5]");
+  require(c.normal_steer_fade_from > 0 && c.normal_steer_fade_from < c.normal_steer_fade_to &&
+              c.normal_steer_fade_to <= 1,
+          "normal_steer_fade_from and _to must satisfy 0 < from < to <= 1");
+  require(c.normal_steer_max_target_mps >= 0 && std::isfinite(c.normal_steer_max_target_mps),
+          "normal_steer_max_target_mps must be >= 0");
+  require(c.normal_min_edge_difference >= 0 && c.normal_min_edge_difference < 1,
+          "normal_min_edge_difference must be in [0, 1)");
   require(c.box_moved_factor >= 1 && std::isfinite(c.box_moved_factor),
           "box_moved_factor must be >= 1");
   require(c.box_moved_frames >= 1, "box_moved_frames must be >= 1");

@@ -53,6 +53,20 @@ struct PickupConfig {
   double max_target_speed_mps = 0.05;  // "the target is slow" for committing
   double edge_margin_px = 40;          // slow down when the tag's box is closer than this to an edge
   double fallback_factor = 3;          // align_height -> approach when x or size error > factor * tol
+  // Steering onto the tag's normal in phase 1 (docs/ibvs.md, "Onto the normal"): the tag is held
+  // normal_steer_gain * (angle off the normal) off the image centre (normalised, at most
+  // normal_steer_max), on the side that turns the robot toward the normal, while the tag is smaller
+  // than normal_steer_fade_from of the target size, fading to none at normal_steer_fade_to; not for a
+  // target the tracker sees moving faster than normal_steer_max_target_mps (a person walking with
+  // the box; the tracker's estimate of a static box reads up to about 0.35 m/s while the robot
+  // drives, so the commit's 0.05 m/s would switch it on and off); 0 gain: along the line of sight,
+  // as the paper.
+  double normal_steer_gain = 1.0;
+  double normal_steer_max = 0.3;
+  double normal_steer_fade_from = 0.5;
+  double normal_steer_fade_to = 0.8;
+  double normal_steer_max_target_mps = 0.5;
+  double normal_min_edge_difference = 0.02;  // off_normal_from_corners' threshold
   double box_moved_factor = 2;         // during grasp: error > factor * tol on box_moved_frames frames
   int box_moved_frames = 2;
   double backoff_distance_m = 0.25;

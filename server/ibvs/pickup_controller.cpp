@@ -295,11 +295,13 @@ PickupCommand PickupController::servo(int64_t now_us) {
   // Frames came after the last sighting: the estimate is a prediction ("coasting").
   input.coasting = newest_frame_capture_us_ > sighting_us;
   input.target_slow = estimator_.target_slow();
+  input.target_speed_mps = status_.target_speed_mps;
   const ThreePhaseLaw::Output out = law_.step(input);
   status_.error_x_px = out.error_x_px;
   status_.error_y_px = out.error_y_px;
   status_.error_size_px = out.error_size_px;
   status_.lambda_used = out.lambda_per_s;
+  status_.steer_x_px = out.steer_x_px;
   if (out.phase == Phase::grasp) grasp_.commit(now_us);
   set_phase(out.phase, out.reason);
   return out.command;

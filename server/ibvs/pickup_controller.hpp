@@ -45,6 +45,7 @@ struct PickupStatus {
   double centre_x_px = 0;     // estimate the law used
   double centre_y_px = 0;
   double lambda_used = 0;
+  double steer_x_px = 0;      // phase 1's offset of the tag toward the tag's normal (0: none)
   double delay_s = 0;         // the delay the gain was scheduled for
   double elapsed_s = 0;
   double target_speed_mps = 0;

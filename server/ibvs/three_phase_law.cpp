@@ -16,6 +16,15 @@ double clamp_abs(double value, double limit) { return std::clamp(value, -limit, 
 ThreePhaseLaw::ThreePhaseLaw(const PickupConfig& config, const CameraModel& camera)
     : config_(config), camera_(camera) {}
 
+double ThreePhaseLaw::normal_steer_px(const Features& f) const {
+  if (!f.off_normal_rad || config_.normal_steer_gain <= 0 || !(f.size_px > 0)) return 0;
+  const double fill = f.size_px / config_.target_size_px;
+  const double fade = std::clamp((config_.normal_steer_fade_to - fill) /
+                                     (config_.normal_steer_fade_to - config_.normal_steer_fade_from),
+                                 0.0, 1.0);
+  return camera_.fx_px * fade * clamp_abs(config_.normal_steer_gain * *f.off_normal_rad, config_.normal_steer_max);
+}
+
 ThreePhaseLaw::Output ThreePhaseLaw::step(const Input& input) {
   Output out;
   out.phase = input.phase;
@@ -76,7 +85,13 @@ ThreePhaseLaw::Output ThreePhaseLaw::step(const Input& input) {
   const ServoFeatures current{(f.centre_x_px - camera_.cx_px) / camera_.fx_px,
                               (f.centre_y_px - camera_.cy_px) / camera_.fy_px,
                               camera_.fx_px * config_.tag_size_m / f.size_px};
-  const ServoFeatures desired{(config_.target_x_px - camera_.cx_px) / camera_.fx_px,
+  // Phase 1 holds the tag off centre on the side that turns the robot toward the tag's normal (the
+  // camera to the right of the normal: the tag right of centre, the robot turned left of it), so the
+  // approach curves onto the normal instead of arriving along the line of sight far off it.
+  const double steer_x_px =
+      out.phase == Phase::approach && input.target_speed_mps <= config_.normal_steer_max_target_mps ? normal_steer_px(f) : 0.0;
+  out.steer_x_px = steer_x_px;
+  const ServoFeatures desired{(config_.target_x_px + steer_x_px - camera_.cx_px) / camera_.fx_px,
                               (config_.target_y_px - camera_.cy_px) / camera_.fy_px,
                               camera_.fx_px * config_.tag_size_m / config_.target_size_px};
   const Eigen::Vector3d feed_forward = target_feature_rate(current, input.target_velocity_camera);

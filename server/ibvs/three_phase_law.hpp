@@ -26,6 +26,7 @@ class ThreePhaseLaw {
     double delay_s = 0;             // the delay the gain is scheduled for
     bool coasting = false;          // frames came since the last sighting: the estimate is a prediction
     bool target_slow = false;       // the tracker's target is slow enough to commit to
+    double target_speed_mps = 0;    // the tracker's target speed (0 before it has one)
   };
   /// One step's outputs. Entering Phase::grasp is the commit: zero velocity, grasp requested.
   struct Output {
@@ -36,6 +37,7 @@ class ThreePhaseLaw {
     double error_y_px = 0;
     double error_size_px = 0;
     double lambda_per_s = 0;        // the gain used
+    double steer_x_px = 0;          // phase 1's offset of the tag toward the normal (0: none)
   };
 
   /// Requires a validated config (validate(config, camera)).
@@ -55,6 +57,9 @@ class ThreePhaseLaw {
   void restore(const State& state) { dwell_count_ = state.dwell_count; }
 
  private:
+  /// Phase 1's offset of s*_x, in pixels, for the features' angle off the tag's normal.
+  double normal_steer_px(const Features& f) const;
+
   PickupConfig config_;
   CameraModel camera_;
   int dwell_count_ = 0;

@@ -43,7 +43,7 @@ struct SessionRig {
   }
   /// A detection captured 100 ms ago (or its absence).
   void frame(double u, double v, double size, bool visible = true) {
-    session.on_features(ibvs::Features{visible, u, v, size, 7, now - 100'000});
+    session.on_features(ibvs::Features{visible, u, v, size, 7, now - 100'000, std::nullopt});
   }
   void no_frame() { frame(0, 0, 0, false); }
   /// Telemetry (the rig's odometry and arms), then one cloud step; the output is this step's.
@@ -141,14 +141,14 @@ inline RobotCheckpoint largest_checkpoint() {
     axis.covariance << 0.01, 0.001, 0.001, 0.02;
   }
   s.estimator.has_sighting = true;
-  s.estimator.last_sighting = ibvs::Features{true, 320, 240, 100, 7, 1'000'004};
+  s.estimator.last_sighting = ibvs::Features{true, 320, 240, 100, 7, 1'000'004, std::nullopt};
   s.law.dwell_count = 2;
   s.grasp = ibvs::GraspSupervisor::State{1, 1'000'005, 1, false, 1'000'006, {0.1, 0.2, 0.3, 0.4}, true};
   s.search = ibvs::TagSearch::Sweeping{{1'000'007, -1.0}, ibvs::RobotPose{0.5, 0.6, 0.7, 0.8},
                                        ibvs::TagSearch::Leg::back_across, 1'000'008, 0.25};
   s.pending_count = ibvs::PickupController::pending_capacity;
   for (std::size_t i = 0; i < s.pending_count; ++i) {
-    s.pending[i] = ibvs::Features{i % 2 == 0, 300, 200, 90, 7, 3'000'000 + static_cast<std::int64_t>(i)};
+    s.pending[i] = ibvs::Features{i % 2 == 0, 300, 200, 90, 7, 3'000'000 + static_cast<std::int64_t>(i), std::nullopt};
   }
   s.newest_arrived_capture_us = 3'000'015;
   s.start_us = 1'000'009;

@@ -39,7 +39,7 @@ struct Rig {
   PickupStep period(double u = 319.5, double v = 239.5, double size = 192, ArmPhase arms = ArmPhase::idle,
                     bool grasped = false) {
     telemetry(arms, grasped);
-    session.on_features(ibvs::Features{true, u, v, size, 7, now - 100'000});
+    session.on_features(ibvs::Features{true, u, v, size, 7, now - 100'000, std::nullopt});
     out.clear();
     const PickupStep step = session.step(now, 40'000, out);
     now += kPeriodUs;
@@ -229,7 +229,7 @@ TEST(PickupSession, ATagNeverFoundEndsThePickupSayingHowLongItWasSearchedFor) {
   PickupStep step;
   for (int k = 0; k < 400 && step.ended == PickupEnd::none; ++k) {
     rig.telemetry(ArmPhase::idle);
-    rig.session.on_features(ibvs::Features{false, 0, 0, 0, -1, rig.now - 100'000});
+    rig.session.on_features(ibvs::Features{false, 0, 0, 0, -1, rig.now - 100'000, std::nullopt});
     rig.out.clear();
     step = rig.session.step(rig.now, 40'000, rig.out);
     rig.now += kPeriodUs;

@@ -30,7 +30,7 @@ TEST(Allocation, StepAndInputsDoNotAllocate) {
     controller.on_robot_motion(RobotMotion{now, 0.001 * k, 0, 0, 0.5});
     const bool visible = (k / 50) % 4 != 3;  // every fourth block of 10 s: tag gone
     const double size = k % 50 < 20 ? 120.0 : 192.0;
-    controller.on_features(Features{visible, 319.5, 239.5, size, 7, now - 150'000});
+    controller.on_features(Features{visible, 319.5, 239.5, size, 7, now - 150'000, std::nullopt});
     controller.step(now);
     phases_seen |= 1u << static_cast<unsigned>(controller.status().phase);
     if (controller.status().phase == Phase::grasp && k % 7 == 0) controller.on_grasp_result(false, now);

@@ -11,6 +11,57 @@
 namespace fogbot::server::ibvs {
 namespace {
 
+// The corners of a 0.16 m tag `depth_m` ahead of the default camera, turned about the vertical by
+// phi so that its right edge comes nearer for phi > 0 (the camera to the right of the tag's normal),
+// in libapriltag's order: bottom-left, bottom-right, top-right, top-left.
+std::array<Eigen::Vector2d, 4> turned_tag(double depth_m, double phi_rad, double x_m = 0) {
+  const CameraModel camera;
+  const double h = 0.08;
+  const std::array<Eigen::Vector2d, 4> tag{{{-h, h}, {h, h}, {h, -h}, {-h, -h}}};  // x right, y down
+  std::array<Eigen::Vector2d, 4> out;
+  for (std::size_t i = 0; i < 4; ++i) {
+    const double x = x_m + tag[i].x() * std::cos(phi_rad);
+    const double z = depth_m - tag[i].x() * std::sin(phi_rad);
+    out[i] = {camera.cx_px + camera.fx_px * x / z, camera.cy_px + camera.fy_px * tag[i].y() / z};
+  }
+  return out;
+}
+
+TEST(Geometry, TheAngleOffTheTagsNormalFromItsCorners) {
+  const CameraModel camera;
+  const double deg = std::numbers::pi / 180.0;
+  // (Angles whose edges differ by 2 % at least at these depths: 0.16 m sin(phi) / 3 m >= 0.02.)
+  for (double phi_deg : {-50.0, -30.0, 30.0, 40.0, 50.0}) {
+    for (double depth : {0.8, 2.0, 3.0}) {
+      SCOPED_TRACE(testing::Message() << phi_deg << " deg at " << depth << " m");
+      const auto phi = off_normal_from_corners(turned_tag(depth, phi_deg * deg), camera, 0.02);
+      ASSERT_TRUE(phi.has_value());
+      EXPECT_NEAR(*phi / deg, phi_deg, 3.0);  // width / height is cos(phi) up to perspective
+    }
+  }
+  // Off the image centre (0.3 m to the right at 2 m): the angle is the one between the tag's normal
+  // and the line of sight, 40 degrees less the 8.5 degrees the line of sight is off the optical axis.
+  const double line_of_sight_deg = std::atan2(0.3, 2.0) / deg;
+  EXPECT_NEAR(*off_normal_from_corners(turned_tag(2.0, 40 * deg, 0.3), camera, 0.02) / deg, 40.0 - line_of_sight_deg,
+              3.0);
+}
+
+TEST(Geometry, NoAngleWhereTheEdgesCannotTellItsSide) {
+  const CameraModel camera;
+  const double deg = std::numbers::pi / 180.0;
+  // On the normal; and 10 degrees off it 6 m away (the edges differ by 0.5 %, under the 2 % asked).
+  EXPECT_FALSE(off_normal_from_corners(turned_tag(2.0, 0.0), camera, 0.02).has_value());
+  EXPECT_FALSE(off_normal_from_corners(turned_tag(6.0, 10 * deg), camera, 0.02).has_value());
+  EXPECT_TRUE(off_normal_from_corners(turned_tag(6.0, 10 * deg), camera, 0.001).has_value());
+  // Degenerate corners: all in one point, or not finite.
+  std::array<Eigen::Vector2d, 4> point;
+  point.fill(Eigen::Vector2d(100, 100));
+  EXPECT_FALSE(off_normal_from_corners(point, camera, 0.0).has_value());
+  auto bad = turned_tag(2.0, 30 * deg);
+  bad[2].x() = std::nan("");
+  EXPECT_FALSE(off_normal_from_corners(bad, camera, 0.02).has_value());
+}
+
 TEST(Geometry, DepthFromSizeAtTheGraspSpot) {
   // Z = f s / px = 600 * 0.16 / 192 = 0.5 m; at 16 px: 6 m (the paper's range).
   EXPECT_DOUBLE_EQ(depth_from_size(192, 600, 0.16), 0.5);
@@ -20,7 +71,7 @@ TEST(Geometry, DepthFromSizeAtTheGraspSpot) {
 TEST(Geometry, CameraPointRoundTrip) {
   // u = 379.5, v = 179.5, size 96 px: Z = 1 m, x = 60/600 = 0.1, y = -0.1: P = (0.1, -0.1, 1).
   const CameraModel camera;
-  Features f{true, 379.5, 179.5, 96.0, 3, 42};
+  Features f{true, 379.5, 179.5, 96.0, 3, 42, std::nullopt};
   const Eigen::Vector3d p = camera_point_from_features(f, camera, 0.16);
   EXPECT_TRUE(p.isApprox(Eigen::Vector3d{0.1, -0.1, 1.0}));
   const Features back = features_from_camera_point(p, camera, 0.16, f);
@@ -56,7 +107,7 @@ TEST(Geometry, MotionBetweenInTheFirstFrame) {
 TEST(Geometry, CompensateSelfMotionForwardYawHeight) {
   // Tag on the axis at 2 m (size 48 px). After driving 1 m forward it is at 1 m: size 96 px, still centred.
   const CameraModel camera;
-  const Features measured{true, 319.5, 239.5, 48.0, 1, 0};
+  const Features measured{true, 319.5, 239.5, 48.0, 1, 0, std::nullopt};
   Features out;
   ASSERT_TRUE(compensate_self_motion(measured, MotionDelta{1.0, 0, 0, 0}, camera, 0.16, out));
   EXPECT_NEAR(out.size_px, 96.0, 1e-9);

@@ -15,7 +15,7 @@ constexpr int64_t kCommitUs = 5'000'000;
 const RobotPose kStill{0, 0, 0, 0.5};
 
 Features sighting(double u, double v, double size, int64_t capture_us) {
-  return Features{true, u, v, size, 7, capture_us};
+  return Features{true, u, v, size, 7, capture_us, std::nullopt};
 }
 
 GraspSupervisor committed(PickupConfig config = {}) {

@@ -174,7 +174,7 @@ TEST(PickupController, PredictionRemovesTheLagOfAMovingTarget) {
       for (int64_t offset : {int64_t{100'000}, int64_t{0}}) {
         const int64_t capture = rig.now - latency - offset;
         if (capture >= 1'000'000) {
-          rig.controller.on_features(Features{true, truth_u(capture), 239.5, 48.0, 7, capture});
+          rig.controller.on_features(Features{true, truth_u(capture), 239.5, 48.0, 7, capture, std::nullopt});
         }
       }
       rig.step();
@@ -198,7 +198,7 @@ TEST(PickupController, OdometryBringsTheFrameToNow) {
   controller.start(0);
   controller.on_robot_motion(RobotMotion{500'000, 0.0, 0, 0, 0.5});
   controller.on_robot_motion(RobotMotion{900'000, 1.0, 0, 0, 0.5});
-  controller.on_features(Features{true, 319.5, 239.5, 48.0, 7, 500'000});
+  controller.on_features(Features{true, 319.5, 239.5, 48.0, 7, 500'000, std::nullopt});
   controller.step(900'000);
   EXPECT_NEAR(controller.status().size_px, 96.0, 1e-6);
   EXPECT_EQ(controller.counters().pose_not_covered, 0u);
@@ -213,7 +213,7 @@ TEST(PickupController, WithoutOdometryTheRawDetectionIsUsed) {
   const double sizes[] = {48, 60, 72};
   for (int k = 0; k < 3; ++k) {
     const int64_t now = 200'000 * (k + 1);
-    controller.on_features(Features{true, 319.5, 239.5, sizes[k], 7, now - 100'000});
+    controller.on_features(Features{true, 319.5, 239.5, sizes[k], 7, now - 100'000, std::nullopt});
     controller.step(now);
   }
   EXPECT_DOUBLE_EQ(controller.status().size_px, 72.0);
@@ -273,7 +273,7 @@ TEST(PickupController, BadInputIsCountedNotUsed) {
   rig.controller.on_robot_motion(RobotMotion{0, 0, 0, 0, 0.5});  // older than the last telemetry
   EXPECT_EQ(rig.controller.counters().motion_rejected, 1u);
   // 40 frames in one period: the pending queue keeps the newest 16.
-  for (int k = 0; k < 40; ++k) rig.controller.on_features(Features{true, 319.5, 239.5, 96, 7, rig.now + k});
+  for (int k = 0; k < 40; ++k) rig.controller.on_features(Features{true, 319.5, 239.5, 96, 7, rig.now + k, std::nullopt});
   EXPECT_EQ(rig.controller.counters().features_dropped_full, 24u);
 }
 

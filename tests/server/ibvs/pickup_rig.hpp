@@ -19,7 +19,7 @@ struct Rig {
   void start() { controller.start(now); }
   void frame(double u, double v, double size, int64_t latency_us = 100'000, bool visible = true,
              int id = 7) {
-    controller.on_features(Features{visible, u, v, size, id, now - latency_us});
+    controller.on_features(Features{visible, u, v, size, id, now - latency_us, std::nullopt});
   }
   PickupCommand step() {
     controller.on_robot_motion(RobotMotion{now, odom_x, 0, odom_heading, 0.5});

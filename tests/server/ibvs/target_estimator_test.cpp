@@ -13,7 +13,7 @@ const CameraModel kCamera{};
 
 // What the camera at `pose` sees of a tag centred at `world` (odometry frame), captured at t_us.
 Features seen_from(const RobotPose& pose, const Eigen::Vector3d& world, int64_t t_us) {
-  const Features like{true, 0, 0, 0, 7, t_us};
+  const Features like{true, 0, 0, 0, 7, t_us, std::nullopt};
   return features_from_camera_point(camera_from_world(pose, world), kCamera, 0.16, like);
 }
 
@@ -50,7 +50,7 @@ TEST(TargetEstimator, OdometryBringsTheSightingToTheNewestOdometryInstant) {
   ASSERT_TRUE(estimator.add_motion(RobotMotion{500'000, 0.0, 0, 0, 0.5}));
   ASSERT_TRUE(estimator.add_motion(RobotMotion{900'000, 1.0, 0, 0, 0.5}));
   RobotPose capture_pose;
-  EXPECT_EQ(estimator.add_sighting(Features{true, 319.5, 239.5, 48.0, 7, 500'000}, capture_pose),
+  EXPECT_EQ(estimator.add_sighting(Features{true, 319.5, 239.5, 48.0, 7, 500'000, std::nullopt}, capture_pose),
             PoseLookup::interpolated);
   EXPECT_DOUBLE_EQ(capture_pose.x_m, 0.0);
   const TargetEstimate estimate = estimator.estimate(1'000'000);
@@ -75,7 +75,7 @@ TEST(TargetEstimator, RawSightingWithoutPredictionOrWithStaleOdometry) {
     estimator.add_motion(RobotMotion{0, 0.0, 0, 0, 0.5});
     estimator.add_motion(RobotMotion{100'000, 0.5, 0, 0, 0.5});
     RobotPose pose;
-    estimator.add_sighting(Features{true, 319.5, 239.5, 48.0, 7, 0}, pose);
+    estimator.add_sighting(Features{true, 319.5, 239.5, 48.0, 7, 0, std::nullopt}, pose);
     const TargetEstimate fresh = estimator.estimate(1'600'000);
     const TargetEstimate stale = estimator.estimate(1'600'001);
     ASSERT_TRUE(fresh.valid && stale.valid);
@@ -186,7 +186,7 @@ TEST(TargetEstimator, TagBehindTheCameraIsNoEstimate) {
   estimator.add_motion(RobotMotion{0, 0.0, 0, 0, 0.5});
   estimator.add_motion(RobotMotion{500'000, 2.0, 0, 0, 0.5});
   RobotPose pose;
-  estimator.add_sighting(Features{true, 319.5, 239.5, 96.0, 7, 0}, pose);
+  estimator.add_sighting(Features{true, 319.5, 239.5, 96.0, 7, 0, std::nullopt}, pose);
   EXPECT_TRUE(estimator.has_sighting());
   EXPECT_FALSE(estimator.estimate(500'000).valid);
 }
@@ -198,10 +198,10 @@ TEST(TargetEstimator, TrackerRestartsAfterAGapOfTwiceTheCoast) {
   RobotPose pose;
   for (int64_t t : {0, 100'000, 200'000}) {
     estimator.add_motion(RobotMotion{t, 0, 0, 0, 0.5});
-    estimator.add_sighting(Features{true, 319.5, 239.5, 96.0, 7, t}, pose);
+    estimator.add_sighting(Features{true, 319.5, 239.5, 96.0, 7, t, std::nullopt}, pose);
   }
   EXPECT_TRUE(estimator.target_slow());
-  estimator.add_sighting(Features{true, 319.5, 239.5, 96.0, 7, 1'500'000}, pose);
+  estimator.add_sighting(Features{true, 319.5, 239.5, 96.0, 7, 1'500'000, std::nullopt}, pose);
   EXPECT_FALSE(estimator.target_slow());
 }
 
@@ -210,17 +210,17 @@ TEST(TargetEstimator, CapturePoseLookupAndRefusedOdometry) {
   // it, one before the oldest to that. Odometry out of order or not finite is refused.
   TargetEstimator estimator(PickupConfig{}, kCamera);
   RobotPose pose;
-  EXPECT_EQ(estimator.add_sighting(Features{true, 319.5, 239.5, 96.0, 7, 0}, pose), PoseLookup::empty);
+  EXPECT_EQ(estimator.add_sighting(Features{true, 319.5, 239.5, 96.0, 7, 0, std::nullopt}, pose), PoseLookup::empty);
   estimator.add_motion(RobotMotion{100'000, 0.1, 0, 0, 0.5});
   estimator.add_motion(RobotMotion{200'000, 0.2, 0, 0, 0.5});
   EXPECT_FALSE(estimator.add_motion(RobotMotion{150'000, 0.3, 0, 0, 0.5}));
   EXPECT_FALSE(estimator.add_motion(RobotMotion{300'000, std::nan(""), 0, 0, 0.5}));
-  EXPECT_EQ(estimator.add_sighting(Features{true, 319.5, 239.5, 96.0, 7, 250'000}, pose),
+  EXPECT_EQ(estimator.add_sighting(Features{true, 319.5, 239.5, 96.0, 7, 250'000, std::nullopt}, pose),
             PoseLookup::clamped_new);
   EXPECT_DOUBLE_EQ(pose.x_m, 0.2);
   TargetEstimator early(PickupConfig{}, kCamera);
   early.add_motion(RobotMotion{100'000, 0.1, 0, 0, 0.5});
-  EXPECT_EQ(early.add_sighting(Features{true, 319.5, 239.5, 96.0, 7, 50'000}, pose),
+  EXPECT_EQ(early.add_sighting(Features{true, 319.5, 239.5, 96.0, 7, 50'000, std::nullopt}, pose),
             PoseLookup::clamped_old);
   EXPECT_DOUBLE_EQ(pose.x_m, 0.1);
 }
@@ -229,7 +229,7 @@ TEST(TargetEstimator, ForgetTargetKeepsTheOdometry) {
   TargetEstimator estimator(PickupConfig{}, kCamera);
   estimator.add_motion(RobotMotion{100'000, 0.7, 0, 0, 0.5});
   RobotPose pose;
-  estimator.add_sighting(Features{true, 319.5, 239.5, 96.0, 7, 100'000}, pose);
+  estimator.add_sighting(Features{true, 319.5, 239.5, 96.0, 7, 100'000, std::nullopt}, pose);
   estimator.forget_target();
   EXPECT_FALSE(estimator.has_sighting());
   EXPECT_FALSE(estimator.estimate(100'000).valid);

@@ -24,7 +24,7 @@ PickupConfig plain_config() {
 ThreePhaseLaw::Input at(double u, double v, double size, Phase phase = Phase::approach) {
   ThreePhaseLaw::Input input;
   input.phase = phase;
-  input.features = Features{true, u, v, size, 7, 0};
+  input.features = Features{true, u, v, size, 7, 0, std::nullopt};
   input.target_slow = true;
   return input;
 }
@@ -53,6 +53,43 @@ TEST(ThreePhaseLaw, Phase1ByHandAndSaturation) {
   const ThreePhaseLaw::Output sat = limited.step(at(379.5, 239.5, 96));
   EXPECT_FLOAT_EQ(sat.command.linear_mps, 0.4f);
   EXPECT_NEAR(sat.command.yaw_rate_radps, -0.15, 1e-5);
+}
+
+TEST(ThreePhaseLaw, Phase1SteersOntoTheTagsNormalWhileFarAndFadesBeforeTheGrasp) {
+  ThreePhaseLaw law(plain_config(), CameraModel{});
+  // Centred, 60 px (far), seen 0.5 rad to the right of the normal: the tag is to be held 0.3 (the
+  // cap) x 600 = 180 px right of centre, so the robot turns left, toward the normal.
+  ThreePhaseLaw::Input far = at(319.5, 239.5, 60);
+  far.features.off_normal_rad = 0.5;
+  const ThreePhaseLaw::Output out = law.step(far);
+  EXPECT_EQ(out.phase, Phase::approach);
+  EXPECT_DOUBLE_EQ(out.steer_x_px, 180.0);
+  EXPECT_GT(out.command.yaw_rate_radps, 0.0f);
+  EXPECT_DOUBLE_EQ(out.error_x_px, 0.0);  // the errors and the phase change stay on the centre
+  // From the left of the normal: the other way.
+  far.features.off_normal_rad = -0.1;
+  EXPECT_DOUBLE_EQ(law.step(far).steer_x_px, -60.0);
+  EXPECT_LT(law.step(far).command.yaw_rate_radps, 0.0f);
+  // Fading from half the target size (96 px) to none at 0.8 of it (153.6 px): half at 124.8 px.
+  ThreePhaseLaw::Input mid = at(319.5, 239.5, 124.8);
+  mid.features.off_normal_rad = 0.5;
+  EXPECT_NEAR(law.step(mid).steer_x_px, 90.0, 1e-9);
+  ThreePhaseLaw::Input near = at(319.5, 239.5, 160);
+  near.features.off_normal_rad = 0.5;
+  EXPECT_DOUBLE_EQ(law.step(near).steer_x_px, 0.0);
+  // Not for a moving target, not in phase 2, not without an angle, not with gain 0.
+  ThreePhaseLaw::Input moving = far;
+  moving.target_slow = false;
+  moving.target_speed_mps = 0.3;  // a static box as the tracker sees it from a driving robot
+  EXPECT_DOUBLE_EQ(law.step(moving).steer_x_px, -60.0);
+  moving.target_speed_mps = 0.8;  // a person walking with it
+  EXPECT_DOUBLE_EQ(law.step(moving).steer_x_px, 0.0);
+  ThreePhaseLaw::Input unknown = at(319.5, 239.5, 60);
+  EXPECT_DOUBLE_EQ(law.step(unknown).steer_x_px, 0.0);
+  PickupConfig straight = plain_config();
+  straight.normal_steer_gain = 0;
+  ThreePhaseLaw paper_law(straight, CameraModel{});
+  EXPECT_DOUBLE_EQ(paper_law.step(far).steer_x_px, 0.0);
 }
 
 TEST(ThreePhaseLaw, YawAndHeightRatesSaturate) {
