@@ -5,9 +5,11 @@
 // (2 m/s^2; an e-stop 4 m/s^2; yaw twice that in rad/s^2), then 6 s at zero. Per stop: when the
 // true speed and yaw rate were first under 0.05 (m/s, rad/s) with the command at zero ("settle"),
 // the largest speed and yaw rate after that, when the speed first rose to 0.05 m/s again
-// ("rebound"), and how far the robot moved after settling. Prints JSON: every stop, and per case the
-// median and the spread over the seeds.
-// Usage: fogbot-bench-stop-rest [seeds, default 3]
+// ("rebound"), the largest speed from 0.1 s after settling (past the crossing itself, where the
+// wheel speed's tick-to-tick jitter of about 0.004 m/s is of the order of its fall per tick), and how far
+// the robot moved after settling. Prints JSON: every stop, and per case the
+// median and the spread over the seeds, for each balance law (BalanceConfig::law) in the same run.
+// Usage: fogbot-bench-stop-rest [seeds, default 3] [cascade|state_feedback|both, default both]
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -37,6 +39,7 @@ struct Rest {
   double settle_s = -1;       // -1: never settled
   double speed_after_mps = 0;
   double yaw_after_radps = 0;
+  double speed_from_100ms_mps = 0;    // the largest |v| from 0.1 s after settling
   double rebound_after_settle_s = -1;  // -1: no rebound
   double drift_after_m = 0;
 };
@@ -45,9 +48,10 @@ double towards(double value, double target, double step) {
   return value < target ? std::min(value + step, target) : std::max(value - step, target);
 }
 
-Rest stop_once(const Case& c, uint64_t seed) {
+Rest stop_once(const Case& c, uint64_t seed, fogbot::sim::BalanceLaw law) {
   fogbot::sim::SceneConfig config;
   config.seed = seed;
+  config.controller.law = law;
   config.camera = false;
   config.box = fogbot::sim::BoxPlacement::none;
   fogbot::sim::World world(config);
@@ -79,6 +83,7 @@ Rest stop_once(const Case& c, uint64_t seed) {
       continue;
     }
     rest.speed_after_mps = std::max(rest.speed_after_mps, v);
+    if (t >= rest.settle_s + 0.1) rest.speed_from_100ms_mps = std::max(rest.speed_from_100ms_mps, v);
     rest.yaw_after_radps = std::max(rest.yaw_after_radps, w);
     if (rest.rebound_after_settle_s < 0 && v >= kRestMps) rest.rebound_after_settle_s = t - rest.settle_s;
     rest.drift_after_m = std::max(rest.drift_after_m, (truth.chassis_position_m - settled_at).head<2>().norm());
@@ -91,29 +96,48 @@ nlohmann::json spread(const std::vector<double>& v) {
   return {{"median", p.median}, {"min", p.min}, {"max", p.max}};
 }
 
+nlohmann::json run_law(fogbot::sim::BalanceLaw law, int seeds);
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const int seeds = argc > 1 ? std::atoi(argv[1]) : 3;
-  if (seeds < 1 || seeds > 100) {
-    std::cerr << "usage: fogbot-bench-stop-rest [seeds 1..100]\n";
+  const std::string which = argc > 2 ? argv[2] : "both";
+  if (seeds < 1 || seeds > 100 || argc > 3 ||
+      (which != "both" && which != "cascade" && which != "state_feedback")) {
+    std::cerr << "usage: fogbot-bench-stop-rest [seeds 1..100] [cascade|state_feedback|both]\n";
     return 2;
   }
+  nlohmann::json out;
+  out["bench"] = "fogbot-bench-stop-rest";
+  out["target"] = {{"settle_within_s", 1.5}, {"rest_mps", kRestMps}, {"rest_radps", kRestRadps}};
+  out["laws"] = nlohmann::json::array();
+  for (const fogbot::sim::BalanceLaw law :
+       {fogbot::sim::BalanceLaw::cascade, fogbot::sim::BalanceLaw::state_feedback}) {
+    if (which != "both" && which != fogbot::sim::to_string(law)) continue;
+    out["laws"].push_back(run_law(law, seeds));
+  }
+  std::cout << out.dump(2) << "\n";
+  return 0;
+}
+
+namespace {
+
+nlohmann::json run_law(fogbot::sim::BalanceLaw law, int seeds) {
   const Case cases[] = {{"straight 0.4", 0.4, 0.0, 2.0},
                         {"turning 0.4, 0.6 rad/s", 0.4, 0.6, 2.0},
                         {"reverse 0.3", -0.3, 0.0, 2.0},
                         {"e-stop 0.4", 0.4, 0.0, 4.0},
                         {"full speed 0.6", 0.6, 0.0, 2.0}};
   nlohmann::json out;
-  out["bench"] = "fogbot-bench-stop-rest";
-  out["target"] = {{"settle_within_s", 1.5}, {"rest_mps", kRestMps}, {"rest_radps", kRestRadps}};
+  out["law"] = fogbot::sim::to_string(law);
   out["cases"] = nlohmann::json::array();
   int meeting = 0, stops = 0;
   for (const Case& c : cases) {
-    std::vector<double> settle, speed_after, rebound, drift;
+    std::vector<double> settle, speed_after, speed_later, rebound, drift;
     nlohmann::json runs = nlohmann::json::array();
     for (int s = 1; s <= seeds; ++s) {
-      const Rest r = stop_once(c, static_cast<uint64_t>(s));
+      const Rest r = stop_once(c, static_cast<uint64_t>(s), law);
       const bool meets = r.settle_s >= 0 && r.settle_s <= 1.5 && r.speed_after_mps < kRestMps &&
                          r.yaw_after_radps < kRestRadps;
       meeting += meets ? 1 : 0;
@@ -121,18 +145,21 @@ int main(int argc, char** argv) {
       runs.push_back({{"seed", s},
                       {"settle_s", r.settle_s},
                       {"speed_after_mps", r.speed_after_mps},
+                      {"speed_from_100ms_after_mps", r.speed_from_100ms_mps},
                       {"yaw_after_radps", r.yaw_after_radps},
                       {"rebound_after_settle_s", r.rebound_after_settle_s},
                       {"drift_after_m", r.drift_after_m},
                       {"meets_target", meets}});
       settle.push_back(r.settle_s);
       speed_after.push_back(r.speed_after_mps);
+      speed_later.push_back(r.speed_from_100ms_mps);
       if (r.rebound_after_settle_s >= 0) rebound.push_back(r.rebound_after_settle_s);
       drift.push_back(r.drift_after_m);
     }
     out["cases"].push_back({{"case", c.name},
                             {"settle_s", spread(settle)},
                             {"speed_after_mps", spread(speed_after)},
+                            {"speed_from_100ms_after_mps", spread(speed_later)},
                             {"rebound_after_settle_s", spread(rebound)},
                             {"rebounds", rebound.size()},
                             {"drift_after_m", spread(drift)},
@@ -140,6 +167,7 @@ int main(int argc, char** argv) {
   }
   out["stops"] = stops;
   out["stops_meeting_target"] = meeting;
-  std::cout << out.dump(2) << "\n";
-  return 0;
+  return out;
 }
+
+}  // namespace

@@ -4,6 +4,7 @@
 add_library(fogbot_balance
   kinematics.cpp
   balance_law.cpp
+  lqr.cpp
   arm_motion.cpp)
 add_library(fogbot::balance ALIAS fogbot_balance)
 target_link_libraries(fogbot_balance

@@ -39,6 +39,14 @@ const char* to_string(ArmAction action) {
   return "?";
 }
 
+const char* to_string(BalanceLaw law) {
+  switch (law) {
+    case BalanceLaw::cascade: return "cascade";
+    case BalanceLaw::state_feedback: return "state_feedback";
+  }
+  return "?";
+}
+
 const char* to_string(ArmPhase phase) {
   switch (phase) {
     case ArmPhase::idle: return "idle";
@@ -141,6 +149,16 @@ void BalanceConfig::validate() const {
               positive(model.shin_mass_kg) && positive(model.wheel_mass_kg) &&
               positive(model.arm_mass_kg),
           "masses must be positive");
+  require(law == BalanceLaw::cascade || law == BalanceLaw::state_feedback, "law must be cascade or state_feedback");
+  require(non_negative(state_feedback.position) && non_negative(state_feedback.velocity) &&
+              non_negative(state_feedback.lean) && non_negative(state_feedback.lean_rate),
+          "state_feedback weights must be >= 0");
+  require(positive(state_feedback.torque), "state_feedback.torque must be positive");
+  require(positive(position_error_limit_m) && position_error_limit_m <= 1.0,
+          "position_error_limit_m must be in (0, 1]");
+  require(positive(gain_update_com_m), "gain_update_com_m must be positive");
+  require(positive(state_feedback_accel_filter_s), "state_feedback_accel_filter_s must be positive");
+  require(non_negative(state_feedback_yaw_kp), "state_feedback_yaw_kp must be >= 0");
   arms.validate();
 }
 
@@ -150,6 +168,20 @@ BalanceController::BalanceController(const BalanceConfig& config)
       arms_(config.arms) {
   config_.validate();
   knee_setpoint_rad_ = config_.model.knee_for_height_rad(BalancerCommand{}.height_m);
+  if (config_.law == BalanceLaw::state_feedback) {
+    // Gains for the nominal standing pose now, so weights without a stabilising solution are refused
+    // here (std::invalid_argument) rather than at the first tick.
+    JointAngles nominal;
+    nominal.knee_rad = knee_setpoint_rad_;
+    nominal.hip_rad = RobotModel::level_hip_rad(knee_setpoint_rad_);
+    gains_pendulum_ = pendulum_model(config_.model, nominal, 0.0, Eigen::Vector3d::Zero());
+    try {
+      gains_ = pendulum_lqr_gains(gains_pendulum_, config_.state_feedback, config_.period_s);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(std::string("BalanceConfig: state_feedback weights: ") + e.what());
+    }
+    ++gain_updates_;
+  }
 }
 
 ActuatorCommand BalanceController::update(const SensorReading& reading,
@@ -189,19 +221,36 @@ ActuatorCommand BalanceController::update(const SensorReading& reading,
     Eigen::Vector3d forward = Eigen::Vector3d::UnitX() - up_prev.x() * up_prev;
     if (forward.norm() > 1e-6) forward.normalize();
     const Eigen::Vector3d left = up_prev.cross(forward);
-    const Eigen::Vector3d own_accel = forward_accel_mps2_ * forward +
-                                      velocity_filtered_mps_ * state_.yaw_rate_radps * left;
+    Eigen::Vector3d own_accel = forward_accel_mps2_ * forward +
+                                velocity_filtered_mps_ * state_.yaw_rate_radps * left;
+    if (config_.law == BalanceLaw::state_feedback) {
+      // The IMU (at the chassis origin) is not at the axle: it also feels the pitch's tangential
+      // and centripetal acceleration about the axle, r = IMU - axle. With that term the axle's
+      // acceleration can be taken fast (the 0.6 s filter above lags a braking lean by tenths of a
+      // second, and the lean estimate with it, by up to 40 % of the lean).
+      const Eigen::Vector3d r = -com_.axle_mid_m;
+      const double q = reading.gyro_radps.y();
+      if (started_) {
+        const double beta = dt_s / (config_.state_feedback_accel_filter_s + dt_s);
+        pitch_accel_radps2_ += beta * ((q - last_pitch_rate_radps_) / dt_s - pitch_accel_radps2_);
+      }
+      last_pitch_rate_radps_ = q;
+      own_accel = fast_accel_mps2_ * forward + velocity_filtered_mps_ * state_.yaw_rate_radps * left +
+                  pitch_accel_radps2_ * Eigen::Vector3d(r.z(), 0.0, -r.x()) - q * q * r;
+    }
     gravity_.update(reading.accel_mps2 - own_accel, reading.gyro_radps, dt_s);
   }
   const Eigen::Vector3d& up = gravity_.up();
 
   // Eq. (1): CoM from forward kinematics; eq. (2): pendulum; eq. (3): lean (signed).
   com_ = center_of_mass(model, j);
-  if (arms_.box_grasped() && config_.payload_kg > 0.0) {
+  const bool payload = arms_.box_grasped() && config_.payload_kg > 0.0;
+  Eigen::Vector3d hands = Eigen::Vector3d::Zero();
+  if (payload) {
     // A held box is part of the pendulum: a nominal mass at the midpoint between the hands.
-    const Eigen::Vector3d hands = 0.5 * (arm_points(model, Side::left, j.arms[0]).hand_m +
-                                         arm_points(model, Side::right, j.arms[1]).hand_m) +
-                                  Eigen::Vector3d(config_.payload_forward_m, 0.0, 0.0);
+    hands = 0.5 * (arm_points(model, Side::left, j.arms[0]).hand_m +
+                   arm_points(model, Side::right, j.arms[1]).hand_m) +
+            Eigen::Vector3d(config_.payload_forward_m, 0.0, 0.0);
     const double total = com_.mass_kg + config_.payload_kg;
     com_.com_m = (com_.mass_kg * com_.com_m + config_.payload_kg * hands) / total;
     com_.mass_kg = total;
@@ -231,6 +280,8 @@ ActuatorCommand BalanceController::update(const SensorReading& reading,
   velocity_filtered_mps_ += alpha * (speed - velocity_filtered_mps_);
   const double accel_alpha = dt_s / (config_.accel_filter_s + dt_s);
   forward_accel_mps2_ += accel_alpha * ((velocity_filtered_mps_ - previous_velocity) / dt_s - forward_accel_mps2_);
+  const double fast_alpha = dt_s / (config_.state_feedback_accel_filter_s + dt_s);
+  fast_accel_mps2_ += fast_alpha * ((velocity_filtered_mps_ - previous_velocity) / dt_s - fast_accel_mps2_);
 
   // Odometry from encoder increments (pitch cancels in the wheel difference; the mean needs it).
   const double d_left = reading.wheel_angle_rad[0] - last_wheel_angle_rad_[0];
@@ -264,22 +315,49 @@ ActuatorCommand BalanceController::update(const SensorReading& reading,
 
   const bool fallen = std::abs(pitch) > config_.fall_pitch_rad || state_.fallen;
   ActuatorCommand out;
+  // Where the robot is against the set-point speed's path, kept within the limit (the reference is
+  // dragged along beyond it).
+  position_error_m_ = std::clamp(position_error_m_ + distance - linear_setpoint_mps_ * dt_s,
+                                 -config_.position_error_limit_m, config_.position_error_limit_m);
   if (!fallen) {
-    // Velocity PID -> lean set-point (leaning forward accelerates forward).
     const double speed_error = linear_setpoint_mps_ - velocity_filtered_mps_;
-    velocity_integral_m_ = std::clamp(velocity_integral_m_ + speed_error * dt_s,
-                                      -config_.velocity_integral_limit_m,
-                                      config_.velocity_integral_limit_m);
-    lean_setpoint_rad_ =
-        std::clamp(config_.velocity_kp * speed_error + config_.velocity_ki * velocity_integral_m_,
-                   -config_.lean_setpoint_limit_rad, config_.lean_setpoint_limit_rad);
-    // Lean PD -> wheel effort (a torque in the direction of falling).
-    const double effort = config_.lean_kp * (lean - lean_setpoint_rad_) + config_.lean_kd * pitch_rate;
+    double effort = 0.0;
+    if (config_.law == BalanceLaw::state_feedback) {
+      // The linearised pendulum for the current CoM (knees, arms, a held box): new gains when it has
+      // moved. A failed solve keeps the previous gains.
+      const PendulumModel linear =
+          pendulum_model(model, j, payload ? config_.payload_kg : 0.0, hands);
+      if (std::abs(linear.com_distance_m - gains_pendulum_.com_distance_m) > config_.gain_update_com_m ||
+          std::abs(linear.body_mass_kg - gains_pendulum_.body_mass_kg) > 0.05) {
+        try {
+          gains_ = pendulum_lqr_gains(linear, config_.state_feedback, config_.period_s);
+          gains_pendulum_ = linear;
+          ++gain_updates_;
+        } catch (const std::exception&) {
+        }
+      }
+      // u = -K x, x = (position error, speed error, lean, lean rate) about the set-point's path.
+      const Eigen::Vector4d x(position_error_m_, -speed_error, lean, pitch_rate);
+      effort = -(gains_ * x).value();
+      lean_setpoint_rad_ = 0.0;
+    } else {
+      // Velocity PID -> lean set-point (leaning forward accelerates forward).
+      velocity_integral_m_ = std::clamp(velocity_integral_m_ + speed_error * dt_s,
+                                        -config_.velocity_integral_limit_m,
+                                        config_.velocity_integral_limit_m);
+      lean_setpoint_rad_ =
+          std::clamp(config_.velocity_kp * speed_error + config_.velocity_ki * velocity_integral_m_,
+                     -config_.lean_setpoint_limit_rad, config_.lean_setpoint_limit_rad);
+      // Lean PD -> wheel effort (a torque in the direction of falling).
+      effort = config_.lean_kp * (lean - lean_setpoint_rad_) + config_.lean_kd * pitch_rate;
+    }
     // Yaw PI -> differential torque.
     const double yaw_error = yaw_setpoint_radps_ - yaw_rate;
     yaw_integral_rad_ = std::clamp(yaw_integral_rad_ + yaw_error * dt_s,
                                    -config_.yaw_integral_limit_rad, config_.yaw_integral_limit_rad);
-    const double differential = config_.yaw_kp * yaw_error + config_.yaw_ki * yaw_integral_rad_;
+    const double yaw_kp =
+        config_.law == BalanceLaw::state_feedback ? config_.state_feedback_yaw_kp : config_.yaw_kp;
+    const double differential = yaw_kp * yaw_error + config_.yaw_ki * yaw_integral_rad_;
     const double limit = config_.wheel_torque_limit_nm;
     const double left = 0.5 * effort - differential;
     const double right = 0.5 * effort + differential;

@@ -12,6 +12,7 @@
 #include "sim/arm_motion.hpp"
 #include "sim/balancer_types.hpp"
 #include "sim/kinematics.hpp"
+#include "sim/lqr.hpp"
 #include "sim/robot_model.hpp"
 #include "sim/scene_geometry.hpp"
 
@@ -63,6 +64,13 @@ struct ActuatorCommand {
   std::array<ArmAngles, 2> arm_targets{};
 };
 
+/// Which law turns lean and speed into the total wheel torque (docs/sim.md).
+///   cascade         Igor's: velocity PI -> lean set-point -> lean PD.
+///   state_feedback  LQR on (position error, speed error, lean, lean rate) of the linearised wheeled
+///                   inverted pendulum, gains recomputed as the CoM moves (knees, arms, a held box).
+enum class BalanceLaw : uint8_t { cascade, state_feedback };
+const char* to_string(BalanceLaw law);
+
 /// Gains and limits; defaults were tuned on the simulated robot (docs/sim.md).
 struct BalanceConfig {
   double period_s = 0.005;                ///< 200 Hz, the paper's low-level rate
@@ -93,6 +101,20 @@ struct BalanceConfig {
   /// Where that mass sits ahead of the hands' midpoint (the hands hold a box behind its centre).
   double payload_forward_m = 0.06;
   double fall_pitch_rad = 0.8;            ///< beyond this the wheels are switched off
+  BalanceLaw law = BalanceLaw::cascade;
+  /// state_feedback: LQR weights (Q diagonal, R) of the pendulum's cost.
+  StateFeedbackWeights state_feedback{100.0, 100.0, 400.0, 1.0, 0.1};
+  /// state_feedback: the position reference (the set-point speed integrated) is kept within this of
+  /// the robot, so a stop that overshoots its reference's path brings the robot back by at most this.
+  double position_error_limit_m = 0.02;
+  /// state_feedback: filter of the axle's acceleration and the pitch acceleration that are removed
+  /// from the accelerometer (with the IMU's lever arm about the axle) before the gravity filter.
+  double state_feedback_accel_filter_s = 0.02;
+  /// state_feedback: the yaw PI's proportional gain (yaw_ki is shared); 1.5 let the yaw rate
+  /// overshoot past 0.05 rad/s after a turning stop.
+  double state_feedback_yaw_kp = 3.0;
+  /// state_feedback: the gains are recomputed when the pendulum's CoM distance moves by this much.
+  double gain_update_com_m = 0.003;
   RobotModel model{};
   ArmMotionConfig arms{};
 
@@ -124,6 +146,10 @@ class BalanceController {
   /// Estimated whole-robot CoM in the chassis frame (eq. 1) at the last tick.
   const CenterOfMass& center_of_mass_estimate() const { return com_; }
   double lean_setpoint_rad() const { return lean_setpoint_rad_; }
+  /// state_feedback: the gains in use (u = -K x) and the pendulum they were computed for.
+  const Eigen::RowVector4d& state_feedback_gains() const { return gains_; }
+  const PendulumModel& gains_pendulum() const { return gains_pendulum_; }
+  uint64_t gain_updates() const { return gain_updates_; }
 
  private:
   BalanceConfig config_;
@@ -145,6 +171,13 @@ class BalanceController {
   double knee_setpoint_rad_ = 0.0;
   double lean_setpoint_rad_ = 0.0;
   ArmAction last_arm_action_ = ArmAction::none;
+  double fast_accel_mps2_ = 0.0;
+  double pitch_accel_radps2_ = 0.0;
+  double last_pitch_rate_radps_ = 0.0;
+  double position_error_m_ = 0.0;  ///< robot minus reference position, within the limit
+  Eigen::RowVector4d gains_ = Eigen::RowVector4d::Zero();
+  PendulumModel gains_pendulum_{};
+  uint64_t gain_updates_ = 0;
 };
 
 }  // namespace fogbot::sim
