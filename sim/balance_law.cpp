@@ -154,6 +154,8 @@ void BalanceConfig::validate() const {
               non_negative(state_feedback.lean) && non_negative(state_feedback.lean_rate),
           "state_feedback weights must be >= 0");
   require(positive(state_feedback.torque), "state_feedback.torque must be positive");
+  require(non_negative(state_feedback.position_integral), "state_feedback.position_integral must be >= 0");
+  require(positive(position_integral_limit_ms), "position_integral_limit_ms must be positive");
   require(positive(position_error_limit_m) && position_error_limit_m <= 1.0,
           "position_error_limit_m must be in (0, 1]");
   require(positive(gain_update_com_m), "gain_update_com_m must be positive");
@@ -212,6 +214,20 @@ ActuatorCommand BalanceController::update(const SensorReading& reading,
   last_time_us_ = reading.time_us;
   const RobotModel& model = config_.model;
 
+
+  // Eq. (1): CoM from forward kinematics; eq. (2): pendulum; eq. (3): lean (signed).
+  com_ = center_of_mass(model, j);
+  const bool payload = arms_.box_grasped() && config_.payload_kg > 0.0;
+  Eigen::Vector3d hands = Eigen::Vector3d::Zero();
+  if (payload) {
+    // A held box is part of the pendulum: a nominal mass at the midpoint between the hands.
+    hands = 0.5 * (arm_points(model, Side::left, j.arms[0]).hand_m +
+                   arm_points(model, Side::right, j.arms[1]).hand_m) +
+            Eigen::Vector3d(config_.payload_forward_m, 0.0, 0.0);
+    const double total = com_.mass_kg + config_.payload_kg;
+    com_.com_m = (com_.mass_kg * com_.com_m + config_.payload_kg * hands) / total;
+    com_.mass_kg = total;
+  }
   // Gravity direction (up, chassis frame) from accelerometer + gyro. The accelerometer also feels
   // the robot's own acceleration (a forward lean makes it accelerate by about g psi, which would
   // otherwise pull the "up" estimate forward and hide the lean), so the acceleration known from the
@@ -242,19 +258,6 @@ ActuatorCommand BalanceController::update(const SensorReading& reading,
   }
   const Eigen::Vector3d& up = gravity_.up();
 
-  // Eq. (1): CoM from forward kinematics; eq. (2): pendulum; eq. (3): lean (signed).
-  com_ = center_of_mass(model, j);
-  const bool payload = arms_.box_grasped() && config_.payload_kg > 0.0;
-  Eigen::Vector3d hands = Eigen::Vector3d::Zero();
-  if (payload) {
-    // A held box is part of the pendulum: a nominal mass at the midpoint between the hands.
-    hands = 0.5 * (arm_points(model, Side::left, j.arms[0]).hand_m +
-                   arm_points(model, Side::right, j.arms[1]).hand_m) +
-            Eigen::Vector3d(config_.payload_forward_m, 0.0, 0.0);
-    const double total = com_.mass_kg + config_.payload_kg;
-    com_.com_m = (com_.mass_kg * com_.com_m + config_.payload_kg * hands) / total;
-    com_.mass_kg = total;
-  }
   const Eigen::Vector3d pendulum = com_.com_m - com_.axle_mid_m;
   const double lean = signed_lean_rad(pendulum, up);
   const double pitch = std::atan2(-up.x(), up.z());  // nose down tilts "up" towards -x
@@ -317,8 +320,10 @@ ActuatorCommand BalanceController::update(const SensorReading& reading,
   ActuatorCommand out;
   // Where the robot is against the set-point speed's path, kept within the limit (the reference is
   // dragged along beyond it).
-  position_error_m_ = std::clamp(position_error_m_ + distance - linear_setpoint_mps_ * dt_s,
-                                 -config_.position_error_limit_m, config_.position_error_limit_m);
+  const double unclamped_position_error = position_error_m_ + distance - linear_setpoint_mps_ * dt_s;
+  position_error_m_ = std::clamp(unclamped_position_error, -config_.position_error_limit_m,
+                                 config_.position_error_limit_m);
+  const bool position_error_clamped = position_error_m_ != unclamped_position_error;
   if (!fallen) {
     const double speed_error = linear_setpoint_mps_ - velocity_filtered_mps_;
     double effort = 0.0;
@@ -337,7 +342,15 @@ ActuatorCommand BalanceController::update(const SensorReading& reading,
         }
       }
       // u = -K x, x = (position error, speed error, lean, lean rate) about the set-point's path.
-      const Eigen::Vector4d x(position_error_m_, -speed_error, lean, pitch_rate);
+      // The integral takes what stays (a slope, a CoM the model misses), not a stop's transient: it
+      // integrates only while the position error is within its limit (conditional anti-windup).
+      if (!position_error_clamped) {
+        position_integral_ms_ = std::clamp(position_integral_ms_ + position_error_m_ * dt_s,
+                                           -config_.position_integral_limit_ms,
+                                           config_.position_integral_limit_ms);
+      }
+      Eigen::Matrix<double, 5, 1> x;
+      x << position_error_m_, -speed_error, lean, pitch_rate, position_integral_ms_;
       effort = -(gains_ * x).value();
       lean_setpoint_rad_ = 0.0;
     } else {

@@ -103,7 +103,10 @@ struct BalanceConfig {
   double fall_pitch_rad = 0.8;            ///< beyond this the wheels are switched off
   BalanceLaw law = BalanceLaw::cascade;
   /// state_feedback: LQR weights (Q diagonal, R) of the pendulum's cost.
-  StateFeedbackWeights state_feedback{100.0, 100.0, 400.0, 1.0, 0.1};
+  StateFeedbackWeights state_feedback{100.0, 100.0, 400.0, 1.0, 0.1, 10.0};
+  /// state_feedback: the position error's integral is kept within this (anti-windup); it holds the
+  /// robot on a slope or with a CoM offset the model does not know (a held box heavier than nominal).
+  double position_integral_limit_ms = 0.5;
   /// state_feedback: the position reference (the set-point speed integrated) is kept within this of
   /// the robot, so a stop that overshoots its reference's path brings the robot back by at most this.
   double position_error_limit_m = 0.02;
@@ -147,7 +150,7 @@ class BalanceController {
   const CenterOfMass& center_of_mass_estimate() const { return com_; }
   double lean_setpoint_rad() const { return lean_setpoint_rad_; }
   /// state_feedback: the gains in use (u = -K x) and the pendulum they were computed for.
-  const Eigen::RowVector4d& state_feedback_gains() const { return gains_; }
+  const StateFeedbackGains& state_feedback_gains() const { return gains_; }
   const PendulumModel& gains_pendulum() const { return gains_pendulum_; }
   uint64_t gain_updates() const { return gain_updates_; }
 
@@ -175,7 +178,8 @@ class BalanceController {
   double pitch_accel_radps2_ = 0.0;
   double last_pitch_rate_radps_ = 0.0;
   double position_error_m_ = 0.0;  ///< robot minus reference position, within the limit
-  Eigen::RowVector4d gains_ = Eigen::RowVector4d::Zero();
+  StateFeedbackGains gains_ = StateFeedbackGains::Zero();
+  double position_integral_ms_ = 0.0;  ///< integral of the position error, within the limit
   PendulumModel gains_pendulum_{};
   uint64_t gain_updates_ = 0;
 };

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
 namespace fogbot::sim {
@@ -52,8 +53,14 @@ Eigen::MatrixXd solve_dare(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, c
     ak = ak * w_a;
     const double change = (h_next - hk).norm();
     hk = 0.5 * (h_next + h_next.transpose());
-    if (!hk.allFinite()) break;
-    if (change <= 1e-12 * std::max(1.0, hk.norm())) return hk;
+    if (!hk.allFinite() || !std::isfinite(change)) break;
+    if (change <= 1e-12 * std::max(1.0, hk.norm())) {
+      // Only the stabilising solution will do: A - B K must have its eigenvalues inside the unit circle.
+      const Eigen::MatrixXd k = (r + b.transpose() * hk * b).fullPivLu().solve(b.transpose() * hk * a);
+      const Eigen::VectorXcd poles = (a - b * k).eigenvalues();
+      if (poles.cwiseAbs().maxCoeff() < 1.0) return hk;
+      break;
+    }
   }
   throw std::runtime_error("solve_dare: no stabilising solution found (is (A, B) stabilisable?)");
 }
@@ -158,14 +165,25 @@ DiscreteSystem pendulum_linear_model(const PendulumModel& p) {
   return {ac, bc};
 }
 
-Eigen::RowVector4d pendulum_lqr_gains(const PendulumModel& p, const StateFeedbackWeights& w, double dt_s) {
+StateFeedbackGains pendulum_lqr_gains(const PendulumModel& p, const StateFeedbackWeights& w, double dt_s) {
   const DiscreteSystem continuous = pendulum_linear_model(p);
-  const DiscreteSystem discrete = discretize_zoh(continuous.a, continuous.b, dt_s);
-  const Eigen::Vector4d diagonal(w.position, w.velocity, w.lean, w.lean_rate);
+  const bool integral = w.position_integral > 0.0;
+  const Eigen::Index n = integral ? 5 : 4;
+  Eigen::MatrixXd ac = Eigen::MatrixXd::Zero(n, n);
+  Eigen::MatrixXd bc = Eigen::MatrixXd::Zero(n, 1);
+  ac.topLeftCorner(4, 4) = continuous.a;
+  bc.topRows(4) = continuous.b;
+  if (integral) ac(4, 0) = 1.0;  // z' = position error
+  const DiscreteSystem discrete = discretize_zoh(ac, bc, dt_s);
+  Eigen::VectorXd diagonal(n);
+  diagonal.head(4) << w.position, w.velocity, w.lean, w.lean_rate;
+  if (integral) diagonal(4) = w.position_integral;
   const Eigen::MatrixXd q = diagonal.asDiagonal();
   const Eigen::MatrixXd r = Eigen::MatrixXd::Constant(1, 1, w.torque);
   const Eigen::MatrixXd k = dlqr_gain(discrete.a, discrete.b, q, r);
-  return k.row(0);
+  StateFeedbackGains gains = StateFeedbackGains::Zero();
+  gains.head(n) = k.row(0);
+  return gains;
 }
 
 }  // namespace fogbot::sim

@@ -61,9 +61,16 @@ struct StateFeedbackWeights {
   double lean = 0.0;       ///< per rad^2
   double lean_rate = 0.0;  ///< per (rad/s)^2
   double torque = 1.0;     ///< per (N m)^2 of total wheel torque
+  /// per (m s)^2 of the position error's integral (a fifth state, z' = position error); 0: no
+  /// integral (its gain is then 0).
+  double position_integral = 0.0;
 };
 
-/// Discrete LQR gains (u = -K x, x as in pendulum_linear_model) at the control period dt_s.
-Eigen::RowVector4d pendulum_lqr_gains(const PendulumModel& p, const StateFeedbackWeights& w, double dt_s);
+/// Gains on (position error, speed error, lean, lean rate, position error integral).
+using StateFeedbackGains = Eigen::Matrix<double, 1, 5>;
+
+/// Discrete LQR gains (u = -K x, x as in pendulum_linear_model, plus the integral of the position
+/// when its weight is positive) at the control period dt_s.
+StateFeedbackGains pendulum_lqr_gains(const PendulumModel& p, const StateFeedbackWeights& w, double dt_s);
 
 }  // namespace fogbot::sim

@@ -94,8 +94,14 @@ SensorReading reading_at(int64_t time_us, double pitch_rad) {
   return r;
 }
 
+BalanceConfig law(BalanceLaw l) {
+  BalanceConfig config;
+  config.law = l;
+  return config;
+}
+
 TEST(BalanceController, LeaningForwardDrivesWheelsForward) {
-  BalanceController controller{BalanceConfig{}};
+  BalanceController controller{law(BalanceLaw::cascade)};
   // At 0.15 rad forward lean the lean PD asks for about lean_kp * 0.15 = 9 N m in total, split
   // over the wheels, both positive (rolling forward under the falling CoM).
   ActuatorCommand out = controller.update(reading_at(0, 0.15), BalancerCommand{});
@@ -103,9 +109,63 @@ TEST(BalanceController, LeaningForwardDrivesWheelsForward) {
   EXPECT_NEAR(out.wheel_torque_nm[0], out.wheel_torque_nm[1], 1e-9);
   EXPECT_GT(controller.state().lean_rad, 0.1);
   EXPECT_NEAR(controller.state().pitch_rad, 0.15, 1e-9);
-  BalanceController other{BalanceConfig{}};
+  BalanceController other{law(BalanceLaw::cascade)};
   out = other.update(reading_at(0, -0.15), BalancerCommand{});
   EXPECT_LT(out.wheel_torque_nm[0], -2.0);
+}
+
+TEST(BalanceController, StateFeedbackTorqueIsMinusGainsTimesState) {
+  BalanceController controller{law(BalanceLaw::state_feedback)};
+  // Gains for the nominal pose from the start; at rest and upright (no position or speed error yet)
+  // the torque is -K_lean * lean on the first tick (lean rate 0), split over the wheels.
+  const StateFeedbackGains k = controller.state_feedback_gains();
+  EXPECT_EQ(controller.gain_updates(), 1u);
+  EXPECT_LT(k(2), -50.0);  // the lean gain: a forward lean asks for a forward torque
+  const ActuatorCommand out = controller.update(reading_at(0, 0.02), BalancerCommand{});
+  const double lean = controller.state().lean_rad;
+  EXPECT_GT(lean, 0.0);
+  const StateFeedbackGains used = controller.state_feedback_gains();
+  EXPECT_NEAR(out.wheel_torque_nm[0] + out.wheel_torque_nm[1], -used(2) * lean, 1e-9);
+  EXPECT_GT(out.wheel_torque_nm[0], 0.0);
+  EXPECT_EQ(controller.lean_setpoint_rad(), 0.0);
+}
+
+TEST(BalanceController, StateFeedbackGainsFollowTheKnees) {
+  BalanceController controller{law(BalanceLaw::state_feedback)};
+  controller.update(reading_at(0, 0.0), BalancerCommand{});
+  const uint64_t updates = controller.gain_updates();
+  const double l_standing = controller.gains_pendulum().com_distance_m;
+  const StateFeedbackGains k_standing = controller.state_feedback_gains();
+  // The knees bend to 2.4 rad: the CoM drops, the gains are recomputed for it.
+  SensorReading low = reading_at(5000, 0.0);
+  low.joints.knee_rad = 2.4;
+  low.joints.hip_rad = RobotModel::level_hip_rad(2.4);
+  controller.update(low, BalancerCommand{});
+  EXPECT_GT(controller.gain_updates(), updates);
+  EXPECT_LT(controller.gains_pendulum().com_distance_m, l_standing - 0.1);
+  EXPECT_GT((controller.state_feedback_gains() - k_standing).norm(), 1.0);
+  // The same pose again: no new solve.
+  const uint64_t after = controller.gain_updates();
+  low.time_us = 10000;
+  controller.update(low, BalancerCommand{});
+  EXPECT_EQ(controller.gain_updates(), after);
+}
+
+TEST(BalanceController, StateFeedbackRejectsBadWeights) {
+  BalanceConfig config = law(BalanceLaw::state_feedback);
+  config.state_feedback.torque = 0.0;
+  EXPECT_THROW(BalanceController{config}, std::invalid_argument);
+  config = law(BalanceLaw::state_feedback);
+  config.state_feedback.lean = -1.0;
+  EXPECT_THROW(BalanceController{config}, std::invalid_argument);
+  config = law(BalanceLaw::state_feedback);
+  config.position_error_limit_m = 0.0;
+  EXPECT_THROW(BalanceController{config}, std::invalid_argument);
+  config = law(BalanceLaw::state_feedback);
+  config.law = static_cast<BalanceLaw>(7);
+  EXPECT_THROW(BalanceController{config}, std::invalid_argument);
+  EXPECT_STREQ(to_string(BalanceLaw::state_feedback), "state_feedback");
+  EXPECT_STREQ(to_string(BalanceLaw::cascade), "cascade");
 }
 
 TEST(BalanceController, FallenRobotSwitchesWheelsOff) {
@@ -159,7 +219,7 @@ TEST(BalanceController, ArmActionStartsOnChangeOnly) {
 }
 
 TEST(BalanceController, YawErrorGivesDifferentialTorque) {
-  BalanceController controller{BalanceConfig{}};
+  BalanceController controller{law(BalanceLaw::cascade)};
   BalancerCommand command;
   command.yaw_rate_radps = 1.0;
   ActuatorCommand out;
