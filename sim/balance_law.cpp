@@ -214,7 +214,6 @@ ActuatorCommand BalanceController::update(const SensorReading& reading,
   last_time_us_ = reading.time_us;
   const RobotModel& model = config_.model;
 
-
   // Eq. (1): CoM from forward kinematics; eq. (2): pendulum; eq. (3): lean (signed).
   com_ = center_of_mass(model, j);
   const bool payload = arms_.box_grasped() && config_.payload_kg > 0.0;
@@ -329,19 +328,21 @@ ActuatorCommand BalanceController::update(const SensorReading& reading,
     double effort = 0.0;
     if (config_.law == BalanceLaw::state_feedback) {
       // The linearised pendulum for the current CoM (knees, arms, a held box): new gains when it has
-      // moved. A failed solve keeps the previous gains.
+      // moved. A failed solve keeps the previous gains (and is counted).
       const PendulumModel linear =
           pendulum_model(model, j, payload ? config_.payload_kg : 0.0, hands);
       if (std::abs(linear.com_distance_m - gains_pendulum_.com_distance_m) > config_.gain_update_com_m ||
           std::abs(linear.body_mass_kg - gains_pendulum_.body_mass_kg) > 0.05) {
         try {
           gains_ = pendulum_lqr_gains(linear, config_.state_feedback, config_.period_s);
-          gains_pendulum_ = linear;
           ++gain_updates_;
         } catch (const std::exception&) {
+          ++counters_.gain_failures;
         }
+        gains_pendulum_ = linear;  // not retried every tick for the same pose
       }
-      // u = -K x, x = (position error, speed error, lean, lean rate) about the set-point's path.
+      // u = -K x, x = (position error, speed error, lean, lean rate, position error integral) about
+      // the set-point's path.
       // The integral takes what stays (a slope, a CoM the model misses), not a stop's transient: it
       // integrates only while the position error is within its limit (conditional anti-windup).
       if (!position_error_clamped) {

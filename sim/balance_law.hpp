@@ -66,8 +66,9 @@ struct ActuatorCommand {
 
 /// Which law turns lean and speed into the total wheel torque (docs/sim.md).
 ///   cascade         Igor's: velocity PI -> lean set-point -> lean PD.
-///   state_feedback  LQR on (position error, speed error, lean, lean rate) of the linearised wheeled
-///                   inverted pendulum, gains recomputed as the CoM moves (knees, arms, a held box).
+///   state_feedback  LQR on (position error, speed error, lean, lean rate, position error integral)
+///                   of the linearised wheeled inverted pendulum (sim/lqr.hpp), gains recomputed as
+///                   the CoM moves (knees, arms, a held box).
 enum class BalanceLaw : uint8_t { cascade, state_feedback };
 const char* to_string(BalanceLaw law);
 
@@ -102,7 +103,8 @@ struct BalanceConfig {
   double payload_forward_m = 0.06;
   double fall_pitch_rad = 0.8;            ///< beyond this the wheels are switched off
   BalanceLaw law = BalanceLaw::cascade;
-  /// state_feedback: LQR weights (Q diagonal, R) of the pendulum's cost.
+  /// state_feedback: LQR weights (Q diagonal, R) of the pendulum's cost. Selectable, not the default:
+  /// it fails the push, slope and grasp tests of tests/sim (docs/benchmarks.md).
   StateFeedbackWeights state_feedback{100.0, 100.0, 400.0, 1.0, 0.1, 10.0};
   /// state_feedback: the position error's integral is kept within this (anti-windup); it holds the
   /// robot on a slope or with a CoM offset the model does not know (a held box heavier than nominal).
@@ -132,6 +134,7 @@ struct BalanceCounters {
   uint64_t torque_saturations = 0;
   uint64_t slip_ticks = 0;           ///< wheel speeds inconsistent with the gyro (slip or lift)
   uint64_t bad_sensor_readings = 0;  ///< non-finite values: the tick holds the previous output
+  uint64_t gain_failures = 0;        ///< state_feedback: a pose whose LQR solve failed (gains kept)
 };
 
 /// The 200 Hz low-level controller. Call update() once per period with the newest sensor reading.
