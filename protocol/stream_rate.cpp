@@ -1,6 +1,7 @@
 #include "protocol/stream_rate.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -9,28 +10,49 @@ namespace fogbot::protocol {
 
 void StreamRateMeter::on_datagram(std::size_t bytes, std::int64_t sent_us, std::int64_t arrival_us) {
   bytes_ += static_cast<std::uint32_t>(bytes);  // wraps at 2^32, as on the wire
-  std::int64_t delay = arrival_us - sent_us;
-  const std::size_t kept = std::min(interval_count_, kLowest);
-  // Insert into the ascending list of the lowest, dropping the highest when it is full.
-  for (std::size_t i = 0; i < kept; ++i) {
-    if (delay < lowest_[i]) std::swap(delay, lowest_[i]);
-  }
-  if (kept < kLowest) lowest_[kept] = delay;
-  ++interval_count_;
+  if (interval_count_ < kIntervalSamples) datagrams_[interval_count_++] = {sent_us, arrival_us - sent_us};
 }
 
 StreamRateReport StreamRateMeter::report() {
-  if (interval_count_ > 0) {
-    const std::int64_t interval_delay = lowest_[interval_count_ >= kLowest ? kLowest - 1 : 0];
-    mins_[next_] = interval_delay;
-    next_ = (next_ + 1) % kBaseIntervals;
-    filled_ = std::min(filled_ + 1, kBaseIntervals);
-    const std::int64_t base = *std::min_element(mins_.begin(), mins_.begin() + static_cast<std::ptrdiff_t>(filled_));
-    const std::int64_t rise = std::clamp<std::int64_t>(interval_delay - base, 0, std::numeric_limits<std::uint32_t>::max());
-    last_delay_us_ = static_cast<std::uint32_t>(rise);
-    interval_count_ = 0;
+  const std::size_t n = interval_count_;
+  if (n == 0) return StreamRateReport{bytes_, last_delay_us_};
+  interval_count_ = 0;
+  const auto first = datagrams_.begin(), last = datagrams_.begin() + static_cast<std::ptrdiff_t>(n);
+  if (n >= 2) {
+    // The spread from the datagrams' delay changes in the order they were sent: for independent
+    // jitter of sigma, the difference of two is normal of sigma x sqrt(2), whose absolute value has
+    // its median at 0.954 sigma. A queue moves little from one datagram to the next, a datagram sent
+    // without its delay moves two differences, not the median. In sent order, since arrival sorts
+    // them by their delay. Smoothed over 8 intervals, since a few differences are noisy.
+    std::sort(first, last);
+    for (std::size_t i = 1; i < n; ++i) {
+      scratch_[i - 1] = static_cast<double>(std::abs(datagrams_[i].second - datagrams_[i - 1].second));
+    }
+    const double spread = quantile(n - 1, 0.5) / 0.954;
+    spread_us_ = have_spread_ ? spread_us_ + (spread - spread_us_) / 8.0 : spread;
+    have_spread_ = true;
   }
+  for (std::size_t i = 0; i < n; ++i) scratch_[i] = static_cast<double>(datagrams_[i].second);
+  const double median = quantile(n, 0.5);
+  // The standard error of a median of n normal samples: sqrt(pi / 2) x sigma / sqrt(n).
+  const double noise = kConfidence * 1.2533 * spread_us_ / std::sqrt(static_cast<double>(n));
+  bases_[next_] = median + noise;
+  next_ = (next_ + 1) % kBaseIntervals;
+  filled_ = std::min(filled_ + 1, kBaseIntervals);
+  const double base = *std::min_element(bases_.begin(), bases_.begin() + static_cast<std::ptrdiff_t>(filled_));
+  const double rise = std::clamp(median - noise - base, 0.0, static_cast<double>(std::numeric_limits<std::uint32_t>::max()));
+  last_delay_us_ = static_cast<std::uint32_t>(rise);
   return StreamRateReport{bytes_, last_delay_us_};
+}
+
+double StreamRateMeter::quantile(std::size_t count, double q) {
+  // Between the nearest ranks: the median of 2 is their mean, of 3 the middle one.
+  const auto first = scratch_.begin(), last = scratch_.begin() + static_cast<std::ptrdiff_t>(count);
+  std::sort(first, last);
+  const double rank = q * static_cast<double>(count - 1);
+  const auto below = static_cast<std::size_t>(rank);
+  if (below + 1 >= count) return scratch_[below];
+  return scratch_[below] + (rank - static_cast<double>(below)) * (scratch_[below + 1] - scratch_[below]);
 }
 
 void RateControlConfig::validate() const {

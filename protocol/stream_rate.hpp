@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <utility>
 
 #include "protocol/messages.hpp"
 
@@ -24,28 +25,50 @@ inline std::size_t fragment_wire_bytes(const FrameFragment& fragment) {
 }
 
 /// The receiver's side: per stream, on the network thread.
+///
+/// The queue it reports must not mistake jitter for a queue. A link's jitter (lte-bad: 60 ms per
+/// datagram, independent) spreads every datagram's delay; a queue at the bottleneck lifts them all.
+/// The meter compares like with like: each interval's median delay (whose expectation does not
+/// depend on how many datagrams the interval holds, unlike its minimum: the lowest of 5 samples of
+/// lte-bad sits about 70 ms above the lowest of 100, so a lower rate read as a bigger queue and the
+/// rate collapsed) against a baseline of the recent intervals' medians. Both carry the noise of a
+/// median of few samples, which the meter measures: the link's spread (from the changes of the delay
+/// from one datagram to the next, smoothed) over the square root of the interval's count. The queue it
+/// reports is the one it is sure of: the interval's median less kConfidence times its noise, above
+/// the lowest of the recent medians plus kConfidence times theirs (0 when below). On a link without
+/// jitter the noise is near 0 and this is the median's rise above its recent floor; on a jittery one
+/// a queue must stand out of the noise (lte-bad at 25 datagrams an interval: about 2 x 15 ms).
 class StreamRateMeter {
  public:
-  /// Intervals (one per report) over which the baseline delay is the minimum: 40 of 250 ms, 10 s.
+  /// Intervals (one per report) over which the baseline is the lowest: 40 of 250 ms, 10 s.
   static constexpr std::size_t kBaseIntervals = 40;
-  static constexpr std::size_t kLowest = 1;
+  /// Delays kept per interval (the first ones; 20 Mbit/s of 1.2 kB fragments is about 520).
+  static constexpr std::size_t kIntervalSamples = 1024;
+  /// Standard errors a queue must stand above the baseline's and the interval's noise.
+  static constexpr double kConfidence = 2.0;
 
   /// A camera datagram of `bytes`, sent at `sent_us` on the sender's clock (its header time),
   /// arrived at `arrival_us` on ours. The clocks' offset cancels: only changes of the delay count.
   void on_datagram(std::size_t bytes, std::int64_t sent_us, std::int64_t arrival_us);
-  /// The report at the end of an interval: the cumulative bytes, and the interval's delay above the
-  /// lowest of the last kBaseIntervals (the previous value when nothing arrived). The interval's
-  /// delay is its kLowest-th lowest (its lowest when fewer arrived). kLowest 1, the lowest: the 4th
-  /// lowest ignored netem's reordered datagrams (sent without their delay) but showed lte-bad's
-  /// 60 ms jitter as a queue, and the rate collapsed (73 frames in 30 s, tests/system's lte-bad run).
+  /// The report at the end of an interval: the cumulative bytes, and the queue measured (above; the
+  /// previous value when nothing arrived).
   [[nodiscard]] StreamRateReport report();
+  /// The link's delay spread as measured (a standard deviation, from the median change of the delay
+  /// between datagrams sent one after the other, smoothed over intervals), microseconds; 0 before one.
+  [[nodiscard]] double spread_us() const { return spread_us_; }
 
  private:
   std::uint32_t bytes_ = 0;
-  std::array<std::int64_t, kLowest> lowest_{};  // the interval's lowest delays, ascending
+  /// Sorts the first `count` of scratch_ and returns their q-quantile.
+  double quantile(std::size_t count, double q);
+
+  std::array<std::pair<std::int64_t, std::int64_t>, kIntervalSamples> datagrams_{};  // this interval's sent, delay
+  std::array<double, kIntervalSamples> scratch_{};
   std::size_t interval_count_ = 0;
-  std::array<std::int64_t, kBaseIntervals> mins_{};
+  std::array<double, kBaseIntervals> bases_{};  // the intervals' medians plus kConfidence x noise
   std::size_t filled_ = 0, next_ = 0;
+  double spread_us_ = 0;
+  bool have_spread_ = false;
   std::uint32_t last_delay_us_ = 0;
 };
 

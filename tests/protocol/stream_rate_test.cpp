@@ -2,7 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdint>
+#include <iostream>
+#include <random>
 #include <stdexcept>
+#include <vector>
 
 namespace fogbot::protocol {
 namespace {
@@ -11,26 +16,43 @@ CameraFeedback with_rate(std::uint32_t bytes, std::uint32_t queue_delay_us) {
   return CameraFeedback{0, 0, 0, StreamRateReport{bytes, queue_delay_us}};
 }
 
-TEST(StreamRateMeter, CountsBytesAndTheDelayAboveItsRecentMinimum) {
+TEST(StreamRateMeter, CountsBytesAndTheMedianDelayAboveItsRecentFloor) {
   StreamRateMeter meter;
   EXPECT_EQ(meter.report(), (StreamRateReport{0, 0}));  // nothing yet
-  // The sender's clock is 1 s ahead: delays are -1 s + 20 ms; only their changes count.
+  // The sender's clock is 1 s ahead: delays are -1 s + 20 ms; only their changes count. Equal
+  // delays: no spread, so no noise; the median, -980 ms, is the floor.
   meter.on_datagram(1000, 1'000'000, 20'000);
-  meter.on_datagram(500, 1'010'000, 35'000);  // 5 ms more: the interval's minimum stays -980 ms
-  EXPECT_EQ(meter.report(), (StreamRateReport{1500, 0}));
-  // Next interval: the lowest delay 50 ms above the baseline, a queue of 50 ms.
-  meter.on_datagram(1000, 1'300'000, 370'000);
-  meter.on_datagram(1000, 1'310'000, 390'000);
-  EXPECT_EQ(meter.report(), (StreamRateReport{3500, 50'000}));
-  // An interval without datagrams repeats the last delay.
-  EXPECT_EQ(meter.report(), (StreamRateReport{3500, 50'000}));
+  meter.on_datagram(500, 1'010'000, 30'000);
+  meter.on_datagram(500, 1'020'000, 40'000);
+  EXPECT_EQ(meter.report(), (StreamRateReport{2000, 0}));
+  // Next interval: two at -940 ms, 40 ms above the floor.
+  meter.on_datagram(1000, 1'300'000, 360'000);
+  meter.on_datagram(1000, 1'310'000, 370'000);
+  EXPECT_EQ(meter.report(), (StreamRateReport{4000, 40'000}));
+  // An interval without datagrams repeats the last queue.
+  EXPECT_EQ(meter.report(), (StreamRateReport{4000, 40'000}));
+  EXPECT_EQ(meter.spread_us(), 0.0);
+}
+
+TEST(StreamRateMeter, AReorderedOrLateDatagramDoesNotMoveTheMedian) {
+  StreamRateMeter meter;
+  // Five at 100 ms: spread 0. Then five, in sent order 0 (sent without its delay, netem's
+  // reorder), 100, 100, 100 and 300 ms (late): the median stays 100 ms, no queue.
+  for (int i = 0; i < 5; ++i) meter.on_datagram(100, i, 100'000 + i);
+  EXPECT_EQ(meter.report().queue_delay_us, 0u);
+  const std::int64_t delays[] = {0, 100'000, 100'000, 100'000, 300'000};
+  for (int i = 0; i < 5; ++i) meter.on_datagram(100, 10 + i, 10 + i + delays[i]);
+  EXPECT_EQ(meter.report().queue_delay_us, 0u);
+  // The changes 100, 0, 0, 200 ms: their median 50 ms / 0.954 = 52.41 ms of spread, an eighth of
+  // it taken: 6.551 ms.
+  EXPECT_NEAR(meter.spread_us(), 50'000 / 0.954 / 8, 1);
 }
 
 TEST(StreamRateMeter, TheBaselineForgetsAfterItsWindow) {
   StreamRateMeter meter;
   meter.on_datagram(100, 0, 10'000);  // 10 ms: the lowest delay, in the first interval
   EXPECT_EQ(meter.report().queue_delay_us, 0u);
-  // 40 intervals at 30 ms: the first 39 see the 10 ms minimum (20 ms of queue), the 40th pushes it out.
+  // 40 intervals at 30 ms: the first 39 see the 10 ms floor (20 ms of queue), the 40th pushes it out.
   for (std::size_t i = 0; i < StreamRateMeter::kBaseIntervals - 1; ++i) {
     meter.on_datagram(100, 0, 30'000);
     EXPECT_EQ(meter.report().queue_delay_us, 20'000u) << i;
@@ -39,12 +61,202 @@ TEST(StreamRateMeter, TheBaselineForgetsAfterItsWindow) {
   EXPECT_EQ(meter.report().queue_delay_us, 0u);
 }
 
+TEST(StreamRateMeter, KeepsABoundedShareOfABusyInterval) {
+  StreamRateMeter meter;
+  // More datagrams than it keeps: the bytes all count, the delays kept are the first ones (all
+  // 50 ms here, then 1 s for the rest): the median is 50 ms, nothing grows.
+  for (std::size_t i = 0; i < StreamRateMeter::kIntervalSamples; ++i) meter.on_datagram(10, 0, 50'000);
+  EXPECT_EQ(meter.report().queue_delay_us, 0u);
+  for (std::size_t i = 0; i < StreamRateMeter::kIntervalSamples; ++i) meter.on_datagram(10, 0, 50'000);
+  for (std::size_t i = 0; i < 3 * StreamRateMeter::kIntervalSamples; ++i) meter.on_datagram(10, 0, 1'000'000);
+  const StreamRateReport r = meter.report();
+  EXPECT_EQ(r.queue_delay_us, 0u);
+  EXPECT_EQ(r.bytes_received, 10u * 5 * StreamRateMeter::kIntervalSamples);
+}
+
 TEST(StreamRateMeter, BytesWrapLikeTheWire) {
   StreamRateMeter meter;
   meter.on_datagram(4'000'000'000u, 0, 0);
   meter.on_datagram(400'000'000u, 0, 0);
   // 4.4e9 modulo 2^32 = 4.4e9 - 4'294'967'296 = 105'032'704
   EXPECT_EQ(meter.report().bytes_received, 105'032'704u);
+}
+
+// A seeded link, as netsim models one: a bottleneck of rate_kbps (0: none) with its queue, then the
+// radio's delay, delay_ms plus normal jitter of jitter_ms clamped at 0, and reorder_share of the
+// datagrams sent without their delay (netem's reorder; lte-bad: 150 +- 60 ms, 2 %; lte: 50 +- 20).
+struct LinkModel {
+  double rate_kbps = 0, delay_ms = 0, jitter_ms = 0, reorder_share = 0;
+  std::mt19937_64 rng{1};
+  std::normal_distribution<double> z{0.0, 1.0};
+  std::uniform_real_distribution<double> u{0.0, 1.0};
+  double busy_until_us = 0;  // when the bottleneck has sent what it holds
+
+  std::int64_t arrival_us(std::int64_t sent_us, std::size_t bytes) {
+    double t = static_cast<double>(sent_us);
+    if (rate_kbps > 0) {
+      // 1250 bytes at 1000 kbit/s: 10'000 bits in 10 ms.
+      busy_until_us = std::max(busy_until_us, t) + static_cast<double>(bytes) * 8000.0 / rate_kbps;
+      t = busy_until_us;
+    }
+    const double jitter = jitter_ms * z(rng);
+    const double delay_us = u(rng) < reorder_share ? 0.0 : std::max(0.0, (delay_ms + jitter) * 1000.0);
+    return static_cast<std::int64_t>(t + delay_us);
+  }
+  double queue_us(std::int64_t now_us) const { return std::max(0.0, busy_until_us - static_cast<double>(now_us)); }
+};
+
+LinkModel lte_bad(std::uint64_t seed, double rate_kbps = 0) {
+  LinkModel link{rate_kbps, 150, 60, 0.02};
+  link.rng.seed(seed);
+  return link;
+}
+LinkModel lte(std::uint64_t seed, double rate_kbps = 0) {
+  LinkModel link{rate_kbps, 50, 20, 0};
+  link.rng.seed(seed);
+  return link;
+}
+
+constexpr std::int64_t kInterval = 250'000;
+constexpr std::size_t kFragment = 1200;
+constexpr std::uint32_t kOveruse = 25'000;  // RateControlConfig's default threshold
+
+// n datagrams sent evenly over the interval that starts at t0; their delays go to the meter.
+void send_interval(StreamRateMeter& meter, LinkModel& link, std::int64_t t0, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int64_t sent = t0 + static_cast<std::int64_t>(i) * kInterval / static_cast<std::int64_t>(n);
+    meter.on_datagram(kFragment, sent, link.arrival_us(sent, kFragment));
+  }
+}
+
+TEST(StreamRateMeter, JitterIsNotAQueueAtAnyRate) {
+  // lte-bad without a cap: no queue, only jitter. From 3 datagrams an interval (a collapsed stream)
+  // to 100 (about 4 Mbit/s): 60 s each, and never two reports in a row over the threshold, which
+  // is what the controller takes for over-use.
+  for (const std::size_t n : {3u, 5u, 10u, 25u, 100u}) {
+    StreamRateMeter meter;
+    LinkModel link = lte_bad(n);
+    int over = 0, in_a_row = 0, most_in_a_row = 0;
+    // The old rule for contrast: the interval's lowest delay above the lowest of the last 40.
+    std::vector<std::int64_t> lowest;
+    double old_rise_sum = 0, spread_sum = 0;
+    LinkModel same = lte_bad(n);
+    for (int k = 0; k < 240; ++k) {
+      send_interval(meter, link, k * kInterval, n);
+      const std::uint32_t q = meter.report().queue_delay_us;
+      over += q > kOveruse;
+      in_a_row = q > kOveruse ? in_a_row + 1 : 0;
+      most_in_a_row = std::max(most_in_a_row, in_a_row);
+      spread_sum += meter.spread_us();
+      std::int64_t low = INT64_MAX;
+      for (std::size_t i = 0; i < n; ++i) low = std::min(low, same.arrival_us(0, kFragment));
+      lowest.push_back(low);
+      const auto from = lowest.end() - std::min<std::ptrdiff_t>(40, static_cast<std::ptrdiff_t>(lowest.size()));
+      old_rise_sum += static_cast<double>(low - *std::min_element(from, lowest.end()));
+    }
+    EXPECT_LE(most_in_a_row, 1) << n;
+    EXPECT_LE(over, 12) << n;  // at most 5 % of the reports
+    // The spread it measures is the jitter's 60 ms: on average within 10 % below and 30 % above
+    // (the median of the 2 to 4 changes of a small interval overstates it, the safe side).
+    const double spread = spread_sum / 240;
+    std::cerr << n << " datagrams an interval: " << over << " reports over, spread " << spread << " us\n";
+    EXPECT_GT(spread, 0.9 * 60'000) << n;
+    EXPECT_LT(spread, 1.3 * 60'000) << n;
+    // What the old rule saw: the lowest of 10 or fewer sits far above the lowest of 40 intervals
+    // (about 48 ms at 10, 72 at 5, 93 at 3: a lower rate read as a bigger queue).
+    if (n <= 10) {
+      EXPECT_GT(old_rise_sum / 240, 40'000) << n;
+    }
+  }
+}
+
+TEST(StreamRateMeter, AQueueAtTheBottleneckShowsThroughTheJitter) {
+  // A 1 Mbit/s bottleneck: 8 s at 800 kbit/s (83 datagrams a second, about 21 an interval: no
+  // queue), then 1400 kbit/s (36 an interval): the queue grows by 0.4 s a second, 100 ms an
+  // interval. Without jitter, with lte's 20 ms and with lte-bad's 60 ms.
+  const std::size_t under = 21, over_n = 36;
+  const std::pair<LinkModel, int> links[] = {{LinkModel{1000, 20, 0, 0}, 2}, {lte(7, 1000), 3}, {lte_bad(7, 1000), 5}};
+  for (const auto& [model, within] : links) {
+    LinkModel link = model;
+    StreamRateMeter meter;
+    int k = 0;
+    for (; k < 32; ++k) {
+      send_interval(meter, link, k * kInterval, under);
+      EXPECT_LE(meter.report().queue_delay_us, kOveruse) << model.jitter_ms << " at " << k;
+    }
+    // Over-use: two reports in a row over the threshold within `within` intervals.
+    int in_a_row = 0, first = -1;
+    for (int j = 0; j < 8; ++j, ++k) {
+      send_interval(meter, link, k * kInterval, over_n);
+      in_a_row = meter.report().queue_delay_us > kOveruse ? in_a_row + 1 : 0;
+      if (in_a_row == 2 && first < 0) first = j;
+    }
+    EXPECT_GE(first, 0) << model.jitter_ms;
+    EXPECT_LE(first, within) << model.jitter_ms;
+  }
+}
+
+// The controller and the meter in a loop over a link: the stream would send demand_kbps, paces at
+// the controller's rate, in fragments, and the server's reports reach it at once. Returns the rate
+// and the bottleneck's queue of every report after the first 10 s.
+struct LoopResult {
+  std::vector<double> rate_kbps, queue_ms;
+  std::uint64_t decreases = 0;
+};
+LoopResult run_loop(LinkModel link, double demand_kbps, int seconds) {
+  StreamRateMeter meter;
+  RateController rc;
+  LoopResult out;
+  double carry_bytes = 0;
+  for (int k = 0; k < seconds * 4; ++k) {
+    const double send_kbps = std::min(demand_kbps, rc.target_kbps());
+    carry_bytes += send_kbps * 1000.0 / 8.0 * 0.25;
+    const auto n = static_cast<std::size_t>(carry_bytes / kFragment);
+    carry_bytes -= static_cast<double>(n * kFragment);
+    send_interval(meter, link, k * kInterval, n);
+    const std::int64_t now = (k + 1) * kInterval;
+    rc.on_feedback(CameraFeedback{0, 0, 0, meter.report()}, now, send_kbps);
+    if (k >= 40) {
+      out.rate_kbps.push_back(rc.target_kbps());
+      out.queue_ms.push_back(link.queue_us(now) / 1000.0);
+    }
+  }
+  out.decreases = rc.decreases();
+  return out;
+}
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+TEST(RateController, WithTheMeterDoesNotCollapseOnJitter) {
+  // lte-bad, uncapped, a 3 Mbit/s stream: no queue ever, so no decrease; the rate grows to what the
+  // stream uses (1000 x 1.05^k, held at 3000 / 0.6 = 5000 by app_limited_share).
+  for (const std::uint64_t seed : {1u, 2u, 3u}) {
+    const LoopResult r = run_loop(lte_bad(seed), 3000, 60);
+    EXPECT_LE(r.decreases, 1u) << seed;
+    EXPECT_GE(*std::min_element(r.rate_kbps.begin(), r.rate_kbps.end()), 3000) << seed;
+  }
+}
+
+TEST(RateController, WithTheMeterKeepsACappedLinksQueueShort) {
+  // A 1 Mbit/s cap and a 3 Mbit/s stream: the rate settles near the cap and the queue stays short;
+  // without jitter, under lte's and under lte-bad's (where a queue must stand out of 60 ms of noise).
+  struct Case {
+    LinkModel link;
+    double queue_median_ms, queue_max_ms;
+  };
+  const Case cases[] = {{LinkModel{1000, 20, 0, 0}, 30, 150}, {lte(5, 1000), 40, 200}, {lte_bad(5, 1000), 80, 400}};
+  for (const Case& c : cases) {
+    const LoopResult r = run_loop(c.link, 3000, 60);
+    const double rate = median(r.rate_kbps);
+    EXPECT_GT(rate, 600) << c.link.jitter_ms;
+    EXPECT_LT(rate, 1200) << c.link.jitter_ms;
+    EXPECT_LT(median(r.queue_ms), c.queue_median_ms) << c.link.jitter_ms;
+    EXPECT_LT(*std::max_element(r.queue_ms.begin(), r.queue_ms.end()), c.queue_max_ms) << c.link.jitter_ms;
+    std::cerr << "jitter " << c.link.jitter_ms << " rate median " << rate << " queue median " << median(r.queue_ms)
+              << " max " << *std::max_element(r.queue_ms.begin(), r.queue_ms.end()) << " decreases " << r.decreases << "\n";
+  }
 }
 
 TEST(RateController, RefusesBadConfigs) {
