@@ -7,7 +7,9 @@
 // seeds (the order alternates between repeats), so the two differ only by the video.
 //
 //   fogbot-bench-stream [repeats=3] [seconds=10] [profile=rate=1mbit] [edge_args=""] [bin_dir]
-// edge_args: extra fogbot-edge flags for the "on" runs, space-separated (e.g. "--video-rate adaptive").
+// edge_args: extra fogbot-edge flags for the "on" runs, space-separated (e.g. "--video-rate adaptive");
+// several sets separated by '|' are several "on" modes, each run in every repeat with the same seeds
+// ("--video-rate off|--video-rate adaptive": the two against each other and against video off).
 //
 // Measured, per run (after 4 s of registration and clock sync):
 // - drive one-way: the operator's send to the edge's handling of the drive (the edge trace's
@@ -79,10 +81,11 @@ std::vector<std::string> split_words(const std::string& text) {
 
 struct RunSpec {
   bool video = true;
+  std::size_t mode = 0;  // which set of edge_args, for the "on" runs
   std::uint64_t seed = 1;
   double seconds = 10;
   netsim::Profile profile;
-  std::vector<std::string> edge_args;
+  std::vector<std::vector<std::string>> edge_args;  // per "on" mode
   std::string bin_dir;
 };
 
@@ -129,7 +132,8 @@ json run_once(const RunSpec& spec) {
                                      std::to_string(static_cast<int>(spec.seconds) + 30), "--report",
                                      (dir / "edge.json").string(), "--trace", (dir / "edge.trace.jsonl").string()};
   if (spec.video) {
-    edge_args.insert(edge_args.end(), spec.edge_args.begin(), spec.edge_args.end());
+    const std::vector<std::string>& extra = spec.edge_args[spec.mode];
+    edge_args.insert(edge_args.end(), extra.begin(), extra.end());
   } else {
     edge_args.insert(edge_args.end(), {"--camera-stream", "off"});
   }
@@ -232,6 +236,13 @@ json run_once(const RunSpec& spec) {
     stream = server["vision"]["streams"][std::to_string(kRobot)];
   }
   const double window_s = spec.seconds;
+  // Of the frames the server settled, the share usable (whole or recovered); a frame the edge's pacer
+  // replaced before it left never reached the server, which frames_usable_per_s shows.
+  json usable_share = json();
+  if (stream.is_object() && stream.contains("frames_usable") && stream.contains("frames_lost")) {
+    const double usable = stream["frames_usable"].get<double>(), lost = stream["frames_lost"].get<double>();
+    if (usable + lost > 0) usable_share = usable / (usable + lost);
+  }
   json out = {
       {"video", spec.video},
       {"seed", spec.seed},
@@ -257,6 +268,10 @@ json run_once(const RunSpec& spec) {
       {"edge_parity_share", edge["frame_fec"]["parity_bytes_share"]},
       {"view_hop_pending_peak", view_hop.pending_peak},
       {"server_stream", stream},
+      {"frames_usable_share", usable_share},
+      {"frames_usable_per_s",
+       stream.is_object() && stream.contains("frames_usable") ? json(stream["frames_usable"].get<double>() / (window_s + 4))
+                                                               : json()},
   };
   fs::remove_all(dir);
   return out;
@@ -294,45 +309,75 @@ int main(int argc, char** argv) {
   }
   spec.seconds = seconds;
   spec.bin_dir = bin_dir;
-  spec.edge_args = split_words(edge_args);
-  std::map<bool, std::vector<json>> runs;
+  {
+    std::string rest = edge_args;
+    for (;;) {
+      const auto bar = rest.find('|');
+      spec.edge_args.push_back(split_words(rest.substr(0, bar)));
+      if (bar == std::string::npos) break;
+      rest = rest.substr(bar + 1);
+    }
+  }
+  const std::size_t on_modes = spec.edge_args.size();
+  // Mode 0 is video off, 1.. the edge_args sets; the order rotates between repeats.
+  std::vector<std::vector<json>> runs(on_modes + 1);
   json all = json::array();
   for (int r = 0; r < repeats; ++r) {
     spec.seed = 1000 + static_cast<std::uint64_t>(r);
-    for (int k = 0; k < 2; ++k) {
-      spec.video = (k == 0) == (r % 2 == 0);  // on first in even repeats, off first in odd ones
+    for (std::size_t k = 0; k <= on_modes; ++k) {
+      const std::size_t mode = (k + static_cast<std::size_t>(r)) % (on_modes + 1);
+      spec.video = mode != 0;
+      spec.mode = mode == 0 ? 0 : mode - 1;
       json run = run_once(spec);
       run["repeat"] = r;
-      std::cerr << "fogbot-bench-stream: repeat " << r << " video " << (spec.video ? "on" : "off") << ": "
+      if (spec.video) run["edge_args"] = spec.edge_args[spec.mode];
+      std::cerr << "fogbot-bench-stream: repeat " << r << " video " << (spec.video ? "on" : "off")
+                << (spec.video && on_modes > 1 ? " mode " + std::to_string(mode) : "") << ": "
                 << (run.contains("error") ? run["error"].dump() : run["drive_one_way"].dump()) << "\n";
-      if (!run.contains("error")) runs[spec.video].push_back(run);
+      if (!run.contains("error")) runs[mode].push_back(run);
       all.push_back(run);
     }
   }
   json summary = json::object();
-  const std::array<const char*, 16> figures{
+  const std::array<const char*, 22> figures{
       "/drive_one_way/median_ms",   "/drive_one_way/p99_ms",         "/drive_one_way/max_ms",
       "/drive_age_as_judged/p99",   "/edge_clock_offset_ms",         "/teleop_stale",
       "/telemetry_age/median_ms",   "/telemetry_age/p99_ms",         "/view_age/median_ms",
       "/view_frames_per_s",         "/uplink/kbit_per_s_delivered",  "/uplink/pending_peak",
       "/server_stream/frames_usable", "/server_stream/newest_frame_age_ms/median",
-      "/server_stream/newest_frame_age_ms/p90", "/edge_frames_per_s"};
-  for (const bool video : {false, true}) {
+      "/server_stream/newest_frame_age_ms/p90", "/edge_frames_per_s", "/frames_usable_share",
+      "/frames_usable_per_s", "/edge_video_rate/pacing_kbps", "/edge_video_rate/decreases",
+      "/edge_video_rate/jpeg_quality", "/uplink/queue_drops"};
+  // With one set of edge_args the modes keep their names video_off and video_on; with several, each
+  // "on" mode is named by its flags.
+  const auto mode_name = [&](std::size_t mode) {
+    if (mode == 0) return std::string("video_off");
+    if (on_modes == 1) return std::string("video_on");
+    std::string name = "video_on";
+    for (const std::string& w : spec.edge_args[mode - 1]) name += " " + w;
+    return name;
+  };
+  json added = json::object();
+  for (std::size_t mode = 0; mode <= on_modes; ++mode) {
     json m = json::object();
-    for (const char* f : figures) m[f] = over_repeats(runs[video], json::json_pointer(f));
-    summary[video ? "video_on" : "video_off"] = m;
+    for (const char* f : figures) m[f] = over_repeats(runs[mode], json::json_pointer(f));
+    summary[mode_name(mode)] = m;
   }
-  const json p99_off = summary["video_off"]["/drive_one_way/p99_ms"], p99_on = summary["video_on"]["/drive_one_way/p99_ms"];
+  const json p99_off = summary["video_off"]["/drive_one_way/p99_ms"];
+  for (std::size_t mode = 1; mode <= on_modes; ++mode) {
+    const json p99_on = summary[mode_name(mode)]["/drive_one_way/p99_ms"];
+    added[mode_name(mode)] = p99_off.is_null() || p99_on.is_null()
+                                 ? json()
+                                 : json(p99_on["median"].get<double>() - p99_off["median"].get<double>());
+  }
   json out = {{"bench", "stream_priority"},
               {"profile", netsim::describe(spec.profile)},
               {"seconds", seconds},
               {"repeats", repeats},
               {"edge_args", edge_args},
               {"summary", summary},
-              {"drive_p99_added_by_video_ms",
-               p99_off.is_null() || p99_on.is_null() ? json()
-                                                     : json(p99_on["median"].get<double>() - p99_off["median"].get<double>())},
+              {"drive_p99_added_by_video_ms", on_modes == 1 ? added["video_on"] : added},
               {"runs", all}};
   std::cout << out.dump(2) << "\n";
-  return runs[true].empty() || runs[false].empty() ? 1 : 0;
+  return std::any_of(runs.begin(), runs.end(), [](const std::vector<json>& r) { return r.empty(); }) ? 1 : 0;
 }

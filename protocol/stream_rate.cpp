@@ -10,49 +10,79 @@ namespace fogbot::protocol {
 
 void StreamRateMeter::on_datagram(std::size_t bytes, std::int64_t sent_us, std::int64_t arrival_us) {
   bytes_ += static_cast<std::uint32_t>(bytes);  // wraps at 2^32, as on the wire
-  if (interval_count_ < kIntervalSamples) datagrams_[interval_count_++] = {sent_us, arrival_us - sent_us};
+  if (interval_count_ < kIntervalSamples) {
+    sent_[interval_count_] = sent_us;
+    delays_[interval_count_++] = arrival_us - sent_us;
+  }
 }
 
 StreamRateReport StreamRateMeter::report() {
   const std::size_t n = interval_count_;
   if (n == 0) return StreamRateReport{bytes_, last_delay_us_};
   interval_count_ = 0;
-  const auto first = datagrams_.begin(), last = datagrams_.begin() + static_cast<std::ptrdiff_t>(n);
   if (n >= 2) {
-    // The spread from the datagrams' delay changes in the order they were sent: for independent
-    // jitter of sigma, the difference of two is normal of sigma x sqrt(2), whose absolute value has
-    // its median at 0.954 sigma. A queue moves little from one datagram to the next, a datagram sent
-    // without its delay moves two differences, not the median. In sent order, since arrival sorts
-    // them by their delay. Smoothed over 8 intervals, since a few differences are noisy.
-    std::sort(first, last);
-    for (std::size_t i = 1; i < n; ++i) {
-      scratch_[i - 1] = static_cast<double>(std::abs(datagrams_[i].second - datagrams_[i - 1].second));
+    // The spread: the jitter's, not the queue's. A queue that grows or drains within the interval is
+    // a trend of the delay over the send times; the residuals of a least-squares line are the jitter.
+    // Their mean absolute difference (Gini's: the sum over the sorted residuals of (2i - n + 1) x_i
+    // over the n(n - 1)/2 pairs) is 2 sigma / sqrt(pi) for normal jitter of sigma whatever n, and
+    // needs no order: a burst's fragments share their send time and arrive sorted by their delay.
+    // Smoothed over 8 intervals, since the pairs of a few datagrams are noisy.
+    double mean_t = 0, mean_d = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      mean_t += static_cast<double>(sent_[i] - sent_[0]);
+      mean_d += static_cast<double>(delays_[i] - delays_[0]);
     }
-    const double spread = quantile(n - 1, 0.5) / 0.954;
+    mean_t /= static_cast<double>(n);
+    mean_d /= static_cast<double>(n);
+    double var_t = 0, cov = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double t = static_cast<double>(sent_[i] - sent_[0]) - mean_t;
+      var_t += t * t;
+      cov += t * (static_cast<double>(delays_[i] - delays_[0]) - mean_d);
+    }
+    // A line through 3 leaves little of their jitter: the trend is taken from 4 datagrams on.
+    const bool detrend = n >= 4 && var_t > 0;
+    const double slope = detrend ? cov / var_t : 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      residuals_[i] = static_cast<double>(delays_[i] - delays_[0]) - slope * (static_cast<double>(sent_[i] - sent_[0]) - mean_t);
+    }
+    std::sort(residuals_.begin(), residuals_.begin() + static_cast<std::ptrdiff_t>(n));
+    double sum = 0;
+    for (std::size_t i = 0; i < n; ++i) sum += (2.0 * static_cast<double>(i) + 1.0 - static_cast<double>(n)) * residuals_[i];
+    const double mean_difference = sum / (static_cast<double>(n) * static_cast<double>(n - 1) / 2.0);
+    // sqrt(pi) / 2; a fitted line takes one more degree of freedom than the mean: the residuals'
+    // variance is (n - 2) / (n - 1) of the jitter's.
+    const double dof = detrend ? std::sqrt(static_cast<double>(n - 1) / static_cast<double>(n - 2)) : 1.0;
+    const double spread = mean_difference * 0.886227 * dof;
     spread_us_ = have_spread_ ? spread_us_ + (spread - spread_us_) / 8.0 : spread;
     have_spread_ = true;
   }
-  for (std::size_t i = 0; i < n; ++i) scratch_[i] = static_cast<double>(datagrams_[i].second);
-  const double median = quantile(n, 0.5);
-  // The standard error of a median of n normal samples: sqrt(pi / 2) x sigma / sqrt(n).
-  const double noise = kConfidence * 1.2533 * spread_us_ / std::sqrt(static_cast<double>(n));
-  bases_[next_] = median + noise;
+  std::sort(delays_.begin(), delays_.begin() + static_cast<std::ptrdiff_t>(n));
+  const auto at = [&](std::size_t i) { return static_cast<double>(delays_[i]); };
+  // The median, between the middle ranks: of 2 their mean, of 3 the middle one.
+  const double median = n % 2 == 1 ? at(n / 2) : (at(n / 2 - 1) + at(n / 2)) / 2;
+  // The standard error of a median of n normal samples is sqrt(pi / 2) x sigma / sqrt(n); the
+  // baseline's intervals are judged with the spread as measured now, so that one from before the
+  // spread was known (the stream's first, of a datagram or two) cannot set a floor for 10 s.
+  const auto noise = [&](std::size_t count) {
+    return kConfidence * 1.2533 * spread_us_ / std::sqrt(static_cast<double>(count));
+  };
+  medians_[next_] = {median, n};
   next_ = (next_ + 1) % kBaseIntervals;
   filled_ = std::min(filled_ + 1, kBaseIntervals);
-  const double base = *std::min_element(bases_.begin(), bases_.begin() + static_cast<std::ptrdiff_t>(filled_));
-  const double rise = std::clamp(median - noise - base, 0.0, static_cast<double>(std::numeric_limits<std::uint32_t>::max()));
+  // The baseline is the kBaseRank-th lowest, not the lowest: a median of a few datagrams now and
+  // then falls far below (one sent without its delay moves it a rank), and the lowest would keep
+  // that for 10 s, every report of it over the threshold.
+  std::array<double, kBaseIntervals> bases{};
+  for (std::size_t i = 0; i < filled_; ++i) bases[i] = medians_[i].first + noise(medians_[i].second);
+  // Fewer intervals, a lower rank: of up to 8 the lowest, of 9 to 16 the 2nd lowest.
+  const std::size_t rank = std::min(kBaseRank - 1, (filled_ - 1) / 8);
+  std::nth_element(bases.begin(), bases.begin() + static_cast<std::ptrdiff_t>(rank),
+                   bases.begin() + static_cast<std::ptrdiff_t>(filled_));
+  const double base = bases[rank];
+  const double rise = std::clamp(median - noise(n) - base, 0.0, static_cast<double>(std::numeric_limits<std::uint32_t>::max()));
   last_delay_us_ = static_cast<std::uint32_t>(rise);
   return StreamRateReport{bytes_, last_delay_us_};
-}
-
-double StreamRateMeter::quantile(std::size_t count, double q) {
-  // Between the nearest ranks: the median of 2 is their mean, of 3 the middle one.
-  const auto first = scratch_.begin(), last = scratch_.begin() + static_cast<std::ptrdiff_t>(count);
-  std::sort(first, last);
-  const double rank = q * static_cast<double>(count - 1);
-  const auto below = static_cast<std::size_t>(rank);
-  if (below + 1 >= count) return scratch_[below];
-  return scratch_[below] + (rank - static_cast<double>(below)) * (scratch_[below + 1] - scratch_[below]);
 }
 
 void RateControlConfig::validate() const {
@@ -64,6 +94,7 @@ void RateControlConfig::validate() const {
   if (overuse_reports < 1 || overuse_reports > 20) bad("overuse_reports must be in 1..20");
   if (!(decrease > 0 && decrease < 1)) bad("decrease must be in (0, 1)");
   if (!(increase > 1 && increase <= 2)) bad("increase must be in (1, 2]");
+  if (!(start_increase >= increase && start_increase <= 2)) bad("start_increase must be in increase..2");
   if (!(app_limited_share >= 0 && app_limited_share <= 1)) bad("app_limited_share must be in [0, 1]");
 }
 
@@ -94,6 +125,8 @@ void RateController::on_feedback(const CameraFeedback& report, std::int64_t rece
     --hold_;
     return;
   }
+  // The start ends at the first sign of a queue (a quarter of the threshold), before it is over-use.
+  if (4 * static_cast<std::int64_t>(rate.queue_delay_us) >= config_.overuse_delay_us) starting_ = false;
   over_ = rate.queue_delay_us > config_.overuse_delay_us ? over_ + 1 : 0;
   if (over_ >= config_.overuse_reports) {
     // Over-use: below what the link delivered, so the queue drains; then wait two reports (500 ms)
@@ -106,7 +139,7 @@ void RateController::on_feedback(const CameraFeedback& report, std::int64_t rece
     over_ = 0;
   } else if (2 * static_cast<std::int64_t>(rate.queue_delay_us) < config_.overuse_delay_us &&
              sent_kbps >= config_.app_limited_share * target_kbps_) {
-    target_kbps_ = std::min(config_.max_kbps, target_kbps_ * config_.increase);
+    target_kbps_ = std::min(config_.max_kbps, target_kbps_ * (starting_ ? config_.start_increase : config_.increase));
   }
 }
 

@@ -32,8 +32,8 @@ inline std::size_t fragment_wire_bytes(const FrameFragment& fragment) {
 /// depend on how many datagrams the interval holds, unlike its minimum: the lowest of 5 samples of
 /// lte-bad sits about 70 ms above the lowest of 100, so a lower rate read as a bigger queue and the
 /// rate collapsed) against a baseline of the recent intervals' medians. Both carry the noise of a
-/// median of few samples, which the meter measures: the link's spread (from the changes of the delay
-/// from one datagram to the next, smoothed) over the square root of the interval's count. The queue it
+/// median of few samples, which the meter measures: the link's spread (the mean difference of the
+/// interval's delays about their trend, smoothed) over the square root of the interval's count. The queue it
 /// reports is the one it is sure of: the interval's median less kConfidence times its noise, above
 /// the lowest of the recent medians plus kConfidence times theirs (0 when below). On a link without
 /// jitter the noise is near 0 and this is the median's rise above its recent floor; on a jittery one
@@ -42,6 +42,8 @@ class StreamRateMeter {
  public:
   /// Intervals (one per report) over which the baseline is the lowest: 40 of 250 ms, 10 s.
   static constexpr std::size_t kBaseIntervals = 40;
+  /// The baseline is the 3rd lowest of them (of up to 8 the lowest, of 9 to 16 the 2nd lowest).
+  static constexpr std::size_t kBaseRank = 3;
   /// Delays kept per interval (the first ones; 20 Mbit/s of 1.2 kB fragments is about 520).
   static constexpr std::size_t kIntervalSamples = 1024;
   /// Standard errors a queue must stand above the baseline's and the interval's noise.
@@ -53,19 +55,17 @@ class StreamRateMeter {
   /// The report at the end of an interval: the cumulative bytes, and the queue measured (above; the
   /// previous value when nothing arrived).
   [[nodiscard]] StreamRateReport report();
-  /// The link's delay spread as measured (a standard deviation, from the median change of the delay
-  /// between datagrams sent one after the other, smoothed over intervals), microseconds; 0 before one.
+  /// The link's delay spread as measured (a normal's standard deviation from the mean difference of
+  /// two delays of an interval about the interval's trend, smoothed over intervals), microseconds; 0
+  /// before one.
   [[nodiscard]] double spread_us() const { return spread_us_; }
 
  private:
   std::uint32_t bytes_ = 0;
-  /// Sorts the first `count` of scratch_ and returns their q-quantile.
-  double quantile(std::size_t count, double q);
-
-  std::array<std::pair<std::int64_t, std::int64_t>, kIntervalSamples> datagrams_{};  // this interval's sent, delay
-  std::array<double, kIntervalSamples> scratch_{};
+  std::array<std::int64_t, kIntervalSamples> sent_{}, delays_{};  // this interval's, as they came
+  std::array<double, kIntervalSamples> residuals_{};
   std::size_t interval_count_ = 0;
-  std::array<double, kBaseIntervals> bases_{};  // the intervals' medians plus kConfidence x noise
+  std::array<std::pair<double, std::size_t>, kBaseIntervals> medians_{};  // the intervals' median and count
   std::size_t filled_ = 0, next_ = 0;
   double spread_us_ = 0;
   bool have_spread_ = false;
@@ -90,6 +90,11 @@ struct RateControlConfig {
   /// queue in about a second (a 300 ms queue: 0.85 - 0.3 of it).
   double decrease = 0.85;
   double increase = 1.05;      ///< per report without over-use, while the stream uses its rate
+  /// The same until the first report of a queue of a quarter of overuse_delay_us (a start in the
+  /// manner of TCP's slow start): from the start rate to the 3 Mbit/s of a 15 Hz stream in 5 reports
+  /// rather than 23 (1.25 s, not 6), so that a link with room (lte, lte-bad) is not held below its
+  /// stream for seconds. A capped link shows its queue within a report or two of the cap.
+  double start_increase = 1.25;
   /// A stream sending below this share of its rate is limited by its frames, not the link: its
   /// rate does not grow (it would otherwise climb far above what was ever tried).
   double app_limited_share = 0.6;
@@ -121,6 +126,7 @@ class RateController {
   int hold_ = 0;  // reports left before the rate may change again after a decrease
   int over_ = 0;  // reports in a row over the delay
   std::uint64_t decreases_ = 0;
+  bool starting_ = true;  // no queue seen yet: start_increase
 };
 
 struct QualityConfig {

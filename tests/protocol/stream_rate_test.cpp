@@ -36,24 +36,40 @@ TEST(StreamRateMeter, CountsBytesAndTheMedianDelayAboveItsRecentFloor) {
 
 TEST(StreamRateMeter, AReorderedOrLateDatagramDoesNotMoveTheMedian) {
   StreamRateMeter meter;
-  // Five at 100 ms: spread 0. Then five, in sent order 0 (sent without its delay, netem's
-  // reorder), 100, 100, 100 and 300 ms (late): the median stays 100 ms, no queue.
+  // Five at 100 ms: spread 0. Then a burst of five sent at once (no trend to take out): 0 (sent
+  // without its delay, netem's reorder), 100, 100, 100 and 300 ms (late): the median stays 100 ms,
+  // no queue.
   for (int i = 0; i < 5; ++i) meter.on_datagram(100, i, 100'000 + i);
   EXPECT_EQ(meter.report().queue_delay_us, 0u);
-  const std::int64_t delays[] = {0, 100'000, 100'000, 100'000, 300'000};
-  for (int i = 0; i < 5; ++i) meter.on_datagram(100, 10 + i, 10 + i + delays[i]);
+  for (const std::int64_t delay : {0, 100'000, 100'000, 100'000, 300'000}) meter.on_datagram(100, 10, 10 + delay);
   EXPECT_EQ(meter.report().queue_delay_us, 0u);
-  // The changes 100, 0, 0, 200 ms: their median 50 ms / 0.954 = 52.41 ms of spread, an eighth of
-  // it taken: 6.551 ms.
-  EXPECT_NEAR(meter.spread_us(), 50'000 / 0.954 / 8, 1);
+  // The spread: sorted 0, 100, 100, 100, 300 ms, the sum of (2i - 4) x_i = -200 + 200 + 1200 =
+  // 1200 ms over 10 pairs, a mean difference of 120 ms, sigma 120 x 0.8862 = 106.3 ms, an eighth of
+  // it taken: 13.29 ms. The noise of the median, 2 x 1.2533 x 13.29 / sqrt(5) = 14.9 ms, hides no
+  // queue: the median's 100 ms less 14.9 is below the first interval's 100.
+  EXPECT_NEAR(meter.spread_us(), 120'000 * 0.886227 / 8, 1);
 }
 
-TEST(StreamRateMeter, TheBaselineForgetsAfterItsWindow) {
+TEST(StreamRateMeter, TheBaselineIsTheThirdLowestAndForgetsAfterItsWindow) {
   StreamRateMeter meter;
-  meter.on_datagram(100, 0, 10'000);  // 10 ms: the lowest delay, in the first interval
+  // 5 ms, then 7 at 10 ms: of the first 8 intervals, the baseline is the lowest, 5 ms.
+  meter.on_datagram(100, 0, 5'000);
   EXPECT_EQ(meter.report().queue_delay_us, 0u);
-  // 40 intervals at 30 ms: the first 39 see the 10 ms floor (20 ms of queue), the 40th pushes it out.
-  for (std::size_t i = 0; i < StreamRateMeter::kBaseIntervals - 1; ++i) {
+  for (int i = 0; i < 7; ++i) {
+    meter.on_datagram(100, 0, 10'000);
+    EXPECT_EQ(meter.report().queue_delay_us, 5'000u) << i;
+  }
+  // One more: 9 intervals, the 2nd lowest (10 ms); from 17 the 3rd lowest (10 ms too).
+  meter.on_datagram(100, 0, 10'000);
+  EXPECT_EQ(meter.report().queue_delay_us, 0u);
+  // 31 intervals at 30 ms fill the window of 40: they see the 10 ms baseline (20 ms of queue).
+  for (std::size_t i = 0; i < StreamRateMeter::kBaseIntervals - 9; ++i) {
+    meter.on_datagram(100, 0, 30'000);
+    EXPECT_EQ(meter.report().queue_delay_us, 20'000u) << i;
+  }
+  // Each next one pushes out an old one: 5, then the 10s; the 3rd lowest is 30 ms once only two
+  // 10s are left, at the 7th.
+  for (int i = 0; i < 6; ++i) {
     meter.on_datagram(100, 0, 30'000);
     EXPECT_EQ(meter.report().queue_delay_us, 20'000u) << i;
   }
@@ -156,8 +172,8 @@ TEST(StreamRateMeter, JitterIsNotAQueueAtAnyRate) {
     }
     EXPECT_LE(most_in_a_row, 1) << n;
     EXPECT_LE(over, 12) << n;  // at most 5 % of the reports
-    // The spread it measures is the jitter's 60 ms: on average within 10 % below and 30 % above
-    // (the median of the 2 to 4 changes of a small interval overstates it, the safe side).
+    // The spread it measures is the jitter's 60 ms, on average within 10 % below and 30 % above
+    // (datagrams sent without their delay, 2 %, count in the mean difference: the safe side).
     const double spread = spread_sum / 240;
     std::cerr << n << " datagrams an interval: " << over << " reports over, spread " << spread << " us\n";
     EXPECT_GT(spread, 0.9 * 60'000) << n;
@@ -168,6 +184,29 @@ TEST(StreamRateMeter, JitterIsNotAQueueAtAnyRate) {
       EXPECT_GT(old_rise_sum / 240, 40'000) << n;
     }
   }
+}
+
+TEST(StreamRateMeter, BurstsThatShareASendTimeAndArriveSortedKeepTheirSpread) {
+  // The edge's pacer lets a frame's fragments out in bursts from its 5 ms tick: a burst's fragments
+  // share their send time, and arrive sorted by their delay. lte-bad, 4 bursts of 6 an interval:
+  // the spread is still the jitter's (a measure of neighbours in arrival order would see almost
+  // none), and the jitter no queue.
+  StreamRateMeter meter;
+  LinkModel link = lte_bad(11);
+  int most_in_a_row = 0, in_a_row = 0;
+  for (int k = 0; k < 240; ++k) {
+    for (int b = 0; b < 4; ++b) {
+      const std::int64_t sent = k * kInterval + b * kInterval / 4;
+      std::vector<std::int64_t> arrivals;
+      for (int i = 0; i < 6; ++i) arrivals.push_back(link.arrival_us(sent, kFragment));
+      std::sort(arrivals.begin(), arrivals.end());
+      for (const std::int64_t arrival : arrivals) meter.on_datagram(kFragment, sent, arrival);
+    }
+    in_a_row = meter.report().queue_delay_us > kOveruse ? in_a_row + 1 : 0;
+    most_in_a_row = std::max(most_in_a_row, in_a_row);
+  }
+  EXPECT_LE(most_in_a_row, 1);
+  EXPECT_NEAR(meter.spread_us(), 60'000, 12'000);
 }
 
 TEST(StreamRateMeter, AQueueAtTheBottleneckShowsThroughTheJitter) {
@@ -231,7 +270,7 @@ double median(std::vector<double> v) {
 
 TEST(RateController, WithTheMeterDoesNotCollapseOnJitter) {
   // lte-bad, uncapped, a 3 Mbit/s stream: no queue ever, so no decrease; the rate grows to what the
-  // stream uses (1000 x 1.05^k, held at 3000 / 0.6 = 5000 by app_limited_share).
+  // stream uses (1000 x 1.25^k, held at 3000 / 0.6 = 5000 by app_limited_share).
   for (const std::uint64_t seed : {1u, 2u, 3u}) {
     const LoopResult r = run_loop(lte_bad(seed), 3000, 60);
     EXPECT_LE(r.decreases, 1u) << seed;
@@ -272,6 +311,7 @@ TEST(RateController, RefusesBadConfigs) {
   refused([](RateControlConfig& c) { c.overuse_reports = 0; });
   refused([](RateControlConfig& c) { c.decrease = 1; });
   refused([](RateControlConfig& c) { c.increase = 1; });
+  refused([](RateControlConfig& c) { c.start_increase = 1.01; });  // below increase
   refused([](RateControlConfig& c) { c.app_limited_share = 1.5; });
   EXPECT_NO_THROW(RateController{RateControlConfig{}});
 }
@@ -284,16 +324,27 @@ TEST(RateController, GrowsWhileTheDelayIsFlatAndTheRateIsUsed) {
   rc.on_feedback(with_rate(0, 0), 0, 500);  // the first report only sets the reference
   EXPECT_DOUBLE_EQ(rc.target_kbps(), 500);
   EXPECT_LT(rc.received_kbps(), 0);
-  // 15'625 bytes in 250 ms = 500 kbit/s arrived, no queue: x 1.05 = 525.
+  // 15'625 bytes in 250 ms = 500 kbit/s arrived, no queue, before any decrease: x 1.25 = 625.
   rc.on_feedback(with_rate(15'625, 0), 250'000, 500);
   EXPECT_DOUBLE_EQ(rc.received_kbps(), 500);
-  EXPECT_DOUBLE_EQ(rc.target_kbps(), 525);
-  // The stream sent 200 kbit/s, under 0.6 x 525: limited by its frames, the rate stays.
+  EXPECT_DOUBLE_EQ(rc.target_kbps(), 625);
+  // The stream sent 200 kbit/s, under 0.6 x 625: limited by its frames, the rate stays.
   rc.on_feedback(with_rate(15'625 + 6'250, 0), 500'000, 200);
-  EXPECT_DOUBLE_EQ(rc.target_kbps(), 525);
+  EXPECT_DOUBLE_EQ(rc.target_kbps(), 625);
   // A report without the rate tail (an older server) changes nothing.
-  rc.on_feedback(CameraFeedback{}, 750'000, 525);
-  EXPECT_DOUBLE_EQ(rc.target_kbps(), 525);
+  rc.on_feedback(CameraFeedback{}, 750'000, 625);
+  EXPECT_DOUBLE_EQ(rc.target_kbps(), 625);
+  // Two reports of a 40 ms queue with 500 kbit/s arriving: (0.85 - 0.04) x 500 = 405.
+  rc.on_feedback(with_rate(21'875 + 15'625, 40'000), 1'000'000, 625);
+  rc.on_feedback(with_rate(21'875 + 31'250, 40'000), 1'250'000, 625);
+  EXPECT_DOUBLE_EQ(rc.target_kbps(), 405);
+  // Two reports of hold, then growth after a decrease is x 1.05: 425.25.
+  std::uint32_t bytes = 21'875 + 31'250;
+  for (int i = 1; i <= 3; ++i) {
+    bytes += 12'656;
+    rc.on_feedback(with_rate(bytes, 0), 1'250'000 + 250'000 * i, 405);
+  }
+  EXPECT_DOUBLE_EQ(rc.target_kbps(), 405 * 1.05);
 }
 
 TEST(RateController, OnAQueueFallsBelowWhatArrivedThenWaits) {
