@@ -1,13 +1,13 @@
 #pragma once
 // How fast the camera stream may go: the receiver measures what arrives (bytes, and how far the
-// stream's one-way delay has risen above its recent minimum: a queue building at the bottleneck)
-// and reports it in camera_feedback (StreamRateMeter); the sender turns the reports into the rate
-// it paces its fragments at (RateController) and the JPEG quality of its next frame
+// stream's one-way delay has risen above its recent floor beyond the jitter: a queue building at
+// the bottleneck) and reports it in camera_feedback (StreamRateMeter); the sender turns the reports
+// into the rate it paces its fragments at (RateController) and the JPEG quality of its next frame
 // (next_jpeg_quality). A delay-based controller in the manner of Google's congestion control
 // (draft-ietf-rmcat-gcc: over-use of the delay gradient, then a multiplicative decrease to a share
 // of the received rate, and a multiplicative increase while the delay stays flat), much simplified:
-// one threshold on the queueing delay instead of a Kalman-filtered gradient. Pure: callers pass
-// every time in.
+// one threshold on a queueing delay measured against the jitter instead of a Kalman-filtered
+// gradient. Pure: callers pass every time in.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -29,18 +29,21 @@ inline std::size_t fragment_wire_bytes(const FrameFragment& fragment) {
 /// The queue it reports must not mistake jitter for a queue. A link's jitter (lte-bad: 60 ms per
 /// datagram, independent) spreads every datagram's delay; a queue at the bottleneck lifts them all.
 /// The meter compares like with like: each interval's median delay (whose expectation does not
-/// depend on how many datagrams the interval holds, unlike its minimum: the lowest of 5 samples of
-/// lte-bad sits about 70 ms above the lowest of 100, so a lower rate read as a bigger queue and the
-/// rate collapsed) against a baseline of the recent intervals' medians. Both carry the noise of a
-/// median of few samples, which the meter measures: the link's spread (the mean difference of the
-/// interval's delays about their trend, smoothed) over the square root of the interval's count. The queue it
-/// reports is the one it is sure of: the interval's median less kConfidence times its noise, above
-/// the lowest of the recent medians plus kConfidence times theirs (0 when below). On a link without
-/// jitter the noise is near 0 and this is the median's rise above its recent floor; on a jittery one
-/// a queue must stand out of the noise (lte-bad at 25 datagrams an interval: about 2 x 15 ms).
+/// depend on how many datagrams the interval holds, unlike its minimum: on lte-bad the lowest of 5
+/// sits about 70 ms above the lowest of 100, so a lower rate read as a bigger queue and the rate
+/// collapsed) against a baseline of the recent intervals' medians (the kBaseRank-th lowest). Both
+/// carry the noise of a median of few samples, which the meter measures: the standard error
+/// sqrt(pi/2) x spread / sqrt(count), the spread from the mean difference of the interval's delays
+/// about their least-squares trend (a queue filling within the interval is a trend, not spread),
+/// smoothed. The queue it reports is the one it is sure of: the interval's median less kConfidence
+/// standard errors, above the baseline's medians plus kConfidence of theirs (0 when below). On a
+/// link without jitter the noise is near 0 and this is the median's rise above its recent floor; on
+/// lte-bad at 25 datagrams an interval (1 Mbit/s) a queue must reach about 60 ms to count over 25.
+/// The jitter is taken as independent per datagram (netsim's); jitter shared by a burst would be
+/// underestimated noise.
 class StreamRateMeter {
  public:
-  /// Intervals (one per report) over which the baseline is the lowest: 40 of 250 ms, 10 s.
+  /// Intervals (one per report) the baseline is taken from: 40 of 250 ms, 10 s.
   static constexpr std::size_t kBaseIntervals = 40;
   /// The baseline is the 3rd lowest of them (of up to 8 the lowest, of 9 to 16 the 2nd lowest).
   static constexpr std::size_t kBaseRank = 3;

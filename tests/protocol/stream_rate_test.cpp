@@ -77,6 +77,23 @@ TEST(StreamRateMeter, TheBaselineIsTheThirdLowestAndForgetsAfterItsWindow) {
   EXPECT_EQ(meter.report().queue_delay_us, 0u);
 }
 
+TEST(StreamRateMeter, AQueueGrowingWithinAnIntervalIsATrendNotSpread) {
+  StreamRateMeter meter;
+  // 10 datagrams an interval, 25 ms apart, their delay growing 2 ms each (a queue filling at the
+  // bottleneck): the residuals of the line are 0, so no spread and no noise; the median rises by
+  // 20 ms an interval (10 x 2 ms), all of it reported: 20, 40, 60 ms above the first interval's.
+  std::int64_t delay = 0;
+  for (int k = 0; k < 4; ++k) {
+    for (int i = 0; i < 10; ++i) {
+      const std::int64_t sent = k * 250'000 + i * 25'000;
+      meter.on_datagram(100, sent, sent + delay);
+      delay += 2'000;
+    }
+    EXPECT_EQ(meter.report().queue_delay_us, static_cast<std::uint32_t>(20'000 * k)) << k;
+  }
+  EXPECT_NEAR(meter.spread_us(), 0, 1);
+}
+
 TEST(StreamRateMeter, KeepsABoundedShareOfABusyInterval) {
   StreamRateMeter meter;
   // More datagrams than it keeps: the bytes all count, the delays kept are the first ones (all
