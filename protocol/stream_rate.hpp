@@ -1,17 +1,18 @@
 #pragma once
 // How fast the camera stream may go: the receiver measures what arrives (bytes, and how far the
-// stream's one-way delay has risen above its recent minimum: a queue building at the bottleneck)
-// and reports it in camera_feedback (StreamRateMeter); the sender turns the reports into the rate
-// it paces its fragments at (RateController) and the JPEG quality of its next frame
+// stream's one-way delay has risen above its recent floor beyond the jitter: a queue building at
+// the bottleneck) and reports it in camera_feedback (StreamRateMeter); the sender turns the reports
+// into the rate it paces its fragments at (RateController) and the JPEG quality of its next frame
 // (next_jpeg_quality). A delay-based controller in the manner of Google's congestion control
 // (draft-ietf-rmcat-gcc: over-use of the delay gradient, then a multiplicative decrease to a share
 // of the received rate, and a multiplicative increase while the delay stays flat), much simplified:
-// one threshold on the queueing delay instead of a Kalman-filtered gradient. Pure: callers pass
-// every time in.
+// one threshold on a queueing delay measured against the jitter instead of a Kalman-filtered
+// gradient. Pure: callers pass every time in.
 #include <array>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <utility>
 
 #include "protocol/messages.hpp"
 
@@ -24,28 +25,53 @@ inline std::size_t fragment_wire_bytes(const FrameFragment& fragment) {
 }
 
 /// The receiver's side: per stream, on the network thread.
+///
+/// The queue it reports must not mistake jitter for a queue. A link's jitter (lte-bad: 60 ms per
+/// datagram, independent) spreads every datagram's delay; a queue at the bottleneck lifts them all.
+/// The meter compares like with like: each interval's median delay (whose expectation does not
+/// depend on how many datagrams the interval holds, unlike its minimum: on lte-bad the lowest of 5
+/// sits about 70 ms above the lowest of 100, so a lower rate read as a bigger queue and the rate
+/// collapsed) against a baseline of the recent intervals' medians (the kBaseRank-th lowest). Both
+/// carry the noise of a median of few samples, which the meter measures: the standard error
+/// sqrt(pi/2) x spread / sqrt(count), the spread from the mean difference of the interval's delays
+/// about their least-squares trend (a queue filling within the interval is a trend, not spread),
+/// smoothed. The queue it reports is the one it is sure of: the interval's median less kConfidence
+/// standard errors, above the baseline's medians plus kConfidence of theirs (0 when below). On a
+/// link without jitter the noise is near 0 and this is the median's rise above its recent floor; on
+/// lte-bad at 25 datagrams an interval (1 Mbit/s) a queue must reach about 60 ms to count over 25.
+/// The jitter is taken as independent per datagram (netsim's); jitter shared by a burst would be
+/// underestimated noise.
 class StreamRateMeter {
  public:
-  /// Intervals (one per report) over which the baseline delay is the minimum: 40 of 250 ms, 10 s.
+  /// Intervals (one per report) the baseline is taken from: 40 of 250 ms, 10 s.
   static constexpr std::size_t kBaseIntervals = 40;
-  static constexpr std::size_t kLowest = 1;
+  /// The baseline is the 3rd lowest of them (of up to 8 the lowest, of 9 to 16 the 2nd lowest).
+  static constexpr std::size_t kBaseRank = 3;
+  /// Delays kept per interval (the first ones; 20 Mbit/s of 1.2 kB fragments is about 520).
+  static constexpr std::size_t kIntervalSamples = 1024;
+  /// Standard errors a queue must stand above the baseline's and the interval's noise.
+  static constexpr double kConfidence = 2.0;
 
   /// A camera datagram of `bytes`, sent at `sent_us` on the sender's clock (its header time),
   /// arrived at `arrival_us` on ours. The clocks' offset cancels: only changes of the delay count.
   void on_datagram(std::size_t bytes, std::int64_t sent_us, std::int64_t arrival_us);
-  /// The report at the end of an interval: the cumulative bytes, and the interval's delay above the
-  /// lowest of the last kBaseIntervals (the previous value when nothing arrived). The interval's
-  /// delay is its kLowest-th lowest (its lowest when fewer arrived). kLowest 1, the lowest: the 4th
-  /// lowest ignored netem's reordered datagrams (sent without their delay) but showed lte-bad's
-  /// 60 ms jitter as a queue, and the rate collapsed (73 frames in 30 s, tests/system's lte-bad run).
+  /// The report at the end of an interval: the cumulative bytes, and the queue measured (above; the
+  /// previous value when nothing arrived).
   [[nodiscard]] StreamRateReport report();
+  /// The link's delay spread as measured (a normal's standard deviation from the mean difference of
+  /// two delays of an interval about the interval's trend, smoothed over intervals), microseconds; 0
+  /// before one.
+  [[nodiscard]] double spread_us() const { return spread_us_; }
 
  private:
   std::uint32_t bytes_ = 0;
-  std::array<std::int64_t, kLowest> lowest_{};  // the interval's lowest delays, ascending
+  std::array<std::int64_t, kIntervalSamples> sent_{}, delays_{};  // this interval's, as they came
+  std::array<double, kIntervalSamples> residuals_{};
   std::size_t interval_count_ = 0;
-  std::array<std::int64_t, kBaseIntervals> mins_{};
+  std::array<std::pair<double, std::size_t>, kBaseIntervals> medians_{};  // the intervals' median and count
   std::size_t filled_ = 0, next_ = 0;
+  double spread_us_ = 0;
+  bool have_spread_ = false;
   std::uint32_t last_delay_us_ = 0;
 };
 
@@ -67,6 +93,11 @@ struct RateControlConfig {
   /// queue in about a second (a 300 ms queue: 0.85 - 0.3 of it).
   double decrease = 0.85;
   double increase = 1.05;      ///< per report without over-use, while the stream uses its rate
+  /// The same until the first report of a queue of a quarter of overuse_delay_us (a start in the
+  /// manner of TCP's slow start): from the start rate to the 3 Mbit/s of a 15 Hz stream in 5 reports
+  /// rather than 23 (1.25 s, not 6), so that a link with room (lte, lte-bad) is not held below its
+  /// stream for seconds. A capped link shows its queue within a report or two of the cap.
+  double start_increase = 1.25;
   /// A stream sending below this share of its rate is limited by its frames, not the link: its
   /// rate does not grow (it would otherwise climb far above what was ever tried).
   double app_limited_share = 0.6;
@@ -98,6 +129,7 @@ class RateController {
   int hold_ = 0;  // reports left before the rate may change again after a decrease
   int over_ = 0;  // reports in a row over the delay
   std::uint64_t decreases_ = 0;
+  bool starting_ = true;  // no queue seen yet: start_increase
 };
 
 struct QualityConfig {
