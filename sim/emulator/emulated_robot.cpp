@@ -17,10 +17,22 @@ void EmulatedRobotConfig::validate() const {
   if (start_offset_us < 0 || start_offset_us > 60'000'000) {
     throw std::invalid_argument("emulated robot: start_offset_us must be 0..60 s");
   }
+  if (frames) {
+    frames->validate();
+    if (!(frame_rate_hz >= 1.0 && frame_rate_hz <= 120.0)) {
+      throw std::invalid_argument("emulated robot: frame_rate_hz must be 1..120");
+    }
+    if (camera_info_period_us < 1'000 || camera_info_period_us > 10'000'000) {
+      throw std::invalid_argument("emulated robot: camera_info_period_us must be 1 ms..10 s");
+    }
+    fec_policy.validate();
+  }
 }
 
 EmulatedRobot::EmulatedRobot(const EmulatedRobotConfig& config, std::int64_t start_us)
-    : config_((config.validate(), config)), next_hello_us_(start_us + config.start_offset_us) {}
+    : config_((config.validate(), config)),
+      next_hello_us_(start_us + config.start_offset_us),
+      frame_period_us_(config.frames ? static_cast<std::int64_t>(1e6 / config.frame_rate_hz) : 0) {}
 
 std::optional<protocol::Message> EmulatedRobot::tick(std::int64_t now_us) {
   if (state_ != EmulatedRobotState::accepted) {
@@ -28,6 +40,11 @@ std::optional<protocol::Message> EmulatedRobot::tick(std::int64_t now_us) {
     next_hello_us_ = now_us + config_.hello_retry_us;
     ++counters_.hellos_sent;
     return protocol::Hello{protocol::PeerRole::robot, 0, "emulated", config_.epoch};
+  }
+  if (config_.frames && !camera_info_acked_ && now_us >= next_camera_info_us_) {
+    next_camera_info_us_ = now_us + config_.camera_info_period_us;
+    ++counters_.camera_infos_sent;
+    return config_.frames->camera_info;
   }
   if (now_us < next_telemetry_us_) return std::nullopt;
   next_telemetry_us_ += config_.telemetry_period_us;
@@ -48,7 +65,11 @@ std::optional<protocol::Message> EmulatedRobot::on_message(const protocol::Messa
           const auto result = static_cast<std::size_t>(m.result);
           if (result < counters_.hello_results.size()) ++counters_.hello_results[result];
           if (m.result == protocol::HelloResult::accepted) {
-            if (state_ != EmulatedRobotState::accepted) next_telemetry_us_ = now_us;  // the first at the next tick
+            if (state_ != EmulatedRobotState::accepted) {  // the first telemetry and frame at the next tick
+              next_telemetry_us_ = now_us;
+              next_frame_us_ = now_us;
+              next_camera_info_us_ = now_us;
+            }
             state_ = EmulatedRobotState::accepted;
           } else if (state_ != EmulatedRobotState::accepted) {
             // A refusal of a session already up (an old ack arriving late) changes nothing.
@@ -68,6 +89,16 @@ std::optional<protocol::Message> EmulatedRobot::on_message(const protocol::Messa
             last_drive_ = m;
             last_drive_us_ = now_us;
           }
+        } else if constexpr (std::is_same_v<M, protocol::CameraInfoAck>) {
+          if (config_.frames && m.revision == config_.frames->camera_info.revision) {
+            camera_info_acked_ = true;
+            ++counters_.camera_info_acks;
+          } else {
+            ++counters_.ignored;
+          }
+        } else if constexpr (std::is_same_v<M, protocol::CameraFeedback>) {
+          ++counters_.camera_feedback;
+          camera_loss_.on_feedback(m);
         } else if constexpr (std::is_same_v<M, protocol::Stop>) {
           last_drive_.reset();
         } else {
@@ -76,6 +107,22 @@ std::optional<protocol::Message> EmulatedRobot::on_message(const protocol::Messa
         return std::nullopt;
       },
       message);
+}
+
+std::optional<EmulatedRobot::FrameDue> EmulatedRobot::frame_due(std::int64_t now_us) {
+  if (!config_.frames || state_ != EmulatedRobotState::accepted || now_us < next_frame_us_) return std::nullopt;
+  next_frame_us_ += frame_period_us_;
+  if (next_frame_us_ <= now_us) {  // more than a period late: one frame, no burst to catch up
+    ++counters_.frames_late;
+    next_frame_us_ = now_us + frame_period_us_;
+  }
+  const std::uint32_t id = next_frame_id_++;
+  const std::size_t index = (id - 1U) % config_.frames->frames.size();
+  const std::size_t data = protocol::fragment_count(config_.frames->frames[index].jpeg.size());
+  const std::uint8_t parity =
+      config_.fec ? protocol::parity_for(data, camera_loss_.loss(), camera_loss_.mean_burst(), config_.fec_policy) : 0;
+  ++counters_.frames_sent;
+  return FrameDue{id, index, parity};
 }
 
 protocol::Telemetry EmulatedRobot::telemetry(std::int64_t now_us) const {

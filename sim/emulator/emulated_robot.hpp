@@ -3,12 +3,21 @@
 // edge core; it says hello until a relay node accepts it, then sends telemetry at a fixed period,
 // answers the node's pings and keeps books on the drives it receives (echoing the last one in its
 // telemetry's setpoint). Pure: time is an argument and nothing here touches a socket, so hundreds of
-// them fit in one process around one io_context (sim/emulator/robot_fleet_driver in the bench).
+// them fit in one process around one io_context (bench/emulated_fleet.hpp). Given a recorded camera
+// stream (sim/emulator/frame_recording.hpp) it also streams those frames, looping, at a given rate,
+// fragmented with Reed-Solomon parity as the edge sends them (protocol::FecFragmenter, the parity
+// from protocol::parity_for on the loss the node reports back), after telling the node its camera
+// (CameraInfo until acknowledged, as the edge's CameraInfoSender does).
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <optional>
 
+#include "protocol/fec_fragmenter.hpp"
+#include "protocol/fec_policy.hpp"
+#include "protocol/fragment_loss.hpp"
 #include "protocol/messages.hpp"
+#include "sim/emulator/frame_recording.hpp"
 
 namespace fogbot::sim {
 
@@ -23,6 +32,15 @@ struct EmulatedRobotConfig {
   /// When the first hello goes, after the start time: spreads a crowd of robots' hellos and so
   /// their telemetry ticks.
   std::int64_t start_offset_us = 0;
+  /// The camera stream to play, or none (the robot streams no frames). Shared: many robots play one.
+  std::shared_ptr<const FrameRecording> frames;
+  /// Frames per second once accepted (1..120); the recording's own rate is not used.
+  double frame_rate_hz = 15.0;
+  /// Parity fragments as the edge's --fec on: protocol::parity_for under the loss the node reports.
+  bool fec = true;
+  protocol::FecPolicyConfig fec_policy;
+  /// Between CameraInfo sends until acknowledged (the edge's 250 ms).
+  std::int64_t camera_info_period_us = 250'000;
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
 };
@@ -46,6 +64,19 @@ struct EmulatedRobotCounters {
   std::array<std::uint64_t, 4> hello_results{};
   /// Messages a robot does not expect (counted and dropped).
   std::uint64_t ignored = 0;
+  /// The camera stream: CameraInfo sends and acknowledgements, frames and their fragments, frame
+  /// ticks found more than a period late (one frame goes, the schedule starts again from now),
+  /// CameraFeedback reports taken.
+  std::uint64_t camera_infos_sent = 0, camera_info_acks = 0;
+  std::uint64_t frames_sent = 0, fragments_sent = 0, parity_fragments_sent = 0, frames_late = 0;
+  std::uint64_t camera_feedback = 0;
+};
+
+/// One frame stream() handed over.
+struct StreamedFrame {
+  std::uint32_t frame_id = 0;
+  std::size_t recorded_index = 0;  ///< which frame of the recording
+  protocol::FragmentsSent fragments;
 };
 
 class EmulatedRobot {
@@ -54,8 +85,25 @@ class EmulatedRobot {
   EmulatedRobot(const EmulatedRobotConfig& config, std::int64_t start_us);
 
   /// What to send at `now_us`, if anything: a hello while not accepted (every hello_retry_us, also
-  /// after a refusal: a full node may have room later), telemetry once accepted.
+  /// after a refusal: a full node may have room later), once accepted the CameraInfo while due (with
+  /// a recording) and telemetry. One message per call: what is also due goes at the next call.
   std::optional<protocol::Message> tick(std::int64_t now_us);
+  /// With a recording, once accepted and when a frame is due at `now_us`: hands each of the next
+  /// recorded frame's fragments, data then parity, to send(const protocol::FrameFragment&) (their
+  /// data views the recording and this robot's parity buffer, valid during the call) and says which
+  /// frame went. The recording loops; frame ids count up from 1.
+  template <typename Send>
+  std::optional<StreamedFrame> stream(std::int64_t now_us, Send&& send) {
+    const auto due = frame_due(now_us);
+    if (!due) return std::nullopt;
+    StreamedFrame out{due->frame_id, due->recorded_index, {}};
+    const RecordedFrame& frame = config_.frames->frames[due->recorded_index];
+    const protocol::FrameInfo info{due->frame_id, now_us, config_.frames->width_px, config_.frames->height_px};
+    out.fragments = fragmenter_.send(info, frame.jpeg, due->parity, send);
+    counters_.fragments_sent += out.fragments.data;
+    counters_.parity_fragments_sent += out.fragments.parity;
+    return out;
+  }
   /// A verified message from the robot's relay node (`sent_us`: its header's send time). Returns the
   /// answer to send, if any (a Pong to a Ping).
   std::optional<protocol::Message> on_message(const protocol::Message& message, std::int64_t sent_us,
@@ -71,6 +119,13 @@ class EmulatedRobot {
 
  private:
   protocol::Telemetry telemetry(std::int64_t now_us) const;
+  struct FrameDue {
+    std::uint32_t frame_id;
+    std::size_t recorded_index;
+    std::uint8_t parity;
+  };
+  /// The stream's schedule: the frame to send now, if one is due.
+  std::optional<FrameDue> frame_due(std::int64_t now_us);
 
   EmulatedRobotConfig config_;
   EmulatedRobotState state_ = EmulatedRobotState::hello_pending;
@@ -81,6 +136,12 @@ class EmulatedRobot {
   std::optional<protocol::Drive> last_drive_;
   std::int64_t last_drive_us_ = 0;
   EmulatedRobotCounters counters_;
+  std::int64_t frame_period_us_ = 0;
+  std::int64_t next_frame_us_ = 0, next_camera_info_us_ = 0;
+  bool camera_info_acked_ = false;
+  std::uint32_t next_frame_id_ = 1;
+  protocol::FecFragmenter fragmenter_;
+  protocol::FragmentLossEstimate camera_loss_;
 };
 
 }  // namespace fogbot::sim
