@@ -4,12 +4,16 @@
 //
 // For each mode it starts a nats-server (scenario::NatsCluster, one server), one fogbot-server relay
 // node (--cluster, --detect-offload never or always) and, for offload, two fogbot-detector processes.
-// This process plays N robots and N operators (each its own key and UDP socket; operator k bound to
-// robot k): the robots stream rendered camera frames (the vision tests' approach from 6 m to 0.5 m,
-// 640x480 JPEG q80, cycled) at rate_hz each, and the operators receive the node's detections. Robots
-// are added count by count; each count streams for a second of warm-up, then `seconds` measured.
+// This process plays N emulated robots and N operators (bench/emulated_fleet.hpp; each its own key
+// and UDP socket; operator k bound to robot k): the robots stream a recorded camera stream
+// (sim/emulator/frame_recording.hpp; by default the build's, fogbot-record-frames: the vision
+// tests' approach from 6 m to 0.5 m, 640x480 JPEG q80, 30 frames, looped) at rate_hz each,
+// fragmented with parity as the edge sends them, and the operators receive the node's detections.
+// Robots are added count by count; each count streams for a second of warm-up, then `seconds`
+// measured.
 //
 //   fogbot-bench-detect-offload [seconds=6] [robots=2,4,8,16] [rate_hz=15] [worker_priority=idle] [bin_dir]
+//                               [recording=the build's data/approach_30.fbrec]
 // worker_priority is the node's --worker-priority (idle, the server's default: its own detection runs
 // on spare CPU only; low; normal). The fogbot-detector processes run at normal priority.
 // Prints JSON: per mode and robot count, the frames sent and detected in the window, the fraction
@@ -29,16 +33,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bench/emulated_fleet.hpp"
 #include "common/percentiles_json.hpp"
-#include "protocol/frame_assembly.hpp"
 #include "protocol/transport/endpoint.hpp"
 #include "scenario/harness_config.hpp"
 #include "scenario/nats_cluster.hpp"
 #include "scenario/process.hpp"
-#include "tests/server/vision/vision_scene.hpp"
+#include "sim/emulator/frame_recording.hpp"
 
-#ifndef FOGBOT_BIN_DIR
-#error "FOGBOT_BIN_DIR must be defined"
+#if !defined(FOGBOT_BIN_DIR) || !defined(FOGBOT_RECORDING)
+#error "FOGBOT_BIN_DIR and FOGBOT_RECORDING must be defined"
 #endif
 
 namespace {
@@ -59,16 +63,10 @@ std::vector<std::size_t> parse_counts(const std::string& text) {
   return out;
 }
 
-/// A robot or an operator of the bench.
-struct Peer {
-  protocol::KeyFile key;
-  protocol::Keyring ring;
-  std::unique_ptr<transport::Endpoint> endpoint;
-  bool accepted = false;
-  std::uint32_t next_frame_id = 1;
-  std::int64_t next_frame_us = 0, next_telemetry_us = 0, next_hello_us = 0;
-  std::map<std::uint32_t, std::int64_t> sent_us;      // robot: frame id -> its last fragment's send time
-  std::map<std::uint32_t, std::int64_t> detected_us;  // operator: frame id -> its detections' arrival
+/// A streaming robot of the bench and when each of its frames' last fragment went.
+struct Robot {
+  bench::EmulatedRobotPeer peer;
+  std::map<std::uint32_t, std::int64_t> sent_us;
 };
 
 struct Processes {
@@ -92,7 +90,7 @@ int fail(const std::string& why) {
 /// One mode's run over every robot count; the points are appended to `points`.
 std::string run_mode(bool offload, const std::vector<std::size_t>& counts, double seconds, double rate_hz,
                      const std::string& worker_priority, const std::string& bin_dir, const std::string& nats_program,
-                     const std::vector<std::vector<std::uint8_t>>& frames, nlohmann::json& points,
+                     const std::shared_ptr<const sim::FrameRecording>& frames, nlohmann::json& points,
                      nlohmann::json& summaries) {
   const std::size_t max_robots = *std::max_element(counts.begin(), counts.end());
   const fs::path dir = fs::temp_directory_path() / ("fogbot-bench-detect-" + std::to_string(::getpid()) +
@@ -105,13 +103,15 @@ std::string run_mode(bool offload, const std::vector<std::size_t>& counts, doubl
   const protocol::KeyFile node_key = make_key(kNode, protocol::PeerRole::server);
   protocol::write_key_file(dir / "keys/node-1.key", node_key, true);
   transport::asio::io_context io;
-  std::vector<Peer> robots(max_robots), operators(max_robots);
+  std::vector<Robot> robots(max_robots);
+  std::vector<bench::DetectionWatcher> operators(max_robots);
   for (std::size_t i = 0; i < max_robots; ++i) {
-    robots[i].key = make_key(kFirstRobot + static_cast<std::uint32_t>(i), protocol::PeerRole::robot);
+    bench::EmulatedRobotPeer& r = robots[i].peer;
+    r.key = make_key(kFirstRobot + static_cast<std::uint32_t>(i), protocol::PeerRole::robot);
     operators[i].key = make_key(kFirstOperator + static_cast<std::uint32_t>(i), protocol::PeerRole::operator_console);
-    for (Peer* p : {&robots[i], &operators[i]}) {
-      protocol::write_key_file(dir / "keys" / ("peer-" + std::to_string(p->key.id) + ".key"), p->key, true);
-      p->ring.add(kNode, protocol::PeerRole::server, p->key.key);
+    for (auto [key, ring] : {std::pair{&r.key, &r.ring}, std::pair{&operators[i].key, &operators[i].ring}}) {
+      protocol::write_key_file(dir / "keys" / ("peer-" + std::to_string(key->id) + ".key"), *key, true);
+      ring->add(kNode, protocol::PeerRole::server, key->key);
     }
   }
   std::string error;
@@ -147,65 +147,28 @@ std::string run_mode(bool offload, const std::vector<std::size_t>& counts, doubl
     }
     std::this_thread::sleep_for(2000ms);
     const udp::endpoint relay(transport::asio::ip::make_address("127.0.0.1"), port);
-    for (std::size_t i = 0; i < max_robots; ++i) {
-      Peer& r = robots[i];
-      r.endpoint = std::make_unique<transport::Endpoint>(
-          io, transport::parse_endpoint("127.0.0.1:0"), r.ring, r.key.id,
-          [&r, relay](const protocol::Packet& p, const udp::endpoint&) {
-            if (const auto* ack = std::get_if<protocol::HelloAck>(&p.message)) r.accepted = ack->result == protocol::HelloResult::accepted;
-            if (const auto* ping = std::get_if<protocol::Ping>(&p.message)) {
-              r.endpoint->send(relay, r.key.key, protocol::Pong{ping->ping_id, p.header.send_time_us, transport::now_us()});
-            }
-          });
-      Peer& o = operators[i];
-      o.endpoint = std::make_unique<transport::Endpoint>(
-          io, transport::parse_endpoint("127.0.0.1:0"), o.ring, o.key.id,
-          [&o, relay](const protocol::Packet& p, const udp::endpoint&) {
-            const std::int64_t now_us = transport::now_us();
-            if (const auto* ack = std::get_if<protocol::HelloAck>(&p.message)) o.accepted = ack->result == protocol::HelloResult::accepted;
-            if (const auto* ping = std::get_if<protocol::Ping>(&p.message)) {
-              o.endpoint->send(relay, o.key.key, protocol::Pong{ping->ping_id, p.header.send_time_us, now_us});
-            }
-            if (const auto* d = std::get_if<protocol::Detections>(&p.message)) o.detected_us.emplace(d->frame_id, now_us);
-          });
-    }
-    const auto period_us = static_cast<std::int64_t>(1e6 / rate_hz);
     const std::uint64_t epoch = static_cast<std::uint64_t>(transport::wall_us());
+    const std::int64_t start_us = transport::now_us();
+    for (std::size_t i = 0; i < max_robots; ++i) {
+      sim::EmulatedRobotConfig config;
+      config.robot_id = robots[i].peer.key.id;
+      config.epoch = epoch;
+      config.hello_retry_us = 200'000;
+      config.start_offset_us = static_cast<std::int64_t>(i % 100) * 1000;  // spreads their frame ticks
+      config.frames = frames;
+      config.frame_rate_hz = rate_hz;
+      robots[i].peer.open(io, relay, config, start_us);
+      operators[i].open(io, relay, robots[i].peer.key.id);
+    }
     std::size_t streaming = 0;
     // Hellos, telemetry and frames of the first `streaming` robots, until `until_us`.
     const auto run = [&](std::int64_t until_us) {
       while (transport::now_us() < until_us) {
         const std::int64_t now_us = transport::now_us();
         for (std::size_t i = 0; i < max_robots; ++i) {
-          Peer& r = robots[i];
-          Peer& o = operators[i];
-          if (!r.accepted && now_us >= r.next_hello_us) {
-            r.next_hello_us = now_us + 200'000;
-            r.endpoint->send(relay, r.key.key, protocol::Hello{protocol::PeerRole::robot, 0, "bench", epoch});
-          }
-          if (r.accepted && !o.accepted && now_us >= o.next_hello_us) {
-            o.next_hello_us = now_us + 200'000;
-            o.endpoint->send(relay, o.key.key, protocol::Hello{protocol::PeerRole::operator_console, r.key.id, "bench", 0});
-          }
-          if (r.accepted && now_us >= r.next_telemetry_us) {
-            r.next_telemetry_us = now_us + 100'000;
-            protocol::Telemetry t;
-            t.robot_time_us = now_us;
-            r.endpoint->send(relay, r.key.key, t);
-          }
-          if (o.accepted && now_us >= o.next_telemetry_us) {  // the operator's keep-alive
-            o.next_telemetry_us = now_us + 500'000;
-            o.endpoint->send(relay, o.key.key, protocol::Ping{r.next_frame_id});
-          }
-          if (i < streaming && r.accepted && now_us >= r.next_frame_us) {
-            // A tick late sends one frame and restarts the schedule, as a camera would (no burst).
-            r.next_frame_us = std::max(r.next_frame_us + period_us, now_us);
-            const std::uint32_t id = r.next_frame_id++;
-            const auto& jpeg = frames[id % frames.size()];
-            const protocol::FrameInfo info{id, now_us, 640, 480};
-            protocol::for_each_fragment(info, jpeg, [&](const protocol::FrameFragment& f) { r.endpoint->send(relay, r.key.key, f); });
-            r.sent_us[id] = transport::now_us();
-          }
+          const auto sent = robots[i].peer.pump(now_us, i < streaming);
+          if (sent.frame) robots[i].sent_us[sent.frame->frame_id] = transport::now_us();
+          if (robots[i].peer.robot->state() == sim::EmulatedRobotState::accepted) operators[i].pump(now_us);
         }
         io.run_for(1ms);
         io.restart();
@@ -292,19 +255,22 @@ int main(int argc, char** argv) {
   const double rate_hz = argc > 3 ? std::atof(argv[3]) : 15.0;
   const std::string worker_priority = argc > 4 ? argv[4] : "idle";
   const std::string bin_dir = argc > 5 ? argv[5] : FOGBOT_BIN_DIR;
+  const std::string recording = argc > 6 ? argv[6] : FOGBOT_RECORDING;
   if (!(seconds >= 1 && seconds <= 600) || counts.empty() || counts.front() == 0 || *std::max_element(counts.begin(), counts.end()) > 200 ||
       !(rate_hz >= 1 && rate_hz <= 60) ||
       (worker_priority != "idle" && worker_priority != "low" && worker_priority != "normal")) {
     std::cerr << "fogbot-bench-detect-offload: [seconds 1..600] [robots, e.g. 2,4,8 (1..200)] [rate_hz 1..60] "
-                 "[worker_priority idle|low|normal] [bin_dir]\n";
+                 "[worker_priority idle|low|normal] [bin_dir] [recording]\n";
     return 2;
   }
   const std::string nats = scenario::find_program("nats-server");
   if (nats.empty()) return fail("nats-server is not installed");
-  server::vision::testing::Scene scene;
-  std::vector<std::vector<std::uint8_t>> frames;
-  for (const auto& placement : server::vision::testing::approach_sequence(30)) {
-    frames.push_back(server::vision::testing::encode_jpeg(scene.render(placement).gray, 80));
+  std::shared_ptr<const sim::FrameRecording> frames;
+  try {
+    frames = std::make_shared<const sim::FrameRecording>(sim::load_recording(recording));
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "fogbot-bench-detect-offload: " << e.what() << "\n";
+    return 2;
   }
   nlohmann::json points = nlohmann::json::array(), summaries = nlohmann::json::array();
   for (const bool offload : {false, true}) {
@@ -314,6 +280,8 @@ int main(int argc, char** argv) {
   std::cout << nlohmann::json{{"bench", "detect_offload"},
                               {"seconds_per_point", seconds},
                               {"node_worker_priority", worker_priority},
+                              {"recording", recording},
+                              {"recorded_frames", frames->frames.size()},
                               {"cores", std::thread::hardware_concurrency()},
                               {"points", points},
                               {"nodes", summaries}}

@@ -14,12 +14,13 @@ if(TARGET fogbot::scenario AND TARGET fogbot-server AND TARGET fogbot-edge)
 endif()
 
 # Detection workers (docs/fleet.md, "Detection workers"): streaming robots served per node, local
-# detection only and with two fogbot-detector processes. Frames from the simulated camera.
-if(TARGET fogbot::scenario AND TARGET fogbot-server AND TARGET fogbot-detector AND TARGET fogbot::sim_camera)
-  add_executable(fogbot-bench-detect-offload ${CMAKE_CURRENT_SOURCE_DIR}/detect_offload.cpp
-                 ${CMAKE_CURRENT_SOURCE_DIR}/../tests/server/vision/vision_scene.cpp)
+# detection only and with two fogbot-detector processes. The robots are the emulated ones
+# (bench/emulated_fleet.hpp) playing the build's recorded camera stream (bench/emulator.cmake).
+if(TARGET fogbot::scenario AND TARGET fogbot-server AND TARGET fogbot-detector AND TARGET fogbot-recorded-frames)
+  add_executable(fogbot-bench-detect-offload ${CMAKE_CURRENT_SOURCE_DIR}/detect_offload.cpp)
   target_link_libraries(fogbot-bench-detect-offload PRIVATE fogbot::nats_cluster fogbot::transport fogbot::stats_json
-                        fogbot::json fogbot::sim_camera fogbot::opencv fogbot::warnings fogbot::root_include)
-  target_compile_definitions(fogbot-bench-detect-offload PRIVATE FOGBOT_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
-  add_dependencies(fogbot-bench-detect-offload fogbot-server fogbot-detector)
+                        fogbot::json fogbot::robot_emulator fogbot::warnings fogbot::root_include)
+  target_compile_definitions(fogbot-bench-detect-offload PRIVATE FOGBOT_BIN_DIR="${PROJECT_BINARY_DIR}/bin"
+                             FOGBOT_RECORDING="${FOGBOT_RECORDING}")
+  add_dependencies(fogbot-bench-detect-offload fogbot-server fogbot-detector fogbot-recorded-frames)
 endif()
