@@ -4,7 +4,12 @@ if(TARGET fogbot::scenario AND TARGET fogbot-server AND TARGET fogbot-edge)
   add_executable(fogbot-bench-fleet-latency ${CMAKE_CURRENT_SOURCE_DIR}/fleet_latency.cpp)
   add_executable(fogbot-bench-failover ${CMAKE_CURRENT_SOURCE_DIR}/failover_time.cpp)
   add_executable(fogbot-bench-fleet-scale ${CMAKE_CURRENT_SOURCE_DIR}/fleet_scale.cpp)
-  target_link_libraries(fogbot-bench-fleet-scale PRIVATE fogbot::robot_emulator)
+  target_link_libraries(fogbot-bench-fleet-scale PRIVATE fogbot::robot_emulator fogbot::root_include)
+  # streaming=N plays the build's recorded camera stream (bench/emulator.cmake).
+  target_compile_definitions(fogbot-bench-fleet-scale PRIVATE FOGBOT_RECORDING="${FOGBOT_RECORDING}")
+  if(TARGET fogbot-recorded-frames)
+    add_dependencies(fogbot-bench-fleet-scale fogbot-recorded-frames)
+  endif()
   foreach(program fogbot-bench-fleet-latency fogbot-bench-failover fogbot-bench-fleet-scale)
     target_link_libraries(${program} PRIVATE fogbot::nats_cluster fogbot::transport fogbot::stats_json fogbot::json
                           fogbot::warnings)

@@ -20,9 +20,18 @@
 // flood windows taken in turn (steady, flood, steady, flood, ...), so that the comparison is of two
 // sets of windows measured alternately in one run, with their medians and spreads ("flood_pairs").
 //
+// With streaming=N, robots driven+1 .. driven+N (not driven, not the flood's) also stream a recorded
+// camera stream (sim/emulator/frame_recording.hpp; the build's data/approach_30.fbrec unless
+// recording=PATH) at 15 Hz to their node, which detects tags on it, and an operator per streaming
+// robot counts the detections that come back: each count gets a third window with the streams on
+// ("streaming"), beside the steady one without, and the nodes' CPU per streaming robot (the
+// windows' difference), frames and detections per second and the robots served (90 % of their
+// frames detected).
+//
 //   fogbot-bench-fleet-scale [nodes=1,2,3] [robots=50,200,500,1000] [driven=20] [seconds=10]
 //                            [path=local|cross] [flood=0|HZ|HZxPAIRS] [priority=normal|realtime]
-//                            [bin_dir=the build's bin/]
+//                            [bin_dir=the build's bin/] [streaming=N] [recording=PATH]
+// (streaming= and recording= may stand anywhere among the arguments.)
 // priority is the nodes' --net-priority (realtime: their network thread at SCHED_FIFO, as a
 // deployment runs them, docs/fleet.md).
 // Prints JSON, one entry per (nodes, robots) point; {"error": ...} and exit status 1 when a fleet
@@ -42,6 +51,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bench/emulated_fleet.hpp"
 #include "common/percentiles_json.hpp"
 #include "protocol/transport/endpoint.hpp"
 #include "scenario/fleet_commands.hpp"
@@ -49,9 +59,10 @@
 #include "scenario/nats_cluster.hpp"
 #include "scenario/process.hpp"
 #include "sim/emulator/emulated_robot.hpp"
+#include "sim/emulator/frame_recording.hpp"
 
-#ifndef FOGBOT_BIN_DIR
-#error "FOGBOT_BIN_DIR must be defined"
+#if !defined(FOGBOT_BIN_DIR) || !defined(FOGBOT_RECORDING)
+#error "FOGBOT_BIN_DIR and FOGBOT_RECORDING must be defined"
 #endif
 
 namespace {
@@ -64,6 +75,7 @@ using transport::udp;
 constexpr std::uint32_t kFirstRobotId = 10'000;
 constexpr std::uint32_t kFirstOperatorId = 50'000;
 constexpr std::uint32_t kBaselineId = 90'000;
+constexpr std::uint32_t kFirstWatcherId = 95'000;
 constexpr std::size_t kSeqRing = 4096;
 
 std::vector<std::size_t> parse_list(const std::string& text) {
@@ -85,13 +97,7 @@ nlohmann::json percentiles_us(const stats::Percentiles& p) {
 }
 
 /// One emulated robot: the pure state machine and its socket.
-struct RobotPeer {
-  protocol::KeyFile key;
-  protocol::Keyring ring;
-  std::unique_ptr<sim::EmulatedRobot> robot;
-  std::unique_ptr<transport::Endpoint> endpoint;
-  udp::endpoint node;
-};
+using RobotPeer = bench::EmulatedRobotPeer;
 
 /// One operator: hello until accepted, a drive every 20 ms, pongs to the node's pings.
 struct OperatorPeer {
@@ -128,7 +134,12 @@ struct Options {
   std::size_t flood_pairs = 1;  // steady and flood windows taken in turn, per robot count
   bool realtime = false;
   std::string bin_dir = FOGBOT_BIN_DIR;
+  std::size_t streaming = 0;  // robots streaming recorded frames, in a window of their own
+  std::string recording = FOGBOT_RECORDING;
+  std::shared_ptr<const sim::FrameRecording> frames;
 };
+
+constexpr double kStreamHz = 15.0;
 
 /// What one measured window gathered.
 struct Window {
@@ -136,6 +147,7 @@ struct Window {
   std::vector<double> node_cpu_s, nats_cpu_s;
   double self_cpu_s = 0, wall_s = 0;
   std::uint64_t drives_sent = 0, telemetry_sent = 0, telemetry_late = 0, flood_sent = 0;
+  std::uint64_t frames_sent = 0;
 };
 
 /// One fleet of `nodes` relay nodes and the emulated robots and operators that use it.
@@ -169,6 +181,11 @@ class FleetRun {
       operators_[k].robot_id = kFirstRobotId + static_cast<std::uint32_t>(k);
       protocol::write_key_file(keys / ("operator-" + std::to_string(operators_[k].key.id) + ".key"), operators_[k].key, true);
     }
+    watchers_.resize(std::min(options_.streaming, most > first_streaming() ? most - first_streaming() : 0));
+    for (std::size_t k = 0; k < watchers_.size(); ++k) {
+      watchers_[k].key = key(kFirstWatcherId + static_cast<std::uint32_t>(k), protocol::PeerRole::operator_console);
+      protocol::write_key_file(keys / ("watcher-" + std::to_string(watchers_[k].key.id) + ".key"), watchers_[k].key, true);
+    }
     std::string cluster_urls;
     if (nodes_ > 1) {
       const std::string nats = scenario::find_program("nats-server");
@@ -186,7 +203,7 @@ class FleetRun {
       }
     }
     const std::string server = options_.bin_dir + "/fogbot-server";
-    const std::string max_sessions = std::to_string(most + operators_.size() + 64);
+    const std::string max_sessions = std::to_string(most + operators_.size() + watchers_.size() + 64);
     for (std::uint32_t n = 1; n <= nodes_; ++n) {
       const std::uint16_t port = scenario::free_udp_port();
       node_addresses_.emplace_back(transport::asio::ip::make_address("127.0.0.1"), port);
@@ -239,6 +256,7 @@ class FleetRun {
                             {"operators_accepted", static_cast<std::size_t>(std::count_if(
                                 operators_.begin(), operators_.end(), [](const OperatorPeer& o) { return o.accepted; }))}};
     point["steady"] = window_json(measured(false), count);
+    if (streaming_robots() > 0) point["streaming"] = streaming_json(point["steady"], count);
     if (options_.flood_hz > 0 && count > operators_.size()) {
       point["flood"] = window_json(measured(true), count);
       if (options_.flood_pairs > 1) point["flood_pairs"] = flood_pairs_json(point, count);
@@ -320,17 +338,78 @@ class FleetRun {
     config.robot_id = r.key.id;
     config.epoch = transport::wall_us();
     config.start_offset_us = static_cast<std::int64_t>(order % 1000) * 1000;  // hellos spread over 1 s
-    r.robot = std::make_unique<sim::EmulatedRobot>(config, now_us);
-    r.endpoint = std::make_unique<transport::Endpoint>(
-        io_, loopback(0), r.ring, r.key.id, [this, &r, i](const protocol::Packet& p, const udp::endpoint&) {
-          const std::int64_t t = transport::now_us();
-          if (auto answer = r.robot->on_message(p.message, p.header.send_time_us, t)) r.endpoint->send(r.node, r.key.key, *answer);
-          const auto* d = std::get_if<protocol::Drive>(&p.message);
-          if (d == nullptr || i >= operators_.size() || !measuring_) return;
-          const std::int64_t at = operators_[i].relay_sent_at[d->origin_seq % kSeqRing];
-          if (at > 0) window_.relay_us.push_back(static_cast<double>(r.endpoint->receive_time_us() - at));
-        });
+    if (is_streaming(i)) {
+      config.frames = options_.frames;
+      config.frame_rate_hz = kStreamHz;
+    }
+    r.open(io_, node_addresses_[i % nodes_], config, now_us, [this, &r, i](const protocol::Packet& p) {
+      const auto* d = std::get_if<protocol::Drive>(&p.message);
+      if (d == nullptr || i >= operators_.size() || !measuring_) return;
+      const std::int64_t at = operators_[i].relay_sent_at[d->origin_seq % kSeqRing];
+      if (at > 0) window_.relay_us.push_back(static_cast<double>(r.endpoint->receive_time_us() - at));
+    });
     if (i < operators_.size()) r.endpoint->use_kernel_receive_time();
+    if (is_streaming(i)) {
+      bench::DetectionWatcher& w = watchers_[i - first_streaming()];
+      for (std::uint32_t n = 1; n <= nodes_; ++n) w.ring.add(n, protocol::PeerRole::server, w.key.key);
+      w.open(io_, r.node, r.key.id);
+    }
+  }
+
+  /// The streaming robots: driven+1 .. driven+streaming (robot `driven` is the flood's).
+  [[nodiscard]] std::size_t first_streaming() const { return options_.driven + 1; }
+  [[nodiscard]] bool is_streaming(std::size_t i) const {
+    return i >= first_streaming() && i - first_streaming() < watchers_.size();
+  }
+  /// Streaming robots among the active ones.
+  [[nodiscard]] std::size_t streaming_robots() const {
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < active_; ++i) n += is_streaming(i);
+    return n;
+  }
+
+  /// The streams on: a second for their CameraInfo and the nodes' detectors to start, then a window
+  /// like the steady one, with the streams' own figures and the comparison with `steady`.
+  nlohmann::json streaming_json(const nlohmann::json& steady, std::size_t count) {
+    const std::size_t n = streaming_robots();
+    streaming_on_ = true;
+    run(1000ms);
+    std::vector<std::uint64_t> frames_before, detections_before;
+    for (std::size_t k = 0; k < n; ++k) {
+      frames_before.push_back(robots_[first_streaming() + k].robot->counters().frames_sent);
+      detections_before.push_back(watchers_[k].detections);
+    }
+    const Window w = measured(false);
+    run(300ms);  // the detections of the window's last frames
+    streaming_on_ = false;
+    std::uint64_t frames = 0, detections = 0;
+    std::size_t served = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::uint64_t f = robots_[first_streaming() + k].robot->counters().frames_sent - frames_before[k];
+      const std::uint64_t d = std::min(watchers_[k].detections - detections_before[k], f);
+      frames += f;
+      detections += d;
+      served += f > 0 && static_cast<double>(d) >= 0.9 * static_cast<double>(f);
+    }
+    nlohmann::json j = window_json(w, count);
+    j["streaming_robots"] = n;
+    j["stream_hz"] = kStreamHz;
+    j["frames_sent"] = frames;
+    j["frames_per_s"] = static_cast<double>(frames) / w.wall_s;
+    j["detections"] = detections;
+    j["detections_per_s"] = static_cast<double>(detections) / w.wall_s;
+    j["detected_fraction"] = frames > 0 ? static_cast<double>(detections) / static_cast<double>(frames) : 0.0;
+    j["robots_served"] = served;
+    double cpu = 0;
+    for (double c : w.node_cpu_s) cpu += c;
+    if (steady.contains("relay_cpu_percent") && j.contains("relay_cpu_percent")) {
+      j["relay_cpu_us_per_streaming_robot_per_s"] =
+          1e6 * (cpu / w.wall_s - steady["relay_cpu_percent"].get<double>() / 100) / static_cast<double>(n);
+    }
+    if (steady.contains("added") && j.contains("added")) {
+      j["added_p99_us_minus_steady"] = j["added"]["p99_us"].get<double>() - steady["added"]["p99_us"].get<double>();
+    }
+    return j;
   }
 
   void add_operator(std::size_t k) {
@@ -355,11 +434,12 @@ class FleetRun {
     while (std::chrono::steady_clock::now() < end) {
       const std::int64_t t = transport::now_us();
       for (std::size_t i = 0; i < active_; ++i) {
-        RobotPeer& r = robots_[i];
-        if (auto m = r.robot->tick(t)) {
-          r.endpoint->send(r.node, r.key.key, *m);
-          if (measuring_ && std::holds_alternative<protocol::Telemetry>(*m)) ++window_.telemetry_sent;
-        }
+        const RobotPeer::Sent sent = robots_[i].pump(t, streaming_on_ && is_streaming(i));
+        if (measuring_ && sent.telemetry) ++window_.telemetry_sent;
+        if (measuring_ && sent.frame) ++window_.frames_sent;
+      }
+      for (std::size_t k = 0; k < watchers_.size() && first_streaming() + k < active_; ++k) {
+        if (robots_[first_streaming() + k].robot->state() == sim::EmulatedRobotState::accepted) watchers_[k].pump(t);
       }
       if (flood && t >= next_flood) {
         next_flood += flood_period_us;
@@ -495,6 +575,8 @@ class FleetRun {
   transport::asio::io_context io_;
   std::vector<RobotPeer> robots_;
   std::vector<OperatorPeer> operators_;
+  std::vector<bench::DetectionWatcher> watchers_;
+  bool streaming_on_ = false;
   protocol::Keyring baseline_ring_;
   std::unique_ptr<transport::Endpoint> baseline_;
   std::size_t active_ = 0;
@@ -511,8 +593,29 @@ int fail(const std::string& why) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int raw_argc, char** raw_argv) {
   Options options;
+  // streaming=N and recording=PATH stand anywhere; the rest are positional.
+  std::vector<char*> positional{raw_argv[0]};
+  try {
+    for (int a = 1; a < raw_argc; ++a) {
+      const std::string arg = raw_argv[a];
+      if (arg.rfind("streaming=", 0) == 0) {
+        std::size_t used = 0;
+        options.streaming = std::stoul(arg.substr(10), &used);
+        if (used != arg.size() - 10) throw std::invalid_argument("streaming");
+      } else if (arg.rfind("recording=", 0) == 0) {
+        options.recording = arg.substr(10);
+      } else {
+        positional.push_back(raw_argv[a]);
+      }
+    }
+  } catch (const std::exception&) {
+    std::cerr << "fogbot-bench-fleet-scale: streaming=N wants a number\n";
+    return 2;
+  }
+  const int argc = static_cast<int>(positional.size());
+  char** argv = positional.data();
   try {
     if (argc > 1) options.node_counts = parse_list(argv[1]);
     if (argc > 2) options.robot_counts = parse_list(argv[2]);
@@ -548,6 +651,15 @@ int main(int argc, char** argv) {
     std::cerr << "fogbot-bench-fleet-scale: driven 1..200, seconds 2..600, flood HZ 0..100000 with 1..50 pairs\n";
     return 2;
   }
+  if (options.streaming > 200) return std::cerr << "fogbot-bench-fleet-scale: streaming must be 0..200\n", 2;
+  if (options.streaming > 0) {
+    try {
+      options.frames = std::make_shared<const sim::FrameRecording>(sim::load_recording(options.recording));
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "fogbot-bench-fleet-scale: " << e.what() << "\n";
+      return 2;
+    }
+  }
   std::sort(options.robot_counts.begin(), options.robot_counts.end());
   // Every robot and operator holds a socket.
   rlimit files{};
@@ -573,6 +685,7 @@ int main(int argc, char** argv) {
                               {"flood_hz", options.flood_hz},
                               {"flood_pairs", options.flood_pairs},
                               {"net_priority", options.realtime ? "realtime" : "normal"},
+                              {"streaming", options.streaming},
                               {"points", points}}
                    .dump(2)
             << "\n";
