@@ -10,6 +10,9 @@ if(TARGET fogbot::scenario AND TARGET fogbot-server AND TARGET fogbot-edge)
   if(TARGET fogbot-recorded-frames)
     add_dependencies(fogbot-bench-fleet-scale fogbot-recorded-frames)
   endif()
+  if(TARGET fogbot-detector)  # detectors=K
+    add_dependencies(fogbot-bench-fleet-scale fogbot-detector)
+  endif()
   foreach(program fogbot-bench-fleet-latency fogbot-bench-failover fogbot-bench-fleet-scale)
     target_link_libraries(${program} PRIVATE fogbot::nats_cluster fogbot::transport fogbot::stats_json fogbot::json
                           fogbot::warnings)

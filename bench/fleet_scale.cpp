@@ -26,12 +26,14 @@
 // robot counts the detections that come back: each count gets a third window with the streams on
 // ("streaming"), beside the steady one without, and the nodes' CPU per streaming robot (the
 // windows' difference), frames and detections per second and the robots served (90 % of their
-// frames detected).
+// frames detected). With detectors=K (2 or 3 nodes: a cluster) the nodes run --detect-offload auto
+// and K fogbot-detector workers serve them (docs/fleet.md, "Detection workers"); their CPU is
+// reported beside the nodes'.
 //
 //   fogbot-bench-fleet-scale [nodes=1,2,3] [robots=50,200,500,1000] [driven=20] [seconds=10]
 //                            [path=local|cross] [flood=0|HZ|HZxPAIRS] [priority=normal|realtime]
-//                            [bin_dir=the build's bin/] [streaming=N] [recording=PATH]
-// (streaming= and recording= may stand anywhere among the arguments.)
+//                            [bin_dir=the build's bin/] [streaming=N] [recording=PATH] [detectors=K]
+// (streaming=, recording= and detectors= may stand anywhere among the arguments.)
 // priority is the nodes' --net-priority (realtime: their network thread at SCHED_FIFO, as a
 // deployment runs them, docs/fleet.md).
 // Prints JSON, one entry per (nodes, robots) point; {"error": ...} and exit status 1 when a fleet
@@ -116,8 +118,10 @@ struct Processes {
   fs::path dir;
   bool keep_folder = false;
   std::vector<std::unique_ptr<scenario::ChildProcess>> nodes;
+  std::vector<std::unique_ptr<scenario::ChildProcess>> detectors;
   std::unique_ptr<scenario::NatsCluster> cluster;
   ~Processes() {
+    for (auto& d : detectors) d->terminate(3000ms);
     for (auto it = nodes.rbegin(); it != nodes.rend(); ++it) (*it)->terminate(3000ms);
     cluster.reset();
     if (!keep_folder) fs::remove_all(dir);
@@ -137,6 +141,7 @@ struct Options {
   std::size_t streaming = 0;  // robots streaming recorded frames, in a window of their own
   std::string recording = FOGBOT_RECORDING;
   std::shared_ptr<const sim::FrameRecording> frames;
+  std::size_t detectors = 0;  // fogbot-detector workers (a cluster only); the nodes offload on auto
 };
 
 constexpr double kStreamHz = 15.0;
@@ -145,6 +150,7 @@ constexpr double kStreamHz = 15.0;
 struct Window {
   std::vector<double> relay_us, direct_us, tick_late_us;
   std::vector<double> node_cpu_s, nats_cpu_s;
+  double detectors_cpu_s = 0;
   double self_cpu_s = 0, wall_s = 0;
   std::uint64_t drives_sent = 0, telemetry_sent = 0, telemetry_late = 0, flood_sent = 0;
   std::uint64_t frames_sent = 0;
@@ -212,11 +218,19 @@ class FleetRun {
                      : std::vector<std::string>{"--listen", "127.0.0.1:" + std::to_string(port), "--keys", keys.string(),
                                                 "--server-id", "1"};
       if (options_.realtime) args.insert(args.end(), {"--net-priority", "realtime"});
+      if (options_.detectors > 0 && nodes_ > 1) args.insert(args.end(), {"--detect-offload", "auto"});
       for (const char* extra : {"--no-view", "--max-sessions"}) args.emplace_back(extra);
       args.push_back(max_sessions);
       args.insert(args.end(), {"--report", (processes_.dir / ("node-" + std::to_string(n) + ".json")).string()});
       processes_.nodes.push_back(std::make_unique<scenario::ChildProcess>(scenario::SpawnSpec{
           "node-" + std::to_string(n), server, args, (processes_.dir / ("node-" + std::to_string(n) + ".log")).string()}));
+    }
+    for (std::size_t w = 1; nodes_ > 1 && w <= options_.detectors; ++w) {
+      const std::string name = "detector-" + std::to_string(w);
+      processes_.detectors.push_back(std::make_unique<scenario::ChildProcess>(scenario::SpawnSpec{
+          name, options_.bin_dir + "/fogbot-detector",
+          {"--nats", cluster_urls, "--keys", keys.string(), "--worker-id", std::to_string(w)},
+          (processes_.dir / (name + ".log")).string()}));
     }
     std::this_thread::sleep_for(1500ms);
     for (auto& node : processes_.nodes) {
@@ -319,7 +333,8 @@ class FleetRun {
       out.push_back({{"sessions", report.value("sessions", nlohmann::json())},
                      {"datagrams", report.value("datagrams", nlohmann::json())},
                      {"handling_us", report["relay"].value("handling_us", nlohmann::json())},
-                     {"service_tick_us", report["relay"].value("service_tick_us", nlohmann::json())}});
+                     {"service_tick_us", report["relay"].value("service_tick_us", nlohmann::json())},
+                     {"detect_offload", report.value("detect_offload", nlohmann::json())}});
     }
     return out;
   }
@@ -492,12 +507,16 @@ class FleetRun {
     const std::vector<pid_t> nats = nats_pids();
     for (pid_t p : nats) nats_before.push_back(scenario::read_cpu_seconds(p).value_or(0));
     const double self_before = scenario::self_cpu_seconds();
+    double detectors_before = 0;
+    for (auto& d : processes_.detectors) detectors_before += scenario::read_cpu_seconds(d->pid()).value_or(0);
     const std::int64_t from = transport::now_us();
     measuring_ = true;
     run(std::chrono::milliseconds(static_cast<std::int64_t>(options_.seconds * 1000)), flood);
     measuring_ = false;
     window_.wall_s = 1e-6 * static_cast<double>(transport::now_us() - from);
     window_.self_cpu_s = scenario::self_cpu_seconds() - self_before;
+    for (auto& d : processes_.detectors) window_.detectors_cpu_s += scenario::read_cpu_seconds(d->pid()).value_or(0);
+    window_.detectors_cpu_s -= detectors_before;
     for (std::size_t n = 0; n < processes_.nodes.size(); ++n) {
       window_.node_cpu_s.push_back(scenario::read_cpu_seconds(processes_.nodes[n]->pid()).value_or(0) - node_before[n]);
     }
@@ -563,6 +582,7 @@ class FleetRun {
          {"telemetry_late_ticks", w.telemetry_late},
          {"per_node", per_node}};
     if (w.flood_sent > 0) j["flood_telemetry_sent"] = w.flood_sent;
+    if (!processes_.detectors.empty()) j["detectors_cpu_percent"] = 100 * w.detectors_cpu_s / w.wall_s;
     return j;
   }
 
@@ -606,12 +626,16 @@ int main(int raw_argc, char** raw_argv) {
         if (used != arg.size() - 10) throw std::invalid_argument("streaming");
       } else if (arg.rfind("recording=", 0) == 0) {
         options.recording = arg.substr(10);
+      } else if (arg.rfind("detectors=", 0) == 0) {
+        std::size_t used = 0;
+        options.detectors = std::stoul(arg.substr(10), &used);
+        if (used != arg.size() - 10) throw std::invalid_argument("detectors");
       } else {
         positional.push_back(raw_argv[a]);
       }
     }
   } catch (const std::exception&) {
-    std::cerr << "fogbot-bench-fleet-scale: streaming=N wants a number\n";
+    std::cerr << "fogbot-bench-fleet-scale: streaming=N and detectors=K want numbers\n";
     return 2;
   }
   const int argc = static_cast<int>(positional.size());
@@ -652,6 +676,12 @@ int main(int raw_argc, char** raw_argv) {
     return 2;
   }
   if (options.streaming > 200) return std::cerr << "fogbot-bench-fleet-scale: streaming must be 0..200\n", 2;
+  if (options.detectors > 8) return std::cerr << "fogbot-bench-fleet-scale: detectors must be 0..8\n", 2;
+  for (std::size_t n : options.node_counts) {
+    if (options.detectors > 0 && n < 2) {
+      return std::cerr << "fogbot-bench-fleet-scale: detectors= needs a cluster (2 or 3 nodes)\n", 2;
+    }
+  }
   if (options.streaming > 0) {
     try {
       options.frames = std::make_shared<const sim::FrameRecording>(sim::load_recording(options.recording));
@@ -686,6 +716,7 @@ int main(int raw_argc, char** raw_argv) {
                               {"flood_pairs", options.flood_pairs},
                               {"net_priority", options.realtime ? "realtime" : "normal"},
                               {"streaming", options.streaming},
+                              {"detectors", options.detectors},
                               {"points", points}}
                    .dump(2)
             << "\n";
