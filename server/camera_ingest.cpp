@@ -76,10 +76,11 @@ FrameIngest CameraIngest::carry_out(detect::FrameStep step, std::int64_t now_us)
       return FrameIngest::submitted;
     case detect::FrameStep::Kind::job: break;
   }
+  // The node's detector settings go with the frame: a worker searches it as this node would.
   const detect::DetectJob job{offload_->node_id,      step.job_id,          step.robot_id,
                               step.frame.frame_id,    step.frame.capture_us, now_us,
-                              offload_->deadline_us,  camera.current_model,  std::move(*step.tracking),
-                              std::move(step.frame.jpeg)};
+                              offload_->deadline_us,  camera.current_model,  detector_config_,
+                              std::move(*step.tracking), std::move(step.frame.jpeg)};
   std::vector<std::uint8_t> bytes = detect::encode_job(job, *offload_->own_key.find(offload_->node_id));
   if (bytes.empty()) {
     ++offload_->encode_failed;  // beyond a capacity: lost at its deadline like any unanswered job

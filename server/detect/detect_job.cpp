@@ -3,6 +3,8 @@
 #include <sodium.h>
 
 #include <cstring>
+#include <stdexcept>
+#include <tuple>
 
 #include "protocol/wire.hpp"
 #include "server/checkpoint/roi_layout.hpp"
@@ -43,8 +45,31 @@ void camera_model(Io& io, Ref<Io, camera::CameraModel> m) {
   io.finite("camera.k3", m.k3);
 }
 
+// The settings a job carries (version 2), in this order; the ranges are checked after reading by
+// DetectorConfig::validate().
 template <class Io>
-void job_fields(Io& io, Ref<Io, DetectJob> job) {
+void detector_settings(Io& io, Ref<Io, vision::DetectorConfig> d) {
+  io.finite("job.detector.quad_decimate", d.quad_decimate);
+  io.flag("job.detector.refine_edges", d.refine_edges);
+  io.finite("job.detector.decode_sharpening", d.decode_sharpening);
+  io.finite("job.detector.quad_sigma", d.quad_sigma);
+  io.integer("job.detector.max_hamming", d.max_hamming, 0, 2);
+  io.flag("job.detector.use_roi", d.use_roi);
+  io.finite("job.detector.roi_decimate", d.roi_decimate);
+  io.finite("job.detector.roi_decimate_above_px", d.roi_decimate_above_px);
+  io.finite("job.detector.roi_margin_fraction", d.roi_margin_fraction);
+  io.integer("job.detector.roi_min_margin_px", d.roi_min_margin_px, 0, 512);
+  io.integer("job.detector.full_search_every_frames", d.full_search_every_frames, 0, kMaxCount);
+  io.duration("job.detector.track_max_age_us", d.track_max_age_us);
+  io.integer("job.detector.track_max_missed_frames", d.track_max_missed_frames, 0, 100);
+  io.finite("job.detector.track_max_jump_sizes", d.track_max_jump_sizes);
+  io.integer("job.detector.acquire_bands", d.acquire_bands, 0, 16);
+  io.integer("job.detector.acquire_band_overlap_px", d.acquire_band_overlap_px, 0, kMaxSidePx);
+  io.count("job.detector.max_tags_per_frame", d.max_tags_per_frame, kMaxReplyTags);
+}
+
+template <class Io>
+void job_fields(Io& io, Ref<Io, DetectJob> job, std::uint8_t version) {
   io.unsigned64("job.job_id", job.job_id);
   io.unsigned32("job.robot_id", job.robot_id);
   io.unsigned32("job.frame_id", job.frame_id);
@@ -52,6 +77,14 @@ void job_fields(Io& io, Ref<Io, DetectJob> job) {
   io.time("job.sent_us", job.sent_us);
   io.duration("job.budget_us", job.budget_us);
   camera_model(io, job.camera);
+  if (version >= 2) {
+    bool has_detector = job.detector.has_value();
+    io.flag("job.has_detector", has_detector);
+    if constexpr (Io::reading) {
+      if (has_detector) job.detector.emplace();
+    }
+    if (has_detector) detector_settings(io, *job.detector);
+  }
   checkpoint::layout(io, job.tracking);
 }
 
@@ -93,10 +126,10 @@ void reply_fields(Io& io, Ref<Io, DetectReply> reply) {
   checkpoint::layout(io, reply.tracking);
 }
 
-void put_preamble(std::vector<std::uint8_t>& out, std::uint16_t magic, std::uint32_t node_id) {
+void put_preamble(std::vector<std::uint8_t>& out, std::uint16_t magic, std::uint8_t version, std::uint32_t node_id) {
   protocol::WireWriter w(std::span<std::uint8_t>(out.data(), kPreambleBytes));
   w.put(magic);
-  w.put(kDetectVersion);
+  w.put(version);
   w.put(node_id);
 }
 
@@ -106,23 +139,26 @@ void sign(std::vector<std::uint8_t>& out, const protocol::Key& key) {
   crypto_auth(out.data() + signed_len, out.data(), signed_len, key.bytes.data());
 }
 
-// The checks before the fields are read: size, magic, version, the sender's key and the tag.
+// The checks before the fields are read: size, magic, version (oldest_version..newest_version, the
+// one read goes to `version`), the sender's key and the tag.
 template <class T>
 std::span<const std::uint8_t> authenticate(std::span<const std::uint8_t> bytes, std::uint16_t magic,
-                                           const protocol::Keyring& keys, Decoded<T>& out, std::uint32_t& node_id) {
+                                           std::uint8_t oldest_version, std::uint8_t newest_version,
+                                           const protocol::Keyring& keys, Decoded<T>& out, std::uint32_t& node_id,
+                                           std::uint8_t& version) {
   if (bytes.size() < kPreambleBytes + protocol::kTagBytes) {
     out.reject = DetectReject::truncated;
     return {};
   }
   protocol::WireReader r(bytes.first(kPreambleBytes));
   const auto got_magic = r.get<std::uint16_t>();
-  const auto version = r.get<std::uint8_t>();
+  version = r.get<std::uint8_t>();
   node_id = r.get<std::uint32_t>();
   if (got_magic != magic) {
     out.reject = DetectReject::bad_magic;
     return {};
   }
-  if (version != kDetectVersion) {
+  if (version < oldest_version || version > newest_version) {
     out.reject = DetectReject::bad_version;
     return {};
   }
@@ -176,12 +212,32 @@ const char* to_string(DetectReject reject) {
   return "unknown";
 }
 
-std::vector<std::uint8_t> encode_job(const DetectJob& job, const protocol::Key& node_key) {
-  if (job.jpeg.size() > kMaxJobJpegBytes) return {};
+bool same_job_settings(const vision::DetectorConfig& a, const vision::DetectorConfig& b) {
+  const auto fields = [](const vision::DetectorConfig& d) {
+    return std::tie(d.quad_decimate, d.refine_edges, d.decode_sharpening, d.quad_sigma, d.max_hamming, d.use_roi,
+                    d.roi_decimate, d.roi_decimate_above_px, d.roi_margin_fraction, d.roi_min_margin_px,
+                    d.full_search_every_frames, d.track_max_age_us, d.track_max_missed_frames, d.track_max_jump_sizes,
+                    d.acquire_bands, d.acquire_band_overlap_px, d.max_tags_per_frame);
+  };
+  return fields(a) == fields(b);
+}
+
+vision::DetectorConfig with_job_settings(const vision::DetectorConfig& base, const vision::DetectorConfig& job) {
+  vision::DetectorConfig out = job;
+  out.family = base.family;
+  out.threads = base.threads;
+  out.max_jpeg_bytes = base.max_jpeg_bytes;
+  out.max_width_px = base.max_width_px;
+  out.max_height_px = base.max_height_px;
+  return out;
+}
+
+std::vector<std::uint8_t> encode_job(const DetectJob& job, const protocol::Key& node_key, std::uint8_t version) {
+  if (job.jpeg.size() > kMaxJobJpegBytes || version < 1 || version > kJobVersion) return {};
   std::vector<std::uint8_t> out(kPreambleBytes + kFieldBytes);
-  put_preamble(out, kJobMagic, job.node_id);
+  put_preamble(out, kJobMagic, version, job.node_id);
   CheckpointWriter w(std::span<std::uint8_t>(out).subspan(kPreambleBytes));
-  job_fields(w, job);
+  job_fields(w, job, version);
   const auto jpeg_bytes = static_cast<std::uint32_t>(job.jpeg.size());
   w.unsigned32("job.jpeg_bytes", jpeg_bytes);
   if (!w.ok()) return {};
@@ -193,15 +249,25 @@ std::vector<std::uint8_t> encode_job(const DetectJob& job, const protocol::Key& 
 
 Decoded<DetectJob> decode_job(std::span<const std::uint8_t> bytes, const protocol::Keyring& keys) {
   Decoded<DetectJob> out;
-  const auto body = authenticate(bytes, kJobMagic, keys, out, out.value.node_id);
+  std::uint8_t version = 0;
+  const auto body = authenticate(bytes, kJobMagic, 1, kJobVersion, keys, out, out.value.node_id, version);
   if (!out.ok()) return out;
   CheckpointReader in(body);
-  job_fields(in, out.value);
+  job_fields(in, out.value, version);
   std::uint32_t jpeg_bytes = 0;
   in.unsigned32("job.jpeg_bytes", jpeg_bytes);
   if (!in.ok()) {
     take_refusal(in, out);
     return out;
+  }
+  if (out.value.detector) {
+    try {
+      out.value.detector->validate();
+    } catch (const std::invalid_argument&) {
+      out.reject = DetectReject::bad_value;
+      out.field = "job.detector";
+      return out;
+    }
   }
   if (jpeg_bytes > kMaxJobJpegBytes || jpeg_bytes != in.remaining()) {
     out.reject = jpeg_bytes > in.remaining() ? DetectReject::truncated : DetectReject::bad_value;
@@ -215,7 +281,7 @@ Decoded<DetectJob> decode_job(std::span<const std::uint8_t> bytes, const protoco
 
 std::vector<std::uint8_t> encode_reply(const DetectReply& reply, const protocol::Key& node_key) {
   std::vector<std::uint8_t> out(kPreambleBytes + kFieldBytes);
-  put_preamble(out, kReplyMagic, reply.node_id);
+  put_preamble(out, kReplyMagic, kReplyVersion, reply.node_id);
   CheckpointWriter w(std::span<std::uint8_t>(out).subspan(kPreambleBytes));
   reply_fields(w, reply);
   if (!w.ok()) return {};
@@ -226,7 +292,8 @@ std::vector<std::uint8_t> encode_reply(const DetectReply& reply, const protocol:
 
 Decoded<DetectReply> decode_reply(std::span<const std::uint8_t> bytes, const protocol::Keyring& keys) {
   Decoded<DetectReply> out;
-  const auto body = authenticate(bytes, kReplyMagic, keys, out, out.value.node_id);
+  std::uint8_t version = 0;
+  const auto body = authenticate(bytes, kReplyMagic, kReplyVersion, kReplyVersion, keys, out, out.value.node_id, version);
   if (!out.ok()) return out;
   CheckpointReader in(body);
   reply_fields(in, out.value);

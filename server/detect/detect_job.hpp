@@ -8,6 +8,7 @@
 // an unchecked count, and names the field it refuses.
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -16,13 +17,17 @@
 #include "protocol/keys.hpp"
 #include "server/checkpoint/checkpoint_io.hpp"
 #include "server/vision/detection_types.hpp"
+#include "server/vision/detector_config.hpp"
 #include "server/vision/frame_pipeline.hpp"
 
 namespace fogbot::server::detect {
 
 inline constexpr std::uint16_t kJobMagic = 0x4A46;    // bytes 'F' 'J'
 inline constexpr std::uint16_t kReplyMagic = 0x5246;  // bytes 'F' 'R'
-inline constexpr std::uint8_t kDetectVersion = 1;
+/// Jobs are at version 2 (the node's detector settings travel in the job); a worker still reads
+/// version 1 jobs (no settings: it uses its own). Replies are at version 1.
+inline constexpr std::uint8_t kJobVersion = 2;
+inline constexpr std::uint8_t kReplyVersion = 1;
 /// The largest JPEG a job carries (the detector's own max_jpeg_bytes default), and the most tags a
 /// reply carries (vision::kMaxRoiTracks: more than any DetectorConfig::max_tags_per_frame in use).
 inline constexpr std::size_t kMaxJobJpegBytes = 4u << 20;
@@ -49,9 +54,20 @@ struct DetectJob {
   std::int64_t sent_us = 0;
   std::int64_t budget_us = 0;
   camera::CameraModel camera;
+  /// The sending node's detector settings, the ones that decide what a frame gives (decimation,
+  /// edge refinement, sharpening, blur, hamming, the ROI and acquisition parameters, tags per
+  /// frame); the worker uses them in place of its own. Not carried: the family (tag36h11 on both),
+  /// the libapriltag threads and the input bounds, which are the worker's own. None in a version 1
+  /// job, or from a node that sends none.
+  std::optional<vision::DetectorConfig> detector;
   vision::TrackingState tracking;  // the robot's search state before this frame
   std::vector<std::uint8_t> jpeg;
 };
+
+/// Whether two detector configurations agree on every setting a job carries.
+bool same_job_settings(const vision::DetectorConfig& a, const vision::DetectorConfig& b);
+/// `base` (a worker's own configuration) with the settings of `job` in place of its own.
+vision::DetectorConfig with_job_settings(const vision::DetectorConfig& base, const vision::DetectorConfig& job);
 
 /// What a worker made of a job.
 enum class DetectStatus : std::uint8_t {
@@ -95,9 +111,12 @@ struct Decoded {
 };
 
 /// The signed bytes of a job, under the key of job.node_id. Empty when a field is beyond its
-/// capacity (a JPEG over kMaxJobJpegBytes, more ROI tracks than vision::kMaxRoiTracks).
-std::vector<std::uint8_t> encode_job(const DetectJob& job, const protocol::Key& node_key);
-/// Parses and authenticates a job with the sending node's key from `keys`.
+/// capacity (a JPEG over kMaxJobJpegBytes, more ROI tracks than vision::kMaxRoiTracks). `version`
+/// 1 writes the old layout, without the detector settings (for the tests of old jobs).
+std::vector<std::uint8_t> encode_job(const DetectJob& job, const protocol::Key& node_key,
+                                     std::uint8_t version = kJobVersion);
+/// Parses and authenticates a job (version 1 or 2) with the sending node's key from `keys`. Settings
+/// that DetectorConfig::validate() refuses are bad_value, field "job.detector".
 Decoded<DetectJob> decode_job(std::span<const std::uint8_t> bytes, const protocol::Keyring& keys);
 
 /// The signed bytes of a reply, under the key of reply.node_id (empty beyond a capacity).

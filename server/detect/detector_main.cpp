@@ -34,8 +34,9 @@ int main(int argc, char** argv) {
                        "A detection worker of a fleet of relay nodes: takes the nodes' camera frames from the NATS\n"
                        "queue group <prefix>-detectors on <prefix>.detect.jobs, detects AprilTags with the server's\n"
                        "pipeline (ROI tracking included: the search state travels with each frame) and answers the\n"
-                       "node. Frames and answers are signed with the node's key. Its detector flags must be the\n"
-                       "nodes' (--decimate, --detector-threads, --no-roi) for their results to be the same.");
+                       "node. Frames and answers are signed with the node's key. A job carries its node's detector\n"
+                       "settings, which the worker uses; --decimate and --no-roi serve jobs from older nodes that\n"
+                       "send none (job version 1), --detector-threads is the worker's own.");
   Flags f;
   auto& app = program.app;
   app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
@@ -44,9 +45,9 @@ int main(int argc, char** argv) {
   app.add_option("--prefix", f.prefix, "the fleet's subject prefix (fogbot-server --cluster-prefix)");
   app.add_option("--worker-id", f.worker_id, "this worker's id in its answers and report (default: its process id)");
   app.add_option("--max-pending", f.max_pending, "jobs that may wait for this worker, 1..1024 (the rest are dropped)");
-  app.add_option("--decimate", f.decimate, "AprilTag quad decimation of the full-frame search (as the nodes')");
-  app.add_option("--detector-threads", f.detector_threads, "libapriltag threads (as the nodes')");
-  app.add_flag("--no-roi", f.no_roi, "search every frame in full (as nodes run with --no-roi)");
+  app.add_option("--decimate", f.decimate, "AprilTag quad decimation of the full-frame search, for jobs that carry no settings (version 1)");
+  app.add_option("--detector-threads", f.detector_threads, "libapriltag threads of this worker");
+  app.add_flag("--no-roi", f.no_roi, "search every frame in full, for jobs that carry no settings (version 1)");
   app.add_option("--report", f.report_path, "write a JSON summary here at exit")->check(cli::writable_file());
   if (const auto status = program.parse(argc, argv)) return *status;
 

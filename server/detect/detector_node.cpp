@@ -120,7 +120,8 @@ nlohmann::json DetectorNode::report() const {
                     {"publish_errors", counts_.publish_errors}}},
           {"frames", {{"detected", s.jobs - s.frames_rejected - s.bad_camera},
                       {"rejected", s.frames_rejected},
-                      {"bad_camera", s.bad_camera}}}};
+                      {"bad_camera", s.bad_camera},
+                      {"settings_changes", s.settings_changes}}}};
 }
 
 }  // namespace fogbot::server::detect

@@ -115,8 +115,10 @@ TEST(DetectJob, RoundTripsWithItsFrameCameraAndSearchState) {
   Keys k;
   const auto bytes = encode_job(job(), k.node);
   // 7 preamble bytes; job_id 8, robot 4, frame 4, capture 8, sent 8, budget 8; camera 9 * 8 + 2 * 4 =
-  // 80; search state 18 + 8 + 2 * 81 = 188; jpeg length 4 and 7 bytes; tag 32.
-  EXPECT_EQ(bytes.size(), 7u + 40 + 80 + 188 + 4 + 7 + 32);
+  // 80; the has_detector flag 1 (none here); search state 18 + 8 + 2 * 81 = 188; jpeg length 4 and
+  // 7 bytes; tag 32.
+  EXPECT_EQ(bytes.size(), 7u + 40 + 80 + 1 + 188 + 4 + 7 + 32);
+  EXPECT_EQ(bytes[2], kJobVersion);
   const auto decoded = decode_job(bytes, k.ring);
   ASSERT_TRUE(decoded.ok()) << to_string(decoded.reject) << " " << decoded.field;
   const DetectJob& j = decoded.value;
@@ -195,6 +197,102 @@ TEST(DetectJob, EveryTruncationIsRefused) {
     resign(cut, k.node);
     EXPECT_EQ(decode_reply(cut, k.ring).reject, DetectReject::truncated) << n;
   }
+}
+
+/// Settings unlike the defaults in every field a job carries.
+vision::DetectorConfig node_settings() {
+  vision::DetectorConfig d;
+  d.quad_decimate = 3.0f;
+  d.refine_edges = false;
+  d.decode_sharpening = 0.5;
+  d.quad_sigma = 0.8f;
+  d.max_hamming = 1;
+  d.use_roi = false;
+  d.roi_decimate = 2.0f;
+  d.roi_decimate_above_px = 80.0f;
+  d.roi_margin_fraction = 0.4f;
+  d.roi_min_margin_px = 20;
+  d.full_search_every_frames = 9;
+  d.track_max_age_us = 400'000;
+  d.track_max_missed_frames = 3;
+  d.track_max_jump_sizes = 1.5f;
+  d.acquire_bands = 4;
+  d.acquire_band_overlap_px = 40;
+  d.max_tags_per_frame = 5;
+  return d;
+}
+
+TEST(DetectJob, CarriesTheNodesDetectorSettings) {
+  Keys k;
+  DetectJob with = job();
+  with.detector = node_settings();
+  with.detector->threads = 7;  // the node's own: not carried
+  const auto bytes = encode_job(with, k.node);
+  // The settings: f32 decimate, flag, f64 sharpening, f32 sigma, i32 hamming, flag, 3 f32 ROI, i32
+  // margin, i32 every, i64 age, i32 missed, f32 jump, i32 bands, i32 overlap, u8 tags: 67 bytes.
+  EXPECT_EQ(bytes.size(), 7u + 40 + 80 + 1 + 67 + 188 + 4 + 7 + 32);
+  const auto decoded = decode_job(bytes, k.ring);
+  ASSERT_TRUE(decoded.ok()) << to_string(decoded.reject) << " " << decoded.field;
+  ASSERT_TRUE(decoded.value.detector.has_value());
+  EXPECT_TRUE(same_job_settings(*decoded.value.detector, node_settings()));
+  EXPECT_FALSE(same_job_settings(*decoded.value.detector, vision::DetectorConfig{}));
+  EXPECT_EQ(decoded.value.detector->threads, 1);  // the default: a worker keeps its own
+  EXPECT_EQ(decoded.value.jpeg, with.jpeg);
+  expect_same(decoded.value.tracking, with.tracking);
+  // A worker's configuration takes the settings and keeps its threads and input bounds.
+  vision::DetectorConfig worker;
+  worker.threads = 4;
+  worker.max_jpeg_bytes = 1000;
+  const vision::DetectorConfig used = with_job_settings(worker, *decoded.value.detector);
+  EXPECT_TRUE(same_job_settings(used, node_settings()));
+  EXPECT_EQ(used.threads, 4);
+  EXPECT_EQ(used.max_jpeg_bytes, 1000u);
+}
+
+TEST(DetectJob, AVersion1JobFromAnOlderNodeIsStillRead) {
+  Keys k;
+  DetectJob with = job();
+  with.detector = node_settings();
+  const auto old = encode_job(with, k.node, 1);
+  EXPECT_EQ(old.size(), 7u + 40 + 80 + 188 + 4 + 7 + 32);  // no flag, no settings
+  EXPECT_EQ(old[2], 1);
+  const auto decoded = decode_job(old, k.ring);
+  ASSERT_TRUE(decoded.ok()) << to_string(decoded.reject) << " " << decoded.field;
+  EXPECT_FALSE(decoded.value.detector.has_value());
+  EXPECT_EQ(decoded.value.frame_id, with.frame_id);
+  EXPECT_EQ(decoded.value.jpeg, with.jpeg);
+  expect_same(decoded.value.tracking, with.tracking);
+  EXPECT_TRUE(encode_job(with, k.node, 3).empty());  // no such version to write
+  auto future = encode_job(with, k.node);
+  future[2] = 3;
+  resign(future, k.node);
+  EXPECT_EQ(decode_job(future, k.ring).reject, DetectReject::bad_version);
+  // Replies stay at version 1: a version 2 reply is refused.
+  auto reply_bytes = encode_reply(reply(), k.node);
+  EXPECT_EQ(reply_bytes[2], kReplyVersion);
+  reply_bytes[2] = 2;
+  resign(reply_bytes, k.node);
+  EXPECT_EQ(decode_reply(reply_bytes, k.ring).reject, DetectReject::bad_version);
+}
+
+TEST(DetectJob, SettingsTheDetectorRefusesAreRefusedEvenWhenSigned) {
+  Keys k;
+  DetectJob bad = job();
+  bad.detector = node_settings();
+  bad.detector->quad_decimate = 9.0f;  // 1 .. 8
+  auto r = decode_job(encode_job(bad, k.node), k.ring);
+  EXPECT_EQ(r.reject, DetectReject::bad_value);
+  EXPECT_STREQ(r.field, "job.detector");
+  bad.detector = node_settings();
+  bad.detector->max_hamming = 3;  // 0 .. 2, checked as it is read
+  r = decode_job(encode_job(bad, k.node), k.ring);
+  EXPECT_EQ(r.reject, DetectReject::bad_value);
+  EXPECT_STREQ(r.field, "job.detector.max_hamming");
+  bad.detector = node_settings();
+  bad.detector->decode_sharpening = std::nan("");
+  r = decode_job(encode_job(bad, k.node), k.ring);
+  EXPECT_EQ(r.reject, DetectReject::bad_value);
+  EXPECT_STREQ(r.field, "job.detector.decode_sharpening");
 }
 
 TEST(DetectJob, ValuesOutOfRangeAreRefusedByFieldEvenWhenSigned) {

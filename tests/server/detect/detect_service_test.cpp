@@ -59,7 +59,9 @@ TEST(DetectService, WorkersGivenTheStateWithEachFrameDetectExactlyWhatTheNodeDet
     const auto mine = local.process(frame_id, capture_us, jpeg);
     ASSERT_TRUE(mine.has_value());
 
-    DetectJob job{kNode, 1000 + i, kRobot, frame_id, capture_us, 0, 250'000, camera::CameraModel{}, carried, jpeg};
+    // The node's settings travel with the job, as a node sends them.
+    DetectJob job{kNode, 1000 + i, kRobot, frame_id, capture_us, 0, 250'000, camera::CameraModel{},
+                  vision::DetectorConfig{}, carried, jpeg};
     const auto job_bytes = encode_job(job, k.node);
     ASSERT_FALSE(job_bytes.empty());
     std::uint32_t node_id = 0;
@@ -95,6 +97,46 @@ TEST(DetectService, WorkersGivenTheStateWithEachFrameDetectExactlyWhatTheNodeDet
   EXPECT_EQ(offloaded_error_sum, local_error_sum);
   EXPECT_GE(roi_frames, 45);  // the ROI tracking ran on the workers, from the carried state
   EXPECT_EQ(worker_a.counts().answered + worker_b.counts().answered, 60u);
+}
+
+TEST(DetectService, AJobsDetectorSettingsAreUsedInPlaceOfTheWorkers) {
+  // The worker is started with --decimate 4 --no-roi; the node runs the defaults (decimate 2, ROI).
+  // Over the approach the jobs carrying the node's settings must detect exactly what the node's own
+  // pipeline does, and the ROI search runs although the worker's own flag turned it off.
+  Scene scene;
+  const auto sequence = vision::testing::approach_sequence(20);
+  vision::DetectorConfig worker_config;
+  worker_config.quad_decimate = 4.0f;
+  worker_config.use_roi = false;
+  DetectService worker(worker_config, 2);
+  vision::FramePipeline local(vision::DetectorConfig{});
+  vision::TrackingState carried;
+  int roi_frames = 0;
+  for (std::size_t i = 0; i < sequence.size(); ++i) {
+    const auto jpeg = vision::testing::encode_jpeg(scene.render(sequence[i]).gray);
+    const auto frame_id = static_cast<std::uint32_t>(i);
+    const std::int64_t capture_us = static_cast<std::int64_t>(i) * kFramePeriodUs;
+    const auto mine = local.process(frame_id, capture_us, jpeg);
+    ASSERT_TRUE(mine.has_value());
+    DetectJob job{kNode, 1 + i, kRobot, frame_id, capture_us, 0, 250'000, camera::CameraModel{},
+                  vision::DetectorConfig{}, carried, jpeg};
+    const DetectReply r = worker.run(job);
+    ASSERT_EQ(r.status, DetectStatus::ok);
+    carried = r.tracking;
+    ASSERT_EQ(r.result.tags.size(), mine->tags.size()) << i;
+    for (std::size_t t = 0; t < mine->tags.size(); ++t) EXPECT_EQ(r.result.tags[t].corners_px, mine->tags[t].corners_px);
+    EXPECT_EQ(r.result.timings.used_roi, mine->timings.used_roi) << i;
+    roi_frames += r.result.timings.used_roi;
+  }
+  EXPECT_GE(roi_frames, 10);
+  EXPECT_EQ(worker.stats().settings_changes, 1u);  // once, at the first job
+  // A job with no settings (version 1) goes back to the worker's own: no ROI search.
+  DetectJob old{kNode, 100, kRobot, 100, 0, 0, 250'000, camera::CameraModel{}, std::nullopt, carried,
+                vision::testing::encode_jpeg(scene.render(sequence.back()).gray)};
+  const DetectReply r = worker.run(old);
+  ASSERT_EQ(r.status, DetectStatus::ok);
+  EXPECT_FALSE(r.result.timings.used_roi);
+  EXPECT_EQ(worker.stats().settings_changes, 2u);
 }
 
 TEST(DetectService, ABadFrameOrCameraIsAReplyThatLeavesTheStateAsItWas) {

@@ -1,7 +1,8 @@
 // Detection workers through the real programs (docs/fleet.md, "Detection workers"): a NATS server,
 // a fogbot-server relay node with --detect-offload always, two fogbot-detector workers (the second
-// started mid-stream, with no change to the node), a scripted robot streaming rendered camera frames
-// and a scripted operator who receives the detections. The detections must be those of the server's
+// started mid-stream, with no change to the node, and with detector flags unlike the node's: the
+// node's settings travel in each job and the worker uses them), a scripted robot streaming rendered
+// camera frames and a scripted operator who receives the detections. The detections must be those of the server's
 // own pipeline on the same frames (replayed here), and a worker killed (SIGKILL) mid-stream must cost
 // at most one frame, after which detection goes on.
 #include <unistd.h>
@@ -111,7 +112,8 @@ TEST(DetectionWorkers, OffloadedDetectionsAreTheNodesOwnAndAKilledWorkerCostsAtM
     run_until(io, tick, [&] { return transport::now_us() >= due_us; }, 5s);
     if (i == kJoinAfter) {
       worker_b.emplace(keys, "worker2", "fogbot-detector",
-                       std::vector<std::string>{"--nats", nats.url(0), "--keys", keys.path("keys"), "--worker-id", "2"});
+                       std::vector<std::string>{"--nats", nats.url(0), "--keys", keys.path("keys"), "--worker-id", "2",
+                                                "--decimate", "4", "--no-roi"});
     }
     // Killed as a frame goes out: its job goes to worker 2, or to worker 1 as it dies (then lost).
     if (i == kKillAfter) worker_a.process->send_signal(SIGKILL);
@@ -155,13 +157,17 @@ TEST(DetectionWorkers, OffloadedDetectionsAreTheNodesOwnAndAKilledWorkerCostsAtM
   for (std::size_t i = jpegs.size() - 5; i < jpegs.size(); ++i) EXPECT_EQ(received.count(static_cast<std::uint32_t>(i + 1)), 1u) << i;
   EXPECT_GE(with_tag, compared - 4);  // the approach is in view throughout; acquisition takes up to 3 frames
   EXPECT_GE(frames["jobs"].get<std::uint64_t>(), jpegs.size() - 2);
-  EXPECT_LE(frames["timed_out"].get<std::uint64_t>(), 1u);
+  // The killed worker's frame, and the frame worker 2 took first, when it rebuilt its pipeline for
+  // the node's settings (libapriltag's decode tables: over the 250 ms deadline on a loaded machine).
+  EXPECT_LE(frames["timed_out"].get<std::uint64_t>(), 1u + b_report["frames"]["settings_changes"].get<std::uint64_t>());
   EXPECT_EQ(frames["local"].get<std::uint64_t>(), 0u);
   // Both workers served: worker 2, which joined mid-stream, answered some of the jobs, not all.
   const auto b_answered = b_report["jobs"]["answered"].get<std::uint64_t>();
   EXPECT_GT(b_answered, 0u);
   EXPECT_LT(b_answered, frames["answered"].get<std::uint64_t>());
   EXPECT_EQ(b_report["jobs"]["replayed"].get<std::uint64_t>(), 0u);
+  // Its own --decimate 4 --no-roi gave way to the node's settings at its first job, and stayed so.
+  EXPECT_EQ(b_report["frames"]["settings_changes"].get<std::uint64_t>(), 1u);
 }
 
 }  // namespace
