@@ -263,8 +263,6 @@ int main(int argc, char** argv) {
                  "[worker_priority idle|low|normal] [bin_dir] [recording]\n";
     return 2;
   }
-  const std::string nats = scenario::find_program("nats-server");
-  if (nats.empty()) return fail("nats-server is not installed");
   std::shared_ptr<const sim::FrameRecording> frames;
   try {
     frames = std::make_shared<const sim::FrameRecording>(sim::load_recording(recording));
@@ -272,6 +270,8 @@ int main(int argc, char** argv) {
     std::cerr << "fogbot-bench-detect-offload: " << e.what() << "\n";
     return 2;
   }
+  const std::string nats = scenario::find_program("nats-server");
+  if (nats.empty()) return fail("nats-server is not installed");
   nlohmann::json points = nlohmann::json::array(), summaries = nlohmann::json::array();
   for (const bool offload : {false, true}) {
     const std::string error = run_mode(offload, counts, seconds, rate_hz, worker_priority, bin_dir, nats, frames, points, summaries);
