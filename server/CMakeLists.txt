@@ -7,7 +7,7 @@ set(fogbot_checkpoint_sources
   robot_checkpoint.cpp checkpoint/unit_layout.cpp checkpoint/controller_layout.cpp checkpoint/session_layout.cpp
   checkpoint/roi_layout.cpp)
 add_library(fogbot_server_core
-  sessions.cpp relay.cpp pickup_session.cpp detection_mapping.cpp ping_schedule.cpp server_report.cpp
+  sessions.cpp relay.cpp pickup_session.cpp detection_mapping.cpp ping_schedule.cpp server_report.cpp ingress_policer.cpp
   server_trace.cpp robot_camera_config.cpp ${fogbot_checkpoint_sources})
 add_library(fogbot::server_core ALIAS fogbot_server_core)
 target_link_libraries(fogbot_server_core

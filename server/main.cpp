@@ -29,7 +29,7 @@ std::string read_text(const std::string& path) {
 struct Flags {
   std::string listen = "127.0.0.1:47100", keys_dir, acl_path, report_path, trace_path;
   std::string worker_priority = "idle", net_priority = "normal";
-  std::string cluster, cluster_prefix = "fogbot", detect_offload = "never";
+  std::string cluster, cluster_prefix = "fogbot", detect_offload = "never", police = "on";
   double detect_deadline_ms = 250;
   int cluster_replicas = 0;  // 0: the number of --cluster servers, at most 3
   std::uint32_t server_id = 1, max_sessions = 1024, detector_threads = 1;
@@ -93,6 +93,12 @@ void add_options(CLI::App& app, Flags& f) {
   app.add_option("--cluster-prefix", f.cluster_prefix,
                  "first part of the fleet's subject and bucket names (letters, digits, '_', '-'), so that fleets can "
                  "share a NATS cluster");
+  app.add_option("--police", f.police,
+                 "the ingress policer, per source address and port, before authentication: on (default), off, or "
+                 "KEY=VALUE,... overriding the defaults: peers (max(4096, 2 x --max-sessions)), robot_hz (200), robot_burst "
+                 "(100), operator_hz (1000), operator_burst (500), stranger_hz (100), stranger_burst (50), frames_hz "
+                 "(12000), frames_burst (768), stop_hz (100), stop_burst (50), newcomer_hz (2000), newcomer_burst (1000), "
+                 "min_idle_ms (2000); docs/fleet.md, \"Rate policing\"");
   app.add_option("--report", f.report_path, "write a JSON summary here at exit");
   app.add_option("--trace", f.trace_path, "write a JSON line here per detection and per controller step of a pickup");
 }
@@ -133,6 +139,11 @@ server::ServerConfig build(const Flags& f) {
   config.offload.mode = *server::detect::parse_offload_mode(f.detect_offload.c_str());  // checked by the flag
   if (std::abs(f.detect_deadline_ms) > 1e9) throw std::invalid_argument("--detect-deadline-ms is out of range");
   config.offload.deadline_us = static_cast<std::int64_t>(f.detect_deadline_ms * 1000);
+  try {
+    config.policer = server::parse_policer_config(f.police, config.policer);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--police: ") + e.what());
+  }
   server::validate(config);
   return config;
 }

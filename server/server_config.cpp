@@ -1,6 +1,8 @@
 #include "server/server_config.hpp"
 
+#include <algorithm>
 #include <stdexcept>
+#include <string>
 
 namespace fogbot::server {
 
@@ -30,12 +32,24 @@ RelayConfig relay_config(const ServerConfig& config) {
   return relay;
 }
 
+PolicerConfig policer_config(const ServerConfig& config) {
+  PolicerConfig policer = config.policer;
+  if (policer.peers == 0) policer.peers = std::max<std::size_t>(4096, 2 * config.max_sessions);
+  return policer;
+}
+
 void validate(const ServerConfig& config) {
   relay_config(config).validate();
   config.detector.validate();
   if (!(config.view_rate_hz > 0 && config.view_rate_hz <= 30)) throw std::invalid_argument("view_rate_hz must be in (0, 30]");
   if (config.cluster) config.cluster->validate();
   config.offload.validate();
+  policer_config(config).validate();
+  if (config.policer.enabled && config.policer.peers != 0 && config.policer.peers < config.max_sessions) {
+    throw std::invalid_argument("policer peers (" + std::to_string(config.policer.peers) +
+                                ") must be at least --max-sessions (" + std::to_string(config.max_sessions) +
+                                "): every session's source needs a bucket");
+  }
   if (config.offload.mode != detect::OffloadMode::never && !config.cluster) {
     throw std::invalid_argument("--detect-offload needs --cluster: detection workers serve relay nodes of a fleet");
   }

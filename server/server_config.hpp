@@ -11,6 +11,7 @@
 #include "protocol/transport/endpoint.hpp"
 #include "server/cluster/cluster_config.hpp"
 #include "server/detect/offload_policy.hpp"
+#include "server/ingress_policer.hpp"
 #include "server/ibvs/pickup_controller.hpp"
 #include "server/relay.hpp"
 #include "server/vision/detector_config.hpp"
@@ -51,10 +52,15 @@ struct ServerConfig {
   /// Where a relay node's frames are detected (--detect-offload, docs/fleet.md "Detection workers");
   /// anything but never needs `cluster`.
   detect::OffloadConfig offload;
+  /// The ingress policer in front of authentication (--police, docs/fleet.md "Rate policing").
+  PolicerConfig policer;
 };
 
 /// The relay's share of the configuration.
 RelayConfig relay_config(const ServerConfig& config);
+
+/// The policer's configuration with its table size resolved (peers 0: max(4096, 2 x max_sessions)).
+PolicerConfig policer_config(const ServerConfig& config);
 
 /// Validates a configuration (throws std::invalid_argument naming the bad field).
 void validate(const ServerConfig& config);

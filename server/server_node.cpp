@@ -1,5 +1,6 @@
 #include "server/server_node.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <iostream>
@@ -16,6 +17,21 @@ constexpr std::int64_t kServiceTickUs = 5'000;
 
 void log(const std::string& line) { std::cerr << "fogbot-server: " << line << std::endl; }
 
+SourceKey source_key(const transport::udp::endpoint& from) {
+  SourceKey key;
+  key.port = from.port();
+  const auto address = from.address();
+  if (address.is_v4()) {
+    const auto bytes = address.to_v4().to_bytes();
+    std::copy(bytes.begin(), bytes.end(), key.address.begin());
+  } else {
+    const auto bytes = address.to_v6().to_bytes();
+    std::copy(bytes.begin(), bytes.end(), key.address.begin());
+    key.v6 = true;
+  }
+  return key;
+}
+
 const ServerConfig& validated(const ServerConfig& config) {
   validate(config);
   return config;
@@ -28,6 +44,7 @@ ServerNode::ServerNode(transport::asio::io_context& io, const ServerConfig& conf
     : config_(validated(config)),
       keys_(keys),
       relay_(relay_config(config_), keys, std::move(acl)),
+      policer_(policer_config(config_)),
       views_(config_.view ? std::make_unique<ViewEncoder>(config_.view_width_px, 60, config_.worker_priority) : nullptr),
       cameras_(config_.detector, config_.worker_priority, views_.get(), config_.view_rate_hz),
       local_list_(cluster::FleetListConfig{}),
@@ -41,6 +58,11 @@ ServerNode::ServerNode(transport::asio::io_context& io, const ServerConfig& conf
       io, config_.listen, keys, config_.server_id,
       // A rejected datagram is counted by the endpoint's receiver and never reaches the relay.
       [this](const protocol::Packet& p, const transport::udp::endpoint& from) { on_packet(p, from); });
+  if (config_.policer.enabled) {
+    endpoint_->set_gate([this](std::span<const std::uint8_t> datagram, const transport::udp::endpoint& from) {
+      return police(datagram, from);
+    });
+  }
   start_us_ = transport::now_us();
   for (const std::uint32_t id : keys.ids_of(protocol::PeerRole::robot)) known_robots_.insert(id);
   if (config_.cluster) {
@@ -122,7 +144,23 @@ void ServerNode::flush() {
   outbox_.clear();
 }
 
+bool ServerNode::police(std::span<const std::uint8_t> datagram, const transport::udp::endpoint& from) {
+  // The header's type byte, unauthenticated: it only picks the bucket (a forged type buys a flood
+  // no more than that bucket's rate).
+  const std::uint8_t type = datagram.size() > 3 ? datagram[3] : 0;
+  const IngressPolicer::Decision decision = policer_.admit(source_key(from), type, transport::now_us());
+  if (decision.log) {
+    log("policing " + transport::to_string(from) + ": " + to_string(decision.verdict) +
+        " (datagrams beyond its rate are dropped before authentication; logged once per source, every drop is in "
+        "the report's policer)");
+  }
+  return decision.pass();
+}
+
 void ServerNode::on_packet(const protocol::Packet& packet, const transport::udp::endpoint& from) {
+  // The datagram the policer passed last is this one, and it was authenticated: its source is this peer.
+  const std::optional<protocol::PeerRole> role = keys_.role_of(packet.header.sender_id);
+  policer_.authenticated_last(role == protocol::PeerRole::robot ? PeerClass::robot : PeerClass::operator_console);
   const std::int64_t now_us = transport::now_us();
   const std::uint32_t id = packet.header.sender_id;
   if (const auto* hello = std::get_if<protocol::Hello>(&packet.message)) {
@@ -248,6 +286,7 @@ nlohmann::json ServerNode::report() const {
       .streams = cameras_.streams(),
       .net_priority = net_priority_text(config_.net_priority, net_priority_applied_),
       .worker_priority = config_.worker_priority,
+      .policer = &policer_,
   });
   if (fleet_) report["cluster"] = fleet_->report();
   if (auto offload = cameras_.offload_report(transport::now_us())) report["detect_offload"] = std::move(*offload);

@@ -18,6 +18,7 @@
 #include "server/camera_ingest.hpp"
 #include "server/cluster/fleet_link.hpp"
 #include "server/cluster/fleet_list.hpp"
+#include "server/ingress_policer.hpp"
 #include "server/outbox.hpp"
 #include "server/relay.hpp"
 #include "server/robot_state.hpp"
@@ -61,6 +62,8 @@ class ServerNode {
   bool adopt_checkpoint(const RobotCheckpoint& checkpoint, std::int64_t delta_us);
 
  private:
+  /// The endpoint's gate: the policer's verdict on a datagram before its tag is checked.
+  bool police(std::span<const std::uint8_t> datagram, const transport::udp::endpoint& from);
   void on_packet(const protocol::Packet& packet, const transport::udp::endpoint& from);
   void on_hello(std::uint32_t id, const protocol::Hello& hello, const transport::udp::endpoint& from, std::int64_t now_us);
   /// An operator's list request, answered to where it came from (any operator key: the list shows
@@ -75,6 +78,7 @@ class ServerNode {
   ServerConfig config_;
   const protocol::Keyring& keys_;
   Relay relay_;
+  IngressPolicer policer_;
   Outbox outbox_;  // reused by every event
   std::unique_ptr<ViewEncoder> views_;
   CameraIngest cameras_;

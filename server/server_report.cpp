@@ -54,7 +54,7 @@ nlohmann::json server_report(const ServerReportInput& in) {
   }
   const RelayCounters& c = in.relay.counters();
   const NodeMeasurements& m = in.measured;
-  return {{"program", "fogbot-server"},
+  nlohmann::json report = {{"program", "fogbot-server"},
           {"run_s", in.run_s},
           {"sessions",
            {{"open", in.relay.sessions().size()},
@@ -99,6 +99,14 @@ nlohmann::json server_report(const ServerReportInput& in) {
             {"failed", c.pickups_failed},
             {"cancelled", c.pickups_cancelled},
             {"time_s", summary(in.relay.pickup_times_s())}}}};
+  if (in.policer != nullptr) {
+    report["policer"] = in.policer->report();
+    // Datagrams the policer dropped never reached the receiver: counted here beside its rejects.
+    std::uint64_t policed = 0;
+    for (std::size_t i = 1; i < kPoliceVerdicts; ++i) policed += in.policer->counts().dropped[i];
+    report["datagrams"]["policed"] = policed;
+  }
+  return report;
 }
 
 }  // namespace fogbot::server

@@ -10,6 +10,7 @@
 
 #include "protocol/codec.hpp"
 #include "protocol/frame_assembly.hpp"
+#include "server/ingress_policer.hpp"
 #include "server/relay.hpp"
 #include "server/report_samples.hpp"
 #include "server/vision/thread_priority.hpp"
@@ -58,9 +59,10 @@ struct ServerReportInput {
   std::vector<CameraStreamReport> streams;
   const char* net_priority = "normal";  // net_priority_text
   vision::ThreadPriority worker_priority = vision::ThreadPriority::idle;
+  const IngressPolicer* policer = nullptr;  // the report's "policer" (IngressPolicer::report)
 };
 
-/// The report: program, run_s, sessions, datagrams, relay, vision and pickups.
+/// The report: program, run_s, sessions, datagrams, relay, vision, pickups and, with a policer, policer.
 nlohmann::json server_report(const ServerReportInput& input);
 
 /// The report's relay.net_priority: "normal", "realtime", "realtime refused", or "realtime not

@@ -94,7 +94,9 @@ bool Endpoint::use_kernel_receive_time() {
 }
 
 void Endpoint::dispatch(std::size_t bytes) {
-  auto result = receiver_.accept(std::span<const std::uint8_t>(rx_buffer_.data(), bytes));
+  const std::span<const std::uint8_t> datagram(rx_buffer_.data(), bytes);
+  if (gate_ && !gate_(datagram, from_)) return;
+  auto result = receiver_.accept(datagram);
   if (result.ok()) {
     if (on_packet_) on_packet_(result.packet, from_);
   } else if (on_reject_) {

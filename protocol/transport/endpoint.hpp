@@ -60,6 +60,9 @@ class Endpoint {
   using Handler = std::function<void(const protocol::Packet& packet, const udp::endpoint& from)>;
   /// Called for every rejected datagram (already counted by the receiver).
   using RejectHandler = std::function<void(protocol::Reject reason, const udp::endpoint& from)>;
+  /// Consulted on every datagram before it is decoded or its tag checked; false drops it uncounted
+  /// by the receiver (the gate counts its own drops). fogbot-server's ingress policer is one.
+  using Gate = std::function<bool(std::span<const std::uint8_t> datagram, const udp::endpoint& from)>;
 
   /// Binds `bind` (port 0: any free port). `receive_keys` must outlive the endpoint.
   Endpoint(asio::io_context& io, const udp::endpoint& bind, const protocol::Keyring& receive_keys,
@@ -70,6 +73,8 @@ class Endpoint {
   bool send(const udp::endpoint& to, const protocol::Key& key, const protocol::Message& message);
   /// Sends bytes as they are (used by tests and fault injection only).
   void send_raw(const udp::endpoint& to, std::span<const std::uint8_t> bytes);
+  /// Installs (or, empty, removes) the gate.
+  void set_gate(Gate gate) { gate_ = std::move(gate); }
 
   [[nodiscard]] udp::endpoint local_endpoint() const { return socket_.local_endpoint(); }
   [[nodiscard]] const protocol::Receiver& receiver() const { return receiver_; }
@@ -98,6 +103,7 @@ class Endpoint {
   protocol::Sequencer sequencer_;
   Handler on_packet_;
   RejectHandler on_reject_;
+  Gate gate_;
   std::uint64_t sent_ = 0;
   std::uint64_t send_errors_ = 0;
   bool kernel_time_ = false;

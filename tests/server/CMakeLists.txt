@@ -4,6 +4,7 @@ fogbot_add_test(fogbot_server_unit_tests
   SOURCES sessions_test.cpp ping_schedule_test.cpp detection_mapping_test.cpp pickup_session_test.cpp
           relay_test.cpp relay_cluster_test.cpp robot_state_test.cpp server_report_test.cpp robot_camera_test.cpp
           robot_checkpoint_test.cpp robot_checkpoint_shift_test.cpp robot_checkpoint_bad_input_test.cpp
+          ingress_policer_test.cpp
   LIBS fogbot::server_core)
 target_compile_definitions(fogbot_server_unit_tests PRIVATE FOGBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
@@ -20,6 +21,7 @@ endif()
 
 # The configuration and the adapter (ServerNode on loopback sockets).
 fogbot_add_test(fogbot_server_node_tests SOURCES server_config_test.cpp server_node_test.cpp camera_ingest_test.cpp
+                server_node_policer_test.cpp
                 LIBS fogbot::server_node)
 
 # Counts every global operator new, so it is a binary of its own.
