@@ -22,9 +22,13 @@
 //
 //   fogbot-bench-fleet-scale [nodes=1,2,3] [robots=50,200,500,1000] [driven=20] [seconds=10]
 //                            [path=local|cross] [flood=0|HZ|HZxPAIRS] [priority=normal|realtime]
-//                            [bin_dir=the build's bin/]
+//                            [bin_dir=the build's bin/] [police=on|off|both|bothxROUNDS]
 // priority is the nodes' --net-priority (realtime: their network thread at SCHED_FIFO, as a
-// deployment runs them, docs/fleet.md).
+// deployment runs them, docs/fleet.md). After the priority, the arguments may be given as
+// bin_dir=DIR and police=...; a bare 8th argument is the bin_dir. police is the nodes' --police (the
+// ingress policer, on by default); both runs each fleet size with it off, then on (bothxROUNDS:
+// ROUNDS times in turn, off first), every fleet freshly started, and adds "police_comparison": per
+// setting, the flooded and steady windows' added p99 and the nodes' CPU over all rounds.
 // Prints JSON, one entry per (nodes, robots) point; {"error": ...} and exit status 1 when a fleet
 // cannot run.
 #include <sys/resource.h>
@@ -37,6 +41,7 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <thread>
 
@@ -128,6 +133,7 @@ struct Options {
   std::size_t flood_pairs = 1;  // steady and flood windows taken in turn, per robot count
   bool realtime = false;
   std::string bin_dir = FOGBOT_BIN_DIR;
+  std::vector<std::string> police{"on"};  // the nodes' --police, one fleet of each size per entry, in turn
 };
 
 /// What one measured window gathered.
@@ -141,7 +147,8 @@ struct Window {
 /// One fleet of `nodes` relay nodes and the emulated robots and operators that use it.
 class FleetRun {
  public:
-  FleetRun(const Options& options, std::size_t nodes) : options_(options), nodes_(nodes) {}
+  FleetRun(const Options& options, std::size_t nodes, std::string police)
+      : options_(options), nodes_(nodes), police_(std::move(police)) {}
 
   /// Starts the fleet; an error message, or empty.
   std::string start() {
@@ -195,6 +202,7 @@ class FleetRun {
                      : std::vector<std::string>{"--listen", "127.0.0.1:" + std::to_string(port), "--keys", keys.string(),
                                                 "--server-id", "1"};
       if (options_.realtime) args.insert(args.end(), {"--net-priority", "realtime"});
+      args.insert(args.end(), {"--police", police_});
       for (const char* extra : {"--no-view", "--max-sessions"}) args.emplace_back(extra);
       args.push_back(max_sessions);
       args.insert(args.end(), {"--report", (processes_.dir / ("node-" + std::to_string(n) + ".json")).string()});
@@ -234,7 +242,7 @@ class FleetRun {
     const auto deadline = std::chrono::steady_clock::now() + 15s;
     while (accepted_robots() < count && std::chrono::steady_clock::now() < deadline) run(200ms);
     run(2000ms);
-    nlohmann::json point = {{"nodes", nodes_}, {"robots", count}, {"robots_accepted", accepted_robots()},
+    nlohmann::json point = {{"nodes", nodes_}, {"police", police_}, {"robots", count}, {"robots_accepted", accepted_robots()},
                             {"driven", operators_.size()},
                             {"operators_accepted", static_cast<std::size_t>(std::count_if(
                                 operators_.begin(), operators_.end(), [](const OperatorPeer& o) { return o.accepted; }))}};
@@ -249,15 +257,23 @@ class FleetRun {
   /// The further steady and flood windows, taken in turn after the first pair, and the added p99
   /// of both sets (the first pair included): each window's, their median, least and most.
   nlohmann::json flood_pairs_json(const nlohmann::json& point, std::size_t count) {
-    std::vector<double> steady, flood;
+    std::vector<double> steady, flood, steady_cpu, flood_cpu;
     auto p99 = [](const nlohmann::json& w) {
       return w.contains("added") ? w["added"]["p99_us"].get<double>() : std::numeric_limits<double>::quiet_NaN();
     };
-    steady.push_back(p99(point["steady"]));
-    flood.push_back(p99(point["flood"]));
+    auto cpu = [](const nlohmann::json& w) {
+      return w.contains("relay_cpu_percent") ? w["relay_cpu_percent"].get<double>() : std::numeric_limits<double>::quiet_NaN();
+    };
+    auto take = [&](const nlohmann::json& s, const nlohmann::json& f) {
+      steady.push_back(p99(s));
+      flood.push_back(p99(f));
+      steady_cpu.push_back(cpu(s));
+      flood_cpu.push_back(cpu(f));
+    };
+    take(point["steady"], point["flood"]);
     for (std::size_t k = 1; k < options_.flood_pairs; ++k) {
-      steady.push_back(p99(window_json(measured(false), count)));
-      flood.push_back(p99(window_json(measured(true), count)));
+      const nlohmann::json s = window_json(measured(false), count);
+      take(s, window_json(measured(true), count));
     }
     auto summary = [](std::vector<double> v) {
       nlohmann::json each = v;
@@ -271,7 +287,8 @@ class FleetRun {
       j["added_p99_us_max"] = v.back();
       return j;
     };
-    nlohmann::json out = {{"pairs", options_.flood_pairs}, {"steady", summary(steady)}, {"flood", summary(flood)}};
+    nlohmann::json out = {{"pairs", options_.flood_pairs}, {"steady", summary(steady)}, {"flood", summary(flood)},
+                          {"steady_relay_cpu_percent_each", steady_cpu}, {"flood_relay_cpu_percent_each", flood_cpu}};
     // Flood windows whose added p99 is above every steady window's: with no effect, the chance that
     // a given one is is 1/(steady windows + 1).
     const double steady_max = out["steady"].value("added_p99_us_max", std::numeric_limits<double>::infinity());
@@ -300,6 +317,7 @@ class FleetRun {
       }
       out.push_back({{"sessions", report.value("sessions", nlohmann::json())},
                      {"datagrams", report.value("datagrams", nlohmann::json())},
+                     {"policer", report.value("policer", nlohmann::json())},
                      {"handling_us", report["relay"].value("handling_us", nlohmann::json())},
                      {"service_tick_us", report["relay"].value("service_tick_us", nlohmann::json())}});
     }
@@ -361,15 +379,17 @@ class FleetRun {
           if (measuring_ && std::holds_alternative<protocol::Telemetry>(*m)) ++window_.telemetry_sent;
         }
       }
-      if (flood && t >= next_flood) {
+      // Every flood datagram due since the last turn (the turn takes at least 0.5 ms: 10 kHz is 5 a
+      // turn), at most 256 at once; a flood more than that behind starts again from now.
+      for (int sent = 0; flood && t >= next_flood && sent < 256; ++sent) {
         next_flood += flood_period_us;
-        if (next_flood < t) next_flood = t + flood_period_us;
         RobotPeer& r = robots_[operators_.size()];
         protocol::Telemetry tel;
         tel.robot_time_us = t;
         r.endpoint->send(r.node, r.key.key, tel);
         ++window_.flood_sent;
       }
+      if (flood && next_flood < t) next_flood = t + flood_period_us;
       if (t >= next_hello_us_) {
         next_hello_us_ = t + 500'000;
         for (OperatorPeer& op : operators_) {
@@ -488,6 +508,7 @@ class FleetRun {
 
   Options options_;
   std::size_t nodes_;
+  std::string police_;
   Processes processes_;
   std::vector<udp::endpoint> node_addresses_;
   std::vector<double> rss_before_kib_;
@@ -503,6 +524,48 @@ class FleetRun {
   std::uint64_t seq_ = 0;
   std::int64_t next_hello_us_ = 0, next_drive_us_ = 0;
 };
+
+/// Per (nodes, robots) and police setting, over every round: the added p99 of the steady and the
+/// flooded windows (each, median, least, most) and the nodes' CPU in them (each, median).
+nlohmann::json police_comparison(const nlohmann::json& points) {
+  std::map<std::string, std::map<std::string, std::array<std::vector<double>, 4>>> sets;  // steady, flood p99; cpus
+  for (const nlohmann::json& point : points) {
+    if (!point.contains("flood_pairs")) continue;
+    const std::string at = std::to_string(point["nodes"].get<std::size_t>()) + " nodes, " +
+                           std::to_string(point["robots"].get<std::size_t>()) + " robots";
+    auto& set = sets[at][point["police"].get<std::string>()];
+    const nlohmann::json& pairs = point["flood_pairs"];
+    auto add = [](std::vector<double>& to, const nlohmann::json& from) {
+      for (const auto& x : from) {
+        if (x.is_number()) to.push_back(x.get<double>());
+      }
+    };
+    add(set[0], pairs["steady"]["added_p99_us_each"]);
+    add(set[1], pairs["flood"]["added_p99_us_each"]);
+    add(set[2], pairs["steady_relay_cpu_percent_each"]);
+    add(set[3], pairs["flood_relay_cpu_percent_each"]);
+  }
+  auto summary = [](std::vector<double> v) {
+    nlohmann::json j = {{"each", v}};
+    if (v.empty()) return j;
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    j["median"] = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+    j["min"] = v.front();
+    j["max"] = v.back();
+    return j;
+  };
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& [at, by_police] : sets) {
+    for (const auto& [police, set] : by_police) {
+      out[at][police] = {{"steady_added_p99_us", summary(set[0])},
+                         {"flood_added_p99_us", summary(set[1])},
+                         {"steady_relay_cpu_percent", summary(set[2])},
+                         {"flood_relay_cpu_percent", summary(set[3])}};
+    }
+  }
+  return out;
+}
 
 int fail(const std::string& why) {
   std::cout << nlohmann::json{{"bench", "fleet_scale"}, {"error", why}}.dump(2) << "\n";
@@ -532,7 +595,31 @@ int main(int argc, char** argv) {
       }
     }
     if (argc > 7) options.realtime = std::string(argv[7]) == "realtime";
-    if (argc > 8) options.bin_dir = argv[8];
+    for (int a = 8; a < argc; ++a) {
+      const std::string arg = argv[a];
+      if (arg.starts_with("police=")) {
+        const std::string value = arg.substr(7);
+        if (value == "on" || value == "off") {
+          options.police = {value};
+        } else if (value == "both" || value.starts_with("bothx")) {
+          std::size_t rounds = 1, used = 0;
+          if (value != "both") {
+            rounds = std::stoul(value.substr(5), &used);
+            if (used != value.size() - 5 || rounds < 1 || rounds > 10) throw std::invalid_argument("police");
+          }
+          options.police.clear();
+          for (std::size_t r = 0; r < rounds; ++r) options.police.insert(options.police.end(), {"off", "on"});
+        } else {
+          throw std::invalid_argument("police");
+        }
+      } else if (arg.starts_with("bin_dir=")) {
+        options.bin_dir = arg.substr(8);
+      } else if (a == 8) {
+        options.bin_dir = arg;
+      } else {
+        throw std::invalid_argument(arg);
+      }
+    }
   } catch (const std::exception&) {
     std::cerr << "fogbot-bench-fleet-scale: bad argument (see the usage at the top of bench/fleet_scale.cpp)\n";
     return 2;
@@ -557,14 +644,16 @@ int main(int argc, char** argv) {
 
   nlohmann::json points = nlohmann::json::array();
   for (std::size_t nodes : options.node_counts) {
-    FleetRun run(options, nodes);
-    if (const std::string error = run.start(); !error.empty()) return fail(error);
-    for (std::size_t count : options.robot_counts) {
-      points.push_back(run.measure(count));
-      std::cerr << "nodes " << nodes << " robots " << count << ": " << points.back().dump() << "\n";
+    for (const std::string& police : options.police) {
+      FleetRun run(options, nodes, police);
+      if (const std::string error = run.start(); !error.empty()) return fail(error);
+      for (std::size_t count : options.robot_counts) {
+        points.push_back(run.measure(count));
+        std::cerr << "nodes " << nodes << " police " << police << " robots " << count << ": " << points.back().dump() << "\n";
+      }
+      // The nodes' own reports cover their whole run (every count of this fleet size).
+      points.back()["node_reports"] = run.finish();
     }
-    // The nodes' own reports cover their whole run (every count of this fleet size).
-    points.back()["node_reports"] = run.finish();
   }
   std::cout << nlohmann::json{{"bench", "fleet_scale"},
                               {"seconds", options.seconds},
@@ -573,6 +662,8 @@ int main(int argc, char** argv) {
                               {"flood_hz", options.flood_hz},
                               {"flood_pairs", options.flood_pairs},
                               {"net_priority", options.realtime ? "realtime" : "normal"},
+                              {"police", options.police},
+                              {"police_comparison", police_comparison(points)},
                               {"points", points}}
                    .dump(2)
             << "\n";
