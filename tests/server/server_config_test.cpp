@@ -37,6 +37,23 @@ TEST(ServerConfig, BadValuesAreRefusedByName) {
   refused([](ServerConfig& c) { c.view_rate_hz = 0; }, "view_rate_hz");
   refused([](ServerConfig& c) { c.view_rate_hz = 31; }, "view_rate_hz");
   refused([](ServerConfig& c) { c.detector.quad_decimate = 0; }, "quad_decimate");
+  refused([](ServerConfig& c) { c.policer.robot.per_s = 0; }, "robot_hz");
+  refused(
+      [](ServerConfig& c) {
+        c.max_sessions = 200;
+        c.policer.peers = 100;
+      },
+      "policer peers");
+}
+
+TEST(ServerConfig, ThePolicersTableHoldsTwiceTheSessionsUnlessGiven) {
+  ServerConfig c;
+  EXPECT_EQ(policer_config(c).peers, 4096U);
+  c.max_sessions = 5000;
+  EXPECT_NO_THROW(validate(c));
+  EXPECT_EQ(policer_config(c).peers, 10'000U);
+  c.policer.peers = 6000;
+  EXPECT_EQ(policer_config(c).peers, 6000U);
 }
 
 TEST(ServerConfig, TheRelaysShareCarriesEveryField) {
