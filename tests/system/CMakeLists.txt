@@ -1,7 +1,8 @@
 # System tests: the real programs on 127.0.0.1. They run one at a time (RUN_SERIAL): timing matters.
 add_executable(system_test edge_system_test.cpp pickup_system_test.cpp balancer_link_system_test.cpp
                            serial_link_system_test.cpp edge_camera_system_test.cpp failover_system_test.cpp
-                           fleet_system_test.cpp camera_fec_system_test.cpp session_limit_system_test.cpp)
+                           fleet_system_test.cpp camera_fec_system_test.cpp session_limit_system_test.cpp
+                           policer_system_test.cpp)
 target_link_libraries(system_test PRIVATE fogbot::transport fogbot::scenario_report fogbot::nats_cluster fogbot::json
                       fogbot::sim_camera fogbot::vision fogbot::camera_model_file fogbot::opencv fogbot::robot_emulator
                       GTest::gtest GTest::gtest_main fogbot::warnings fogbot::root_include)
