@@ -131,9 +131,12 @@ TEST_F(EdgeSystem, GarbageAndWrongKeysAreCountedNotObeyed) {
   ASSERT_TRUE(server.is_object()) << sys.logs();
   const auto rejected = server["datagrams"]["rejected"];
   EXPECT_GT(rejected.value("bad_tag", 0), 10) << rejected.dump();
-  std::uint64_t total = 0;
+  // Every junk datagram is counted: rejected by the receiver, or dropped before it by the ingress
+  // policer (one source of 1000 at once is over a stranger's burst of 50; docs/fleet.md "Rate policing").
+  std::uint64_t total = server["datagrams"]["policed"].get<std::uint64_t>();
+  EXPECT_GT(total, 0u) << server["policer"].dump();
   for (auto& [k, v] : rejected.items()) total += v.get<std::uint64_t>();
-  EXPECT_GE(total, 1000u) << rejected.dump();
+  EXPECT_GE(total, 1000u) << rejected.dump() << server["policer"].dump();
 }
 
 }  // namespace
