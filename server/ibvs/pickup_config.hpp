@@ -28,7 +28,8 @@ struct PickupConfig {
   // waited for in place for occlusion_wait_us, then searched, reversing if it was over half the
   // target size (to widen the view). The turn sweeps: search_sweep_rad toward the first side, back
   // across the start heading to search_sweep_rad on the other side, then on round that way. A search
-  // ends after search_timeout_us in "lost, waiting" (0: no search).
+  // that finds nothing in search_timeout_us goes on as the full scan, which ends the pickup
+  // ("tag not found") when it finds nothing either (0: no search, "lost, waiting").
   int64_t occlusion_wait_us = 1'500'000;
   double search_yaw_rate_radps = 0.5;
   double search_sweep_rad = 1.0;

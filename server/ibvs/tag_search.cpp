@@ -139,8 +139,10 @@ PickupCommand TagSearch::step(int64_t now_us, const RobotPose& pose, int64_t rou
   if (const auto* reversing = std::get_if<Reversing>(&state_)) {
     const Search search = reversing->search;
     if (now_us - search.since_us > config_.search_timeout_us) {
-      state_ = Waiting{};
-      return command;
+      // The search where the tag went found nothing: the full scan (a turn, a reverse, a turn) next,
+      // which ends the pickup with its reason if it finds nothing either; never a silent wait.
+      scan(now_us, pose, now_us);
+      return scan_step(std::get<Scanning>(state_), now_us, pose, round_trip_us);
     }
     if (!reversed(reversing->from, search.since_us)) {
       command.linear_mps = reverse_mps;
@@ -149,8 +151,8 @@ PickupCommand TagSearch::step(int64_t now_us, const RobotPose& pose, int64_t rou
     state_ = Sweeping{search, std::nullopt, Leg::toward_first_side, now_us, pose.heading_rad};
   } else if (auto* sweeping = std::get_if<Sweeping>(&state_)) {
     if (now_us - sweeping->search.since_us > config_.search_timeout_us) {
-      state_ = Waiting{};
-      return command;
+      scan(now_us, pose, now_us);  // as above
+      return scan_step(std::get<Scanning>(state_), now_us, pose, round_trip_us);
     }
     if (sweeping->reversing_from) {
       if (reversed(*sweeping->reversing_from, sweeping->search.since_us)) {

@@ -1,8 +1,8 @@
 #pragma once
 // What the pickup controller does while the tag is lost (Phase::lost): wait, or search for it by
 // reversing and sweeping the yaw, chosen from where the tag was last estimated; or, when the tag was
-// never seen since the start, scan for it (a full turn in place, a reverse, a second full turn) and
-// give up when that finds nothing. docs/ibvs.md, "Losing the tag", gives the rules and the traces
+// never seen since the start, or when the search found nothing, scan for it (a full turn in place, a
+// reverse, a second full turn) and give up when that finds nothing. docs/ibvs.md, "Losing the tag", gives the rules and the traces
 // behind them.
 //
 // Pure: times are arguments, the robot's pose comes from odometry. A copyable value.
@@ -103,8 +103,8 @@ class TagSearch {
   /// In OcclusionWait for more than occlusion_wait_us: the caller begins the search (after_occlusion).
   bool occlusion_wait_over(int64_t now_us) const;
   /// One control period: the reverse and the sweep, by odometry `pose`, bounded in time (the bounds
-  /// allow for round_trip_us). The whole search ends in Waiting after search_timeout_us; a scan ends in
-  /// NotFound after its last stage. Zero command unless searching or scanning.
+  /// allow for round_trip_us). A search that finds nothing in search_timeout_us goes on as the scan (a
+  /// never-seen tag's), which ends in NotFound after its last stage. Zero command unless searching or scanning.
   PickupCommand step(int64_t now_us, const RobotPose& pose, int64_t round_trip_us);
 
   bool blind_now() const { return std::holds_alternative<Blind>(state_); }

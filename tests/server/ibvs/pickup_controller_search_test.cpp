@@ -152,7 +152,7 @@ TEST(PickupController, MovingTagIsSearchedWhereThePredictionSaysAtOnce) {
   }
 }
 
-TEST(PickupController, SearchIsBoundedInTimeAndOffForOcclusions) {
+TEST(PickupController, SearchIsBoundedInTimeEndsInTheScanAndIsOffForOcclusions) {
   PickupConfig c = plain_config();
   c.search_timeout_us = 1'000'000;
   Rig rig(c);
@@ -163,9 +163,17 @@ TEST(PickupController, SearchIsBoundedInTimeAndOffForOcclusions) {
     rig.frame(0, 0, 0, 100'000, false);
     rig.step();
   }
-  EXPECT_EQ(rig.controller.status().reason_code, Reason::lost_waiting);
+  // The search found nothing in its second: the full scan goes on from there (turning), and its
+  // end fails the pickup with the reason instead of a silent wait.
+  EXPECT_EQ(rig.controller.status().reason_code, Reason::scanning);
   rig.frame(0, 0, 0, 100'000, false);
-  EXPECT_TRUE(is_zero(rig.step()));
+  EXPECT_NE(rig.step().yaw_rate_radps, 0.0f);
+  for (int k = 0; k < 1000 && rig.controller.status().phase != Phase::failed; ++k) {
+    rig.frame(0, 0, 0, 100'000, false);
+    rig.step();
+  }
+  EXPECT_EQ(rig.controller.status().phase, Phase::failed);
+  EXPECT_EQ(rig.controller.status().reason_code, Reason::tag_not_found);
 
   // Vanished mid-image: an occlusion, waited for in place (the "stop and wait") for
   // occlusion_wait_us (1.5 s); then searched: 120 px is over half the target, so reverse; 30 px

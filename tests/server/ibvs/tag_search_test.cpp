@@ -159,18 +159,25 @@ TEST(TagSearch, SweepLegsEndOnTimeWithoutOdometry) {
   EXPECT_EQ(sweeping(search).leg, Leg::round);
 }
 
-TEST(TagSearch, SearchTimesOutIntoWaiting) {
-  // search_timeout_us 20 s, counted from begin(): at 20 s it still searches, after it waits.
+TEST(TagSearch, ASearchThatFindsNothingGoesOnAsTheScanWhichEndsIt) {
+  // search_timeout_us 20 s, counted from begin(): at 20 s it still searches; after it, the full scan
+  // (turning at once), which ends in NotFound: the pickup never waits silently.
   for (const SearchClue clue : {SearchClue{96, 600, 0}, SearchClue{288, 319.5, 0}}) {
     TagSearch search = begun(clue);
     EXPECT_EQ(search.reason(), Reason::searching);
     search.step(kT0 + 20'000'000, RobotPose{}, 0);
     EXPECT_EQ(search.reason(), Reason::searching);
     const PickupCommand command = search.step(kT0 + 20'000'001, RobotPose{}, 0);
-    EXPECT_TRUE(std::holds_alternative<TagSearch::Waiting>(search.state()));
-    EXPECT_EQ(search.reason(), Reason::lost_waiting);
+    ASSERT_TRUE(std::holds_alternative<TagSearch::Scanning>(search.state()));
+    EXPECT_EQ(search.reason(), Reason::scanning);
     EXPECT_EQ(command.linear_mps, 0.0f);
-    EXPECT_EQ(command.yaw_rate_radps, 0.0f);
+    EXPECT_NE(command.yaw_rate_radps, 0.0f);
+    // Odometry that never turns: the scan's own time bounds end it.
+    for (int64_t t = kT0 + 20'100'000; t < kT0 + 200'000'000 && !search.not_found(); t += 100'000) {
+      search.step(t, RobotPose{}, 0);
+    }
+    EXPECT_TRUE(search.not_found());
+    EXPECT_EQ(search.reason(), Reason::tag_not_found);
   }
 }
 
