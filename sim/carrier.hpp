@@ -12,8 +12,14 @@ namespace fogbot::sim {
 
 struct CarrierConfig {
   static constexpr size_t kMaxWaypoints = 32;
-  /// Box centre positions (x, y) in the world frame; the first is the start.
-  std::array<Eigen::Vector2d, kMaxWaypoints> waypoints{};
+  static std::array<Eigen::Vector2d, kMaxWaypoints> zero_waypoints() {
+    std::array<Eigen::Vector2d, kMaxWaypoints> zero;
+    zero.fill(Eigen::Vector2d::Zero());
+    return zero;
+  }
+  /// Box centre positions (x, y) in the world frame; the first is the start. All zero unless set
+  /// (an Eigen vector's own default constructor leaves it uninitialised, `{}` included).
+  std::array<Eigen::Vector2d, kMaxWaypoints> waypoints = zero_waypoints();
   size_t waypoint_count = 1;
   double speed_mps = 0.5;          ///< walking speed, [0.05, 2]
   double dwell_s = 2.0;            ///< pause at each waypoint, [0, 60]

@@ -118,12 +118,13 @@ TEST(RobotCheckpoint, AClosedLoopPickupRestoredAtEveryStepEndsAsWithoutCheckpoin
 TEST(RobotCheckpoint, SizeIsUnderFourKilobytesForAPickupAndNeverBeyondTheBound) {
   // A pickup that saw the tag five times, lost it, and has searched for 24 s: the odometry history is
   // full (128 samples of telemetry floats, 24 bytes each), the tracker reset when the tag was lost,
-  // no frame pending after the step, the search over (waiting), with two ROI tracks:
+  // no frame pending after the step, the search gone on as the scan, with two ROI tracks:
   //   version 1 + robot 4 + session 37
   //   + controller: phase 1 + status 90 + counters 80 + history 2 + 128 * 24 + tracker 3 * 1
   //     + sighting 1 + 37 + dwell 4 + grasp 58 + search 1 + pending 1 + times and lock 44 = 3,395
-  //   + ROI 26 + 2 * 81 = 188                                                      -> 3,624 bytes.
-  // With an initialised tracker (a tag in view) it is 3 * 60 bytes more: 3,804.
+  //   + ROI 26 + 2 * 81 = 188                                                      -> 3,624 bytes,
+  // and the scan's state (its times, stage, start pose and headings) 65 more: 3,689.
+  // With an initialised tracker (a tag in view) it is 3 * 60 bytes more.
   SessionRig rig{PickupSessionConfig{}};
   rig.start();
   for (int k = 0; k < 5; ++k) rig.tick(319.5, 239.5, 150);
@@ -135,11 +136,11 @@ TEST(RobotCheckpoint, SizeIsUnderFourKilobytesForAPickupAndNeverBeyondTheBound) 
   RobotCheckpoint c = checkpoint_of(rig);
   ASSERT_TRUE(c.pickup.active);
   ASSERT_EQ(c.pickup.controller.estimator.history.count, ibvs::MotionHistory::capacity);
-  ASSERT_TRUE(std::holds_alternative<ibvs::TagSearch::Waiting>(c.pickup.controller.search));
+  ASSERT_TRUE(std::holds_alternative<ibvs::TagSearch::Scanning>(c.pickup.controller.search));
   c.roi.tracker.tracks.resize(2);
   c.roi.tracker.last_update_us = rig.now - 100'000;
   const std::size_t typical = encode_checkpoint(c).size();
-  EXPECT_EQ(typical, 3'624u);
+  EXPECT_EQ(typical, 3'689u);
   RecordProperty("typical_bytes", static_cast<int>(typical));
 
   // The largest: every count at its capacity and every optional part present (see
