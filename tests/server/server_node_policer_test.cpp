@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "server/server_node.hpp"
+#include "tests/common/run_io_until.hpp"
 
 namespace fogbot::server {
 namespace {
@@ -42,12 +43,7 @@ struct Peer {
 };
 
 bool run_until(transport::asio::io_context& io, const std::function<bool()>& done) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (!done() && std::chrono::steady_clock::now() < deadline) {
-    io.run_for(std::chrono::milliseconds(10));
-    io.restart();
-  }
-  return done();
+  return fogbot::testing::run_io_until(io, done);
 }
 
 /// Sends `n` copies of what `make` gives, 50 at a time with the io_context run in between (so

@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include "server/robot_checkpoint.hpp"
+#include "tests/common/run_io_until.hpp"
 
 namespace fogbot::server {
 namespace {
@@ -50,14 +51,8 @@ struct Peer {
   std::optional<protocol::RobotList> last_list;
 };
 
-/// Runs io until done() or a generous deadline (this only bounds a hang).
 bool run_until(transport::asio::io_context& io, const std::function<bool()>& done) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (!done() && std::chrono::steady_clock::now() < deadline) {
-    io.run_for(std::chrono::milliseconds(10));
-    io.restart();
-  }
-  return done();
+  return fogbot::testing::run_io_until(io, done);
 }
 
 ServerConfig loopback_config() {
