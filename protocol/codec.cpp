@@ -45,6 +45,10 @@ bool peek_sender(std::span<const std::uint8_t> datagram, std::uint32_t& sender_i
   return true;
 }
 
+std::uint8_t peek_type(std::span<const std::uint8_t> datagram) {
+  return datagram.size() < kHeaderBytes ? 0 : datagram[3];  // after the magic u16 and the version u8
+}
+
 DecodeResult decode(std::span<const std::uint8_t> datagram, const Keyring& keys) {
   DecodeResult result;
   if (datagram.size() > kMaxDatagramBytes) {

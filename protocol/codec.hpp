@@ -35,6 +35,9 @@ std::size_t encode(const Header& header, const Message& message, const Key& key,
 
 /// Reads the sender id of a datagram without trusting anything else (to pick the key).
 bool peek_sender(std::span<const std::uint8_t> datagram, std::uint32_t& sender_id);
+/// The header's message type byte of a datagram, unchecked and unauthenticated (an ingress policer
+/// picks a bucket by it); 0 for a datagram shorter than the header.
+std::uint8_t peek_type(std::span<const std::uint8_t> datagram);
 
 struct DecodeResult {
   Reject reject = Reject::none;

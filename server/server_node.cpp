@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "protocol/codec.hpp"
 #include "protocol/frame_assembly.hpp"
 #include "server/server_trace.hpp"
 
@@ -147,7 +148,7 @@ void ServerNode::flush() {
 bool ServerNode::police(std::span<const std::uint8_t> datagram, const transport::udp::endpoint& from) {
   // The header's type byte, unauthenticated: it only picks the bucket (a forged type buys a flood
   // no more than that bucket's rate).
-  const std::uint8_t type = datagram.size() > 3 ? datagram[3] : 0;
+  const std::uint8_t type = protocol::peek_type(datagram);
   const IngressPolicer::Decision decision = policer_.admit(source_key(from), type, transport::now_us());
   if (decision.log) {
     log("policing " + transport::to_string(from) + ": " + to_string(decision.verdict) +

@@ -439,6 +439,14 @@ TEST(Codec, PeekSender) {
   EXPECT_FALSE(peek_sender(std::span<const std::uint8_t>(b.data(), 10), id));
 }
 
+TEST(Codec, PeekTypeReadsTheHeadersTypeWithoutTrustingIt) {
+  const auto ping = encode_vec(Header{MessageType::ping, 7, 1, 0}, Ping{1}, fixed_key());
+  EXPECT_EQ(peek_type(ping), static_cast<std::uint8_t>(MessageType::ping));
+  const auto stop = encode_vec(Header{MessageType::stop, 7, 1, 0}, Stop{}, fixed_key());
+  EXPECT_EQ(peek_type(stop), static_cast<std::uint8_t>(MessageType::stop));
+  EXPECT_EQ(peek_type(std::span<const std::uint8_t>(stop.data(), 10)), 0);  // shorter than a header
+}
+
 TEST(Wire, ReaderNeverReadsPastItsEnd) {
   const std::uint8_t three[3] = {1, 2, 3};
   WireReader r(three);
