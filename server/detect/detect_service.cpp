@@ -1,10 +1,12 @@
 #include "server/detect/detect_service.hpp"
 
+#include "server/vision/tag_detector.hpp"
+
 namespace fogbot::server::detect {
 
-DetectService::DetectService(const vision::DetectorConfig& config, std::uint32_t worker_id)
-    : base_(config), current_(config), worker_id_(worker_id) {
-  pipeline_.emplace(config);
+DetectService::DetectService(const vision::DetectorConfig& config, std::uint32_t worker_id, std::size_t pipelines)
+    : base_(config), decode_table_(vision::hold_decode_table(config)), pipelines_(pipelines), last_settings_(config), worker_id_(worker_id) {
+  pipelines_.get(base_, [](const vision::DetectorConfig& c) { return std::make_unique<Slot>(c); });
 }
 
 DetectReply DetectService::run(const DetectJob& job) {
@@ -19,31 +21,31 @@ DetectReply DetectService::run(const DetectJob& job) {
   reply.tracking = job.tracking;
   // The job's node's settings (validated by the decoder), or the worker's own for a job with none.
   const vision::DetectorConfig& wanted = job.detector ? *job.detector : base_;
-  if (!same_job_settings(wanted, current_)) {
-    current_ = with_job_settings(base_, wanted);
-    pipeline_.emplace(current_);
-    camera_.reset();  // the new pipeline has no camera yet
-    ++stats_.settings_changes;
-  }
-  if (!camera_ || !(*camera_ == job.camera)) {
+  if (!same_job_settings(wanted, last_settings_)) ++stats_.settings_changes;
+  last_settings_ = wanted;
+  Slot& slot = *pipelines_.get(wanted, [this](const vision::DetectorConfig& settings) {
+    return std::make_unique<Slot>(with_job_settings(base_, settings));
+  });
+  if (!slot.camera || !(*slot.camera == job.camera)) {
     if (job.camera.problem() != nullptr) {
       ++stats_.bad_camera;
       reply.status = DetectStatus::bad_camera;
       return reply;
     }
-    pipeline_->set_camera(job.camera);
-    camera_ = job.camera;
+    slot.pipeline.set_camera(job.camera);
+    slot.camera = job.camera;
   }
-  pipeline_->restore_tracking(job.tracking);
-  auto result = pipeline_->process(job.frame_id, job.capture_us, job.jpeg);
+  // Every job brings its robot's search state: nothing of the pipeline's last robot is used.
+  slot.pipeline.restore_tracking(job.tracking);
+  auto result = slot.pipeline.process(job.frame_id, job.capture_us, job.jpeg);
   if (!result) {
     ++stats_.frames_rejected;
     reply.status = DetectStatus::frame_rejected;
-    reply.frame_error = pipeline_->last_error();
+    reply.frame_error = slot.pipeline.last_error();
     return reply;
   }
   reply.result = std::move(*result);
-  reply.tracking = pipeline_->tracking_state();
+  reply.tracking = slot.pipeline.tracking_state();
   return reply;
 }
 

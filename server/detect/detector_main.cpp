@@ -22,7 +22,7 @@ void on_signal(int) { g_stop.store(true); }
 struct Flags {
   std::string nats, keys_dir, prefix = "fogbot", report_path;
   std::uint32_t worker_id = 0, detector_threads = 1;
-  int max_pending = 64;
+  int max_pending = 64, pipelines = 4;
   double decimate = 2;
   bool no_roi = false;
 };
@@ -45,6 +45,9 @@ int main(int argc, char** argv) {
   app.add_option("--prefix", f.prefix, "the fleet's subject prefix (fogbot-server --cluster-prefix)");
   app.add_option("--worker-id", f.worker_id, "this worker's id in its answers and report (default: its process id)");
   app.add_option("--max-pending", f.max_pending, "jobs that may wait for this worker, 1..1024 (the rest are dropped)");
+  app.add_option("--pipelines", f.pipelines,
+                 "detector settings (of the nodes' jobs) whose pipeline this worker keeps, 1..16; beyond, the least "
+                 "recently used is rebuilt when its settings come back");
   app.add_option("--decimate", f.decimate, "AprilTag quad decimation of the full-frame search, for jobs that carry no settings (version 1)");
   app.add_option("--detector-threads", f.detector_threads, "libapriltag threads of this worker");
   app.add_flag("--no-roi", f.no_roi, "search every frame in full, for jobs that carry no settings (version 1)");
@@ -59,6 +62,7 @@ int main(int argc, char** argv) {
     config.prefix = f.prefix;
     config.worker_id = f.worker_id != 0 ? f.worker_id : static_cast<std::uint32_t>(getpid());
     config.max_pending_jobs = f.max_pending;
+    config.pipelines = f.pipelines;
     config.detector.quad_decimate = static_cast<float>(f.decimate);
     config.detector.threads = static_cast<int>(f.detector_threads);
     config.detector.use_roi = !f.no_roi;

@@ -12,11 +12,14 @@ void DetectorNodeConfig::validate() const {
   if (servers.empty()) throw std::invalid_argument("--nats: at least one nats://HOST:PORT");
   if (prefix.empty()) throw std::invalid_argument("--prefix must not be empty");
   if (max_pending_jobs < 1 || max_pending_jobs > 1024) throw std::invalid_argument("--max-pending must be in [1, 1024]");
+  if (pipelines < 1 || pipelines > static_cast<int>(kMaxCachedSettings)) {
+    throw std::invalid_argument("--pipelines must be in [1, " + std::to_string(kMaxCachedSettings) + "]");
+  }
   detector.validate();
 }
 
 DetectorNode::DetectorNode(const DetectorNodeConfig& config, const protocol::Keyring& keys)
-    : config_((config.validate(), config)), keys_(keys), service_(config.detector, config.worker_id) {
+    : config_((config.validate(), config)), keys_(keys), service_(config.detector, config.worker_id, static_cast<std::size_t>(config.pipelines)) {
   if (keys.ids_of(protocol::PeerRole::server).empty()) {
     throw std::invalid_argument("the key directory holds no key of role server: a worker needs the fleet's node keys");
   }
@@ -90,6 +93,7 @@ int DetectorNode::run(const std::atomic<bool>& stop, const std::function<void(co
               node_id);
     natsMsg_Destroy(msg);
     if (reply.empty()) continue;
+    if (nodes_served_.insert(node_id).second) log("first job of node " + std::to_string(node_id) + " answered");
     const std::string to = reply_subject(config_.prefix, node_id);
     if (natsConnection_Publish(nc, to.c_str(), reply.data(), static_cast<int>(reply.size())) != NATS_OK) {
       ++counts_.publish_errors;
@@ -110,6 +114,7 @@ nlohmann::json DetectorNode::report() const {
     rejects[to_string(static_cast<DetectReject>(i))] = counts_.rejects[i];
   }
   const auto& s = service_.stats();
+  const auto& p = service_.pipeline_stats();
   return {{"worker_id", config_.worker_id},
           {"jobs", {{"received", counts_.received},
                     {"answered", counts_.answered},
@@ -121,7 +126,12 @@ nlohmann::json DetectorNode::report() const {
           {"frames", {{"detected", s.jobs - s.frames_rejected - s.bad_camera},
                       {"rejected", s.frames_rejected},
                       {"bad_camera", s.bad_camera},
-                      {"settings_changes", s.settings_changes}}}};
+                      {"settings_changes", s.settings_changes}}},
+          {"pipelines", {{"cached", service_.pipelines_cached()},
+                         {"capacity", config_.pipelines},
+                         {"built", p.built},
+                         {"hits", p.hits},
+                         {"evicted", p.evicted}}}};
 }
 
 }  // namespace fogbot::server::detect

@@ -12,6 +12,7 @@
 #include <span>
 #include <cstdint>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,7 @@ struct DetectorNodeConfig {
   std::string prefix = "fogbot";
   std::uint32_t worker_id = 0;
   int max_pending_jobs = 64;  // jobs waiting in the subscription, 1..1024
+  int pipelines = 4;          // detector settings whose pipeline is kept, 1..kMaxCachedSettings
   vision::DetectorConfig detector;
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
@@ -65,6 +67,7 @@ class DetectorNode {
   std::map<std::uint32_t, protocol::ReplayWindow> windows_;  // per node, on job ids
   JobAges ages_;
   Counts counts_;
+  std::set<std::uint32_t> nodes_served_;  // for the log line at each node's first job
 };
 
 }  // namespace fogbot::server::detect

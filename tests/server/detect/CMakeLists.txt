@@ -2,7 +2,7 @@
 # the offload policy (pure), and a job through the vision pipeline against local detection on the
 # same rendered frames (test-only dependency on fogbot::sim_camera, as the vision tests).
 fogbot_add_test(fogbot_detect_unit_tests
-  SOURCES detect_job_test.cpp offload_policy_test.cpp
+  SOURCES detect_job_test.cpp offload_policy_test.cpp settings_cache_test.cpp
   LIBS fogbot::detect_core fogbot::sodium)
 
 if(TARGET fogbot::sim_camera)

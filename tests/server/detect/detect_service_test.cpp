@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <memory>
+#include <tuple>
 #include <vector>
 
 #include "server/detect/detector_node.hpp"
@@ -130,6 +132,7 @@ TEST(DetectService, AJobsDetectorSettingsAreUsedInPlaceOfTheWorkers) {
   }
   EXPECT_GE(roi_frames, 10);
   EXPECT_EQ(worker.stats().settings_changes, 1u);  // once, at the first job
+  EXPECT_EQ(worker.pipeline_stats().built, 2u);     // its own at construction, the node's at the first job
   // A job with no settings (version 1) goes back to the worker's own: no ROI search.
   DetectJob old{kNode, 100, kRobot, 100, 0, 0, 250'000, camera::CameraModel{}, std::nullopt, carried,
                 vision::testing::encode_jpeg(scene.render(sequence.back()).gray)};
@@ -137,6 +140,110 @@ TEST(DetectService, AJobsDetectorSettingsAreUsedInPlaceOfTheWorkers) {
   ASSERT_EQ(r.status, DetectStatus::ok);
   EXPECT_FALSE(r.result.timings.used_roi);
   EXPECT_EQ(worker.stats().settings_changes, 2u);
+  EXPECT_EQ(worker.pipeline_stats().built, 2u);  // its own pipeline was still cached: nothing built
+  EXPECT_EQ(worker.pipeline_stats().hits, 20u);  // 19 of the node's after the first, and this one
+}
+
+TEST(DetectService, RobotsOfTwoSettingsInterleavedOnOneWorkerEachDetectWhatTheirNodeDetects) {
+  // Three robots on one worker, their frames interleaved: A and C from a node of the default settings
+  // (C's approach runs backwards, from 0.5 m out to 6 m), B from a node with decimation 3 and no ROI.
+  // The worker keeps a pipeline per settings (A and C share one), yet each robot's frames must give
+  // exactly what its own node's pipeline gives: the state travels with each job and nothing of the
+  // pipeline's last robot is used.
+  Scene scene;
+  const auto sequence = vision::testing::approach_sequence(30);
+  vision::DetectorConfig other;
+  other.quad_decimate = 3.0f;
+  other.use_roi = false;
+  vision::DetectorConfig worker_own;
+  worker_own.quad_decimate = 4.0f;  // the worker's flags are neither node's
+  DetectService worker(worker_own, 7);
+  struct Robot {
+    std::uint32_t id;
+    vision::DetectorConfig settings;
+    bool backwards;
+    vision::FramePipeline local;
+    vision::TrackingState carried{};
+    int found = 0, roi_frames = 0;
+  };
+  std::vector<std::unique_ptr<Robot>> robots;
+  for (const auto& [id, settings, backwards] :
+       {std::tuple{10u, vision::DetectorConfig{}, false}, std::tuple{11u, other, false}, std::tuple{12u, vision::DetectorConfig{}, true}}) {
+    robots.push_back(std::make_unique<Robot>(Robot{id, settings, backwards, vision::FramePipeline(settings)}));
+  }
+  std::uint64_t job_id = 1;
+  for (std::size_t i = 0; i < sequence.size(); ++i) {
+    for (auto& robot : robots) {
+      const auto& placement = robot->backwards ? sequence[sequence.size() - 1 - i] : sequence[i];
+      const auto jpeg = vision::testing::encode_jpeg(scene.render(placement).gray);
+      const auto frame_id = static_cast<std::uint32_t>(i);
+      const std::int64_t capture_us = static_cast<std::int64_t>(i) * kFramePeriodUs;
+      const auto mine = robot->local.process(frame_id, capture_us, jpeg);
+      ASSERT_TRUE(mine.has_value());
+      DetectJob job{kNode, job_id++, robot->id, frame_id, capture_us, 0, 250'000, camera::CameraModel{},
+                    robot->settings, robot->carried, jpeg};
+      const DetectReply r = worker.run(job);
+      ASSERT_EQ(r.status, DetectStatus::ok);
+      robot->carried = r.tracking;
+      EXPECT_EQ(r.result.timings.used_roi, mine->timings.used_roi) << robot->id << " " << i;
+      ASSERT_EQ(r.result.tags.size(), mine->tags.size()) << robot->id << " " << i;
+      for (std::size_t t = 0; t < mine->tags.size(); ++t) {
+        EXPECT_EQ(r.result.tags[t].id, mine->tags[t].id);
+        EXPECT_EQ(r.result.tags[t].corners_px, mine->tags[t].corners_px) << robot->id << " " << i;
+        EXPECT_EQ(r.result.tags[t].undistorted.corners_px, mine->tags[t].undistorted.corners_px);
+        EXPECT_EQ(r.result.tags[t].decision_margin, mine->tags[t].decision_margin);
+      }
+      robot->found += !mine->tags.empty();
+      robot->roi_frames += r.result.timings.used_roi;
+    }
+  }
+  for (const auto& robot : robots) EXPECT_GE(robot->found, 25) << robot->id;  // the approach is in view
+  EXPECT_GE(robots[0]->roi_frames, 20);  // the ROI search ran for A and C, from their own states
+  EXPECT_GE(robots[2]->roi_frames, 20);
+  EXPECT_EQ(robots[1]->roi_frames, 0);   // and never for B
+  // Its own pipeline at construction, then one per node settings at its first job; every other job
+  // a hit (90 jobs - 2 builds), although the settings changed at two jobs of every three.
+  EXPECT_EQ(worker.pipeline_stats().built, 3u);
+  EXPECT_EQ(worker.pipeline_stats().hits, 88u);
+  EXPECT_EQ(worker.pipeline_stats().evicted, 0u);
+  // The first job (the worker's own to A's), then A->B and B->C in each of the 30 rounds (C->A is no
+  // change): 1 + 60.
+  EXPECT_EQ(worker.stats().settings_changes, 61u);
+}
+
+TEST(DetectService, ACacheOfOneRebuildsAtEveryChangeAndStillDetectsTheSame) {
+  // The bound at its smallest: two settings in turn through a cache of one evict each other at every
+  // job, and the frames still give what the nodes' own pipelines give.
+  Scene scene;
+  const auto sequence = vision::testing::approach_sequence(6);
+  vision::DetectorConfig other;
+  other.quad_decimate = 3.0f;
+  DetectService worker(vision::DetectorConfig{}, 8, 1);
+  vision::FramePipeline local_default(vision::DetectorConfig{}), local_other(other);
+  vision::TrackingState carried_default, carried_other;
+  for (std::size_t i = 0; i < sequence.size(); ++i) {
+    const auto jpeg = vision::testing::encode_jpeg(scene.render(sequence[i]).gray);
+    const auto frame_id = static_cast<std::uint32_t>(i);
+    for (int which = 0; which < 2; ++which) {
+      auto& local = which == 0 ? local_default : local_other;
+      auto& carried = which == 0 ? carried_default : carried_other;
+      const auto mine = local.process(frame_id, 0, jpeg);
+      ASSERT_TRUE(mine.has_value());
+      DetectJob job{kNode, 1 + 2 * i + static_cast<std::uint64_t>(which), kRobot + static_cast<std::uint32_t>(which),
+                    frame_id, 0, 0, 250'000, camera::CameraModel{}, which == 0 ? vision::DetectorConfig{} : other,
+                    carried, jpeg};
+      const DetectReply r = worker.run(job);
+      ASSERT_EQ(r.status, DetectStatus::ok);
+      carried = r.tracking;
+      ASSERT_EQ(r.result.tags.size(), mine->tags.size());
+      for (std::size_t t = 0; t < mine->tags.size(); ++t) EXPECT_EQ(r.result.tags[t].corners_px, mine->tags[t].corners_px);
+    }
+  }
+  EXPECT_EQ(worker.pipelines_cached(), 1u);
+  // Built: its own at construction, then at every job but the first (the defaults were cached).
+  EXPECT_EQ(worker.pipeline_stats().built, 12u);
+  EXPECT_EQ(worker.pipeline_stats().evicted, 11u);
+  EXPECT_THROW(DetectService(vision::DetectorConfig{}, 1, 0), std::invalid_argument);
 }
 
 TEST(DetectService, ABadFrameOrCameraIsAReplyThatLeavesTheStateAsItWas) {
