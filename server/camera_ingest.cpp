@@ -109,6 +109,18 @@ void CameraIngest::on_detect_reply(std::span<const std::uint8_t> bytes, std::int
 
 void CameraIngest::offload_tick(std::int64_t now_us) {
   offload_->steps.clear();
+  if (!offload_->schedule.waiting_for_local().empty()) {
+    // Robots whose frame waits for their local worker to finish: those that have finished go out.
+    offload_->idle.clear();
+    for (const std::uint32_t id : offload_->schedule.waiting_for_local()) {
+      const auto it = cameras_.find(id);
+      if (it == cameras_.end() || !it->second->detector) continue;
+      if (it->second->detector->wait_idle(std::chrono::milliseconds(0))) {
+        offload_->idle.emplace_back(id, it->second->detector->tracking_state());
+      }
+    }
+    for (const auto& [id, state] : offload_->idle) offload_->schedule.on_local_idle(id, state, now_us, offload_->steps);
+  }
   offload_->schedule.on_tick(now_us, offload_->steps);
   for (detect::FrameStep& step : offload_->steps) carry_out(std::move(step), now_us);
   if (now_us >= offload_->next_sample_us) {
@@ -145,6 +157,7 @@ std::optional<nlohmann::json> CameraIngest::offload_report(std::int64_t now_us) 
   return nlohmann::json{{"offloading", gate.offloading(now_us)},
                         {"reason", detect::to_string(gate.reason(now_us))},
                         {"switches", gate.switches()},
+                        {"offloaded_for", {{"behind", gate.offloaded_behind()}, {"cpu_high", gate.offloaded_cpu_high()}}},
                         {"in_flight_window", offload_->schedule.window()},
                         {"last_drop_fraction", gate.last_drop_fraction()},
                         {"last_cpu_fraction", gate.last_cpu_fraction()},
@@ -154,6 +167,7 @@ std::optional<nlohmann::json> CameraIngest::offload_report(std::int64_t now_us) 
                                     {"answered_with_error", offload_->answered_with_error},
                                     {"timed_out", c.timed_out},
                                     {"held_for_window", c.held_for_window},
+                                    {"waited_for_local", c.waited_for_local},
                                     {"replaced", c.replaced},
                                     {"stale_replies", c.stale},
                                     {"publish_refused", offload_->publish_refused},

@@ -180,6 +180,7 @@ class CameraIngest {
     std::uint64_t publish_refused = 0, encode_failed = 0, answered_with_error = 0;
     std::int64_t next_sample_us = 0, deadline_us = 0;
     std::vector<detect::FrameStep> steps;  // reused
+    std::vector<std::pair<std::uint32_t, vision::TrackingState>> idle;  // reused: local workers now idle
   };
   std::optional<Offload> offload_;
 };

@@ -90,6 +90,7 @@ void OffloadGate::on_sample(std::int64_t now_us, const LoadSample& sample) {
     busy_ = true;
     busy_since_us_ = now_us;
     ++switches_;
+    ++(busy_reason_ == GateReason::behind ? offloaded_behind_ : offloaded_cpu_high_);
   } else if (now_us - busy_since_us_ >= config_.hold_us && last_cpu_fraction_ < config_.cpu_low_fraction) {
     busy_ = false;
     busy_reason_ = GateReason::keeping_up;
@@ -155,8 +156,16 @@ FrameStep OffloadSchedule::dispatch(std::uint32_t robot_id, Robot& robot, Frame 
       ++counts_.jobs;
       return step;
     }
-    // The local worker is busy with this robot's frames: this one stays with it, and the state
-    // moves at a later frame, once the worker is idle.
+    if (!robot.remote) {
+      // The local worker is busy with this robot's frames. Fed this one, a worker that is behind
+      // would never be idle at a frame's arrival and the robot would never move: the frame waits
+      // here instead, and goes out with the state once the worker has finished (on_local_idle).
+      ++counts_.waited_for_local;
+      robot.waiting = std::move(step.frame);
+      robot.draining = true;
+      waiting_for_local_.insert(robot_id);
+      return FrameStep{FrameStep::Kind::none, robot_id, {}, 0, std::nullopt};
+    }
   }
   step.kind = FrameStep::Kind::local;
   if (robot.remote) {
@@ -170,6 +179,16 @@ FrameStep OffloadSchedule::dispatch(std::uint32_t robot_id, Robot& robot, Frame 
 FrameStep OffloadSchedule::on_frame(std::uint32_t robot_id, Frame frame, std::int64_t now_us,
                                     const std::optional<vision::TrackingState>& local_idle_state) {
   Robot& robot = robots_[robot_id];
+  if (robot.draining) {
+    if (robot.waiting) ++counts_.replaced;  // the newest frame wins
+    robot.waiting.reset();
+    if (!local_idle_state) {
+      robot.waiting = std::move(frame);
+      return FrameStep{FrameStep::Kind::none, robot_id, {}, 0, std::nullopt};
+    }
+    robot.draining = false;  // idle now: this frame goes on with the worker's state
+    waiting_for_local_.erase(robot_id);
+  }
   if (robot.job_id || robot.queued) {
     if (robot.waiting) ++counts_.replaced;  // newest frame wins, as in the local worker's slot
     robot.waiting = std::move(frame);
@@ -202,7 +221,33 @@ ReplyUse OffloadSchedule::on_reply(const DetectReply& reply, std::int64_t now_us
   return ReplyUse::accepted;
 }
 
+void OffloadSchedule::on_local_idle(std::uint32_t robot_id, const vision::TrackingState& state, std::int64_t now_us,
+                                    std::vector<FrameStep>& steps) {
+  const auto it = robots_.find(robot_id);
+  if (it == robots_.end() || !it->second.draining) return;
+  Robot& robot = it->second;
+  robot.draining = false;
+  waiting_for_local_.erase(robot_id);
+  if (!robot.waiting) return;
+  Frame frame = std::move(*robot.waiting);
+  robot.waiting.reset();
+  FrameStep next = dispatch(robot_id, robot, std::move(frame), now_us, state);
+  if (next.kind != FrameStep::Kind::none) steps.push_back(std::move(next));
+}
+
 void OffloadSchedule::on_tick(std::int64_t now_us, std::vector<FrameStep>& steps) {
+  if (!waiting_for_local_.empty() && !gate_.offloading(now_us)) {
+    // Offloading stopped while frames waited for their local workers: they go to those workers.
+    for (const std::uint32_t id : waiting_for_local_) {
+      Robot& robot = robots_[id];
+      robot.draining = false;
+      if (!robot.waiting) continue;
+      Frame frame = std::move(*robot.waiting);
+      robot.waiting.reset();
+      steps.push_back(dispatch(id, robot, std::move(frame), now_us, std::nullopt));
+    }
+    waiting_for_local_.clear();
+  }
   for (auto& [id, robot] : robots_) {
     if (!robot.job_id || now_us < robot.deadline_us) continue;
     robot.job_id.reset();  // lost: its reply, if it ever comes, is stale

@@ -15,6 +15,7 @@
 #include <deque>
 #include <map>
 #include <optional>
+#include <set>
 #include <vector>
 
 #include "server/detect/detect_job.hpp"
@@ -88,6 +89,10 @@ class OffloadGate {
   [[nodiscard]] bool offloading(std::int64_t now_us) const;
   [[nodiscard]] GateReason reason(std::int64_t now_us) const;
   [[nodiscard]] std::uint64_t switches() const { return switches_; }
+  /// Of the switches, those to the workers, by the reason they were made (the reason itself is
+  /// gone once the gate comes back; the report keeps what it was).
+  [[nodiscard]] std::uint64_t offloaded_behind() const { return offloaded_behind_; }
+  [[nodiscard]] std::uint64_t offloaded_cpu_high() const { return offloaded_cpu_high_; }
   /// The last window's figures.
   [[nodiscard]] double last_drop_fraction() const { return last_drop_fraction_; }
   [[nodiscard]] double last_cpu_fraction() const { return last_cpu_fraction_; }
@@ -101,7 +106,7 @@ class OffloadGate {
   std::int64_t busy_since_us_ = 0;
   std::optional<std::int64_t> last_answer_us_;
   std::optional<std::int64_t> absent_until_us_;
-  std::uint64_t switches_ = 0;
+  std::uint64_t switches_ = 0, offloaded_behind_ = 0, offloaded_cpu_high_ = 0;
   double last_drop_fraction_ = 0, last_cpu_fraction_ = 0;
 };
 
@@ -142,6 +147,7 @@ class OffloadSchedule {
     std::uint64_t replaced = 0;      // waiting frames replaced by a newer one (dropped)
     std::uint64_t local = 0;         // frames detected on the node
     std::uint64_t held_for_window = 0;  // frames that waited for a place in the in-flight window
+    std::uint64_t waited_for_local = 0;  // frames that waited for the local worker to finish its own
   };
 
   /// job ids start at first_job_id (the node's wall clock in microseconds at start, so that a
@@ -154,12 +160,21 @@ class OffloadSchedule {
   /// A whole frame of robot_id. local_idle_state: the robot's search state in the node's own worker
   /// when that worker has nothing pending or in progress (or has never run), else nothing: a robot's
   /// frames move to the workers only from an idle local worker, so that no frame's state is lost.
+  /// While offloading, a frame of a robot whose local worker is busy is not given to that worker (a
+  /// robot behind its own detection would never leave it idle): it waits here, the newest one, until
+  /// the worker has finished what it holds (on_local_idle), and then goes out with its state.
   FrameStep on_frame(std::uint32_t robot_id, Frame frame, std::int64_t now_us,
                      const std::optional<vision::TrackingState>& local_idle_state);
+  /// The robots whose frame waits for their local worker to be idle (the adapter polls those workers).
+  [[nodiscard]] const std::set<std::uint32_t>& waiting_for_local() const { return waiting_for_local_; }
+  /// robot_id's local worker is idle with `state`: its waiting frame goes on (its step appended).
+  void on_local_idle(std::uint32_t robot_id, const vision::TrackingState& state, std::int64_t now_us,
+                     std::vector<FrameStep>& steps);
   /// A reply from a worker (authenticated by the caller). When accepted, the steps of the frames
   /// that go on now (this robot's waiting one, robots waiting for the window) are appended.
   ReplyUse on_reply(const DetectReply& reply, std::int64_t now_us, std::vector<FrameStep>& steps);
-  /// Jobs past their deadline are lost; each robot's waiting frame goes on (its steps appended).
+  /// Jobs past their deadline are lost; each robot's waiting frame goes on (its steps appended). A
+  /// frame waiting for its local worker goes to that worker once offloading has stopped.
   void on_tick(std::int64_t now_us, std::vector<FrameStep>& steps);
 
   /// The robot's search state while it is held here (its frames are with the workers), else nothing.
@@ -181,6 +196,7 @@ class OffloadSchedule {
     std::int64_t deadline_us = 0;
     std::optional<Frame> waiting;
     bool queued = false;  // in window_queue_: its waiting frame goes when the window has room
+    bool draining = false;  // in waiting_for_local_: its waiting frame goes when the local worker is idle
   };
   /// The step of a robot's frame when nothing is in flight.
   /// local_idle_state as in on_frame; only read for a robot whose state is in the local worker.
@@ -196,6 +212,7 @@ class OffloadSchedule {
   double window_;
   int in_flight_ = 0;
   std::deque<std::uint32_t> window_queue_;
+  std::set<std::uint32_t> waiting_for_local_;
   std::map<std::uint32_t, Robot> robots_;
   Counts counts_;
 };

@@ -11,8 +11,9 @@ if(TARGET fogbot::sim_camera)
     LIBS fogbot::detect_service fogbot::detector_node fogbot::sim_camera fogbot::opencv)
 endif()
 
-# System test: nats-server, fogbot-server with --detect-offload always and two fogbot-detector
-# processes on 127.0.0.1 (RUN_SERIAL: timing matters).
+# System tests: nats-server, fogbot-server with --detect-offload always and two fogbot-detector
+# processes; and fogbot-server with --detect-offload auto, one worker and a robot streaming faster
+# than the node's detection (about 15 s); on 127.0.0.1 (RUN_SERIAL: timing matters).
 if(TARGET fogbot::sim_camera)
   add_executable(fogbot_detect_system_tests detect_system_test.cpp ../vision/vision_scene.cpp)
   target_link_libraries(fogbot_detect_system_tests PRIVATE fogbot::server_node fogbot::nats_cluster fogbot::sim_camera

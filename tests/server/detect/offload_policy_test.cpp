@@ -91,6 +91,10 @@ TEST(OffloadGate, OffloadsWhenTheLocalWorkersDropFramesAndComesBackWhenTheCpuIsL
   gate.on_sample(t, LoadSample{200, 14, cpu, 2});
   EXPECT_FALSE(gate.offloading(t));
   EXPECT_EQ(gate.switches(), 2u);
+  // The reason it offloaded is kept after it came back (the report's).
+  EXPECT_EQ(gate.reason(t), GateReason::keeping_up);
+  EXPECT_EQ(gate.offloaded_behind(), 1u);
+  EXPECT_EQ(gate.offloaded_cpu_high(), 0u);
 }
 
 TEST(OffloadGate, OffloadsWhenTheCpuIsHighAndStaysWhileItIsNotLow) {
@@ -98,6 +102,8 @@ TEST(OffloadGate, OffloadsWhenTheCpuIsHighAndStaysWhileItIsNotLow) {
   gate.on_sample(0, LoadSample{0, 0, 0, 2});
   gate.on_sample(500 * kMs, LoadSample{10, 0, 0.9, 2});  // 0.9 s / (0.5 s * 2) = 90 % > 85 %
   EXPECT_EQ(gate.reason(500 * kMs), GateReason::cpu_high);
+  EXPECT_EQ(gate.offloaded_cpu_high(), 1u);
+  EXPECT_EQ(gate.offloaded_behind(), 0u);
   // After the hold, 60 % is not below 50 %: it stays.
   gate.on_sample(6000 * kMs, LoadSample{10, 0, 0.9 + 6.6, 2});  // 6.6 s over 5.5 s on 2 cores: 60 %
   EXPECT_TRUE(gate.offloading(6000 * kMs));
@@ -157,13 +163,64 @@ TEST(OffloadSchedule, TheStateTravelsWithEachFrameAndComesBackWithItsReply) {
   EXPECT_EQ(b.tracking->frames_since_full, 4);
 }
 
-TEST(OffloadSchedule, AFrameStaysLocalUntilTheLocalWorkerIsIdle) {
+TEST(OffloadSchedule, AFrameWaitsForTheBusyLocalWorkerAndGoesOutWithItsStateOnceItIsIdle) {
   OffloadSchedule schedule(config(OffloadMode::always), 1);
-  // The local worker is busy (no idle state): the frame stays with it, so that its state is not lost.
-  EXPECT_EQ(schedule.on_frame(kRobot, frame(1), 0, std::nullopt).kind, FrameStep::Kind::local);
-  EXPECT_EQ(schedule.on_frame(kRobot, frame(2), 33 * kMs, state(2)).kind, FrameStep::Kind::job);
-  EXPECT_EQ(schedule.counts().local, 1u);
+  // The local worker is busy (no idle state): the frame is not given to it (a worker behind its robot
+  // would never be idle at a frame's arrival), it waits here until the worker has finished.
+  EXPECT_EQ(schedule.on_frame(kRobot, frame(1), 0, std::nullopt).kind, FrameStep::Kind::none);
+  EXPECT_EQ(schedule.waiting_for_local().count(kRobot), 1u);
+  // Still busy at the next frame: the newest waits.
+  EXPECT_EQ(schedule.on_frame(kRobot, frame(2), 33 * kMs, std::nullopt).kind, FrameStep::Kind::none);
+  EXPECT_EQ(schedule.counts().replaced, 1u);
+  // The worker is idle: frame 2 goes out with the state the worker ended with.
+  std::vector<FrameStep> steps;
+  schedule.on_local_idle(kRobot, state(6), 40 * kMs, steps);
+  ASSERT_EQ(steps.size(), 1u);
+  EXPECT_EQ(steps[0].kind, FrameStep::Kind::job);
+  EXPECT_EQ(steps[0].frame.frame_id, 2u);
+  EXPECT_EQ(steps[0].tracking->frames_since_full, 6);
+  EXPECT_TRUE(schedule.waiting_for_local().empty());
+  EXPECT_EQ(schedule.held_tracking(kRobot)->frames_since_full, 6);
+  EXPECT_EQ(schedule.counts().local, 0u);
   EXPECT_EQ(schedule.counts().jobs, 1u);
+  EXPECT_EQ(schedule.counts().waited_for_local, 1u);
+  // A second idle report has nothing to send.
+  steps.clear();
+  schedule.on_local_idle(kRobot, state(0), 41 * kMs, steps);
+  EXPECT_TRUE(steps.empty());
+}
+
+TEST(OffloadSchedule, AWaitingFrameGoesOutAtTheNextFrameWhenTheWorkerIsIdleThen) {
+  OffloadSchedule schedule(config(OffloadMode::always), 1);
+  EXPECT_EQ(schedule.on_frame(kRobot, frame(1), 0, std::nullopt).kind, FrameStep::Kind::none);
+  // The next frame finds the worker idle: it goes out, frame 1 is dropped (the newest wins).
+  const FrameStep b = schedule.on_frame(kRobot, frame(2), 33 * kMs, state(3));
+  ASSERT_EQ(b.kind, FrameStep::Kind::job);
+  EXPECT_EQ(b.frame.frame_id, 2u);
+  EXPECT_EQ(b.tracking->frames_since_full, 3);
+  EXPECT_EQ(schedule.counts().replaced, 1u);
+  EXPECT_TRUE(schedule.waiting_for_local().empty());
+}
+
+TEST(OffloadSchedule, AFrameWaitingForTheLocalWorkerGoesToItWhenOffloadingStops) {
+  // auto: offload on a window of drops, then back after the hold while the frame still waits.
+  OffloadConfig c = config(OffloadMode::automatic);
+  c.hold_us = 0;
+  OffloadSchedule schedule(c, 1);
+  schedule.gate().on_sample(0, LoadSample{0, 0, 0, 2});
+  schedule.gate().on_sample(500 * kMs, LoadSample{100, 50, 0.5, 2});  // 50 % dropped: behind
+  ASSERT_TRUE(schedule.gate().offloading(500 * kMs));
+  EXPECT_EQ(schedule.on_frame(kRobot, frame(1), 510 * kMs, std::nullopt).kind, FrameStep::Kind::none);
+  schedule.gate().on_sample(1000 * kMs, LoadSample{100, 50, 0.6, 2});  // 10 % CPU: back
+  ASSERT_FALSE(schedule.gate().offloading(1000 * kMs));
+  std::vector<FrameStep> steps;
+  schedule.on_tick(1000 * kMs, steps);
+  ASSERT_EQ(steps.size(), 1u);
+  EXPECT_EQ(steps[0].kind, FrameStep::Kind::local);
+  EXPECT_EQ(steps[0].frame.frame_id, 1u);
+  EXPECT_FALSE(steps[0].tracking.has_value());  // the state never left the local worker
+  EXPECT_TRUE(schedule.waiting_for_local().empty());
+  EXPECT_EQ(schedule.on_frame(kRobot, frame(2), 1033 * kMs, std::nullopt).kind, FrameStep::Kind::local);
 }
 
 TEST(OffloadSchedule, OneJobInFlightPerRobotAndTheNewestWaitingFrameWins) {
