@@ -14,6 +14,13 @@
 //
 //   fogbot-bench-detect-offload [seconds=6] [robots=2,4,8,16] [rate_hz=15] [worker_priority=idle] [bin_dir]
 //                               [recording=the build's data/approach_30.fbrec]
+//   fogbot-bench-detect-offload settings [jobs=60] [recording]
+// `settings`: in this process, no programs: one worker's time per job (DetectService::run) when two
+// nodes of different detector settings (the defaults; decimation 3 without ROI) share it, their
+// robots' jobs alternating, so that the settings change at every job. Three cases: the worker as it
+// was (one pipeline, replaced at each change, and libapriltag's decode table with it), a cache of
+// one pipeline (replaced at each change, the table held), and the cache of four (the default). Prints
+// per case the median, p90 and max of the jobs' times, the first job of each settings apart.
 // worker_priority is the node's --worker-priority (idle, the server's default: its own detection runs
 // on spare CPU only; low; normal). The fogbot-detector processes run at normal priority.
 // Prints JSON: per mode and robot count, the frames sent and detected in the window, the fraction
@@ -24,7 +31,11 @@
 
 #include <sys/resource.h>
 
+#include <algorithm>
+#include <array>
+#include <chrono>
 #include <filesystem>
+#include <optional>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -39,6 +50,7 @@
 #include "scenario/harness_config.hpp"
 #include "scenario/nats_cluster.hpp"
 #include "scenario/process.hpp"
+#include "server/detect/detect_service.hpp"
 #include "sim/emulator/frame_recording.hpp"
 
 #if !defined(FOGBOT_BIN_DIR) || !defined(FOGBOT_RECORDING)
@@ -244,7 +256,99 @@ std::string run_mode(bool offload, const std::vector<std::size_t>& counts, doubl
 
 }  // namespace
 
+/// Median, p90 and max of a sample (ms), and its count.
+nlohmann::json summary_ms(std::vector<double> v) {
+  if (v.empty()) return {{"count", 0}};
+  std::sort(v.begin(), v.end());
+  const auto at = [&](double q) { return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))]; };
+  return {{"count", v.size()}, {"median_ms", at(0.5)}, {"p90_ms", at(0.9)}, {"max_ms", v.back()}};
+}
+
+/// The `settings` mode (above).
+int run_settings(int jobs, const sim::FrameRecording& frames) {
+  using server::vision::DetectorConfig;
+  DetectorConfig other;
+  other.quad_decimate = 3.0f;
+  other.use_roi = false;
+  const std::array<DetectorConfig, 2> settings{DetectorConfig{}, other};
+  struct Case {
+    const char* name;
+    std::size_t pipelines;  // 0: the worker as it was
+  };
+  nlohmann::json cases = nlohmann::json::array();
+  for (const Case c : {Case{"one_pipeline_table_freed", 0}, Case{"cache_of_1", 1}, Case{"cache_of_4", 4}}) {
+    // As the worker was: one pipeline, replaced by emplace (the old one, and the table it alone
+    // held, destroyed first). Else a DetectService with its cache.
+    std::optional<server::vision::FramePipeline> single;
+    std::optional<server::detect::DetectService> service;
+    if (c.pipelines == 0) {
+      single.emplace(settings[0]);
+    } else {
+      service.emplace(DetectorConfig{}, 1, c.pipelines);
+    }
+    std::array<server::vision::TrackingState, 2> tracking{};
+    std::vector<double> first_ms, change_ms;
+    std::array<bool, 2> seen{};
+    int current = 0;
+    for (int i = 0; i < jobs; ++i) {
+      const int which = i % 2;
+      const auto& frame = frames.frames[static_cast<std::size_t>(i / 2) % frames.frames.size()];
+      const auto from = std::chrono::steady_clock::now();
+      if (single) {
+        if (which != current) {
+          single.emplace(settings[static_cast<std::size_t>(which)]);
+          current = which;
+        }
+        single->restore_tracking(tracking[static_cast<std::size_t>(which)]);
+        if (!single->process(static_cast<std::uint32_t>(i), 0, frame.jpeg)) return fail("a recorded frame was refused");
+        tracking[static_cast<std::size_t>(which)] = single->tracking_state();
+      } else {
+        server::detect::DetectJob job;
+        job.node_id = 1 + static_cast<std::uint32_t>(which);
+        job.job_id = static_cast<std::uint64_t>(i) + 1;
+        job.robot_id = 100 + static_cast<std::uint32_t>(which);
+        job.frame_id = static_cast<std::uint32_t>(i);
+        job.detector = settings[static_cast<std::size_t>(which)];
+        job.tracking = tracking[static_cast<std::size_t>(which)];
+        job.jpeg = frame.jpeg;
+        const auto reply = service->run(job);
+        if (reply.status != server::detect::DetectStatus::ok) return fail("a recorded frame was refused");
+        tracking[static_cast<std::size_t>(which)] = reply.tracking;
+      }
+      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - from).count();
+      (seen[static_cast<std::size_t>(which)] ? change_ms : first_ms).push_back(ms);
+      seen[static_cast<std::size_t>(which)] = true;
+    }
+    nlohmann::json out{{"case", c.name}, {"first_job_of_each_settings", summary_ms(first_ms)},
+                       {"other_jobs", summary_ms(change_ms)}};
+    if (service) {
+      const auto& p = service->pipeline_stats();
+      out["pipelines"] = {{"built", p.built}, {"hits", p.hits}, {"evicted", p.evicted}};
+    }
+    cases.push_back(out);
+  }
+  std::cout << nlohmann::json{{"bench", "detect_offload"}, {"mode", "settings"}, {"jobs", jobs},
+                              {"settings", "alternating: defaults, decimate 3 without ROI"},
+                              {"cores", std::thread::hardware_concurrency()}, {"cases", cases}}
+                   .dump(2)
+            << "\n";
+  return 0;
+}
+
 int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "settings") {
+    const int jobs = argc > 2 ? std::atoi(argv[2]) : 60;
+    if (jobs < 4 || jobs > 100000) {
+      std::cerr << "fogbot-bench-detect-offload settings [jobs 4..100000] [recording]\n";
+      return 2;
+    }
+    try {
+      return run_settings(jobs, sim::load_recording(argc > 3 ? argv[3] : FOGBOT_RECORDING));
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "fogbot-bench-detect-offload: " << e.what() << "\n";
+      return 2;
+    }
+  }
   const double seconds = argc > 1 ? std::atof(argv[1]) : 6.0;
   std::vector<std::size_t> counts;
   try {

@@ -27,7 +27,7 @@ endif()
 if(TARGET fogbot::scenario AND TARGET fogbot-server AND TARGET fogbot-detector AND TARGET fogbot-recorded-frames)
   add_executable(fogbot-bench-detect-offload ${CMAKE_CURRENT_SOURCE_DIR}/detect_offload.cpp)
   target_link_libraries(fogbot-bench-detect-offload PRIVATE fogbot::nats_cluster fogbot::transport fogbot::stats_json
-                        fogbot::json fogbot::robot_emulator fogbot::warnings fogbot::root_include)
+                        fogbot::json fogbot::robot_emulator fogbot::detect_service fogbot::warnings fogbot::root_include)
   target_compile_definitions(fogbot-bench-detect-offload PRIVATE FOGBOT_BIN_DIR="${PROJECT_BINARY_DIR}/bin"
                              FOGBOT_RECORDING="${FOGBOT_RECORDING}")
   add_dependencies(fogbot-bench-detect-offload fogbot-server fogbot-detector fogbot-recorded-frames)

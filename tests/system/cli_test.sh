@@ -59,6 +59,8 @@ err=$("$bin/fogbot-detector" --nats 127.0.0.1:4222 --keys "$tmp/keys" 2>&1); rc=
 [[ $rc -eq 2 ]] && grep -q 'nats://HOST:PORT' <<<"$err" || { echo "FAIL detector with a bad --nats URL: $rc $err"; status=1; }
 err=$("$bin/fogbot-detector" --nats nats://127.0.0.1:4222 --keys "$tmp/keys" --max-pending 0 2>&1); rc=$?
 [[ $rc -eq 2 ]] && grep -q 'max-pending' <<<"$err" || { echo "FAIL detector with --max-pending 0: $rc $err"; status=1; }
+err=$("$bin/fogbot-detector" --nats nats://127.0.0.1:4222 --keys "$tmp/keys" --pipelines 17 2>&1); rc=$?
+[[ $rc -eq 2 ]] && grep -q 'pipelines must be in' <<<"$err" || { echo "FAIL detector with --pipelines 17: $rc $err"; status=1; }
 err=$("$bin/fogbot-detector" --nats nats://127.0.0.1:4222 --keys "$tmp/keys" --report "$tmp/no-such-dir/r.json" 2>&1); rc=$?
 [[ $rc -eq 2 ]] && grep -q 'does not exist' <<<"$err" || { echo "FAIL detector with an unwritable --report: $rc $err"; status=1; }
 mkdir -p "$tmp/robot-keys"
