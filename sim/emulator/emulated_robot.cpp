@@ -1,5 +1,6 @@
 #include "sim/emulator/emulated_robot.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <type_traits>
 #include <variant>
@@ -26,13 +27,38 @@ void EmulatedRobotConfig::validate() const {
       throw std::invalid_argument("emulated robot: camera_info_period_us must be 1 ms..10 s");
     }
     fec_policy.validate();
+    if (!(pace_kbps == 0 || (pace_kbps >= 64 && pace_kbps <= 1'000'000))) {
+      throw std::invalid_argument("emulated robot: pace_kbps must be 0 (no pacing) or 64..1000000");
+    }
+    if (pace_burst_us < 100 || pace_burst_us > 100'000) {
+      throw std::invalid_argument("emulated robot: pace_burst_us must be 100 us..100 ms");
+    }
   }
 }
 
 EmulatedRobot::EmulatedRobot(const EmulatedRobotConfig& config, std::int64_t start_us)
     : config_((config.validate(), config)),
       next_hello_us_(start_us + config.start_offset_us),
-      frame_period_us_(config.frames ? static_cast<std::int64_t>(1e6 / config.frame_rate_hz) : 0) {}
+      frame_period_us_(config.frames ? static_cast<std::int64_t>(1e6 / config.frame_rate_hz) : 0) {
+  if (config_.frames && config_.pace_kbps > 0) {
+    pacer_.emplace(protocol::PacerConfig{config_.pace_kbps, config_.pace_burst_us});
+  }
+}
+
+std::optional<StreamedFrame> EmulatedRobot::frames_finished(std::uint64_t released) {
+  std::optional<StreamedFrame> last;
+  while (released > 0 && !paced_.empty()) {
+    Paced& front = paced_.front();
+    const std::size_t take = static_cast<std::size_t>(std::min<std::uint64_t>(released, front.remaining));
+    front.remaining -= take;
+    released -= take;
+    if (front.remaining == 0) {
+      last = front.frame;
+      paced_.pop_front();
+    }
+  }
+  return last;
+}
 
 std::optional<protocol::Message> EmulatedRobot::tick(std::int64_t now_us) {
   if (state_ != EmulatedRobotState::accepted) {

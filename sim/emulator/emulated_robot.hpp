@@ -7,16 +7,21 @@
 // stream (sim/emulator/frame_recording.hpp) it also streams those frames, looping, at a given rate,
 // fragmented with Reed-Solomon parity as the edge sends them (protocol::FecFragmenter, the parity
 // from protocol::parity_for on the loss the node reports back), after telling the node its camera
-// (CameraInfo until acknowledged, as the edge's CameraInfoSender does).
+// (CameraInfo until acknowledged, as the edge's CameraInfoSender does). A frame's fragments leave
+// through the edge's pacer (protocol::VideoPacer) at a fixed rate, spread over a few milliseconds
+// rather than in one burst.
 #include <array>
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "protocol/fec_fragmenter.hpp"
 #include "protocol/fec_policy.hpp"
 #include "protocol/fragment_loss.hpp"
 #include "protocol/messages.hpp"
+#include "protocol/video_pacer.hpp"
 #include "sim/emulator/frame_recording.hpp"
 
 namespace fogbot::sim {
@@ -41,6 +46,11 @@ struct EmulatedRobotConfig {
   protocol::FecPolicyConfig fec_policy;
   /// Between CameraInfo sends until acknowledged (the edge's 250 ms).
   std::int64_t camera_info_period_us = 250'000;
+  /// The pacer's rate (the edge's pacer, protocol::VideoPacer, at the edge's highest rate) and its
+  /// bucket: a frame of 19 KB leaves over about 6 ms, 4 fragments at most at once. 0: each frame
+  /// in one burst, in the call that found it due.
+  double pace_kbps = 20'000;
+  std::int64_t pace_burst_us = 2'000;
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
 };
@@ -70,6 +80,9 @@ struct EmulatedRobotCounters {
   std::uint64_t camera_infos_sent = 0, camera_info_acks = 0;
   std::uint64_t frames_sent = 0, fragments_sent = 0, parity_fragments_sent = 0, frames_late = 0;
   std::uint64_t camera_feedback = 0;
+  /// Paced: frames replaced in the pacer before their first fragment left (a frame rate beyond what
+  /// the pace carries; the newest frame wins, as at the edge). Their fragments count as sent above.
+  std::uint64_t frames_replaced = 0;
 };
 
 /// One frame stream() handed over.
@@ -88,21 +101,38 @@ class EmulatedRobot {
   /// after a refusal: a full node may have room later), once accepted the CameraInfo while due (with
   /// a recording) and telemetry. One message per call: what is also due goes at the next call.
   std::optional<protocol::Message> tick(std::int64_t now_us);
-  /// With a recording, once accepted and when a frame is due at `now_us`: hands each of the next
-  /// recorded frame's fragments, data then parity, to send(const protocol::FrameFragment&) (their
-  /// data views the recording and this robot's parity buffer, valid during the call) and says which
-  /// frame went. The recording loops; frame ids count up from 1.
+  /// With a recording, once accepted: the camera stream. When a frame is due at `now_us`, the next
+  /// recorded frame's fragments, data then parity, go to the pacer; the fragments whose turn has come
+  /// by now_us are handed to send(const protocol::FrameFragment&) (their data valid during the call),
+  /// so call it every millisecond or so. Says which frame's last fragment went in this call (with
+  /// pace_kbps 0: the frame due, sent whole). The recording loops; frame ids count up from 1.
   template <typename Send>
   std::optional<StreamedFrame> stream(std::int64_t now_us, Send&& send) {
-    const auto due = frame_due(now_us);
-    if (!due) return std::nullopt;
-    StreamedFrame out{due->frame_id, due->recorded_index, {}};
-    const RecordedFrame& frame = config_.frames->frames[due->recorded_index];
-    const protocol::FrameInfo info{due->frame_id, now_us, config_.frames->width_px, config_.frames->height_px};
-    out.fragments = fragmenter_.send(info, frame.jpeg, due->parity, send);
-    counters_.fragments_sent += out.fragments.data;
-    counters_.parity_fragments_sent += out.fragments.parity;
-    return out;
+    if (const auto due = frame_due(now_us)) {
+      StreamedFrame out{due->frame_id, due->recorded_index, {}};
+      const RecordedFrame& frame = config_.frames->frames[due->recorded_index];
+      const protocol::FrameInfo info{due->frame_id, now_us, config_.frames->width_px, config_.frames->height_px};
+      if (!pacer_) {
+        out.fragments = fragmenter_.send(info, frame.jpeg, due->parity, send);
+        count_sent(out.fragments);
+        return out;
+      }
+      frame_fragments_.clear();
+      out.fragments = fragmenter_.send(info, frame.jpeg, due->parity,
+                                       [this](const protocol::FrameFragment& f) { frame_fragments_.push_back(f); });
+      count_sent(out.fragments);
+      const std::uint64_t replaced = pacer_->counts().frames_replaced;
+      pacer_->add_frame(frame_fragments_);  // copies: the views need not outlive this call
+      if (pacer_->counts().frames_replaced != replaced && !paced_.empty()) {
+        paced_.pop_back();  // the waiting frame, never begun
+        ++counters_.frames_replaced;
+      }
+      paced_.push_back(Paced{out, std::size_t{out.fragments.data} + out.fragments.parity});
+    }
+    if (!pacer_) return std::nullopt;
+    const std::uint64_t before = pacer_->counts().fragments_sent;
+    pacer_->release(now_us, send);
+    return frames_finished(pacer_->counts().fragments_sent - before);
   }
   /// A verified message from the robot's relay node (`sent_us`: its header's send time). Returns the
   /// answer to send, if any (a Pong to a Ping).
@@ -126,6 +156,18 @@ class EmulatedRobot {
   };
   /// The stream's schedule: the frame to send now, if one is due.
   std::optional<FrameDue> frame_due(std::int64_t now_us);
+  void count_sent(const protocol::FragmentsSent& sent) {
+    counters_.fragments_sent += sent.data;
+    counters_.parity_fragments_sent += sent.parity;
+  }
+  /// `released` more fragments left the pacer: the last frame they finished, if any.
+  std::optional<StreamedFrame> frames_finished(std::uint64_t released);
+
+  /// A frame in the pacer and how many of its fragments are still to leave.
+  struct Paced {
+    StreamedFrame frame;
+    std::size_t remaining;
+  };
 
   EmulatedRobotConfig config_;
   EmulatedRobotState state_ = EmulatedRobotState::hello_pending;
@@ -142,6 +184,9 @@ class EmulatedRobot {
   std::uint32_t next_frame_id_ = 1;
   protocol::FecFragmenter fragmenter_;
   protocol::FragmentLossEstimate camera_loss_;
+  std::optional<protocol::VideoPacer> pacer_;  // with a recording and pace_kbps > 0
+  std::vector<protocol::FrameFragment> frame_fragments_;  // one frame's, on their way to the pacer
+  std::deque<Paced> paced_;  // the pacer's frames, in order: at most the one leaving and the next
 };
 
 }  // namespace fogbot::sim

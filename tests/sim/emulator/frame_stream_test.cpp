@@ -3,7 +3,9 @@
 // byte for byte, also when data fragments are lost and parity makes them whole.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
+#include <map>
 #include <memory>
 #include <vector>
 
@@ -49,6 +51,7 @@ EmulatedRobotConfig streaming_config(std::shared_ptr<const FrameRecording> rec) 
   c.robot_id = kRobot;
   c.frames = std::move(rec);
   c.frame_rate_hz = 15.0;
+  c.pace_kbps = 0;  // each frame whole in the call that finds it due (paced: the tests at the end)
   return c;
 }
 
@@ -64,6 +67,13 @@ TEST(EmulatedRobotStream, RefusesABadStreamConfiguration) {
   EXPECT_THROW(EmulatedRobot(c, 0), std::invalid_argument);
   c = streaming_config(rec);
   c.camera_info_period_us = 0;
+  EXPECT_THROW(EmulatedRobot(c, 0), std::invalid_argument);
+  c = streaming_config(rec);
+  c.pace_kbps = 10;  // neither off nor a rate the pacer can carry a fragment at
+  EXPECT_THROW(EmulatedRobot(c, 0), std::invalid_argument);
+  c = streaming_config(rec);
+  c.pace_kbps = 20'000;
+  c.pace_burst_us = 0;
   EXPECT_THROW(EmulatedRobot(c, 0), std::invalid_argument);
   FrameRecording empty = *rec;
   empty.frames.clear();
@@ -216,6 +226,78 @@ TEST(EmulatedRobotStream, ALateTickSendsOneFrameAndRestartsTheSchedule) {
   EXPECT_TRUE(robot.stream(566'666, nothing));   // the schedule restarted at 500 000
   EXPECT_EQ(robot.counters().frames_late, 1U);
   EXPECT_EQ(robot.counters().frames_sent, 3U);
+}
+
+TEST(EmulatedRobotStream, PacedFragmentsLeaveOverAFewMillisecondsAndStillReassembleByteForByte) {
+  // The default pace: 20 000 kbps (2500 bytes a ms), a 2 ms bucket (5000 bytes). A frame of 16
+  // data fragments (19 KB) and its parity, about 22 KB on the wire, leaves over about 22000 / 2500 -
+  // 2 ms (the full bucket) = 7 ms; ticks of 250 us.
+  const std::size_t one = protocol::kMaxFragmentDataBytes;
+  auto rec = std::make_shared<const FrameRecording>(testing::synthetic_recording({16 * one - 100, 3 * one}));
+  EmulatedRobotConfig c = streaming_config(rec);
+  c.pace_kbps = 20'000;
+  c.pace_burst_us = 2'000;
+  EmulatedRobot robot(c, 0);
+  accept(robot, 0);
+  Receiver server;
+  std::map<std::uint32_t, std::pair<std::int64_t, std::int64_t>> span_us;  // frame id -> first, last fragment
+  std::map<std::uint32_t, std::int64_t> finished_us;
+  std::size_t most_in_a_call = 0;
+  for (std::int64_t t = 0; t < 1'000'000; t += 250) {
+    std::size_t in_call = 0;
+    const auto s = robot.stream(t, [&](const protocol::FrameFragment& f) {
+      server.take(f, t);
+      ++in_call;
+      auto [it, fresh] = span_us.try_emplace(f.frame_id, t, t);
+      if (!fresh) it->second.second = t;
+    });
+    most_in_a_call = std::max(most_in_a_call, in_call);
+    if (s) finished_us[s->frame_id] = t;
+  }
+  ASSERT_EQ(server.frames.size(), 15U);
+  ASSERT_EQ(finished_us.size(), 15U);
+  for (std::size_t k = 0; k < server.frames.size(); ++k) {
+    const std::uint32_t id = server.frames[k].first;
+    EXPECT_EQ(id, k + 1);
+    EXPECT_EQ(server.frames[k].second, rec->frames[k % 2].jpeg) << "frame " << k;
+    // Said to have gone at the call of its last fragment; spread over milliseconds, not at once.
+    EXPECT_EQ(finished_us[id], span_us[id].second) << id;
+    if (k % 2 == 0) {
+      const std::int64_t spread = span_us[id].second - span_us[id].first;
+      EXPECT_GE(spread, 4'000) << id;
+      EXPECT_LE(spread, 10'000) << id;
+    }
+  }
+  // A call sends at most the bucket: 5000 bytes, 4 fragments of about 1200 (and one past its edge).
+  EXPECT_LE(most_in_a_call, 5U);
+  EXPECT_EQ(robot.counters().frames_replaced, 0U);
+}
+
+TEST(EmulatedRobotStream, APaceTooSlowForTheFrameRateReplacesTheWaitingFrameAndSendsWholeFrames) {
+  // 64 kbps (8 bytes a ms) cannot carry 15 frames a second of 3 fragments (about 3.6 KB, 450 ms a
+  // frame): the frame waiting behind the one leaving is replaced by the newest, as at the edge.
+  const std::size_t one = protocol::kMaxFragmentDataBytes;
+  auto rec = std::make_shared<const FrameRecording>(testing::synthetic_recording({3 * one}));
+  EmulatedRobotConfig c = streaming_config(rec);
+  c.pace_kbps = 64;
+  c.fec = false;
+  EmulatedRobot robot(c, 0);
+  accept(robot, 0);
+  Receiver server;
+  std::vector<StreamedFrame> finished;
+  for (std::int64_t t = 0; t < 2'000'000; t += 1'000) {
+    if (auto s = robot.stream(t, [&](const protocol::FrameFragment& f) { server.take(f, t); })) finished.push_back(*s);
+  }
+  // 2 s at 8 bytes a ms: 16 KB, about 4 frames whole; 30 frames were due.
+  EXPECT_GE(finished.size(), 3U);
+  EXPECT_LE(finished.size(), 6U);
+  EXPECT_EQ(server.frames.size(), finished.size());
+  for (std::size_t k = 0; k < finished.size(); ++k) {
+    EXPECT_EQ(server.frames[k].first, finished[k].frame_id);
+    EXPECT_EQ(server.frames[k].second, rec->frames[0].jpeg);
+  }
+  EXPECT_EQ(robot.counters().frames_sent, 30U);
+  EXPECT_GE(robot.counters().frames_replaced, 20U);
 }
 
 }  // namespace
