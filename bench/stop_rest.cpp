@@ -8,8 +8,11 @@
 // ("rebound"), the largest speed from 0.1 s after settling (past the crossing itself, where the
 // wheel speed's tick-to-tick jitter of about 0.004 m/s is of the order of its fall per tick), and how far
 // the robot moved after settling. Prints JSON: every stop, and per case the
-// median and the spread over the seeds, for each balance law (BalanceConfig::law) in the same run.
-// Usage: fogbot-bench-stop-rest [seeds, default 3] [cascade|state_feedback|both, default both]
+// median and the spread over the seeds, for each balance law (BalanceConfig::law) in the same run:
+// `cascade` (the default BalanceConfig), `cascade_before` (the cascade as it was before the fast lean
+// estimate: the axle's acceleration filtered at 0.6 s, velocity kp 0.12, lean kd 7) and
+// `state_feedback`.
+// Usage: fogbot-bench-stop-rest [seeds, default 3] [cascade|cascade_before|state_feedback|all, default all]
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -48,10 +51,26 @@ double towards(double value, double target, double step) {
   return value < target ? std::min(value + step, target) : std::max(value - step, target);
 }
 
-Rest stop_once(const Case& c, uint64_t seed, fogbot::sim::BalanceLaw law) {
+// A balance law as the bench names it, and the controller's configuration for it.
+struct Law {
+  const char* name;
+  fogbot::sim::BalanceConfig config;
+};
+
+std::vector<Law> laws() {
+  fogbot::sim::BalanceConfig before;
+  before.cascade_fast_lean_estimate = false;
+  before.velocity_kp = 0.12;
+  before.lean_kd = 7.0;
+  fogbot::sim::BalanceConfig state_feedback;
+  state_feedback.law = fogbot::sim::BalanceLaw::state_feedback;
+  return {{"cascade", fogbot::sim::BalanceConfig{}}, {"cascade_before", before}, {"state_feedback", state_feedback}};
+}
+
+Rest stop_once(const Case& c, uint64_t seed, const fogbot::sim::BalanceConfig& controller) {
   fogbot::sim::SceneConfig config;
   config.seed = seed;
-  config.controller.law = law;
+  config.controller = controller;
   config.camera = false;
   config.box = fogbot::sim::BoxPlacement::none;
   fogbot::sim::World world(config);
@@ -96,25 +115,25 @@ nlohmann::json spread(const std::vector<double>& v) {
   return {{"median", p.median}, {"min", p.min}, {"max", p.max}};
 }
 
-nlohmann::json run_law(fogbot::sim::BalanceLaw law, int seeds);
+nlohmann::json run_law(const Law& law, int seeds);
 
 }  // namespace
 
 int main(int argc, char** argv) {
   const int seeds = argc > 1 ? std::atoi(argv[1]) : 3;
-  const std::string which = argc > 2 ? argv[2] : "both";
-  if (seeds < 1 || seeds > 100 || argc > 3 ||
-      (which != "both" && which != "cascade" && which != "state_feedback")) {
-    std::cerr << "usage: fogbot-bench-stop-rest [seeds 1..100] [cascade|state_feedback|both]\n";
+  const std::string which = argc > 2 ? argv[2] : "all";
+  const std::vector<Law> all = laws();
+  const bool known = which == "all" || std::any_of(all.begin(), all.end(), [&](const Law& l) { return which == l.name; });
+  if (seeds < 1 || seeds > 100 || argc > 3 || !known) {
+    std::cerr << "usage: fogbot-bench-stop-rest [seeds 1..100] [cascade|cascade_before|state_feedback|all]\n";
     return 2;
   }
   nlohmann::json out;
   out["bench"] = "fogbot-bench-stop-rest";
   out["target"] = {{"settle_within_s", 1.5}, {"rest_mps", kRestMps}, {"rest_radps", kRestRadps}};
   out["laws"] = nlohmann::json::array();
-  for (const fogbot::sim::BalanceLaw law :
-       {fogbot::sim::BalanceLaw::cascade, fogbot::sim::BalanceLaw::state_feedback}) {
-    if (which != "both" && which != fogbot::sim::to_string(law)) continue;
+  for (const Law& law : all) {
+    if (which != "all" && which != law.name) continue;
     out["laws"].push_back(run_law(law, seeds));
   }
   std::cout << out.dump(2) << "\n";
@@ -123,21 +142,21 @@ int main(int argc, char** argv) {
 
 namespace {
 
-nlohmann::json run_law(fogbot::sim::BalanceLaw law, int seeds) {
+nlohmann::json run_law(const Law& law, int seeds) {
   const Case cases[] = {{"straight 0.4", 0.4, 0.0, 2.0},
                         {"turning 0.4, 0.6 rad/s", 0.4, 0.6, 2.0},
                         {"reverse 0.3", -0.3, 0.0, 2.0},
                         {"e-stop 0.4", 0.4, 0.0, 4.0},
                         {"full speed 0.6", 0.6, 0.0, 2.0}};
   nlohmann::json out;
-  out["law"] = fogbot::sim::to_string(law);
+  out["law"] = law.name;
   out["cases"] = nlohmann::json::array();
   int meeting = 0, stops = 0;
   for (const Case& c : cases) {
     std::vector<double> settle, speed_after, speed_later, rebound, drift;
     nlohmann::json runs = nlohmann::json::array();
     for (int s = 1; s <= seeds; ++s) {
-      const Rest r = stop_once(c, static_cast<uint64_t>(s), law);
+      const Rest r = stop_once(c, static_cast<uint64_t>(s), law.config);
       const bool meets = r.settle_s >= 0 && r.settle_s <= 1.5 && r.speed_after_mps < kRestMps &&
                          r.yaw_after_radps < kRestRadps;
       meeting += meets ? 1 : 0;

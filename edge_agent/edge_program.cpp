@@ -62,6 +62,10 @@ void add_edge_options(CLI::App& app, EdgeOptions& o) {
                  "with --balancer sim: static, turned (the tag out of view at the start), anywhere (0.6 to 5 m "
                  "from the tag, any heading), two_boxes (a second, fixed box nearer), carrier or empty");
   app.add_option("--seed", o.seed, "with --balancer sim: scene variation seed (0: the nominal scene)");
+  app.add_option("--balance-law", o.balance_law,
+                 "with --balancer sim: the simulated robot's balance law, cascade or state_feedback (docs/sim.md, "
+                 "step 5; default " + std::string(sim::to_string(sim::BalanceConfig{}.law)) + ")")
+      ->check(cli::parsed_by([](const std::string& law) { sim::parse_balance_law(law); }, "cascade|state_feedback"));
   app.add_option("--lowlevel", o.lowlevel, "with --balancer udp: the low-level controller's HOST:PORT");
   app.add_option("--lowlevel-key", o.lowlevel_key_path,
                  "with --balancer udp (required there): the link's key file (fogbot-keygen --role low-level)");
@@ -133,6 +137,9 @@ EdgeProgramConfig build_edge_config(const EdgeOptions& o) {
   } else {
     SimBalancerConfig sim;
     sim.scene = for_flag("--scene", [&] { return sim::make_scene(o.scene, o.seed); });
+    if (!o.balance_law.empty()) {
+      sim.scene.controller.law = for_flag("--balance-law", [&] { return sim::parse_balance_law(o.balance_law); });
+    }
     sim.limits = SpeedLimits{node.core.linear.max_abs, node.core.yaw.max_abs};
     config.balancer = sim;
   }

@@ -27,6 +27,7 @@ struct EdgeOptions {
   std::string balancer = "sim";
   std::string scene = "static";
   std::uint64_t seed = 0;
+  std::string balance_law;  ///< with --balancer sim: the simulated robot's balance law (empty: its default)
   std::string lowlevel = "127.0.0.1:47300";
   std::string lowlevel_key_path;
   std::string device;

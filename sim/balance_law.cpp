@@ -47,6 +47,13 @@ const char* to_string(BalanceLaw law) {
   return "?";
 }
 
+BalanceLaw parse_balance_law(const std::string& name) {
+  for (const BalanceLaw law : {BalanceLaw::cascade, BalanceLaw::state_feedback}) {
+    if (name == to_string(law)) return law;
+  }
+  throw std::invalid_argument("balance law must be cascade or state_feedback, not '" + name + "'");
+}
+
 const char* to_string(ArmPhase phase) {
   switch (phase) {
     case ArmPhase::idle: return "idle";
@@ -125,6 +132,8 @@ void BalanceConfig::validate() const {
           "lean_setpoint_limit_rad must be in (0, 0.6)");
   require(positive(lean_kp), "lean_kp must be positive");
   require(non_negative(lean_kd), "lean_kd must be >= 0");
+  require(non_negative(arms_busy_velocity_kp), "arms_busy_velocity_kp must be >= 0");
+  require(non_negative(arms_busy_lean_kd), "arms_busy_lean_kd must be >= 0");
   require(non_negative(yaw_kp) && non_negative(yaw_ki), "yaw gains must be >= 0");
   require(positive(yaw_integral_limit_rad), "yaw_integral_limit_rad must be positive");
   require(positive(wheel_torque_limit_nm), "wheel_torque_limit_nm must be positive");
@@ -166,8 +175,8 @@ void BalanceConfig::validate() const {
 
 BalanceController::BalanceController(const BalanceConfig& config)
     : config_(config),
-      gravity_(config.gravity_time_constant_s, config.accel_gate_mps2),
-      arms_(config.arms) {
+      gravity_(config_.gravity_time_constant_s, config_.accel_gate_mps2),
+      arms_(config_.arms) {
   config_.validate();
   knee_setpoint_rad_ = config_.model.knee_for_height_rad(BalancerCommand{}.height_m);
   if (config_.law == BalanceLaw::state_feedback) {
@@ -238,7 +247,7 @@ ActuatorCommand BalanceController::update(const SensorReading& reading,
     const Eigen::Vector3d left = up_prev.cross(forward);
     Eigen::Vector3d own_accel = forward_accel_mps2_ * forward +
                                 velocity_filtered_mps_ * state_.yaw_rate_radps * left;
-    if (config_.law == BalanceLaw::state_feedback) {
+    if (config_.law == BalanceLaw::state_feedback || config_.cascade_fast_lean_estimate) {
       // The IMU (at the chassis origin) is not at the axle: it also feels the pitch's tangential
       // and centripetal acceleration about the axle, r = IMU - axle. With that term the axle's
       // acceleration can be taken fast (the 0.6 s filter above lags a braking lean by tenths of a
@@ -359,11 +368,14 @@ ActuatorCommand BalanceController::update(const SensorReading& reading,
       velocity_integral_m_ = std::clamp(velocity_integral_m_ + speed_error * dt_s,
                                         -config_.velocity_integral_limit_m,
                                         config_.velocity_integral_limit_m);
+      const bool arms_busy = arms_.phase() != ArmPhase::idle;
+      const double velocity_kp = arms_busy ? config_.arms_busy_velocity_kp : config_.velocity_kp;
+      const double lean_kd = arms_busy ? config_.arms_busy_lean_kd : config_.lean_kd;
       lean_setpoint_rad_ =
-          std::clamp(config_.velocity_kp * speed_error + config_.velocity_ki * velocity_integral_m_,
+          std::clamp(velocity_kp * speed_error + config_.velocity_ki * velocity_integral_m_,
                      -config_.lean_setpoint_limit_rad, config_.lean_setpoint_limit_rad);
       // Lean PD -> wheel effort (a torque in the direction of falling).
-      effort = config_.lean_kp * (lean - lean_setpoint_rad_) + config_.lean_kd * pitch_rate;
+      effort = config_.lean_kp * (lean - lean_setpoint_rad_) + lean_kd * pitch_rate;
     }
     // Yaw PI -> differential torque.
     const double yaw_error = yaw_setpoint_radps_ - yaw_rate;

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 
 #include <Eigen/Core>
 
@@ -65,12 +66,14 @@ struct ActuatorCommand {
 };
 
 /// Which law turns lean and speed into the total wheel torque (docs/sim.md).
-///   cascade         Igor's: velocity PI -> lean set-point -> lean PD.
+///   cascade         Igor's: velocity PI -> lean set-point -> lean PD (the default).
 ///   state_feedback  LQR on (position error, speed error, lean, lean rate, position error integral)
 ///                   of the linearised wheeled inverted pendulum (sim/lqr.hpp), gains recomputed as
 ///                   the CoM moves (knees, arms, a held box).
 enum class BalanceLaw : uint8_t { cascade, state_feedback };
 const char* to_string(BalanceLaw law);
+/// The law named by to_string(law); throws std::invalid_argument naming the accepted names otherwise.
+BalanceLaw parse_balance_law(const std::string& name);
 
 /// Gains and limits; defaults were tuned on the simulated robot (docs/sim.md).
 struct BalanceConfig {
@@ -78,13 +81,20 @@ struct BalanceConfig {
   double gravity_time_constant_s = 0.5;   ///< complementary filter
   double accel_gate_mps2 = 3.0;
   double velocity_filter_s = 0.02;        ///< first-order filter of the wheel speed estimate
-  double accel_filter_s = 0.6;            ///< filter of its derivative (accelerometer compensation)
-  double velocity_kp = 0.12;              ///< rad of lean set-point per m/s of speed error
+  /// Filter of its derivative (accelerometer compensation) when cascade_fast_lean_estimate is off.
+  double accel_filter_s = 0.6;
+  /// cascade: rad of lean set-point per m/s of speed error (0.12 before the fast lean estimate; 0.26
+  /// rings after a stop, docs/benchmarks.md "Coming to rest after a stop").
+  double velocity_kp = 0.21;
   double velocity_ki = 0.04;              ///< rad per m of integrated speed error
   double velocity_integral_limit_m = 3.0;
   double lean_setpoint_limit_rad = 0.25;
   double lean_kp = 60.0;                  ///< N m of total wheel torque per rad of lean error
-  double lean_kd = 7.0;                   ///< N m s per rad of lean rate
+  double lean_kd = 13.0;                  ///< N m s per rad of lean rate (7 before the fast estimate)
+  /// cascade: the velocity kp and lean kd while the arms move or hold (the arm sequencer not idle):
+  /// the former gains. With the ones above the robot fell while putting a held box back on the table.
+  double arms_busy_velocity_kp = 0.12;
+  double arms_busy_lean_kd = 7.0;
   double yaw_kp = 1.5;                    ///< N m of differential torque per rad/s of yaw error
   double yaw_ki = 3.0;
   double yaw_integral_limit_rad = 1.0;
@@ -112,9 +122,14 @@ struct BalanceConfig {
   /// state_feedback: the position reference (the set-point speed integrated) is kept within this of
   /// the robot, so a stop that overshoots its reference's path brings the robot back by at most this.
   double position_error_limit_m = 0.02;
-  /// state_feedback: filter of the axle's acceleration and the pitch acceleration that are removed
-  /// from the accelerometer (with the IMU's lever arm about the axle) before the gravity filter.
+  /// The fast lean estimate (state_feedback, and the cascade with cascade_fast_lean_estimate): filter
+  /// of the axle's acceleration and the pitch acceleration that are removed from the accelerometer
+  /// (with the IMU's lever arm about the axle) before the gravity filter.
   double state_feedback_accel_filter_s = 0.02;
+  /// cascade: remove the axle's acceleration filtered at state_feedback_accel_filter_s and the IMU's
+  /// motion about the axle from the accelerometer (as state_feedback always does) instead of the
+  /// axle's acceleration filtered at accel_filter_s, which lagged a braking lean by up to 40 %.
+  bool cascade_fast_lean_estimate = true;
   /// state_feedback: the yaw PI's proportional gain (yaw_ki is shared); 1.5 let the yaw rate
   /// overshoot past 0.05 rad/s after a turning stop.
   double state_feedback_yaw_kp = 3.0;

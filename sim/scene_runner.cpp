@@ -64,6 +64,7 @@ SceneConfig make_scene_config(const SceneRunOptions& options) {
   config.floor_friction = options.floor_friction;
   config.box_mass_kg = scene::kBoxMassKg + options.box_extra_mass_kg;
   config.camera = options.camera || !options.dump_frames_dir.empty();
+  config.controller.law = options.law;
   switch (options.kind) {
     case SceneKind::balance:
       break;
@@ -103,6 +104,7 @@ std::string SceneReport::to_json() const {
   nlohmann::json j;
   j["scene"] = scene;
   j["seed"] = seed;
+  j["balance_law"] = balance_law;
   j["simulated_s"] = simulated_s;
   j["wall_s"] = wall_s;
   j["real_time_factor"] = real_time_factor;
@@ -127,6 +129,7 @@ SceneReport run_scene(const SceneRunOptions& options, std::ostream& log) {
   World world(config);
   SceneReport report;
   report.scene = to_string(options.kind);
+  report.balance_law = to_string(options.law);
   report.seed = options.seed;
   if (!options.dump_frames_dir.empty()) std::filesystem::create_directories(options.dump_frames_dir);
 

@@ -28,6 +28,7 @@ struct SceneRunOptions {
   bool dodge = false;                ///< carrier scene: the carrier moves the box after the commit
   bool camera = false;               ///< render frames at 15 Hz (always on with dump_frames_dir)
   std::string dump_frames_dir;       ///< write PNG frames here when not empty
+  BalanceLaw law = BalanceConfig{}.law;  ///< the balance controller's law (docs/sim.md, step 5)
   /// Throws std::invalid_argument naming the first bad field.
   void validate() const;
 };
@@ -38,6 +39,7 @@ SceneConfig make_scene_config(const SceneRunOptions& options);
 struct SceneReport {
   std::string scene;
   uint64_t seed = 0;
+  std::string balance_law;  ///< to_string(BalanceLaw)
   double simulated_s = 0.0;
   double wall_s = 0.0;
   double real_time_factor = 0.0;

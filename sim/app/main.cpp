@@ -36,6 +36,7 @@ bool write_report(const std::string& path, const std::string& json) {
 int main(int argc, char** argv) {
   fogbot::sim::SceneRunOptions options;
   std::string scene = "balance", report_path, serve, key_path, serve_scene = "static";
+  std::string law = fogbot::sim::to_string(options.law);
   fogbot::cli::Program program("fogbot-sim", kSummary);
   auto& app = program.app;
   app.add_option("--scene", scene, "balance, push, pickup or carrier")
@@ -49,6 +50,10 @@ int main(int argc, char** argv) {
   app.add_option("--slope-rad", options.slope_rad, "floor slope (gravity tilt), rising forward, [-0.35, 0.35]");
   app.add_option("--friction", options.floor_friction, "floor friction coefficient");
   app.add_option("--box-extra-kg", options.box_extra_mass_kg, "mass added to the 1 kg box");
+  app.add_option("--balance-law", law,
+                 "the balance controller's law: cascade or state_feedback (docs/sim.md, step 5; default " + law + ")")
+      ->check(fogbot::cli::parsed_by([](const std::string& text) { fogbot::sim::parse_balance_law(text); },
+                                     "cascade|state_feedback"));
   app.add_flag("--dodge", options.dodge, "carrier scene: the person moves the box after the robot commits to the grasp");
   app.add_flag("--camera", options.camera, "render camera frames at 15 Hz (costs time; implied by --dump-frames)");
   app.add_option("--dump-frames", options.dump_frames_dir, "write the camera frames as PNG files into DIR")
@@ -63,9 +68,10 @@ int main(int argc, char** argv) {
   if (const auto status = program.parse(argc, argv)) return *status;
 
   try {
+    options.law = fogbot::sim::parse_balance_law(law);
     if (!serve.empty()) {
       return fogbot::sim::run_serve(serve, key_path, serve_scene, options.seed,
-                                    duration->count() > 0 ? options.duration_s : 0.0, report_path);
+                                    duration->count() > 0 ? options.duration_s : 0.0, report_path, options.law);
     }
     if (!fogbot::sim::parse_scene_kind(scene, options.kind)) throw std::invalid_argument("unknown scene " + scene);
     options.validate();

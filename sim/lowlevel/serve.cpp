@@ -119,7 +119,7 @@ nlohmann::json LowLevelServer::report() const {
 }
 
 int run_serve(const std::string& listen, const std::string& key_path, const std::string& scene, std::uint64_t seed,
-              double duration_s, const std::string& report_path) {
+              double duration_s, const std::string& report_path, BalanceLaw law) {
   ServeConfig config;
   config.listen = transport::parse_endpoint(listen);
   try {
@@ -129,6 +129,7 @@ int run_serve(const std::string& listen, const std::string& key_path, const std:
   }
   if (config.key.role != protocol::PeerRole::low_level) throw std::invalid_argument(key_path + " is not a low-level key");
   config.scene = make_scene(scene, seed);
+  config.scene.controller.law = law;
   if (duration_s < 0) throw std::invalid_argument("--duration-s must be >= 0");
   config.duration_s = duration_s;
   transport::asio::io_context io;

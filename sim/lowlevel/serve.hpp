@@ -55,8 +55,8 @@ class LowLevelServer {
 };
 
 /// The --serve mode of fogbot-sim: builds the server from its flags and runs until done or signalled.
-/// Throws std::invalid_argument on a bad address, key or scene.
+/// `law` is the simulated robot's balance law. Throws std::invalid_argument on a bad address, key or scene.
 int run_serve(const std::string& listen, const std::string& key_path, const std::string& scene, std::uint64_t seed,
-              double duration_s, const std::string& report_path);
+              double duration_s, const std::string& report_path, BalanceLaw law);
 
 }  // namespace fogbot::sim

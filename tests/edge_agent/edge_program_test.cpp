@@ -186,6 +186,7 @@ TEST_F(EdgeProgramTest, BadFlagsAndValuesExitTwoNamingTheFlag) {
       {{"--key", "k", "--video-rate", "fast"}, "--video-rate"},
       {{"--key", "k", "--video-rate", "8"}, "--video-rate"},
       {{"--key", "k", "--camera-stream", "maybe"}, "--camera-stream"},
+      {{"--key", "k", "--balance-law", "lqr"}, "--balance-law: balance law must be cascade or state_feedback, not 'lqr'"},
   };
   for (const auto& [args, flag] : cases) {
     EXPECT_EQ(parse(args), 2) << args.size();
@@ -224,11 +225,21 @@ TEST_F(EdgeProgramTest, RefusedConfigurationsNameTheFlagOrFile) {
   EXPECT_NE(refusal({"--key", key}).find("chmod 600"), std::string::npos);
 }
 
+TEST_F(EdgeProgramTest, TheBalanceLawFlagReachesTheSimulatedRobot) {
+  ASSERT_FALSE(parse({"--key", path("robot.key")}));
+  EXPECT_EQ(std::get<SimBalancerConfig>(build_edge_config(options_).balancer).scene.controller.law,
+            sim::BalanceConfig{}.law);
+  for (const sim::BalanceLaw law : {sim::BalanceLaw::cascade, sim::BalanceLaw::state_feedback}) {
+    ASSERT_FALSE(parse({"--key", path("robot.key"), "--scene", "empty", "--balance-law", sim::to_string(law)}));
+    EXPECT_EQ(std::get<SimBalancerConfig>(build_edge_config(options_).balancer).scene.controller.law, law);
+  }
+}
+
 TEST_F(EdgeProgramTest, HelpListsEveryFlag) {
   EXPECT_EQ(parse({"--help"}), 0);
   for (const char* flag : {"--server", "--bind", "--key", "--server-id", "--balancer", "--scene", "--seed", "--lowlevel",
                            "--lowlevel-key", "--device", "--baud", "--flow", "--liveness", "--window-ms", "--link-timeout-ms", "--duration-s",
-                           "--report", "--trace", "--video-rate", "--camera-stream"}) {
+                           "--report", "--trace", "--video-rate", "--camera-stream", "--balance-law"}) {
     EXPECT_NE(out_.str().find(flag), std::string::npos) << flag;
   }
 }

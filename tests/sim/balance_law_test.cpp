@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -70,6 +71,12 @@ TEST(BalanceConfig, RejectsBadValues) {
   config.lean_kp = -1.0;
   EXPECT_THROW(BalanceController{config}, std::invalid_argument);
   config = BalanceConfig{};
+  config.arms_busy_lean_kd = -7.0;
+  EXPECT_THROW(BalanceController{config}, std::invalid_argument);
+  config = BalanceConfig{};
+  config.arms_busy_velocity_kp = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(BalanceController{config}, std::invalid_argument);
+  config = BalanceConfig{};
   config.model.knee_min_rad = 2.8;  // above knee_max_rad
   EXPECT_THROW(BalanceController{config}, std::invalid_argument);
   config = BalanceConfig{};
@@ -112,6 +119,44 @@ TEST(BalanceController, LeaningForwardDrivesWheelsForward) {
   BalanceController other{law(BalanceLaw::cascade)};
   out = other.update(reading_at(0, -0.15), BalancerCommand{});
   EXPECT_LT(out.wheel_torque_nm[0], -2.0);
+}
+
+TEST(BalanceLaw, NamesParseBackAndABadNameIsRefusedWithTheChoices) {
+  for (const BalanceLaw l : {BalanceLaw::cascade, BalanceLaw::state_feedback}) {
+    EXPECT_EQ(parse_balance_law(to_string(l)), l);
+  }
+  EXPECT_EQ(BalanceConfig{}.law, BalanceLaw::cascade);
+  for (const char* bad : {"", "lqr", "Cascade", "state-feedback"}) {
+    try {
+      parse_balance_law(bad);
+      ADD_FAILURE() << "accepted '" << bad << "'";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()), "balance law must be cascade or state_feedback, not '" + std::string(bad) + "'");
+    }
+  }
+}
+
+TEST(BalanceController, CascadeTakesItsArmsBusyGainsOnceAnArmActionRuns) {
+  // Two controllers see the same readings; one is told to grasp on the first tick, so on the second
+  // its arm sequencer is busy. Upright, the wheels not turning over the ground (wheel rate = -pitch
+  // rate): no speed error, so the torques differ only by the lean kd times the pitch rate.
+  const BalanceConfig config = law(BalanceLaw::cascade);
+  ASSERT_NE(config.arms_busy_lean_kd, config.lean_kd);
+  BalanceController idle{config}, busy{config};
+  BalancerCommand grasp;
+  grasp.arm = ArmAction::grasp;
+  idle.update(reading_at(0, 0.0), BalancerCommand{});
+  busy.update(reading_at(0, 0.0), grasp);
+  EXPECT_EQ(idle.arms().phase(), ArmPhase::idle);
+  EXPECT_NE(busy.arms().phase(), ArmPhase::idle);
+  SensorReading r = reading_at(5000, 0.0);
+  r.gyro_radps.y() = 0.5;
+  r.wheel_rate_radps = {-0.5, -0.5};
+  const ActuatorCommand a = idle.update(r, BalancerCommand{});
+  const ActuatorCommand b = busy.update(r, grasp);
+  EXPECT_EQ(idle.lean_setpoint_rad(), busy.lean_setpoint_rad());
+  EXPECT_NEAR((b.wheel_torque_nm[0] + b.wheel_torque_nm[1]) - (a.wheel_torque_nm[0] + a.wheel_torque_nm[1]),
+              (config.arms_busy_lean_kd - config.lean_kd) * 0.5, 1e-9);
 }
 
 TEST(BalanceController, StateFeedbackTorqueIsMinusGainsTimesState) {

@@ -24,6 +24,8 @@ expect 2 '--report: .* is a folder' fogbot-sim --report "$tmp"
 expect 2 '--dump-frames: .* is not a folder' fogbot-sim --dump-frames "$tmp/file/frames"
 expect 2 '--seed: must not be negative' fogbot-sim --seed -3
 expect 2 '--scene' fogbot-sim --scene dance
+expect 2 "--balance-law: balance law must be cascade or state_feedback, not 'lqr'" fogbot-sim --balance-law lqr
+expect 2 "--balance-law: balance law must be cascade or state_feedback, not ''" fogbot-sim --balance-law ''
 expect 2 'duration_s' fogbot-sim --duration-s -1
 expect 2 '--serve requires --key' fogbot-sim --serve 127.0.0.1:1
 expect 2 '--key: File does not exist' fogbot-sim --serve 127.0.0.1:1 --key "$tmp/missing.key"
@@ -43,6 +45,11 @@ if [[ -x "$bin/fogbot-serial-emulator" ]]; then
     grep -q '"lifetime_expiries": 0' "$tmp/e.json" && [[ ! -e "$tmp/tty" ]] ||
     { echo "FAIL fogbot-serial-emulator did not write $tmp/e.json or left its link behind"; status=1; }
 fi
+# Either law runs (the report says whether the robot fell: it must not, standing for 0.5 s).
+for law in cascade state_feedback; do
+  "$bin/fogbot-sim" --duration-s 0.5 --balance-law $law --report "$tmp/$law.json" >/dev/null 2>&1 &&
+    grep -q "\"balance_law\": \"$law\"" "$tmp/$law.json" && grep -q '"fallen": false' "$tmp/$law.json" || { echo "FAIL fogbot-sim --balance-law $law"; status=1; }
+done
 # A good run writes its report.
 "$bin/fogbot-sim" --duration-s 0.05 --report "$tmp/r.json" >/dev/null 2>&1 && grep -q '"simulated_s"' "$tmp/r.json" ||
   { echo "FAIL fogbot-sim did not write $tmp/r.json"; status=1; }

@@ -82,38 +82,41 @@ TEST(WorldBalance, VelocityStepTrackedWithStatedRiseAndOvershoot) {
   EXPECT_FALSE(world.truth().fallen);
 }
 
-// Issue 16's rest after a stop, with the state-feedback law (BalanceConfig::law): 0.4 m/s, then the
-// command ramped to 0 at the edge's 2 m/s^2. The true speed is under 0.05 m/s within 1.5 s of the
-// stop and, from 0.1 s after it first is (past the crossing, where the wheel speed's tick-to-tick
-// jitter is about 0.004 m/s), never at 0.05 m/s again in the next 5 s. Measured on seeds 1-10
-// (fogbot-bench-stop-rest 10): settled 0.69 to 0.71 s, at most 0.042 m/s after. The cascade
-// (the default) fails this: it rises to 0.075 m/s about 1 s after settling.
-TEST(WorldBalance, StateFeedbackComesToRestAfterAStopAndStays) {
-  for (const uint64_t seed : {1u, 2u}) {
-    SceneConfig config = bare();
-    config.seed = seed;
-    config.controller.law = BalanceLaw::state_feedback;
-    World world(config);
-    run(world, BalancerCommand{}, 1.0, [](const World&) {});
-    BalancerCommand command;
-    for (int i = 0; i < 600; ++i) {  // up to 0.4 m/s at 1 m/s^2, then cruise: 3 s
-      command.linear_mps = std::min(0.4, command.linear_mps + 1.0 * 0.005);
-      run(world, command, 0.005, [](const World&) {});
+// Issue 16's rest after a stop, with either law (BalanceConfig::law; the cascade is the default):
+// 0.4 m/s, then the command ramped to 0 at the edge's 2 m/s^2. The true speed is under 0.05 m/s
+// within 1.5 s of the stop and, from 0.1 s after it first is (past the crossing, where the wheel
+// speed's tick-to-tick jitter is about 0.004 m/s), never at 0.05 m/s again in the next 5 s.
+// Measured on seeds 1-10 (fogbot-bench-stop-rest 10): the cascade settled at 0.81 to 0.82 s, the
+// state-feedback law at 0.69 to 0.71 s. The cascade as it was before its fast lean estimate
+// (`cascade_before` in the bench) fails this: it rose to 0.075 m/s about 1 s after settling.
+TEST(WorldBalance, ComesToRestAfterAStopAndStays) {
+  for (const BalanceLaw law : {BalanceLaw::cascade, BalanceLaw::state_feedback}) {
+    for (const uint64_t seed : {1u, 2u}) {
+      SceneConfig config = bare();
+      config.seed = seed;
+      config.controller.law = law;
+      World world(config);
+      run(world, BalancerCommand{}, 1.0, [](const World&) {});
+      BalancerCommand command;
+      for (int i = 0; i < 600; ++i) {  // up to 0.4 m/s at 1 m/s^2, then cruise: 3 s
+        command.linear_mps = std::min(0.4, command.linear_mps + 1.0 * 0.005);
+        run(world, command, 0.005, [](const World&) {});
+      }
+      ASSERT_NEAR(world.truth().forward_speed_mps, 0.4, 0.05) << to_string(law);
+      double t = 0.0, settled = -1.0, after = 0.0;
+      for (int i = 0; i < 1200; ++i) {  // the stop and 6 s after it
+        command.linear_mps = std::max(0.0, command.linear_mps - 2.0 * 0.005);
+        run(world, command, 0.005, [](const World&) {});
+        t += 0.005;
+        const double v = std::abs(world.truth().forward_speed_mps);
+        if (settled < 0.0 && command.linear_mps == 0.0 && v < 0.05) settled = t;
+        if (settled >= 0.0 && t >= settled + 0.1) after = std::max(after, v);
+      }
+      EXPECT_GT(settled, 0.0) << to_string(law) << " seed " << seed;
+      EXPECT_LE(settled, 1.5) << to_string(law) << " seed " << seed;
+      EXPECT_LT(after, 0.05) << to_string(law) << " seed " << seed;
+      EXPECT_FALSE(world.truth().fallen);
     }
-    ASSERT_NEAR(world.truth().forward_speed_mps, 0.4, 0.05);
-    double t = 0.0, settled = -1.0, after = 0.0;
-    for (int i = 0; i < 1200; ++i) {  // the stop and 6 s after it
-      command.linear_mps = std::max(0.0, command.linear_mps - 2.0 * 0.005);
-      run(world, command, 0.005, [](const World&) {});
-      t += 0.005;
-      const double v = std::abs(world.truth().forward_speed_mps);
-      if (settled < 0.0 && command.linear_mps == 0.0 && v < 0.05) settled = t;
-      if (settled >= 0.0 && t >= settled + 0.1) after = std::max(after, v);
-    }
-    EXPECT_GT(settled, 0.0) << "seed " << seed;
-    EXPECT_LE(settled, 1.5) << "seed " << seed;
-    EXPECT_LT(after, 0.05) << "seed " << seed;
-    EXPECT_FALSE(world.truth().fallen);
   }
 }
 
