@@ -11,7 +11,9 @@
 // median and the spread over the seeds, for each balance law (BalanceConfig::law) in the same run:
 // `cascade` (the default BalanceConfig), `cascade_before` (the cascade as it was before the fast lean
 // estimate: the axle's acceleration filtered at 0.6 s, velocity kp 0.12, lean kd 7) and
-// `state_feedback`.
+// `state_feedback`. One more case reverses at 0.3 m/s holding the box (grasped from the table at the
+// grasp spot first, 7 s); it is counted apart (`holding_stops...`), since the cascade holds a box on its
+// arms-busy gains.
 // Usage: fogbot-bench-stop-rest [seeds, default 3] [cascade|cascade_before|state_feedback|all, default all]
 #include <algorithm>
 #include <cmath>
@@ -36,6 +38,7 @@ constexpr double kRestRadps = 0.05;
 struct Case {
   const char* name;
   double linear_mps, yaw_radps, decel_mps2;
+  bool holding = false;  // grasps the box from the table first (the cascade's arms-busy gains)
 };
 
 struct Rest {
@@ -45,6 +48,7 @@ struct Rest {
   double speed_from_100ms_mps = 0;    // the largest |v| from 0.1 s after settling
   double rebound_after_settle_s = -1;  // -1: no rebound
   double drift_after_m = 0;
+  bool held = true;  // a holding case: the box was grasped and still held at the end
 };
 
 double towards(double value, double target, double step) {
@@ -72,11 +76,21 @@ Rest stop_once(const Case& c, uint64_t seed, const fogbot::sim::BalanceConfig& c
   config.seed = seed;
   config.controller = controller;
   config.camera = false;
-  config.box = fogbot::sim::BoxPlacement::none;
+  if (c.holding) {
+    config.robot_start = {config.box_position_m.x() - fogbot::sim::scene::kGraspStandoffM, 0.0, 0.0};
+  } else {
+    config.box = fogbot::sim::BoxPlacement::none;
+  }
   fogbot::sim::World world(config);
   fogbot::sim::BalancerCommand command;
+  if (c.holding) command.height_m = config.start_height_m;
   world.set_command(command);
   for (int i = 0; i < 200; ++i) world.step(kTickUs);  // 1 s standing
+  if (c.holding) {  // grasp and lift: 7 s
+    command.arm = fogbot::sim::ArmAction::grasp;
+    world.set_command(command);
+    for (int i = 0; i < 1400; ++i) world.step(kTickUs);
+  }
   for (int i = 0; i < 600; ++i) {                      // up to speed, cruise: 3 s
     command.linear_mps = towards(command.linear_mps, c.linear_mps, 1.0 * kTickS);
     command.yaw_rate_radps = towards(command.yaw_rate_radps, c.yaw_radps, 2.0 * kTickS);
@@ -107,6 +121,7 @@ Rest stop_once(const Case& c, uint64_t seed, const fogbot::sim::BalanceConfig& c
     if (rest.rebound_after_settle_s < 0 && v >= kRestMps) rest.rebound_after_settle_s = t - rest.settle_s;
     rest.drift_after_m = std::max(rest.drift_after_m, (truth.chassis_position_m - settled_at).head<2>().norm());
   }
+  rest.held = !c.holding || (world.state().box_grasped && world.truth().box_attached && !world.truth().fallen);
   return rest;
 }
 
@@ -147,11 +162,12 @@ nlohmann::json run_law(const Law& law, int seeds) {
                         {"turning 0.4, 0.6 rad/s", 0.4, 0.6, 2.0},
                         {"reverse 0.3", -0.3, 0.0, 2.0},
                         {"e-stop 0.4", 0.4, 0.0, 4.0},
-                        {"full speed 0.6", 0.6, 0.0, 2.0}};
+                        {"full speed 0.6", 0.6, 0.0, 2.0},
+                        {"reverse 0.3 holding the box", -0.3, 0.0, 2.0, true}};
   nlohmann::json out;
   out["law"] = law.name;
   out["cases"] = nlohmann::json::array();
-  int meeting = 0, stops = 0;
+  int meeting = 0, stops = 0, holding_meeting = 0, holding_stops = 0, holding_dropped = 0;
   for (const Case& c : cases) {
     std::vector<double> settle, speed_after, speed_later, rebound, drift;
     nlohmann::json runs = nlohmann::json::array();
@@ -159,8 +175,14 @@ nlohmann::json run_law(const Law& law, int seeds) {
       const Rest r = stop_once(c, static_cast<uint64_t>(s), law.config);
       const bool meets = r.settle_s >= 0 && r.settle_s <= 1.5 && r.speed_after_mps < kRestMps &&
                          r.yaw_after_radps < kRestRadps;
-      meeting += meets ? 1 : 0;
-      ++stops;
+      if (c.holding) {
+        holding_meeting += meets ? 1 : 0;
+        ++holding_stops;
+        holding_dropped += r.held ? 0 : 1;
+      } else {
+        meeting += meets ? 1 : 0;
+        ++stops;
+      }
       runs.push_back({{"seed", s},
                       {"settle_s", r.settle_s},
                       {"speed_after_mps", r.speed_after_mps},
@@ -168,7 +190,8 @@ nlohmann::json run_law(const Law& law, int seeds) {
                       {"yaw_after_radps", r.yaw_after_radps},
                       {"rebound_after_settle_s", r.rebound_after_settle_s},
                       {"drift_after_m", r.drift_after_m},
-                      {"meets_target", meets}});
+                      {"meets_target", meets},
+                      {"box_held", r.held}});
       settle.push_back(r.settle_s);
       speed_after.push_back(r.speed_after_mps);
       speed_later.push_back(r.speed_from_100ms_mps);
@@ -186,6 +209,9 @@ nlohmann::json run_law(const Law& law, int seeds) {
   }
   out["stops"] = stops;
   out["stops_meeting_target"] = meeting;
+  out["holding_stops"] = holding_stops;  // not in the counts above
+  out["holding_stops_meeting_target"] = holding_meeting;
+  out["holding_stops_box_lost"] = holding_dropped;
   return out;
 }
 
