@@ -20,6 +20,9 @@
 //        [profiles separated by '|' (default "lan|wifi|lte|lte-bad"; netsim specs such as
 //         "lte,loss=0" are accepted)] [send rates in Hz separated by '|' (default "50|100|200")]
 //        [the adaptive model's budget fraction (default: the configuration's)]
+//        fogbot-bench-stop-latency calibration [seeds A-B] [profiles] [send rates] [drive s per seed
+//        (default 3000)] [budget fraction]: the loss model's aimed false stops against the measured
+//        ones (bench/stop_latency_calibration.hpp), by loss bursts seen.
 
 #include <algorithm>
 #include <array>
@@ -34,6 +37,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bench/stop_latency_calibration.hpp"
 #include "bench/stop_latency_oracle.hpp"
 #include "bench/stop_latency_sim.hpp"
 #include "common/percentiles.hpp"
@@ -423,10 +427,80 @@ void print_table(const json& rows, const json& cold) {
   }
 }
 
+// The calibration mode: per (rate, profile), the seeds' cold-start drives pooled.
+int calibration_main(int argc, char** argv) {
+  const std::vector<uint64_t> seeds = parse_seeds(argc > 2 ? argv[2] : "1-10");
+  const std::vector<std::string> profiles = split(argc > 3 ? argv[3] : "wifi|lte|lte-bad");
+  const std::vector<std::string> rates = split(argc > 4 ? argv[4] : "50");
+  const double drive_s = argc > 5 ? std::stod(argv[5]) : 3000.0;
+  if (!(drive_s >= 10.0 && drive_s <= 1e5)) throw std::invalid_argument("drive seconds must be 10..1e5");
+  if (argc > 6) g_budget_fraction = std::stod(argv[6]);
+  const EdgeConfig config = edge_config(LivenessMode::adaptive);
+  json report;
+  report["bench"] = "fogbot-bench-stop-latency calibration";
+  report["seeds_pooled"] = seeds;
+  report["drive_s_per_seed"] = drive_s;
+  report["model_budget_fraction"] = config.adaptive.model_budget_fraction;
+  report["rows"] = json::array();
+  std::fprintf(stderr,
+               "| send Hz | profile | driven s | aimed false stops (%% of driven s) | measured | measured / aimed | "
+               "by loss bursts before: none / 1 / 2-9 / 10-99 / 100+, measured (aimed) |\n"
+               "|---|---|---|---|---|---|---|\n");
+  for (const std::string& rate : rates) {
+    const double hz = std::stod(rate);
+    if (!(hz >= 10.0 && hz <= 200.0)) throw std::invalid_argument("send rates must be 10..200 Hz");
+    const auto period_us = static_cast<int64_t>(std::llround(1e6 / hz));
+    for (const std::string& profile : profiles) {
+      fogbot::bench::Calibration total;
+      for (const uint64_t seed : seeds) {
+        const fogbot::bench::Calibration c = fogbot::bench::calibrate(profile, config, period_us, seed, drive_s);
+        total.driven_s += c.driven_s;
+        total.aimed += c.aimed;
+        total.measured += c.measured;
+        for (std::size_t i = 0; i < c.phases.size(); ++i) {
+          total.phases[i].driven_s += c.phases[i].driven_s;
+          total.phases[i].aimed += c.phases[i].aimed;
+          total.phases[i].measured += c.phases[i].measured;
+        }
+      }
+      json phases = json::array();
+      std::string cells;
+      for (std::size_t i = 0; i < total.phases.size(); ++i) {
+        const auto& p = total.phases[i];
+        phases.push_back(json{{"bursts_before_at_least", fogbot::bench::kCalibrationPhaseFirstBurst[i]},
+                              {"driven_s", p.driven_s},
+                              {"aimed", p.aimed},
+                              {"measured", p.measured}});
+        char cell[64];
+        std::snprintf(cell, sizeof cell, "%s%llu (%.1f)", i == 0 ? "" : " / ",
+                      static_cast<unsigned long long>(p.measured), p.aimed);
+        cells += cell;
+      }
+      const double measured = static_cast<double>(total.measured);
+      report["rows"].push_back(json{{"send_hz", hz},
+                                    {"profile", profile},
+                                    {"driven_s", total.driven_s},
+                                    {"aimed", total.aimed},
+                                    {"measured", total.measured},
+                                    {"aimed_pct_of_driven_s", 100.0 * total.aimed / total.driven_s},
+                                    {"measured_pct_of_driven_s", 100.0 * measured / total.driven_s},
+                                    {"measured_over_aimed", measured / total.aimed},
+                                    {"by_bursts_before", phases}});
+      std::fprintf(stderr, "| %.0f | %s | %.0f | %.1f (%.3f %%) | %llu (%.3f %%) | %.2f | %s |\n", hz, profile.c_str(),
+                   total.driven_s, total.aimed, 100.0 * total.aimed / total.driven_s,
+                   static_cast<unsigned long long>(total.measured), 100.0 * measured / total.driven_s,
+                   measured / total.aimed, cells.c_str());
+    }
+  }
+  std::cout << report.dump(2) << std::endl;
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   try {
+    if (argc > 1 && std::string(argv[1]) == "calibration") return calibration_main(argc, argv);
     const int holds = argc > 1 ? std::max(10, std::atoi(argv[1])) : 1500;
     const std::vector<uint64_t> seeds = parse_seeds(argc > 2 ? argv[2] : "1");
     const uint64_t seed = seeds.front();

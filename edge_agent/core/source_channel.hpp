@@ -64,6 +64,8 @@ class SourceChannel {
   /// The latest accepted command (meaningful while on()).
   const DriveCommand& latest() const { return latest_; }
   int64_t deadline_us() const { return deadline_us_; }
+  /// The adaptive window's estimator (read-only: the calibration bench reads its model).
+  const ArrivalEstimator& estimator() const { return estimator_; }
   SourceStatus status() const;
 
  private:

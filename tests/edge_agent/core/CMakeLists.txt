@@ -8,6 +8,7 @@ fogbot_add_test(fogbot_edge_core_tests
     command_unit_test.cpp
     config_test.cpp
     false_stop_model_test.cpp
+    liveness_calibration_test.cpp
     height_control_test.cpp
     jerk_limited_ramp_test.cpp
     no_allocation_test.cpp
