@@ -54,7 +54,7 @@ struct SourceWindowConfig {
 /// docs/edge_core.md for the choice and the numbers.
 struct AdaptiveConfig {
   double false_stop_budget_per_s = 1e-3;  ///< false stops per held second: the 0.1 % goal
-  double model_budget_fraction = 0.7;     ///< share of the budget the model aims at
+  double model_budget_fraction = 0.75;    ///< share of the budget the model aims at
   double min_tolerated_losses = 0.0;  ///< the send window always covers this many lost packets
   double period_gain = 0.125;          ///< EWMA gain of the period (TCP's alpha, 1/8)
   double deviation_gain = 1.0 / 16.0;  ///< EWMA gain of the period's variance

@@ -41,15 +41,15 @@ TEST(ArrivalEstimator, InitialWindowUntilWarm) {
 
 // A clean 50 Hz link (constant 0.2 ms delay, exact cadence) from a cold start. The pessimistic prior,
 // 1 % of packets starting bursts, halves every 40 resolved slots; the budget per packet is
-// 1e-3 /s * 0.7 * 20 ms = 1.4e-5.
-// * After 250 packets (5 s): 185 slots resolved at the last refresh, prior 0.01 * 2^(-4.6) = 4e-4, far over 1.4e-5,
+// 1e-3 /s * 0.75 * 20 ms = 1.5e-5.
+// * After 250 packets (5 s): 185 slots resolved at the last refresh, prior 0.01 * 2^(-4.6) = 4e-4, far over 1.5e-5,
 //   so the window still rides through several lost packets (over 100 ms).
 // * After 500 packets (10 s; the send window follows every packet up to the 255th, while the
 //   delay's memory fills, then every 16th: the last refresh is at packet 495, 430 slots resolved):
 //   prior 0.01 * 2^(-10.75) = 5.8e-6. The cadence spread (a pessimistic T/4 at the start, gain 1/16)
 //   has decayed to nothing, the delay is constant: the spread is the 100 us floor. A window between
-//   T and 2 T is silent if packet n+1 is lost (5.8e-6) or late: Q(z) <= 1.4e-5 - 5.8e-6 = 8.2e-6
-//   gives z = 4.31, send window 20 + 0.2 + 0.431 = 20.63 ms, window after the mean delay 20.43 ms:
+//   T and 2 T is silent if packet n+1 is lost (5.8e-6) or late: Q(z) <= 1.5e-5 - 5.8e-6 = 9.2e-6
+//   gives z = 4.28, send window 20 + 0.2 + 0.428 = 20.63 ms, window after the mean delay 20.43 ms:
 //   one period plus half a millisecond, the oracle's window on lan.
 TEST(ArrivalEstimator, CleanFiftyHertzSettlesWithinTenSeconds) {
   ArrivalEstimator estimator(AdaptiveConfig{}, Source::teleop);
@@ -58,12 +58,12 @@ TEST(ArrivalEstimator, CleanFiftyHertzSettlesWithinTenSeconds) {
   ArrivalEstimator settled(AdaptiveConfig{}, Source::teleop);
   feed_regular(settled, 500, 20000, 200, true);
   EXPECT_NEAR(settled.model().spread_us, 100.0, 1e-6);
-  EXPECT_NEAR(static_cast<double>(settled.send_window_us()), 20634.0, 30.0);
-  EXPECT_NEAR(static_cast<double>(settled.window_us()), 20434.0, 30.0);
+  EXPECT_NEAR(static_cast<double>(settled.send_window_us()), 20628.0, 30.0);
+  EXPECT_NEAR(static_cast<double>(settled.window_us()), 20428.0, 30.0);
 }
 
 // From a cold start the prior (1 % of packets starting bursts of mean 2) wants more than 250 ms at
-// 50 Hz (0.01 * P(run >= k) <= 1.4e-5 needs k ~ 14 packets), but without a burst seen the window
+// 50 Hz (0.01 * P(run >= k) <= 1.5e-5 needs k ~ 14 packets), but without a burst seen the window
 // stays at initial_us after the arrival, the paper's 250 ms: a send window of 250 ms plus the mean
 // delay (0.2 ms). 300 bursts of mean 12 in 10000 slots then make the model want more than the
 // ceiling, which it now gets (at the next refresh, 16 packets on).
@@ -243,7 +243,7 @@ TEST(ArrivalEstimator, DeadlineFromSendTimeWithinFloorAndCeiling) {
   EXPECT_EQ(estimator.deadline_us(s, s + 15000), s + w);
   EXPECT_EQ(estimator.deadline_us(s, s + w), s + w + 6000);
   ArrivalEstimator slow(trusting(), Source::teleop);
-  // 300 bursts of mean length 12 in 10000 slots: q ~ 0.92, so p q^(k-1) <= 1.4e-5 needs k ~ 100: the
+  // 300 bursts of mean length 12 in 10000 slots: q ~ 0.92, so p q^(k-1) <= 1.5e-5 needs k ~ 100: the
   // model wants more than the ceiling.
   slow.on_resolved(10000, 300, 3600);
   feed_regular(slow, 600, 20000, 1000);
