@@ -7,7 +7,7 @@
 // packet came after that deadline). Only the packets after the link's 10th burst count: before the
 // first bursts no model can know the link (docs/edge_core.md, "Cold start"). The budget is 1e-2 per
 // held second instead of 1e-3, so that a few thousand seconds give enough false stops to judge
-// (~0.7 % of driven seconds). Deterministic: seeded generators, no clock.
+// (~0.75 % of driven seconds). Deterministic: seeded generators, no clock.
 
 #include <gtest/gtest.h>
 
@@ -102,8 +102,8 @@ Outcome drive(const Link& link, int64_t period_us, double drive_s, uint64_t seed
 
 // wifi's statistics (docs/netsim.md): bursts start after 0.1 % of the packets, mean length 2, delay
 // 20 +- 10 ms; the window is set by its few long bursts. 3 x 4000 s at 50 Hz: 3 bursts a minute, ~600
-// in all, ~80 false stops aimed (measured 92 when written; a model that halves the burst start
-// probability measures 160, and fails).
+// in all, ~86 false stops aimed (measured 97 when written; a model that halves the burst start
+// probability measures 170, and fails).
 TEST(LivenessCalibration, WifiLikeBurstsFalseStopAsOftenAsTheModelAims) {
   const Link wifi{0.001, 0.5, 20000.0, 10000.0};
   Outcome total;
@@ -121,7 +121,8 @@ TEST(LivenessCalibration, WifiLikeBurstsFalseStopAsOftenAsTheModelAims) {
 }
 
 // lte's: losses 1.5 % with 25 % correlation (a burst starts after 1.125 % of delivered packets and
-// continues with 26 %), delay 50 +- 20 ms. 2 x 4000 s: ~56 false stops aimed (measured 52).
+// continues with 26 %), delay 50 +- 20 ms. 2 x 4000 s: ~60 false stops aimed (measured 58; 116 with
+// the burst start probability halved).
 TEST(LivenessCalibration, LteLikeBurstsFalseStopAsOftenAsTheModelAims) {
   const Link lte{0.01125, 0.26125, 50000.0, 20000.0};
   Outcome total;
