@@ -16,7 +16,7 @@
 //   `drives`, arrival on the machine's one monotonic clock), the path console -> proxy -> server ->
 //   proxy -> edge; and the drives' age as the edge judged it (its report's drive_age_ms, through the
 //   clock sync of both hops), and how many it judged stale;
-// - telemetry age at the operator (robot time, one clock) and the view's newest frame age;
+// - telemetry age at the operator (robot time, one clock) and the view's age since taken on arrival;
 // - the uplink: bytes through the edge proxy's forward direction, its bottleneck queue's peak and drops;
 // - the server's stream report (usable, lost, newest frame age) and the edge's frames sent.
 // Prints JSON: the runs, and per mode the median over repeats of each figure with its min and max.
@@ -164,7 +164,10 @@ json run_once(const RunSpec& spec) {
     if (const auto* f = std::get_if<protocol::FrameFragment>(&p.message)) {
       if (views.add(*f, t) == protocol::FrameAssembler::Result::complete) {
         ++view_frames;
-        view_age_ms.push_back(static_cast<double>(t - views.frame().info.capture_time_us) * 1e-3);
+        // The view's capture time is on the server's clock, taken from the robot's through the
+        // server's clock sync (0 before it): on one machine, the robot's less that sync's error.
+        const std::int64_t capture_us = views.frame().info.capture_time_us;
+        if (capture_us != 0) view_age_ms.push_back(static_cast<double>(t - capture_us) * 1e-3);
       }
     }
   });

@@ -31,20 +31,36 @@ ImageOverlay camera_overlay(int width_px, int height_px, double target_size_px,
 CameraFeed::CameraFeed(bool decode) : decode_(decode), frames_(protocol::AssemblerConfig{}) {}
 
 std::span<const std::uint8_t> CameraFeed::on_fragment(const protocol::FrameFragment& fragment,
-                                                      std::int64_t now_us) {
-  if (frames_.add(fragment, now_us) != protocol::FrameAssembler::Result::complete) return {};
+                                                      std::int64_t now_us,
+                                                      const protocol::ClockSync& server_clock) {
+  const protocol::FrameAssembler::Result result = frames_.add(fragment, now_us);
+  // Frames begun and never completed: evicted by newer ones or aged out, or refused by the decoder.
+  const protocol::FrameAssembler::Stats& stats = frames_.stats();
+  const std::uint64_t lost = stats.evicted_incomplete + stats.recovery_failed;
+  if (lost > lost_seen_) quality_.on_lost(now_us, lost - lost_seen_);
+  lost_seen_ = lost;
+  if (result != protocol::FrameAssembler::Result::complete) return {};
   const auto frame = frames_.frame();
-  if (!decode_) return frame.bytes;
+  // 0: the server had no clock sync with the robot yet; without ours, no conversion either.
+  std::optional<std::int64_t> taken_us;
+  if (frame.info.capture_time_us != 0 && server_clock.valid()) {
+    taken_us = server_clock.to_local(frame.info.capture_time_us);
+  }
+  if (!decode_) {
+    quality_.on_frame(now_us, taken_us);
+    return frame.bytes;
+  }
   // imdecode only reads its input; the const_cast is for cv::Mat's constructor.
   const cv::Mat encoded(1, static_cast<int>(frame.bytes.size()), CV_8UC1,
                         const_cast<std::uint8_t*>(frame.bytes.data()));
   cv::Mat grey = cv::imdecode(encoded, cv::IMREAD_GRAYSCALE);
   if (grey.empty()) {
     ++undecodable_;
+    quality_.on_lost(now_us, 1);  // whole but not shown
   } else {
     ++decoded_;
     grey_ = grey;
-    frame_time_us_ = now_us;
+    quality_.on_frame(now_us, taken_us);
   }
   return frame.bytes;
 }
@@ -56,11 +72,11 @@ void CameraFeed::on_detections(const protocol::Detections& detections, std::int6
 
 void CameraFeed::render(int cols, int rows, double target_size_px, std::int64_t now_us,
                         ConsoleView& view) const {
+  view.camera_title = camera_title(quality_.snapshot(now_us));
   if (grey_.empty() || cols <= 0) return;
   const ImageOverlay drawn = overlay(grey_.cols, grey_.rows, target_size_px, now_us);
   const GrayImageView image{grey_.cols, grey_.rows, std::span<const std::uint8_t>(grey_.data, grey_.total())};
   view.camera = render_half_blocks(image, cols, rows, drawn);
-  view.camera_age_s = static_cast<double>(now_us - frame_time_us_) * 1e-6;
 }
 
 ImageOverlay CameraFeed::overlay(int width_px, int height_px, double target_size_px, std::int64_t now_us) const {

@@ -177,7 +177,7 @@ void ConsoleApp::on_packet(const protocol::Packet& packet, const transport::udp:
           for (std::size_t i = 0; i < count; ++i) ids[i] = m.tags[i].id;
           arbiter_.set_tags_in_view(std::span<const std::int32_t>(ids.data(), count));
         } else if constexpr (std::is_same_v<M, protocol::FrameFragment>) {
-          const auto jpeg = camera_.on_fragment(m, t);
+          const auto jpeg = camera_.on_fragment(m, t, session_.clock());
           if (!jpeg.empty()) {
             publisher_.camera(jpeg, m.width_px, m.height_px,
                               camera_.overlay(m.width_px, m.height_px, view_.pickup.target_size_px, t));
@@ -339,6 +339,8 @@ nlohmann::json ConsoleApp::report() const {
       .frames_completed = camera_.completed(),
       .frames_decoded = camera_.decoded(),
       .frames_undecodable = camera_.undecodable(),
+      .view = camera_.quality().snapshot(now()),
+      .view_ages = camera_.quality().arrival_ages(),
       .robot = view_.robot.status,
       .record_path = recording_.path(),
       .recorded_messages = recording_.messages(),

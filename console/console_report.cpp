@@ -19,6 +19,19 @@ nlohmann::json rejects_json(std::span<const std::uint64_t> counts) {
   return rejects;
 }
 
+/// The camera view: frames received and lost (ever, and over the loss window), and their ages since
+/// taken when they arrived; null ages when no frame carried a capture time.
+nlohmann::json view_json(const ViewQualitySnapshot& view, const ViewAgeSummary& ages) {
+  nlohmann::json age = nullptr;
+  if (ages.samples > 0) {
+    age = {{"samples", ages.samples}, {"median_ms", ages.median_ms}, {"p90_ms", ages.p90_ms},
+           {"p99_ms", ages.p99_ms}, {"max_ms", ages.max_ms}};
+  }
+  return {{"received", view.received}, {"lost", view.lost},
+          {"window_received", view.window_received}, {"window_lost", view.window_lost},
+          {"age_on_arrival", age}};
+}
+
 }  // namespace
 
 nlohmann::json console_report(const ReportInputs& in) {
@@ -58,6 +71,7 @@ nlohmann::json console_report(const ReportInputs& in) {
       {"telemetry_received", in.telemetry_received},
       {"frames", {{"completed", in.frames_completed}, {"decoded", in.frames_decoded},
                   {"undecodable", in.frames_undecodable}}},
+      {"view", view_json(in.view, in.view_ages)},
       {"robot", {{"liveness", in.robot.liveness}, {"fell", in.robot.fell},
                  {"estopped", in.robot.estopped}, {"pickup", to_string(in.robot.pickup)}}},
       {"recording", {{"path", in.record_path}, {"messages", in.recorded_messages},

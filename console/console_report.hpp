@@ -13,6 +13,7 @@
 #include "console/core/link_stats.hpp"
 #include "console/core/script_run.hpp"
 #include "console/core/view.hpp"
+#include "console/core/view_quality.hpp"
 
 namespace fogbot::console {
 
@@ -48,6 +49,8 @@ struct ReportInputs {
   std::uint64_t frames_completed = 0;
   std::uint64_t frames_decoded = 0;
   std::uint64_t frames_undecodable = 0;
+  ViewQualitySnapshot view{};  // the camera view's frames received and lost, at the report's time
+  ViewAgeSummary view_ages{};  // their ages since taken, on arrival
   const RobotStatus& robot;
   std::string record_path{};
   std::uint64_t recorded_messages = 0;

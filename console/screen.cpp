@@ -148,13 +148,7 @@ short Screen::pair_for(int fg, int bg) {
 }
 
 void Screen::draw_camera(const ConsoleView& view, const Rect& area) {
-  char title[64];
-  if (view.camera_age_s < 0) {
-    std::snprintf(title, sizeof title, " camera: no frame ");
-  } else {
-    std::snprintf(title, sizeof title, " camera %.1f s ago ", view.camera_age_s);
-  }
-  frame(area, title);
+  frame(area, view.camera_title.c_str());
   const CellGrid& grid = view.camera;
   if (grid.cells.empty()) return;
   const int x0 = area.x + 1 + std::max(0, (area.width - 2 - grid.cols) / 2);

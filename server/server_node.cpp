@@ -38,6 +38,10 @@ const ServerConfig& validated(const ServerConfig& config) {
   return config;
 }
 
+// A view's capture time on our clock; 0 means "none" on the wire (docs/protocol.md), so a time that
+// happens to be 0 is sent as 1 us.
+std::int64_t view_capture_time(std::int64_t server_time_us) { return server_time_us == 0 ? 1 : server_time_us; }
+
 }  // namespace
 
 ServerNode::ServerNode(transport::asio::io_context& io, const ServerConfig& config, const protocol::Keyring& keys,
@@ -243,7 +247,12 @@ void ServerNode::on_service_tick(std::int64_t now_us) {
   flush();
   if (views_) {
     for (const ViewFrame& view : views_->take()) {
-      const protocol::FrameInfo info{view.frame_id, view.capture_us, static_cast<std::uint16_t>(view.width_px),
+      // The view carries its capture time on our clock (0 before the robot's clock is synced), which
+      // the operator's clock sync with us converts to its own: the console's age since taken.
+      const Session* robot = relay_.sessions().find(view.robot_id);
+      const std::int64_t capture_us =
+          robot != nullptr && robot->clock.valid() ? view_capture_time(robot->clock.to_local(view.capture_us)) : 0;
+      const protocol::FrameInfo info{view.frame_id, capture_us, static_cast<std::uint16_t>(view.width_px),
                                      static_cast<std::uint16_t>(view.height_px)};
       protocol::for_each_fragment(info, view.jpeg, [&](const protocol::FrameFragment& fragment) {
         relay_.to_operators(view.robot_id, fragment, outbox_);

@@ -18,7 +18,8 @@ add_library(fogbot_console_core
   script_run.cpp
   session_channels.cpp
   session_records.cpp
-  view.cpp)
+  view.cpp
+  view_quality.cpp)
 add_library(fogbot::console_core ALIAS fogbot_console_core)
 target_link_libraries(fogbot_console_core
   PUBLIC fogbot::root_include fogbot::json

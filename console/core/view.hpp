@@ -52,7 +52,7 @@ struct ConsoleView {
   RobotView robot;
   PickupView pickup;
   CellGrid camera;
-  double camera_age_s = -1;  // < 0: no frame yet
+  std::string camera_title = " camera: no frame ";  // camera_title(): the view's age and loss
   std::deque<std::string> events;  // newest last, at most kMaxEvents
   bool show_help = false;
   std::string script;  // the script's progress line, if playing

@@ -23,15 +23,35 @@ std::vector<std::uint8_t> grey_jpeg(int width, int height) {
   return jpeg;
 }
 
-// Feeds every fragment of one frame; returns the bytes the feed handed back for the last one.
+// A clock sync that has not heard the server yet: no capture time can be converted.
+const protocol::ClockSync kNoSync;
+
+// The server's clock 5 s ahead of ours: ping at 1 ms, 10 ms each way, answered at once:
+// offset ((t1 - t0) + (t2 - t3)) / 2 = (5'010'000 + 4'990'000) / 2 = 5 s.
+protocol::ClockSync server_5s_ahead() {
+  protocol::ClockSync clock;
+  clock.add(1'000, 5'011'000, 5'011'000, 21'000);
+  return clock;
+}
+
+// Feeds every fragment of one frame (all but the last `withheld`), stamped capture_us; returns the
+// bytes the feed handed back for the last one fed.
 std::vector<std::uint8_t> feed_frame(CameraFeed& feed, std::uint32_t frame_id, const std::vector<std::uint8_t>& jpeg,
-                                     std::int64_t now_us) {
+                                     std::int64_t now_us, std::int64_t capture_us = 0,
+                                     const protocol::ClockSync& clock = kNoSync, std::size_t max_data = 1000,
+                                     std::size_t withheld = 0) {
   std::vector<std::uint8_t> completed;
-  const protocol::FrameInfo info{frame_id, now_us, 160, 120};
-  protocol::for_each_fragment(info, jpeg, [&](const protocol::FrameFragment& fragment) {
-    const auto bytes = feed.on_fragment(fragment, now_us);
-    completed.assign(bytes.begin(), bytes.end());
-  });
+  const protocol::FrameInfo info{frame_id, capture_us, 160, 120};
+  const std::size_t count = protocol::fragment_count(jpeg.size(), max_data);
+  std::size_t fed = 0;
+  protocol::for_each_fragment(
+      info, jpeg,
+      [&](const protocol::FrameFragment& fragment) {
+        if (fed++ >= count - withheld) return;
+        const auto bytes = feed.on_fragment(fragment, now_us, clock);
+        completed.assign(bytes.begin(), bytes.end());
+      },
+      max_data);
   return completed;
 }
 
@@ -71,7 +91,7 @@ TEST(CameraFeed, DecodesCompletedFramesAndRendersTheLatest) {
   CameraFeed feed(true);
   ConsoleView view;
   feed.render(20, 10, 0, 0, view);
-  EXPECT_LT(view.camera_age_s, 0);  // nothing before the first frame
+  EXPECT_EQ(view.camera_title, " camera: no frame ");  // nothing before the first frame
   const auto jpeg = grey_jpeg(160, 120);
   EXPECT_EQ(feed_frame(feed, 1, jpeg, 1'000'000), jpeg);
   EXPECT_EQ(feed.completed(), 1U);
@@ -81,7 +101,8 @@ TEST(CameraFeed, DecodesCompletedFramesAndRendersTheLatest) {
   feed.render(20, 10, 0, 1'250'000, view);
   EXPECT_EQ(view.camera.cols, 20);
   EXPECT_EQ(view.camera.rows, 8);
-  EXPECT_DOUBLE_EQ(view.camera_age_s, 0.25);
+  // No capture time (no clock sync yet): the title says so and shows the time since it arrived.
+  EXPECT_EQ(view.camera_title, " camera ? ms, 0 % lost, arrived 250 ms ago ");
 }
 
 TEST(CameraFeed, CountsAnUndecodableFrameAndKeepsThePreviousOne) {
@@ -94,7 +115,40 @@ TEST(CameraFeed, CountsAnUndecodableFrameAndKeepsThePreviousOne) {
   EXPECT_EQ(feed.undecodable(), 1U);
   ConsoleView view;
   feed.render(20, 10, 0, 200'000, view);
-  EXPECT_DOUBLE_EQ(view.camera_age_s, 0.2);  // the first frame's age
+  // The first frame's arrival 0.2 s before; the undecodable one counts as lost: 1 of 2.
+  EXPECT_EQ(view.camera_title, " camera ? ms, 50 % lost, arrived 200 ms ago ");
+  EXPECT_EQ(feed.quality().snapshot(200'000).lost, 1U);
+}
+
+TEST(CameraFeed, TheTitleShowsTheAgeSinceTakenThroughTheServersClock) {
+  // Taken at 6.000 s on the server's clock (5 s ahead): 1.000 s on ours. Arrived at 1.080 s,
+  // rendered at 1.100 s: 100 ms old since taken; 80 ms old on arrival for the report.
+  CameraFeed feed(true);
+  const protocol::ClockSync clock = server_5s_ahead();
+  ASSERT_EQ(clock.offset_us(), 5'000'000);
+  feed_frame(feed, 1, grey_jpeg(160, 120), 1'080'000, 6'000'000, clock);
+  ConsoleView view;
+  feed.render(20, 10, 0, 1'100'000, view);
+  EXPECT_EQ(view.camera_title, " camera 100 ms, 0 % lost ");
+  EXPECT_DOUBLE_EQ(feed.quality().arrival_ages().median_ms, 80);
+  // A view stamped 0 (the server had no clock sync with the robot) has no age, whatever our clock.
+  feed_frame(feed, 2, grey_jpeg(160, 120), 1'200'000, 0, clock);
+  feed.render(20, 10, 0, 1'230'000, view);
+  EXPECT_EQ(view.camera_title, " camera ? ms, 0 % lost, arrived 30 ms ago ");
+}
+
+TEST(CameraFeed, AFrameBegunAndEvictedByANewerOneCountsAsLost) {
+  // 100-byte fragments: frame 1 misses its last fragment; frame 2 completes and evicts it.
+  CameraFeed feed(true);
+  const auto jpeg = grey_jpeg(160, 120);
+  ASSERT_GT(protocol::fragment_count(jpeg.size(), 100), 1U);
+  EXPECT_TRUE(feed_frame(feed, 1, jpeg, 0, 0, kNoSync, 100, 1).empty());
+  EXPECT_EQ(feed.quality().snapshot(0).lost, 0U);  // not yet: its last fragment may still come
+  EXPECT_EQ(feed_frame(feed, 2, jpeg, 50'000, 0, kNoSync, 100), jpeg);
+  const ViewQualitySnapshot s = feed.quality().snapshot(60'000);
+  EXPECT_EQ(s.received, 1U);
+  EXPECT_EQ(s.lost, 1U);
+  EXPECT_DOUBLE_EQ(s.window_lost_share, 0.5);
 }
 
 TEST(CameraFeed, HeadlessReassemblesWithoutDecoding) {

@@ -40,6 +40,34 @@ TEST(ConsoleReport, HasEveryKeyTheHarnessAndTheDocsName) {
   }
 }
 
+TEST(ConsoleReport, CarriesTheViewsFramesLossAndAges) {
+  // Two views taken 100 and 140 ms before they arrived, one lost: received 2, lost 1; ages by
+  // nearest rank of {100, 140}: median 100, p90 140.
+  ViewQuality quality;
+  quality.on_frame(1'100'000, 1'000'000);
+  quality.on_lost(1'150'000, 1);
+  quality.on_frame(1'340'000, 1'200'000);
+  const LinkSnapshot link;
+  const LinkView link_view;
+  const CommandCounts commands;
+  const RobotStatus robot;
+  nlohmann::json r = console_report(ReportInputs{.script = nullptr, .link = link, .link_view = link_view,
+                                                 .commands = commands, .frames_completed = 3, .frames_decoded = 2,
+                                                 .view = quality.snapshot(1'400'000),
+                                                 .view_ages = quality.arrival_ages(), .robot = robot});
+  EXPECT_EQ(r["view"]["received"], 2);
+  EXPECT_EQ(r["view"]["lost"], 1);
+  EXPECT_EQ(r["view"]["window_lost"], 1);
+  EXPECT_EQ(r["view"]["age_on_arrival"]["samples"], 2);
+  EXPECT_DOUBLE_EQ(r["view"]["age_on_arrival"]["median_ms"].get<double>(), 100);
+  EXPECT_DOUBLE_EQ(r["view"]["age_on_arrival"]["p90_ms"].get<double>(), 140);
+  // Without any capture time the ages are null, not zeros.
+  r = console_report(ReportInputs{.script = nullptr, .link = link, .link_view = link_view, .commands = commands,
+                                  .robot = robot});
+  EXPECT_TRUE(r["view"]["age_on_arrival"].is_null());
+  EXPECT_EQ(r["view"]["received"], 0);
+}
+
 TEST(ConsoleReport, TakesTheScriptsResultsAndVerdict) {
   // "expect fell" fails at once; the run is finished with 0 passed, 1 failed.
   ScriptRun run(parse_ok("expect fell\n"), ScriptRunConfig{}, 0);

@@ -73,6 +73,9 @@ screen | grep -q "health good" && pass "link panel: health good" || fail "link p
 screen | grep -q "RTT median" && pass "RTT shown" || fail "RTT"
 screen | grep -q "camera" && pass "camera panel" || fail "camera panel"
 wait_for "▀" 5 && pass "half-block camera view drawn" || fail "no half blocks in the camera view"
+# With a frame shown, the title has the view's age (since taken, or "?" before a clock sync) and loss.
+screen | grep -q -E "camera ([0-9]+ ms|[0-9.]+ s|\? ms), [0-9]+ % lost" &&
+  pass "camera title: age and loss" || fail "camera title without the view's age and loss"
 [ "$(screen | wc -l)" -eq 24 ] && pass "80x24 screen" || fail "screen is not 24 lines"
 
 # A held key (autorepeat simulated by repeated presses) drives; the robot reports it.

@@ -22,7 +22,7 @@ endif()
 # The configuration and the adapter (ServerNode on loopback sockets).
 fogbot_add_test(fogbot_server_node_tests SOURCES server_config_test.cpp server_node_test.cpp camera_ingest_test.cpp
                 server_node_policer_test.cpp
-                LIBS fogbot::server_node)
+                LIBS fogbot::server_node fogbot::opencv)
 
 # Counts every global operator new, so it is a binary of its own.
 fogbot_add_test(fogbot_server_alloc_tests SOURCES relay_alloc_test.cpp LIBS fogbot::server_core)

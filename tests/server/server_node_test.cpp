@@ -12,6 +12,11 @@
 #include <optional>
 
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "protocol/codec.hpp"
+#include "protocol/frame_assembly.hpp"
 
 #include "server/robot_checkpoint.hpp"
 #include "tests/common/run_io_until.hpp"
@@ -25,13 +30,17 @@ constexpr std::uint32_t kRobot = 10, kOperator = 100;
 
 /// A robot or operator endpoint that answers the server's pings and remembers what it got.
 struct Peer {
-  Peer(transport::asio::io_context& io, std::uint32_t peer_id, const protocol::Key& peer_key) : key(peer_key) {
+  Peer(transport::asio::io_context& io, std::uint32_t peer_id, const protocol::Key& peer_key)
+      : key(peer_key), id(peer_id), seq(transport::wall_us()) {
     ring.add(1, protocol::PeerRole::server, key);  // the servers' id: what they sign to us with our key
     endpoint = std::make_unique<transport::Endpoint>(
         io, transport::parse_endpoint("127.0.0.1:0"), ring, peer_id, [this](const protocol::Packet& p, const udp::endpoint& from) {
           if (const auto* ack = std::get_if<protocol::HelloAck>(&p.message)) accepted = ack->result == protocol::HelloResult::accepted;
           if (const auto* ping = std::get_if<protocol::Ping>(&p.message)) {
-            endpoint->send(from, this->key, protocol::Pong{ping->ping_id, p.header.send_time_us, transport::now_us()});
+            send(from, protocol::Pong{ping->ping_id, p.header.send_time_us, clock_us()});
+          }
+          if (const auto* fragment = std::get_if<protocol::FrameFragment>(&p.message)) {
+            fragment_captures_us.push_back(fragment->capture_time_us);
           }
           if (const auto* drive = std::get_if<protocol::Drive>(&p.message)) {
             last_drive = *drive;
@@ -40,15 +49,31 @@ struct Peer {
           if (const auto* list = std::get_if<protocol::RobotList>(&p.message)) last_list = *list;
         });
   }
-  void send(const udp::endpoint& to, const protocol::Message& m) { endpoint->send(to, key, m); }
+  /// Our clock: the process's, clock_ahead_us ahead.
+  [[nodiscard]] std::int64_t clock_us() const { return transport::now_us() + clock_ahead_us; }
+  void send(const udp::endpoint& to, const protocol::Message& m) {
+    if (clock_ahead_us == 0) {
+      endpoint->send(to, key, m);
+      return;
+    }
+    // A clock of our own: the header's send time from it, so every datagram of this peer (and the
+    // pongs the server's clock sync takes) says it. Only this path sends, so our sequence is ours.
+    std::array<std::uint8_t, protocol::kMaxDatagramBytes> out{};
+    const protocol::Header header{protocol::type_of(m), id, ++seq, clock_us()};
+    endpoint->send_raw(to, std::span<const std::uint8_t>(out.data(), protocol::encode(header, m, key, out)));
+  }
 
   protocol::Key key;
+  std::uint32_t id;
+  std::uint64_t seq;  // the raw path's (clock_ahead_us != 0)
   protocol::Keyring ring;
   std::unique_ptr<transport::Endpoint> endpoint;
   bool accepted = false;
   std::optional<protocol::Drive> last_drive;
   udp::endpoint drive_from;
   std::optional<protocol::RobotList> last_list;
+  std::int64_t clock_ahead_us = 0;
+  std::vector<std::int64_t> fragment_captures_us;  // of every camera fragment received
 };
 
 bool run_until(transport::asio::io_context& io, const std::function<bool()>& done) {
@@ -114,6 +139,47 @@ TEST(ServerNode, ARobotHandedToAnotherNodeIsDrivenThroughItWithoutANewHello) {
   EXPECT_EQ(report["relay"]["to_robot"], 1);
   first.shutdown();
   second.shutdown();
+}
+
+TEST(ServerNode, TheViewCarriesTheCaptureTimeOnTheServersClock) {
+  // The robot's clock is 1 s ahead of the server's (one process, one clock: the robot says so in its
+  // pongs and stamps its frames 1 s ahead). The operator's view must carry the capture time on the
+  // server's clock, within the offset estimate's error (a few ms on loopback), not the robot's.
+  Peers peers;
+  auto& [io, robot_key, operator_key, keys, robot, op] = peers;
+  robot.clock_ahead_us = 1'000'000;
+  ServerConfig config = loopback_config();
+  config.view = true;
+  ServerNode node(io, config, keys, AccessList{});
+  robot.send(node.local_endpoint(), protocol::Hello{protocol::PeerRole::robot, 0, "robot"});
+  op.send(node.local_endpoint(), protocol::Hello{protocol::PeerRole::operator_console, kRobot, "op"});
+  ASSERT_TRUE(run_until(io, [&] {
+    const RobotCloudState s = node.export_robot(kRobot);
+    return robot.accepted && op.accepted && s.route.robot && s.route.robot->clock.valid() &&
+           s.route.operators.size() == 1;
+  }));
+  std::vector<std::uint8_t> jpeg;
+  cv::imencode(".jpg", cv::Mat(480, 640, CV_8UC1, cv::Scalar(100)), jpeg);
+  std::int64_t taken_us = 0;
+  // A frame every 100 ms until a view comes back (the view encoder runs on its own thread).
+  std::uint32_t frame_id = 0;
+  std::int64_t next_us = 0;
+  ASSERT_TRUE(run_until(io, [&] {
+    if (!op.fragment_captures_us.empty()) return true;
+    const std::int64_t now = transport::now_us();
+    if (now >= next_us) {
+      next_us = now + 100'000;
+      taken_us = now;
+      protocol::for_each_fragment(protocol::FrameInfo{++frame_id, robot.clock_us(), 640, 480}, jpeg,
+                                  [&](const protocol::FrameFragment& f) { robot.send(node.local_endpoint(), f); });
+    }
+    return false;
+  }));
+  const std::int64_t capture_us = op.fragment_captures_us.front();
+  // Taken at most 100 ms before the last frame sent (the view may be of the one before it).
+  EXPECT_LT(std::abs(capture_us - taken_us), 110'000);
+  EXPECT_GT(std::abs(capture_us - (taken_us + robot.clock_ahead_us)), 800'000);  // not the robot's clock
+  node.shutdown();
 }
 
 /// The names of this process's threads (/proc/self/task/*/comm).

@@ -18,6 +18,7 @@ fogbot_add_test(fogbot_console_core_tests
     session_channels_test.cpp
     session_records_test.cpp
     view_test.cpp
+    view_quality_test.cpp
   LIBS fogbot::console_core)
 
 # The independent reader: Foxglove's @mcap/core, installed into the build directory (never globally)
