@@ -360,7 +360,7 @@ void EdgeNode::on_camera_feedback(const protocol::CameraFeedback& feedback, std:
   last_feedback_us_ = t;
   if (config_.video.mode != VideoRateMode::adaptive) return;
   rate_.on_feedback(feedback, receiver_time_us, sent_kbps);
-  pacer_.set_rate_kbps(rate_.target_kbps());
+  pacer_.set_rate_kbps(rate_.pacing_kbps());
 }
 
 }  // namespace fogbot::edge

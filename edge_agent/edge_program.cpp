@@ -82,10 +82,15 @@ void add_edge_options(CLI::App& app, EdgeOptions& o) {
                  "on (default): Reed-Solomon parity on camera frames, as much as the loss the server reports "
                  "needs; off: none")
       ->check(CLI::IsMember({"on", "off"}));
+  app.add_option("--video-pacing-headroom", o.video_pacing_headroom,
+                 "with --video-rate adaptive: pace at this multiple of the rate while the server reports no "
+                 "sign of a queue and the stream uses under half its rate (default 3; 1: at the rate; "
+                 "docs/camera.md)")
+      ->check(CLI::Range(1.0, 8.0));
   app.add_option("--video-rate", o.video_rate,
                  "off (default): every fragment of a frame sent at once; adaptive: camera fragments are paced at "
-                 "the rate the server's reports allow, and the JPEG quality follows it (for a capped link; a "
-                 "jittery one such as lte-bad misleads it: docs/camera.md); a number: paced at that many kbit/s")
+                 "the rate the server's reports allow, and the JPEG quality follows it (for a capped link; "
+                 "docs/camera.md has why it is not the default); a number: paced at that many kbit/s")
       ->check(CLI::Validator(
           [](std::string& text) -> std::string {
             if (text == "adaptive" || text == "off") return {};
@@ -138,6 +143,7 @@ EdgeProgramConfig build_edge_config(const EdgeOptions& o) {
   }
   EdgeCameraSetup camera = build_camera_setup(o.camera, std::get_if<SimBalancerConfig>(&config.balancer));
   VideoRateConfig& video = node.video;
+  video.control.pacing_headroom = o.video_pacing_headroom;
   if (o.video_rate == "adaptive") {
     video.mode = VideoRateMode::adaptive;
   } else if (o.video_rate == "off") {

@@ -90,6 +90,9 @@ nlohmann::json EdgeNode::video_rate_report() const {
   const protocol::PacerCounts& p = pacer_.counts();
   return {{"mode", mode},
           {"pacing_kbps", pacer_.rate_kbps()},
+          {"target_kbps", config_.video.mode == VideoRateMode::adaptive ? nlohmann::json(rate_.target_kbps())
+                                                                        : nlohmann::json()},
+          {"pacing_headroom", config_.video.control.pacing_headroom},
           {"received_kbps", rate_.received_kbps() >= 0 ? nlohmann::json(rate_.received_kbps()) : nlohmann::json()},
           {"queue_delay_ms", static_cast<double>(rate_.queue_delay_us()) * 1e-3},
           {"decreases", rate_.decreases()},

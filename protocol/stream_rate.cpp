@@ -96,6 +96,8 @@ void RateControlConfig::validate() const {
   if (!(increase > 1 && increase <= 2)) bad("increase must be in (1, 2]");
   if (!(start_increase >= increase && start_increase <= 2)) bad("start_increase must be in increase..2");
   if (!(app_limited_share >= 0 && app_limited_share <= 1)) bad("app_limited_share must be in [0, 1]");
+  if (!(pacing_headroom >= 1 && pacing_headroom <= 8)) bad("pacing_headroom must be in [1, 8]");
+  if (!(headroom_share >= 0 && headroom_share <= 1)) bad("headroom_share must be in [0, 1]");
 }
 
 namespace {
@@ -128,6 +130,10 @@ void RateController::on_feedback(const CameraFeedback& report, std::int64_t rece
   // The start ends at the first sign of a queue (a quarter of the threshold), before it is over-use.
   if (4 * static_cast<std::int64_t>(rate.queue_delay_us) >= config_.overuse_delay_us) starting_ = false;
   over_ = rate.queue_delay_us > config_.overuse_delay_us ? over_ + 1 : 0;
+  // The headroom, judged as the rate is: not on the first report, nor during the hold after a
+  // decrease (a queue was there; the pacer stays at the rate until a report after the hold).
+  queue_free_ = 4 * static_cast<std::int64_t>(rate.queue_delay_us) < config_.overuse_delay_us &&
+                sent_kbps < config_.headroom_share * target_kbps_;
   if (over_ >= config_.overuse_reports) {
     // Over-use: below what the link delivered, so the queue drains; then wait two reports (500 ms)
     // for it to drain before judging again.

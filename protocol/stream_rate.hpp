@@ -8,6 +8,7 @@
 // of the received rate, and a multiplicative increase while the delay stays flat), much simplified:
 // one threshold on a queueing delay measured against the jitter instead of a Kalman-filtered
 // gradient. Pure: callers pass every time in.
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -101,6 +102,13 @@ struct RateControlConfig {
   /// A stream sending below this share of its rate is limited by its frames, not the link: its
   /// rate does not grow (it would otherwise climb far above what was ever tried).
   double app_limited_share = 0.6;
+  /// The pacer runs at this multiple of the rate while the last report showed no sign of a queue
+  /// (under a quarter of overuse_delay_us) and the stream sent less than headroom_share of its rate
+  /// (limited by its frames, not by the link): where the link has room a frame leaves nearly at
+  /// once, as unpaced, instead of over 20 to 40 ms. On a capped link the stream uses most of its
+  /// rate, and bursts above it would queue control behind them. 1: pace at the rate.
+  double pacing_headroom = 1.0;
+  double headroom_share = 0.5;
   void validate() const;  ///< throws std::invalid_argument naming the field
 };
 
@@ -115,6 +123,10 @@ class RateController {
   /// and parity answers it (fec_policy.hpp); a queue that overflows has long shown its delay.
   void on_feedback(const CameraFeedback& report, std::int64_t receiver_time_us, double sent_kbps);
   [[nodiscard]] double target_kbps() const { return target_kbps_; }
+  /// What the pacer should run at: the target, times pacing_headroom while no queue shows.
+  [[nodiscard]] double pacing_kbps() const {
+    return std::min(config_.max_kbps, target_kbps_ * (queue_free_ ? config_.pacing_headroom : 1.0));
+  }
   /// The rate the receiver saw between its last two reports; negative before two.
   [[nodiscard]] double received_kbps() const { return received_kbps_; }
   [[nodiscard]] std::uint32_t queue_delay_us() const { return queue_delay_us_; }
@@ -130,6 +142,7 @@ class RateController {
   int over_ = 0;  // reports in a row over the delay
   std::uint64_t decreases_ = 0;
   bool starting_ = true;  // no queue seen yet: start_increase
+  bool queue_free_ = false;  // the last report showed no sign of a queue (none before one): pacing_headroom
 };
 
 struct QualityConfig {

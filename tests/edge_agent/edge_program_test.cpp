@@ -84,6 +84,7 @@ TEST_F(EdgeProgramTest, TheVideoRateIsOffByDefaultAdaptiveOrFixed) {
   ASSERT_FALSE(parse({"--key", path("robot.key")}));
   EdgeProgramConfig config = build_edge_config(options_);
   EXPECT_EQ(config.node.video.mode, VideoRateMode::off);
+  EXPECT_DOUBLE_EQ(config.node.video.control.pacing_headroom, 3.0);  // used only when adaptive
   // Adaptive, with the simulated camera's quality (60) as the ceiling and its 15 Hz.
   ASSERT_FALSE(parse({"--key", path("robot.key"), "--video-rate", "adaptive"}));
   config = build_edge_config(options_);
@@ -98,6 +99,9 @@ TEST_F(EdgeProgramTest, TheVideoRateIsOffByDefaultAdaptiveOrFixed) {
   config = build_edge_config(options_);
   EXPECT_EQ(config.node.video.mode, VideoRateMode::off);
   EXPECT_FALSE(std::get<SimBalancerConfig>(config.balancer).scene.camera);  // no frames at all
+  // The pacing headroom as given (1: at the rate).
+  ASSERT_FALSE(parse({"--key", path("robot.key"), "--video-pacing-headroom", "1"}));
+  EXPECT_DOUBLE_EQ(build_edge_config(options_).node.video.control.pacing_headroom, 1.0);
   // No stream and a camera to stream: one of them.
   EXPECT_NE(refusal({"--key", path("robot.key"), "--camera-stream", "off", "--camera", "/dev/video9"}).find("--camera-stream"),
             std::string::npos);
@@ -185,6 +189,8 @@ TEST_F(EdgeProgramTest, BadFlagsAndValuesExitTwoNamingTheFlag) {
       {{"--key", "k", "--server-id", "1,"}, "--server-id: an empty element"},
       {{"--key", "k", "--video-rate", "fast"}, "--video-rate"},
       {{"--key", "k", "--video-rate", "8"}, "--video-rate"},
+      {{"--key", "k", "--video-pacing-headroom", "0.5"}, "--video-pacing-headroom"},
+      {{"--key", "k", "--video-pacing-headroom", "9"}, "--video-pacing-headroom"},
       {{"--key", "k", "--camera-stream", "maybe"}, "--camera-stream"},
   };
   for (const auto& [args, flag] : cases) {
@@ -228,7 +234,7 @@ TEST_F(EdgeProgramTest, HelpListsEveryFlag) {
   EXPECT_EQ(parse({"--help"}), 0);
   for (const char* flag : {"--server", "--bind", "--key", "--server-id", "--balancer", "--scene", "--seed", "--lowlevel",
                            "--lowlevel-key", "--device", "--baud", "--flow", "--liveness", "--window-ms", "--link-timeout-ms", "--duration-s",
-                           "--report", "--trace", "--video-rate", "--camera-stream"}) {
+                           "--report", "--trace", "--video-rate", "--video-pacing-headroom", "--camera-stream"}) {
     EXPECT_NE(out_.str().find(flag), std::string::npos) << flag;
   }
 }

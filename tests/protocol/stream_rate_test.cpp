@@ -330,6 +330,9 @@ TEST(RateController, RefusesBadConfigs) {
   refused([](RateControlConfig& c) { c.increase = 1; });
   refused([](RateControlConfig& c) { c.start_increase = 1.01; });  // below increase
   refused([](RateControlConfig& c) { c.app_limited_share = 1.5; });
+  refused([](RateControlConfig& c) { c.pacing_headroom = 0.9; });
+  refused([](RateControlConfig& c) { c.pacing_headroom = 9; });
+  refused([](RateControlConfig& c) { c.headroom_share = 1.1; });
   EXPECT_NO_THROW(RateController{RateControlConfig{}});
 }
 
@@ -400,6 +403,65 @@ TEST(RateController, OnAQueueFallsBelowWhatArrivedThenWaits) {
   rc.on_feedback(with_rate(406'250, 300'000), 3'250'000, 790);
   rc.on_feedback(with_rate(437'500, 300'000), 3'500'000, 790);
   EXPECT_DOUBLE_EQ(rc.target_kbps(), 550);
+}
+
+TEST(RateController, PacesWithHeadroomOnlyWhileNoQueueShowsAndTheStreamLeavesRoom) {
+  RateControlConfig config;
+  config.start_kbps = 1000;
+  config.pacing_headroom = 3;
+  RateController rc(config);
+  // Before any report nothing says the link has room: at the rate.
+  EXPECT_DOUBLE_EQ(rc.pacing_kbps(), 1000);
+  rc.on_feedback(with_rate(0, 0), 0, 1000);
+  EXPECT_DOUBLE_EQ(rc.pacing_kbps(), 1000);  // the first report only sets the reference
+  // 31'250 bytes in 250 ms = 1000 kbit/s, no queue, the rate used: x 1.25 = 1250. The stream sent
+  // its whole rate (not under 0.5 of it), as on a capped link: paced at the rate.
+  rc.on_feedback(with_rate(31'250, 0), 250'000, 1000);
+  EXPECT_DOUBLE_EQ(rc.target_kbps(), 1250);
+  EXPECT_DOUBLE_EQ(rc.pacing_kbps(), 1250);
+  // It sent 500 < 0.5 x 1250 (and < 0.6 x 1250: the rate stays), no queue: 3 x 1250.
+  rc.on_feedback(with_rate(46'875, 0), 500'000, 500);
+  EXPECT_DOUBLE_EQ(rc.target_kbps(), 1250);
+  EXPECT_DOUBLE_EQ(rc.pacing_kbps(), 3750);
+  // A queue of 6.25 ms (a quarter of the 25 ms threshold) is a sign of one: at the rate.
+  rc.on_feedback(with_rate(62'500, 6'250), 750'000, 500);
+  EXPECT_DOUBLE_EQ(rc.pacing_kbps(), 1250);
+  // Under a quarter again: the headroom is back. 6'249 us: 4 x 6'249 < 25'000.
+  rc.on_feedback(with_rate(78'125, 6'249), 1'000'000, 500);
+  EXPECT_DOUBLE_EQ(rc.pacing_kbps(), 3750);
+  // Never above max_kbps: with a 20 Mbit/s target, 20 Mbit/s.
+  RateControlConfig high = config;
+  high.start_kbps = 20'000;
+  RateController top(high);
+  top.on_feedback(with_rate(0, 0), 0, 5'000);
+  top.on_feedback(with_rate(156'250, 0), 250'000, 5'000);
+  EXPECT_DOUBLE_EQ(top.pacing_kbps(), 20'000);
+  // The default (1): at the rate, queue or not.
+  RateController plain{RateControlConfig{}};
+  plain.on_feedback(with_rate(0, 0), 0, 100);
+  plain.on_feedback(with_rate(3'125, 0), 250'000, 100);
+  EXPECT_DOUBLE_EQ(plain.pacing_kbps(), plain.target_kbps());
+}
+
+TEST(RateController, NoHeadroomDuringTheHoldAfterADecrease) {
+  // Two reports of a 60 ms queue with 1000 kbit/s arriving: down to (0.85 - 0.06) x 1000 = 790, at
+  // the rate; the hold's two reports of no queue leave it there; the report after them, the stream
+  // sending 300 < 0.5 x 790, restores the headroom: 2 x 790 (300 < 0.6 x 790: the rate stays).
+  RateControlConfig config;
+  config.start_kbps = 2000;
+  config.pacing_headroom = 2;
+  RateController rc(config);
+  rc.on_feedback(with_rate(0, 0), 0, 2000);
+  rc.on_feedback(with_rate(31'250, 60'000), 250'000, 2000);
+  rc.on_feedback(with_rate(62'500, 60'000), 500'000, 2000);
+  EXPECT_DOUBLE_EQ(rc.target_kbps(), 790);
+  EXPECT_DOUBLE_EQ(rc.pacing_kbps(), 790);
+  rc.on_feedback(with_rate(72'000, 0), 750'000, 300);
+  rc.on_feedback(with_rate(81'500, 0), 1'000'000, 300);
+  EXPECT_DOUBLE_EQ(rc.pacing_kbps(), 790);
+  rc.on_feedback(with_rate(91'000, 0), 1'250'000, 300);
+  EXPECT_DOUBLE_EQ(rc.target_kbps(), 790);
+  EXPECT_DOUBLE_EQ(rc.pacing_kbps(), 2 * 790);
 }
 
 TEST(RateController, StaysWithinItsBoundsAndIgnoresReportsOutOfOrder) {
