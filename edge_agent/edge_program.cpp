@@ -84,7 +84,7 @@ void add_edge_options(CLI::App& app, EdgeOptions& o) {
       ->check(CLI::IsMember({"on", "off"}));
   app.add_option("--video-pacing-headroom", o.video_pacing_headroom,
                  "with --video-rate adaptive: pace at this multiple of the rate while the server reports no "
-                 "sign of a queue and the stream uses under half its rate (default 3; 1: at the rate; "
+                 "sign of a queue and the stream uses under 0.65 of its rate (default 3; 1: at the rate; "
                  "docs/camera.md)")
       ->check(CLI::Range(1.0, 8.0));
   app.add_option("--video-rate", o.video_rate,

@@ -108,7 +108,10 @@ struct RateControlConfig {
   /// once, as unpaced, instead of over 20 to 40 ms. On a capped link the stream uses most of its
   /// rate, and bursts above it would queue control behind them. 1: pace at the rate.
   double pacing_headroom = 1.0;
-  double headroom_share = 0.5;
+  /// Above where app_limited_share holds a stream limited by its frames (the rate stops growing
+  /// once the stream sends under 0.6 of it, after a step of up to 1.25: 0.48 to 0.6), so that the
+  /// headroom engages wherever the link has room; 0.5 left it off in some runs (satellite-ish).
+  double headroom_share = 0.65;
   void validate() const;  ///< throws std::invalid_argument naming the field
 };
 

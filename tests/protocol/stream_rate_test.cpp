@@ -415,20 +415,25 @@ TEST(RateController, PacesWithHeadroomOnlyWhileNoQueueShowsAndTheStreamLeavesRoo
   rc.on_feedback(with_rate(0, 0), 0, 1000);
   EXPECT_DOUBLE_EQ(rc.pacing_kbps(), 1000);  // the first report only sets the reference
   // 31'250 bytes in 250 ms = 1000 kbit/s, no queue, the rate used: x 1.25 = 1250. The stream sent
-  // its whole rate (not under 0.5 of it), as on a capped link: paced at the rate.
+  // its whole rate (not under 0.65 of it), as on a capped link: paced at the rate.
   rc.on_feedback(with_rate(31'250, 0), 250'000, 1000);
   EXPECT_DOUBLE_EQ(rc.target_kbps(), 1250);
   EXPECT_DOUBLE_EQ(rc.pacing_kbps(), 1250);
-  // It sent 500 < 0.5 x 1250 (and < 0.6 x 1250: the rate stays), no queue: 3 x 1250.
+  // It sent 500 < 0.65 x 1250 (and < 0.6 x 1250: the rate stays), no queue: 3 x 1250.
   rc.on_feedback(with_rate(46'875, 0), 500'000, 500);
   EXPECT_DOUBLE_EQ(rc.target_kbps(), 1250);
   EXPECT_DOUBLE_EQ(rc.pacing_kbps(), 3750);
+  // Where the app-limited rule holds a stream: 0.62 x 1250 = 775 sent, over 0.6 (the rate grows
+  // to 1562.5) and under 0.65 of the rate it had: the headroom stays, 3 x 1562.5.
+  rc.on_feedback(with_rate(46'875 + 24'219, 0), 625'000, 775);
+  EXPECT_DOUBLE_EQ(rc.target_kbps(), 1562.5);
+  EXPECT_DOUBLE_EQ(rc.pacing_kbps(), 4687.5);
   // A queue of 6.25 ms (a quarter of the 25 ms threshold) is a sign of one: at the rate.
-  rc.on_feedback(with_rate(62'500, 6'250), 750'000, 500);
-  EXPECT_DOUBLE_EQ(rc.pacing_kbps(), 1250);
+  rc.on_feedback(with_rate(86'719, 6'250), 875'000, 500);
+  EXPECT_DOUBLE_EQ(rc.pacing_kbps(), 1562.5);
   // Under a quarter again: the headroom is back. 6'249 us: 4 x 6'249 < 25'000.
-  rc.on_feedback(with_rate(78'125, 6'249), 1'000'000, 500);
-  EXPECT_DOUBLE_EQ(rc.pacing_kbps(), 3750);
+  rc.on_feedback(with_rate(102'344, 6'249), 1'125'000, 500);
+  EXPECT_DOUBLE_EQ(rc.pacing_kbps(), 4687.5);
   // Never above max_kbps: with a 20 Mbit/s target, 20 Mbit/s.
   RateControlConfig high = config;
   high.start_kbps = 20'000;
@@ -446,7 +451,7 @@ TEST(RateController, PacesWithHeadroomOnlyWhileNoQueueShowsAndTheStreamLeavesRoo
 TEST(RateController, NoHeadroomDuringTheHoldAfterADecrease) {
   // Two reports of a 60 ms queue with 1000 kbit/s arriving: down to (0.85 - 0.06) x 1000 = 790, at
   // the rate; the hold's two reports of no queue leave it there; the report after them, the stream
-  // sending 300 < 0.5 x 790, restores the headroom: 2 x 790 (300 < 0.6 x 790: the rate stays).
+  // sending 300 < 0.65 x 790, restores the headroom: 2 x 790 (300 < 0.6 x 790: the rate stays).
   RateControlConfig config;
   config.start_kbps = 2000;
   config.pacing_headroom = 2;
