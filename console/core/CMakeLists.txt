@@ -23,7 +23,7 @@ add_library(fogbot_console_core
 add_library(fogbot::console_core ALIAS fogbot_console_core)
 target_link_libraries(fogbot_console_core
   PUBLIC fogbot::root_include fogbot::json
-  PRIVATE fogbot::warnings)
+  PRIVATE fogbot::stats fogbot::warnings)
 # GCC 12 at -O3 reports false -Wrestrict / -Wstringop-overflow on std::string and
 # std::vector<uint8_t> appends (GCC bugs 105329, 105651); they are silenced for this target only.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)

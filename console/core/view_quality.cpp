@@ -1,10 +1,11 @@
 #include "console/core/view_quality.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
+#include <span>
 #include <stdexcept>
-#include <vector>
+
+#include "common/percentiles.hpp"
 
 namespace fogbot::console {
 
@@ -62,21 +63,9 @@ ViewQualitySnapshot ViewQuality::snapshot(std::int64_t now_us) const {
 }
 
 ViewAgeSummary ViewQuality::arrival_ages() const {
-  ViewAgeSummary summary;
-  summary.samples = age_count_;
-  if (age_count_ == 0) return summary;
-  std::vector<double> sorted(ages_ms_.begin(), ages_ms_.begin() + static_cast<std::ptrdiff_t>(age_count_));
-  std::sort(sorted.begin(), sorted.end());
-  // Nearest rank: the smallest value with at least q of the samples at or below it.
-  const auto rank = [&](double q) {
-    const auto k = static_cast<std::size_t>(std::ceil(q * static_cast<double>(sorted.size())));
-    return sorted[std::clamp<std::size_t>(k, 1, sorted.size()) - 1];
-  };
-  summary.median_ms = rank(0.5);
-  summary.p90_ms = rank(0.9);
-  summary.p99_ms = rank(0.99);
-  summary.max_ms = sorted.back();
-  return summary;
+  const stats::Percentiles ages =
+      stats::summarize(std::span<const double>(ages_ms_.data(), age_count_));
+  return ViewAgeSummary{ages.count, ages.median, ages.p90, ages.p99, ages.max};
 }
 
 std::string camera_title(const ViewQualitySnapshot& view) {
