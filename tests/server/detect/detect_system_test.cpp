@@ -61,7 +61,22 @@ struct Program {
     return read_json(report);
   }
   bool log_has(const std::string& text) const { return read_text(log).find(text) != std::string::npos; }
+  /// Waits up to `timeout` for `text` in the log; whether it came.
+  bool wait_for_log(const std::string& text, std::chrono::seconds timeout = std::chrono::seconds(20)) const {
+    const auto by = std::chrono::steady_clock::now() + timeout;
+    while (!log_has(text) && std::chrono::steady_clock::now() < by) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    return log_has(text);
+  }
 };
+
+/// One nats-server of its own (JetStream, loopback ports and store folder of its own), removed after.
+scenario::NatsClusterConfig one_nats_server(const std::string& name, std::uint32_t seed_salt) {
+  scenario::NatsClusterConfig config;
+  config.servers = 1;
+  config.seed = static_cast<std::uint32_t>(::getpid()) * 13 + seed_salt;
+  config.name = name;
+  return config;
+}
 
 bool same_tags(const protocol::Detections& a, const protocol::Detections& b) {
   return a.frame_id == b.frame_id && a.capture_time_us == b.capture_time_us && a.width_px == b.width_px &&
@@ -70,11 +85,7 @@ bool same_tags(const protocol::Detections& a, const protocol::Detections& b) {
 
 TEST(DetectionWorkers, OffloadedDetectionsAreTheNodesOwnAndAKilledWorkerCostsAtMostAFrame) {
   FleetKeys keys("detect", 1);
-  scenario::NatsClusterConfig nats_config;
-  nats_config.servers = 1;
-  nats_config.seed = static_cast<std::uint32_t>(::getpid()) * 13 + 7;
-  nats_config.name = "detecttest";
-  scenario::NatsCluster nats(nats_config);
+  scenario::NatsCluster nats(one_nats_server("detecttest", 7));
   const unsigned short port = scenario::free_udp_port();
   // A 250 ms deadline under the 333 ms frame period: a frame lost with its worker is that frame only.
   Program node(keys, "node1", "fogbot-server",
@@ -82,11 +93,7 @@ TEST(DetectionWorkers, OffloadedDetectionsAreTheNodesOwnAndAKilledWorkerCostsAtM
                 "--cluster", nats.url(0), "--no-view", "--worker-priority", "normal", "--detect-offload", "always",
                 "--detect-deadline-ms", "250"});
   Program worker_a(keys, "worker1", "fogbot-detector", {"--nats", nats.url(0), "--keys", keys.path("keys"), "--worker-id", "1"});
-  const auto ready_by = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  while (!worker_a.log_has("serving") && std::chrono::steady_clock::now() < ready_by) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  ASSERT_TRUE(worker_a.log_has("serving")) << tail(worker_a.log);
+  ASSERT_TRUE(worker_a.wait_for_log("serving")) << tail(worker_a.log);
   std::optional<Program> worker_b;  // joins mid-stream: the node is told nothing
 
   transport::asio::io_context io;
@@ -211,22 +218,14 @@ TEST(DetectionWorkers, AnAutoNodeOffloadsWhileItsDetectionFallsBehindAndComesBac
                                                << rate_hz << " Hz";
 
   FleetKeys keys("detectauto", 1);
-  scenario::NatsClusterConfig nats_config;
-  nats_config.servers = 1;
-  nats_config.seed = static_cast<std::uint32_t>(::getpid()) * 17 + 3;
-  nats_config.name = "detectauto";
-  scenario::NatsCluster nats(nats_config);
+  scenario::NatsCluster nats(one_nats_server("detectauto", 3));
   const unsigned short port = scenario::free_udp_port();
   Program node(keys, "node1", "fogbot-server",
                {"--listen", "127.0.0.1:" + std::to_string(port), "--keys", keys.path("keys"), "--server-id", "1",
                 "--cluster", nats.url(0), "--no-view", "--worker-priority", "normal", "--detect-offload", "auto",
                 "--decimate", "1", "--no-roi", "--detect-deadline-ms", "1000"});
   Program worker(keys, "worker1", "fogbot-detector", {"--nats", nats.url(0), "--keys", keys.path("keys"), "--worker-id", "1"});
-  const auto ready_by = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  while (!worker.log_has("serving") && std::chrono::steady_clock::now() < ready_by) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  ASSERT_TRUE(worker.log_has("serving")) << tail(worker.log);
+  ASSERT_TRUE(worker.wait_for_log("serving")) << tail(worker.log);
 
   transport::asio::io_context io;
   const NodeAddress address{1, transport::parse_endpoint("127.0.0.1:" + std::to_string(port))};
