@@ -68,9 +68,13 @@ Eigen::Vector2d exposure_smear_px(const CameraIntrinsics& k, const CameraMotion&
                                       k.fy_px * (dp.y() * p.z() - p.y() * dp.z()) / z2);
 }
 
-void MotionBlur::apply(cv::Mat& image, const Eigen::Vector2d& d) {
-  const double length = d.norm();
-  if (!(length >= 0.5)) return;
+void MotionBlur::apply(cv::Mat& image, const Eigen::Vector2d& displacement_px) {
+  const double raw_length = displacement_px.norm();
+  if (!(raw_length >= 0.5)) return;
+  // Longer smears along the same direction: past kMaxSmearPx nothing is left to detect, and the
+  // border below grows with the smear (a point 2 cm from the lens asked for 30 GB).
+  const double length = std::min(raw_length, kMaxSmearPx);
+  const Eigen::Vector2d d = displacement_px * (length / raw_length);
   const int samples = std::clamp(static_cast<int>(std::ceil(length)) + 1, 2, kMaxBlurSamples);
   const int pad = static_cast<int>(std::ceil(0.5 * std::max(std::abs(d.x()), std::abs(d.y())))) + 1;
   cv::copyMakeBorder(image, padded_, pad, pad, pad, pad, cv::BORDER_REPLICATE);

@@ -32,9 +32,11 @@ Eigen::Vector2d exposure_smear_px(const CameraIntrinsics& pinhole, const CameraM
                                   const Eigen::Vector3d& point_camera);
 
 /// A linear motion blur: the mean of the image shifted along the displacement (up to 32 samples,
-/// integer shifts, borders replicated). Nothing for a displacement under half a pixel.
+/// integer shifts, borders replicated). Nothing for a displacement under half a pixel; one longer
+/// than kMaxSmearPx is shortened to it along its direction, which bounds the work and the memory.
 class MotionBlur {
  public:
+  static constexpr double kMaxSmearPx = 64.0;
   void apply(cv::Mat& image, const Eigen::Vector2d& displacement_px);
 
  private:

@@ -274,7 +274,12 @@ void CameraRenderer::render_into(cv::Mat& image, const Pose3& world_from_camera,
     Eigen::Vector3d point(0.0, 0.0, 2.0);
     if (scene.box && scene.box->world_from_box.translation_m.allFinite()) {
       const Eigen::Vector3d box_camera = world_from_camera.inverse().transform(scene.box->world_from_box.translation_m);
-      if (box_camera.z() > config_.near_plane_m) point = box_camera;
+      // Only while the box is in view: the smear of a point off to the side grows without bound
+      // as it nears the camera's plane, and a box out of view is not what the frame shows.
+      const bool in_view = box_camera.z() > config_.near_plane_m &&
+                           std::abs(ideal_k.fx_px * box_camera.x() / box_camera.z()) <= ideal_k.width_px &&
+                           std::abs(ideal_k.fy_px * box_camera.y() / box_camera.z()) <= ideal_k.height_px;
+      if (in_view) point = box_camera;
     }
     impl.motion_blur.apply(target, ci::exposure_smear_px(ideal_k, impl.motion, config_.realism.exposure_time_s, point));
   }

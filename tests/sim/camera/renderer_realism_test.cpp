@@ -75,6 +75,22 @@ TEST(CameraRealism, MotionBlurSmearsAlongTheImageMotionOfTheCamerasOwnTurn) {
   EXPECT_EQ(cv::norm(blurred.render(camera, box_ahead(1.0)), a, cv::NORM_INF), 0.0);
 }
 
+TEST(CameraRealism, ASmearLongerThanTheLongestRenderedIsShortenedAlongItsDirection) {
+  // A point 2 cm from the lens and off the axis smears by millions of pixels (the edge once asked
+  // OpenCV for 30 GB of border): the blur is that of kMaxSmearPx along the same direction.
+  cv::Mat image(48, 64, CV_8UC1);
+  cv::randu(image, cv::Scalar(0), cv::Scalar(256));
+  cv::Mat huge = image.clone(), capped = image.clone(), short_one = image.clone();
+  camera_internal::MotionBlur a, b, c;
+  const Eigen::Vector2d direction = Eigen::Vector2d(4.0, 3.0).normalized();
+  a.apply(huge, 2e7 * direction);
+  b.apply(capped, camera_internal::MotionBlur::kMaxSmearPx * direction);
+  c.apply(short_one, 8.0 * direction);
+  EXPECT_EQ(huge.size(), image.size());
+  EXPECT_EQ(cv::norm(huge, capped, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(capped, short_one, cv::NORM_INF), 0.0);  // the cap is not a short smear
+}
+
 TEST(CameraRealism, VignettingAndTheGradientDarkenTheImageUnevenly) {
   CameraConfig config;
   config.noise_sigma = 0;
