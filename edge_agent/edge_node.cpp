@@ -61,7 +61,7 @@ AttachConfig attach_config(const EdgeNodeConfig& config) {
 protocol::PacerConfig pacer_config(const VideoRateConfig& video) {
   protocol::PacerConfig pacer;
   switch (video.mode) {
-    case VideoRateMode::adaptive: pacer.rate_kbps = video.control.start_kbps; break;
+    case VideoRateMode::adaptive: pacer.rate_kbps = video.control.unpaced_start ? 0 : video.control.start_kbps; break;
     case VideoRateMode::fixed: pacer.rate_kbps = video.fixed_kbps; break;
     case VideoRateMode::off: pacer.rate_kbps = 0; break;
   }

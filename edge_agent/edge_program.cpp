@@ -91,6 +91,10 @@ void add_edge_options(CLI::App& app, EdgeOptions& o) {
                  "sign of a queue and the stream uses under 0.65 of its rate (default 3; 1: at the rate; "
                  "docs/camera.md)")
       ->check(CLI::Range(1.0, 8.0));
+  app.add_option("--video-start", o.video_start,
+                 "with --video-rate adaptive: unpaced (default): every fragment at once until the server's "
+                 "first report of a sign of a queue; paced: at the start rate (1 Mbit/s) from the first frame")
+      ->check(CLI::IsMember({"unpaced", "paced"}));
   app.add_option("--video-rate", o.video_rate,
                  "off (default): every fragment of a frame sent at once; adaptive: camera fragments are paced at "
                  "the rate the server's reports allow, and the JPEG quality follows it (for a capped link; "
@@ -151,6 +155,7 @@ EdgeProgramConfig build_edge_config(const EdgeOptions& o) {
   EdgeCameraSetup camera = build_camera_setup(o.camera, std::get_if<SimBalancerConfig>(&config.balancer));
   VideoRateConfig& video = node.video;
   video.control.pacing_headroom = o.video_pacing_headroom;
+  video.control.unpaced_start = o.video_start == "unpaced";
   if (o.video_rate == "adaptive") {
     video.mode = VideoRateMode::adaptive;
   } else if (o.video_rate == "off") {

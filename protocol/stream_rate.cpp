@@ -114,6 +114,9 @@ void RateController::on_feedback(const CameraFeedback& report, std::int64_t rece
   if (!report.rate) return;
   const StreamRateReport& rate = *report.rate;
   queue_delay_us_ = rate.queue_delay_us;
+  // The start ends at the first sign of a queue (a quarter of the threshold), before it is over-use;
+  // any report may show it, the first too (a receiver whose meter knew the stream before).
+  if (4 * static_cast<std::int64_t>(rate.queue_delay_us) >= config_.overuse_delay_us) starting_ = false;
   const auto last = last_;
   last_ = std::make_pair(rate.bytes_received, receiver_time_us);
   if (!last) return;
@@ -127,8 +130,6 @@ void RateController::on_feedback(const CameraFeedback& report, std::int64_t rece
     --hold_;
     return;
   }
-  // The start ends at the first sign of a queue (a quarter of the threshold), before it is over-use.
-  if (4 * static_cast<std::int64_t>(rate.queue_delay_us) >= config_.overuse_delay_us) starting_ = false;
   over_ = rate.queue_delay_us > config_.overuse_delay_us ? over_ + 1 : 0;
   // The headroom, judged as the rate is: not on the first report, nor during the hold after a
   // decrease (a queue was there; the pacer stays at the rate until a report after the hold).

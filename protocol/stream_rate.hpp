@@ -112,6 +112,13 @@ struct RateControlConfig {
   /// once the stream sends under 0.6 of it, after a step of up to 1.25: 0.48 to 0.6), so that the
   /// headroom engages wherever the link has room; 0.5 left it off in some runs (satellite-ish).
   double headroom_share = 0.65;
+  /// Until the first report of a sign of a queue (a quarter of overuse_delay_us), send unpaced
+  /// (pacing_kbps() 0): every fragment of a frame at once, as with no rate control, so that where
+  /// the link has room the stream is as fresh as unpaced from its first frame, instead of held
+  /// below its need by the start rate for the second a slow start takes. A capped link shows its
+  /// queue within two reports (the first only sets the meter's floor): it then carries the excess
+  /// of the stream over the cap for about half a second, which the decrease drains as any queue.
+  bool unpaced_start = false;
   void validate() const;  ///< throws std::invalid_argument naming the field
 };
 
@@ -126,10 +133,14 @@ class RateController {
   /// and parity answers it (fec_policy.hpp); a queue that overflows has long shown its delay.
   void on_feedback(const CameraFeedback& report, std::int64_t receiver_time_us, double sent_kbps);
   [[nodiscard]] double target_kbps() const { return target_kbps_; }
-  /// What the pacer should run at: the target, times pacing_headroom while no queue shows.
+  /// What the pacer should run at: the target, times pacing_headroom while no queue shows; 0 (no
+  /// pacing) with unpaced_start until the first sign of a queue.
   [[nodiscard]] double pacing_kbps() const {
+    if (config_.unpaced_start && starting_) return 0;
     return std::min(config_.max_kbps, target_kbps_ * (queue_free_ ? config_.pacing_headroom : 1.0));
   }
+  /// No report has shown a sign of a queue yet (the start: start_increase, and unpaced_start).
+  [[nodiscard]] bool starting() const { return starting_; }
   /// The rate the receiver saw between its last two reports; negative before two.
   [[nodiscard]] double received_kbps() const { return received_kbps_; }
   [[nodiscard]] std::uint32_t queue_delay_us() const { return queue_delay_us_; }

@@ -102,6 +102,11 @@ TEST_F(EdgeProgramTest, TheVideoRateIsOffByDefaultAdaptiveOrFixed) {
   // The pacing headroom as given (1: at the rate).
   ASSERT_FALSE(parse({"--key", path("robot.key"), "--video-pacing-headroom", "1"}));
   EXPECT_DOUBLE_EQ(build_edge_config(options_).node.video.control.pacing_headroom, 1.0);
+  // The start unpaced until the first sign of a queue by default, or at the start rate.
+  ASSERT_FALSE(parse({"--key", path("robot.key")}));
+  EXPECT_TRUE(build_edge_config(options_).node.video.control.unpaced_start);
+  ASSERT_FALSE(parse({"--key", path("robot.key"), "--video-start", "paced"}));
+  EXPECT_FALSE(build_edge_config(options_).node.video.control.unpaced_start);
   // No stream and a camera to stream: one of them.
   EXPECT_NE(refusal({"--key", path("robot.key"), "--camera-stream", "off", "--camera", "/dev/video9"}).find("--camera-stream"),
             std::string::npos);
@@ -191,6 +196,7 @@ TEST_F(EdgeProgramTest, BadFlagsAndValuesExitTwoNamingTheFlag) {
       {{"--key", "k", "--video-rate", "8"}, "--video-rate"},
       {{"--key", "k", "--video-pacing-headroom", "0.5"}, "--video-pacing-headroom"},
       {{"--key", "k", "--video-pacing-headroom", "9"}, "--video-pacing-headroom"},
+      {{"--key", "k", "--video-start", "slow"}, "--video-start"},
       {{"--key", "k", "--camera-stream", "maybe"}, "--camera-stream"},
       {{"--key", "k", "--balance-law", "lqr"}, "--balance-law: balance law must be cascade or state_feedback, not 'lqr'"},
   };
@@ -245,7 +251,7 @@ TEST_F(EdgeProgramTest, HelpListsEveryFlag) {
   EXPECT_EQ(parse({"--help"}), 0);
   for (const char* flag : {"--server", "--bind", "--key", "--server-id", "--balancer", "--scene", "--seed", "--lowlevel",
                            "--lowlevel-key", "--device", "--baud", "--flow", "--liveness", "--window-ms", "--link-timeout-ms", "--duration-s",
-                           "--report", "--trace", "--video-rate", "--video-pacing-headroom", "--camera-stream", "--balance-law"}) {
+                           "--report", "--trace", "--video-rate", "--video-pacing-headroom", "--video-start", "--camera-stream", "--balance-law"}) {
     EXPECT_NE(out_.str().find(flag), std::string::npos) << flag;
   }
 }

@@ -259,19 +259,22 @@ struct LoopResult {
   std::vector<double> rate_kbps, queue_ms;
   std::uint64_t decreases = 0;
 };
-LoopResult run_loop(LinkModel link, double demand_kbps, int seconds) {
+LoopResult run_loop(LinkModel link, double demand_kbps, int seconds, const RateControlConfig& config = {},
+                    std::vector<double>* start_queue_ms = nullptr) {
   StreamRateMeter meter;
-  RateController rc;
+  RateController rc(config);
   LoopResult out;
   double carry_bytes = 0;
   for (int k = 0; k < seconds * 4; ++k) {
-    const double send_kbps = std::min(demand_kbps, rc.target_kbps());
+    // Paced at pacing_kbps (0: unpaced, the stream's whole demand).
+    const double send_kbps = rc.pacing_kbps() > 0 ? std::min(demand_kbps, rc.pacing_kbps()) : demand_kbps;
     carry_bytes += send_kbps * 1000.0 / 8.0 * 0.25;
     const auto n = static_cast<std::size_t>(carry_bytes / kFragment);
     carry_bytes -= static_cast<double>(n * kFragment);
     send_interval(meter, link, k * kInterval, n);
     const std::int64_t now = (k + 1) * kInterval;
     rc.on_feedback(CameraFeedback{0, 0, 0, meter.report()}, now, send_kbps);
+    if (start_queue_ms != nullptr && k < 40) start_queue_ms->push_back(link.queue_us(now) / 1000.0);
     if (k >= 40) {
       out.rate_kbps.push_back(rc.target_kbps());
       out.queue_ms.push_back(link.queue_us(now) / 1000.0);
@@ -313,6 +316,67 @@ TEST(RateController, WithTheMeterKeepsACappedLinksQueueShort) {
     std::cerr << "jitter " << c.link.jitter_ms << " rate median " << rate << " queue median " << median(r.queue_ms)
               << " max " << *std::max_element(r.queue_ms.begin(), r.queue_ms.end()) << " decreases " << r.decreases << "\n";
   }
+}
+
+TEST(RateController, WithTheMeterAnUnpacedStartLeavesACappedLinkABriefQueue) {
+  // The same 1 Mbit/s cap with the start unpaced: the 3 Mbit/s stream goes out whole until the
+  // meter shows a queue. Its second report does (the first sets the floor): 500 ms of 2 Mbit/s
+  // over the cap is a 1 s queue; then the start rate, the decrease below what arrives, and the
+  // drain. The queue is gone by the 10th second and the rate settles as with a paced start.
+  RateControlConfig config;
+  config.unpaced_start = true;
+  for (const LinkModel& link : {LinkModel{1000, 20, 0, 0}, lte(5, 1000), lte_bad(5, 1000)}) {
+    std::vector<double> start_queue_ms;
+    const LoopResult r = run_loop(link, 3000, 60, config, &start_queue_ms);
+    const double rate = median(r.rate_kbps);
+    EXPECT_GT(rate, 600) << link.jitter_ms;
+    EXPECT_LT(rate, 1200) << link.jitter_ms;
+    EXPECT_LT(*std::max_element(start_queue_ms.begin(), start_queue_ms.end()), 2000) << link.jitter_ms;
+    EXPECT_LT(start_queue_ms.back(), 200) << link.jitter_ms;
+    std::cerr << "jitter " << link.jitter_ms << " start queue max "
+              << *std::max_element(start_queue_ms.begin(), start_queue_ms.end()) << " at 10 s " << start_queue_ms.back()
+              << " rate median " << rate << "\n";
+  }
+  // Uncapped lte-bad: never a queue, so the whole run unpaced (as fresh as no rate control).
+  const LoopResult free = run_loop(lte_bad(1), 3000, 60, config);
+  EXPECT_LE(free.decreases, 1u);
+}
+
+TEST(RateController, AnUnpacedStartSendsAtOnceUntilTheFirstSignOfAQueue) {
+  RateControlConfig config;
+  config.start_kbps = 1000;
+  config.pacing_headroom = 3;
+  config.unpaced_start = true;
+  RateController rc(config);
+  EXPECT_TRUE(rc.starting());
+  EXPECT_DOUBLE_EQ(rc.pacing_kbps(), 0);  // before any report: unpaced
+  rc.on_feedback(with_rate(0, 0), 0, 3000);
+  EXPECT_DOUBLE_EQ(rc.pacing_kbps(), 0);
+  // 93'750 bytes in 250 ms = 3000 kbit/s, no queue: still unpaced, and the target grows as in any
+  // start (the stream used it): 1000 x 1.25.
+  rc.on_feedback(with_rate(93'750, 0), 250'000, 3000);
+  EXPECT_DOUBLE_EQ(rc.target_kbps(), 1250);
+  EXPECT_DOUBLE_EQ(rc.pacing_kbps(), 0);
+  // 6'249 us is under a quarter of the 25 ms threshold: not yet a sign.
+  rc.on_feedback(with_rate(187'500, 6'249), 500'000, 3000);
+  EXPECT_TRUE(rc.starting());
+  EXPECT_DOUBLE_EQ(rc.pacing_kbps(), 0);
+  // 6'250 us is: paced from now on, at the target (1562.5 x 1.05, the start's steps over; the
+  // stream used over 0.65 of it, so no headroom), and never unpaced again.
+  rc.on_feedback(with_rate(281'250, 6'250), 750'000, 3000);
+  EXPECT_FALSE(rc.starting());
+  EXPECT_DOUBLE_EQ(rc.target_kbps(), 1562.5 * 1.05);
+  EXPECT_DOUBLE_EQ(rc.pacing_kbps(), 1562.5 * 1.05);
+  rc.on_feedback(with_rate(375'000, 0), 1'000'000, 500);
+  EXPECT_DOUBLE_EQ(rc.pacing_kbps(), 3 * 1562.5 * 1.05);  // the headroom, not unpaced
+  // The first report may end the start too (a receiver that knew the stream before).
+  RateController again(config);
+  again.on_feedback(with_rate(0, 30'000), 0, 3000);
+  EXPECT_FALSE(again.starting());
+  EXPECT_DOUBLE_EQ(again.pacing_kbps(), 1000);
+  // Without unpaced_start (the struct's default): at the start rate from the first frame.
+  RateController paced{RateControlConfig{}};
+  EXPECT_DOUBLE_EQ(paced.pacing_kbps(), 1000);
 }
 
 TEST(RateController, RefusesBadConfigs) {
