@@ -92,8 +92,10 @@ void add_edge_options(CLI::App& app, EdgeOptions& o) {
                  "docs/camera.md)")
       ->check(CLI::Range(1.0, 8.0));
   app.add_option("--video-start", o.video_start,
-                 "with --video-rate adaptive: unpaced (default): every fragment at once until the server's "
-                 "first report of a sign of a queue; paced: at the start rate (1 Mbit/s) from the first frame")
+                 "with --video-rate adaptive: paced (default): at the start rate (1 Mbit/s) from the first "
+                 "frame; unpaced: every fragment at once until the server's first report of a sign of a queue "
+                 "(as fresh as off where the link has room; a capped link queues for its first second; "
+                 "docs/camera.md)")
       ->check(CLI::IsMember({"unpaced", "paced"}));
   app.add_option("--video-rate", o.video_rate,
                  "off (default): every fragment of a frame sent at once; adaptive: camera fragments are paced at "

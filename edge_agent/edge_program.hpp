@@ -40,7 +40,7 @@ struct EdgeOptions {
   std::string fec = "on";  // --fec: parity on camera frames
   std::string video_rate = "off";      // --video-rate: adaptive, off or a fixed kbit/s
   double video_pacing_headroom = 3.0;  // --video-pacing-headroom: RateControlConfig::pacing_headroom
-  std::string video_start = "unpaced";  // --video-start: RateControlConfig::unpaced_start
+  std::string video_start = "paced";  // --video-start: RateControlConfig::unpaced_start
   std::string report_path;
   std::string trace_path;
   EdgeCameraOptions camera;  // the camera flags, in their own block (edge_camera_options.hpp)

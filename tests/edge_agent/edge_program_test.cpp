@@ -102,11 +102,11 @@ TEST_F(EdgeProgramTest, TheVideoRateIsOffByDefaultAdaptiveOrFixed) {
   // The pacing headroom as given (1: at the rate).
   ASSERT_FALSE(parse({"--key", path("robot.key"), "--video-pacing-headroom", "1"}));
   EXPECT_DOUBLE_EQ(build_edge_config(options_).node.video.control.pacing_headroom, 1.0);
-  // The start unpaced until the first sign of a queue by default, or at the start rate.
-  ASSERT_FALSE(parse({"--key", path("robot.key")}));
-  EXPECT_TRUE(build_edge_config(options_).node.video.control.unpaced_start);
-  ASSERT_FALSE(parse({"--key", path("robot.key"), "--video-start", "paced"}));
+  // The start paced at the start rate by default, or unpaced until the first sign of a queue.
+  ASSERT_FALSE(parse({"--key", path("robot.key"), "--video-rate", "adaptive"}));
   EXPECT_FALSE(build_edge_config(options_).node.video.control.unpaced_start);
+  ASSERT_FALSE(parse({"--key", path("robot.key"), "--video-rate", "adaptive", "--video-start", "unpaced"}));
+  EXPECT_TRUE(build_edge_config(options_).node.video.control.unpaced_start);
   // No stream and a camera to stream: one of them.
   EXPECT_NE(refusal({"--key", path("robot.key"), "--camera-stream", "off", "--camera", "/dev/video9"}).find("--camera-stream"),
             std::string::npos);
