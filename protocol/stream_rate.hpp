@@ -116,8 +116,10 @@ struct RateControlConfig {
   /// (pacing_kbps() 0): every fragment of a frame at once, as with no rate control, so that where
   /// the link has room the stream is as fresh as unpaced from its first frame, instead of held
   /// below its need by the start rate for the second a slow start takes. A capped link shows its
-  /// queue within two reports (the first only sets the meter's floor): it then carries the excess
-  /// of the stream over the cap for about half a second, which the decrease drains as any queue.
+  /// queue within two reports (the first only sets the meter's floor): by then it holds 500 ms of
+  /// the stream's excess over the cap, which the decrease drains within about a second; the pongs
+  /// behind it bias the sender's clock sync, so commands judged in that second look old (on a
+  /// 1 Mbit/s cap their p99 +114 ms: docs/camera.md). Off by default for that.
   bool unpaced_start = false;
   void validate() const;  ///< throws std::invalid_argument naming the field
 };
