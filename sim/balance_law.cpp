@@ -247,20 +247,31 @@ ActuatorCommand BalanceController::update(const SensorReading& reading,
     const Eigen::Vector3d left = up_prev.cross(forward);
     Eigen::Vector3d own_accel = forward_accel_mps2_ * forward +
                                 velocity_filtered_mps_ * state_.yaw_rate_radps * left;
-    if (config_.law == BalanceLaw::state_feedback || config_.cascade_fast_lean_estimate) {
+    // While the hands reach for the box and close on it the cascade takes the 0.6 s estimate unless
+    // configured otherwise (the pitch acceleration's filter runs on, so the switch back is smooth).
+    const bool reaching = arms_.phase() == ArmPhase::moving || arms_.phase() == ArmPhase::closing;
+    const bool fast_configured =
+        config_.law == BalanceLaw::state_feedback || config_.cascade_fast_lean_estimate;
+    const bool fast_estimate =
+        config_.law == BalanceLaw::state_feedback ||
+        (config_.cascade_fast_lean_estimate &&
+         (!reaching || config_.cascade_fast_lean_estimate_reaching));
+    if (fast_configured) {
       // The IMU (at the chassis origin) is not at the axle: it also feels the pitch's tangential
       // and centripetal acceleration about the axle, r = IMU - axle. With that term the axle's
       // acceleration can be taken fast (the 0.6 s filter above lags a braking lean by tenths of a
       // second, and the lean estimate with it, by up to 40 % of the lean).
-      const Eigen::Vector3d r = -com_.axle_mid_m;
       const double q = reading.gyro_radps.y();
       if (started_) {
         const double beta = dt_s / (config_.state_feedback_accel_filter_s + dt_s);
         pitch_accel_radps2_ += beta * ((q - last_pitch_rate_radps_) / dt_s - pitch_accel_radps2_);
       }
       last_pitch_rate_radps_ = q;
-      own_accel = fast_accel_mps2_ * forward + velocity_filtered_mps_ * state_.yaw_rate_radps * left +
-                  pitch_accel_radps2_ * Eigen::Vector3d(r.z(), 0.0, -r.x()) - q * q * r;
+      if (fast_estimate) {
+        const Eigen::Vector3d r = -com_.axle_mid_m;
+        own_accel = fast_accel_mps2_ * forward + velocity_filtered_mps_ * state_.yaw_rate_radps * left +
+                    pitch_accel_radps2_ * Eigen::Vector3d(r.z(), 0.0, -r.x()) - q * q * r;
+      }
     }
     gravity_.update(reading.accel_mps2 - own_accel, reading.gyro_radps, dt_s);
   }

@@ -130,6 +130,12 @@ struct BalanceConfig {
   /// motion about the axle from the accelerometer (as state_feedback always does) instead of the
   /// axle's acceleration filtered at accel_filter_s, which lagged a braking lean by up to 40 %.
   bool cascade_fast_lean_estimate = true;
+  /// cascade: the fast lean estimate also while the hands reach for the box and close on it (arm
+  /// phases moving and closing). Off: the 0.6 s one in those phases, as before the fast estimate.
+  /// A reach from a pose far off the tag's normal can strike the box; with the fast estimate the
+  /// robot's reaction to the blow knocked the box off the table from 24 of 54 such poses, with the
+  /// 0.6 s one from 10 of 54 (docs/sim.md, step 5).
+  bool cascade_fast_lean_estimate_reaching = false;
   /// state_feedback: the yaw PI's proportional gain (yaw_ki is shared); 1.5 let the yaw rate
   /// overshoot past 0.05 rad/s after a turning stop.
   double state_feedback_yaw_kp = 3.0;

@@ -1,5 +1,6 @@
 #include "sim/balance_law.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -139,8 +140,10 @@ TEST(BalanceLaw, NamesParseBackAndABadNameIsRefusedWithTheChoices) {
 TEST(BalanceController, CascadeTakesItsArmsBusyGainsOnceAnArmActionRuns) {
   // Two controllers see the same readings; one is told to grasp on the first tick, so on the second
   // its arm sequencer is busy. Upright, the wheels not turning over the ground (wheel rate = -pitch
-  // rate): no speed error, so the torques differ only by the lean kd times the pitch rate.
-  const BalanceConfig config = law(BalanceLaw::cascade);
+  // rate): no speed error, so the torques differ only by the lean kd times the pitch rate (both on
+  // the fast lean estimate: by default the reach takes the 0.6 s one, tested below).
+  BalanceConfig config = law(BalanceLaw::cascade);
+  config.cascade_fast_lean_estimate_reaching = true;
   ASSERT_NE(config.arms_busy_lean_kd, config.lean_kd);
   BalanceController idle{config}, busy{config};
   BalancerCommand grasp;
@@ -157,6 +160,35 @@ TEST(BalanceController, CascadeTakesItsArmsBusyGainsOnceAnArmActionRuns) {
   EXPECT_EQ(idle.lean_setpoint_rad(), busy.lean_setpoint_rad());
   EXPECT_NEAR((b.wheel_torque_nm[0] + b.wheel_torque_nm[1]) - (a.wheel_torque_nm[0] + a.wheel_torque_nm[1]),
               (config.arms_busy_lean_kd - config.lean_kd) * 0.5, 1e-9);
+}
+
+TEST(BalanceController, CascadeTakesTheSlowLeanEstimateWhileTheHandsReachAndClose) {
+  // Three cascades see the same readings of a robot speeding up with the chassis pitching; all are
+  // told to grasp on the first tick, so from the second on their hands reach (ArmPhase::moving).
+  // The default takes the 0.6 s estimate then: its lean equals, to the bit, that of a cascade with
+  // the fast estimate off. One with the fast estimate also while reaching differs.
+  BalanceConfig slow_config = law(BalanceLaw::cascade);
+  slow_config.cascade_fast_lean_estimate = false;
+  BalanceConfig fast_config = law(BalanceLaw::cascade);
+  fast_config.cascade_fast_lean_estimate_reaching = true;
+  ASSERT_TRUE(BalanceConfig{}.cascade_fast_lean_estimate);
+  ASSERT_FALSE(BalanceConfig{}.cascade_fast_lean_estimate_reaching);
+  BalanceController by_default{law(BalanceLaw::cascade)}, slow{slow_config}, fast{fast_config};
+  BalancerCommand grasp;
+  grasp.arm = ArmAction::grasp;
+  double largest_difference = 0.0;
+  for (int k = 0; k < 60; ++k) {
+    SensorReading r = reading_at(k * 5000, 0.0);
+    r.wheel_rate_radps = {0.1 * k, 0.1 * k};  // 0.1 rad/s per 5 ms: 2 m/s^2 at the 0.10 m wheel
+    if (k > 0) r.gyro_radps.y() = 0.3;
+    by_default.update(r, grasp);
+    slow.update(r, grasp);
+    fast.update(r, grasp);
+    EXPECT_EQ(by_default.state().lean_rad, slow.state().lean_rad) << "tick " << k;
+    largest_difference = std::max(largest_difference, std::abs(fast.state().lean_rad - slow.state().lean_rad));
+  }
+  EXPECT_EQ(by_default.arms().phase(), ArmPhase::moving);
+  EXPECT_GT(largest_difference, 1e-3);
 }
 
 TEST(BalanceController, StateFeedbackTorqueIsMinusGainsTimesState) {

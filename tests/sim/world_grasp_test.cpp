@@ -90,6 +90,31 @@ TEST(WorldGrasp, SucceedsWithinTheStatedTolerances) {
   }
 }
 
+TEST(WorldGrasp, AReachFarOffTheNormalLeavesTheBoxOnTheTableOrLiftsIt) {
+  // Where the pickup of `fogbot-scenario --scenario anywhere --profile lte-bad --seed 31
+  // --first-trial 16` committed its first grasp: 0.62 m from the box centre (the grasp spot: 0.70),
+  // 43 degrees off the tag's normal (the grasp's tolerance: 14). With the fast lean estimate also
+  // while reaching, the robot's reaction to the hand meeting the box knocked the box off the table
+  // (it fell to the floor, its centre 0.15 m up); with the default, the 0.6 s estimate while the
+  // hands reach and close, it is lifted. Settle 1 s, grasp, 8 s.
+  for (const bool fast_while_reaching : {false, true}) {
+    SceneConfig config;
+    config.camera = false;
+    config.robot_start = {1.482, 0.340, -0.754};
+    config.controller.cascade_fast_lean_estimate_reaching = fast_while_reaching;
+    World world(config);
+    grasp(world, 8.0);
+    const GroundTruth t = world.truth();
+    EXPECT_FALSE(t.fallen);
+    if (fast_while_reaching) {
+      EXPECT_LT(t.box_position_m.z(), 0.3) << "the fast estimate no longer knocks the box off here";
+    } else {
+      EXPECT_TRUE(picked_up(world));
+      EXPECT_GT(t.box_position_m.z(), scene::kBoxCentreHeightM + 0.1);
+    }
+  }
+}
+
 TEST(WorldGrasp, FailsWhenTheBoxIsOutOfReach) {
   // The box 0.20 m farther (its near face about 0.05 m beyond the hands): the hands close on air,
   // the grip check fails, the arms go back to idle and the box never leaves the table.
