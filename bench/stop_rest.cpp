@@ -14,7 +14,10 @@
 // `state_feedback`. One more case reverses at 0.3 m/s holding the box (grasped from the table at the
 // grasp spot first, 7 s); it is counted apart (`holding_stops...`), since the cascade holds a box on its
 // arms-busy gains.
+// The third argument sets the physics' solver iterations (SceneConfig::solver_iterations): the yaw
+// rate after a stop holding the box is mostly the solver's jitter (docs/benchmarks.md).
 // Usage: fogbot-bench-stop-rest [seeds, default 3] [cascade|cascade_before|state_feedback|all, default all]
+//                               [solver iterations, default the scene's]
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -71,9 +74,11 @@ std::vector<Law> laws() {
   return {{"cascade", fogbot::sim::BalanceConfig{}}, {"cascade_before", before}, {"state_feedback", state_feedback}};
 }
 
-Rest stop_once(const Case& c, uint64_t seed, const fogbot::sim::BalanceConfig& controller) {
+Rest stop_once(const Case& c, uint64_t seed, const fogbot::sim::BalanceConfig& controller,
+               int solver_iterations) {
   fogbot::sim::SceneConfig config;
   config.seed = seed;
+  config.solver_iterations = solver_iterations;
   config.controller = controller;
   config.camera = false;
   if (c.holding) {
@@ -130,26 +135,29 @@ nlohmann::json spread(const std::vector<double>& v) {
   return {{"median", p.median}, {"min", p.min}, {"max", p.max}};
 }
 
-nlohmann::json run_law(const Law& law, int seeds);
+nlohmann::json run_law(const Law& law, int seeds, int solver_iterations);
 
 }  // namespace
 
 int main(int argc, char** argv) {
   const int seeds = argc > 1 ? std::atoi(argv[1]) : 3;
   const std::string which = argc > 2 ? argv[2] : "all";
+  const int solver_iterations = argc > 3 ? std::atoi(argv[3]) : fogbot::sim::SceneConfig{}.solver_iterations;
   const std::vector<Law> all = laws();
   const bool known = which == "all" || std::any_of(all.begin(), all.end(), [&](const Law& l) { return which == l.name; });
-  if (seeds < 1 || seeds > 100 || argc > 3 || !known) {
-    std::cerr << "usage: fogbot-bench-stop-rest [seeds 1..100] [cascade|cascade_before|state_feedback|all]\n";
+  if (seeds < 1 || seeds > 100 || argc > 4 || !known || solver_iterations < 1 || solver_iterations > 100) {
+    std::cerr << "usage: fogbot-bench-stop-rest [seeds 1..100] [cascade|cascade_before|state_feedback|all]"
+                 " [ODE solver iterations 1..100, default the scene's]\n";
     return 2;
   }
   nlohmann::json out;
   out["bench"] = "fogbot-bench-stop-rest";
   out["target"] = {{"settle_within_s", 1.5}, {"rest_mps", kRestMps}, {"rest_radps", kRestRadps}};
+  out["solver_iterations"] = solver_iterations;
   out["laws"] = nlohmann::json::array();
   for (const Law& law : all) {
     if (which != "all" && which != law.name) continue;
-    out["laws"].push_back(run_law(law, seeds));
+    out["laws"].push_back(run_law(law, seeds, solver_iterations));
   }
   std::cout << out.dump(2) << "\n";
   return 0;
@@ -157,7 +165,7 @@ int main(int argc, char** argv) {
 
 namespace {
 
-nlohmann::json run_law(const Law& law, int seeds) {
+nlohmann::json run_law(const Law& law, int seeds, int solver_iterations) {
   const Case cases[] = {{"straight 0.4", 0.4, 0.0, 2.0},
                         {"turning 0.4, 0.6 rad/s", 0.4, 0.6, 2.0},
                         {"reverse 0.3", -0.3, 0.0, 2.0},
@@ -172,7 +180,7 @@ nlohmann::json run_law(const Law& law, int seeds) {
     std::vector<double> settle, speed_after, speed_later, rebound, drift;
     nlohmann::json runs = nlohmann::json::array();
     for (int s = 1; s <= seeds; ++s) {
-      const Rest r = stop_once(c, static_cast<uint64_t>(s), law.config);
+      const Rest r = stop_once(c, static_cast<uint64_t>(s), law.config, solver_iterations);
       const bool meets = r.settle_s >= 0 && r.settle_s <= 1.5 && r.speed_after_mps < kRestMps &&
                          r.yaw_after_radps < kRestRadps;
       if (c.holding) {
