@@ -27,10 +27,10 @@
 namespace fogbot::server {
 
 /// The layout version this build writes and the only one it reads (the checkpoint's first byte).
-inline constexpr std::uint8_t kCheckpointVersion = 2;
-/// No checkpoint is larger: version 1 + robot id 4 + session 91 + controller 6,281 (odometry history
-/// of 128 samples in doubles, 16 pending frames) + ROI 5,210 (64 tracks) = 11,587 bytes. A pickup's
-/// checkpoint is typically under 4 KiB (telemetry's odometry is written as floats, frames are drained
+inline constexpr std::uint8_t kCheckpointVersion = 3;
+/// No checkpoint is larger: version 1 + robot id 4 + session 91 + controller 6,348 (odometry history
+/// of 128 samples in doubles, 16 pending frames, the tag's place, a search driving back in front of
+/// the tag) + ROI 5,210 (64 tracks) = 11,654 bytes. A pickup's checkpoint is typically under 4 KiB (telemetry's odometry is written as floats, frames are drained
 /// by the step, one or two tracks).
 inline constexpr std::size_t kMaxCheckpointBytes = 12 * 1024;
 /// The largest time shift shift_times accepts (about 36,000 years).

@@ -95,8 +95,16 @@ void estimator(Io& io, Ref<Io, ibvs::TargetEstimator::State> e) {
   if (e.has_sighting) {
     features(io, e.last_sighting);
     io.require(e.last_sighting.visible, "estimator.last_sighting.visible");
+    if (presence(io, "estimator.place", e.place)) {
+      io.finite("estimator.place.x_m", e.place->x_m);
+      io.finite("estimator.place.y_m", e.place->y_m);
+      io.finite("estimator.place.normal_rad", e.place->normal_rad);
+      io.flag("estimator.place.normal_measured", e.place->normal_measured);
+      io.flag("estimator.place.moving", e.place->moving);
+    }
   } else if constexpr (Io::reading) {
     e.last_sighting = {};
+    e.place.reset();
   }
 }
 
@@ -153,6 +161,21 @@ void search_alternative(Io& io, Ref<Io, TagSearch::Scanning> s) {
 template <class Io>
 void search_alternative(Io& io, Ref<Io, TagSearch::NotFound> n) {
   io.time("search.not_found_since_us", n.since_us);
+}
+
+template <class Io>
+void search_alternative(Io& io, Ref<Io, TagSearch::Returning> r) {
+  search_common(io, r.search);
+  io.enumeration("search.return_stage", r.stage, TagSearch::ReturnStage::face_tag);
+  io.time("search.return_since_us", r.since_us);
+  io.time("search.return_stage_since_us", r.stage_since_us);
+  pose(io, r.from);
+  io.finite("search.return_goal_x_m", r.goal_x_m);
+  io.finite("search.return_goal_y_m", r.goal_y_m);
+  io.flag("search.return_backwards", r.backwards);
+  io.finite("search.return_view_x_m", r.view_x_m);
+  io.finite("search.return_view_y_m", r.view_y_m);
+  io.finite("search.return_face_rad", r.face_rad);
 }
 
 template <class Io>

@@ -38,7 +38,8 @@ void layout(CheckpointReader& in, ibvs::TargetEstimator::State& estimator);
 void layout(CheckpointWriter& out, const ibvs::GraspSupervisor::State& grasp);
 void layout(CheckpointReader& in, ibvs::GraspSupervisor::State& grasp);
 
-/// The alternative's index (Waiting, Blind, OcclusionWait, Reversing, Sweeping), then its fields.
+/// The alternative's index (Waiting, Blind, OcclusionWait, Reversing, Sweeping, Scanning, NotFound,
+/// Returning), then its fields.
 void layout(CheckpointWriter& out, const ibvs::TagSearch::State& search);
 void layout(CheckpointReader& in, ibvs::TagSearch::State& search);
 

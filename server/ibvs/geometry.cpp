@@ -75,6 +75,11 @@ std::optional<double> off_normal_from_corners(const std::array<Eigen::Vector2d, 
   return right > left ? magnitude : -magnitude;
 }
 
+double tag_normal_rad(const RobotPose& camera_pose, double tag_x_m, double tag_y_m, double off_normal_rad) {
+  const double line_of_sight_rad = std::atan2(camera_pose.y_m - tag_y_m, camera_pose.x_m - tag_x_m);
+  return wrap_angle(line_of_sight_rad - off_normal_rad);
+}
+
 Eigen::Vector3d world_from_camera(const RobotPose& pose, const Eigen::Vector3d& camera_point) {
   // Camera to robot axes: forward = z_c, left = -x_c, up = -y_c.
   const double forward = camera_point.z();

@@ -55,6 +55,22 @@ struct RobotPose {
   double height_m = 0;
 };
 
+/// Where the locked tag was seen, in the odometry frame, and which way its face looks: what a search
+/// that lost it drives back to (TagSearch, "Returning").
+struct TagPlace {
+  double x_m = 0;
+  double y_m = 0;
+  double normal_rad = 0;         // heading of the tag's outward normal (from the tag toward its front)
+  bool normal_measured = false;  // from the corners' angle; else the first sighting's line of sight
+  bool moving = false;           // the tracker saw the target moving at the last sighting
+};
+
+/// The heading of a tag's outward normal, from a sighting: the camera at `camera_pose` saw the tag at
+/// (tag_x_m, tag_y_m) and `off_normal_rad` off its normal (off_normal_from_corners' sign: positive
+/// with the camera to the right of the normal as it faces the tag). The line of sight from the tag
+/// to the camera has heading b; the normal is b - off_normal_rad (wrapped).
+double tag_normal_rad(const RobotPose& camera_pose, double tag_x_m, double tag_y_m, double off_normal_rad);
+
 /// The robot's motion between two instants, in the robot frame of the first: what the brief calls the
 /// odometry deltas since capture.
 struct MotionDelta {

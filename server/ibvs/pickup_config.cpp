@@ -44,6 +44,12 @@ void validate(const PickupConfig& c, const CameraModel& camera) {
           "search_too_close_factor must be finite and > 0");
   require(c.search_reverse_m >= 0 && std::isfinite(c.search_reverse_m), "search_reverse_m must be >= 0");
   require(positive_finite(c.search_reverse_speed_mps), "search_reverse_speed_mps must be finite and > 0");
+  require(positive_finite(c.search_near_field_m), "search_near_field_m must be finite and > 0");
+  require(positive_finite(c.search_return_standoff_m) && c.search_return_standoff_m >= c.search_near_field_m,
+          "search_return_standoff_m must be finite and >= search_near_field_m");
+  require(positive_finite(c.search_return_speed_mps), "search_return_speed_mps must be finite and > 0");
+  require(positive_finite(c.search_return_max_m), "search_return_max_m must be finite and > 0");
+  require(c.search_return_timeout_us >= 0, "search_return_timeout_us must be >= 0");
   require(positive_finite(c.max_linear_mps) && positive_finite(c.max_yaw_rate_radps) &&
               positive_finite(c.max_height_rate_mps),
           "speed limits must be finite and > 0");

@@ -40,6 +40,19 @@ struct PickupConfig {
   double search_too_close_factor = 0.75;
   double search_reverse_m = 1.0;
   double search_reverse_speed_mps = 0.35;
+  // Going back in front of the tag (docs/ibvs.md, "Going back in front of the tag"): when the sweep
+  // has turned both ways without a sighting, and the tag's place is known (TargetEstimator::
+  // tag_place, a static tag), drive by odometry to the point search_return_standoff_m out on the
+  // tag's normal and face the tag (turn to face the point, drive, turn to face the tag); nearer
+  // than search_near_field_m to the tag (the camera cannot see it there), back off along the normal
+  // (straight out from the tag when beside or behind it) to that distance first. At
+  // search_return_speed_mps, at most search_return_max_m of planned path (farther: the sweep goes
+  // round as before) and search_return_timeout_us (0: no return); after it, the full scan.
+  double search_return_standoff_m = 1.5;
+  double search_near_field_m = 0.6;
+  double search_return_speed_mps = 0.3;
+  double search_return_max_m = 4.0;
+  int64_t search_return_timeout_us = 30'000'000;
   double max_linear_mps = 0.4;
   double max_yaw_rate_radps = 0.8;
   double max_height_rate_mps = 0.1;

@@ -158,7 +158,8 @@ void PickupController::begin_search(int64_t now_us, bool after_occlusion) {
 
 PickupCommand PickupController::search_step(int64_t now_us) {
   if (search_.occlusion_wait_over(now_us)) begin_search(now_us, true);
-  const PickupCommand command = search_.step(now_us, estimator_.newest_pose(), rtt_us_);
+  // The tag's last known place lets the search drive back in front of it (a static tag's only).
+  const PickupCommand command = search_.step(now_us, estimator_.newest_pose(), rtt_us_, estimator_.tag_place());
   if (search_.not_found()) {
     // The scan for a tag never seen is over: the pickup ends with the reason, never waits silently.
     status_.last_failure = to_string(Reason::tag_not_found);

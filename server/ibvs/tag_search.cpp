@@ -9,6 +9,29 @@ namespace fogbot::server::ibvs {
 namespace {
 
 constexpr double kFullTurnRad = 2 * 3.14159265358979323846;
+constexpr double kHalfTurnRad = 0.5 * kFullTurnRad;
+// The return's turns and heading hold: yaw rate = kTurnGainPerS x heading error, clamped to the search
+// rate. 1.5 per second at 5 Hz is 0.3 per period, stable with up to 3 periods of delay (docs/ibvs.md,
+// "Delay": K < 0.445 at d = 3).
+constexpr double kTurnGainPerS = 1.5;
+// The drives slow to the distance left per second near the goal, but not below this.
+constexpr double kMinDriveSpeedMps = 0.1;
+// Nearer than this to the goal a drive holds its heading: the bearing to a point under the robot
+// swings.
+constexpr double kHoldHeadingWithinM = 0.3;
+// Within this of the viewpoint the robot already stands there: no return.
+constexpr double kAtViewpointM = 0.2;
+
+double clamp_abs(double value, double limit) { return std::clamp(value, -limit, limit); }
+
+// A leg to (x_m, y_m) is driven backwards when the point lies behind the robot and at most
+// max_backwards_m away (the search's own reverse): less turning, and the camera keeps looking the
+// way it looked.
+bool drive_backwards(const RobotPose& pose, double x_m, double y_m, double max_backwards_m) {
+  const double bearing_rad = std::atan2(y_m - pose.y_m, x_m - pose.x_m);
+  return std::cos(bearing_rad - pose.heading_rad) < 0 &&
+         std::hypot(x_m - pose.x_m, y_m - pose.y_m) <= max_backwards_m;
+}
 
 }  // namespace
 
@@ -78,7 +101,8 @@ bool TagSearch::occlusion_wait_over(int64_t now_us) const {
 
 Reason TagSearch::reason() const {
   if (std::holds_alternative<Blind>(state_)) return Reason::no_frames;
-  if (std::holds_alternative<Reversing>(state_) || std::holds_alternative<Sweeping>(state_)) {
+  if (std::holds_alternative<Reversing>(state_) || std::holds_alternative<Sweeping>(state_) ||
+      std::holds_alternative<Returning>(state_)) {
     return Reason::searching;
   }
   if (std::holds_alternative<Scanning>(state_)) return Reason::scanning;
@@ -127,8 +151,128 @@ PickupCommand TagSearch::scan_step(Scanning& scan, int64_t now_us, const RobotPo
   return command;
 }
 
-PickupCommand TagSearch::step(int64_t now_us, const RobotPose& pose, int64_t round_trip_us) {
+std::optional<TagSearch::Returning> TagSearch::plan_return(int64_t now_us, const Search& search,
+                                                          const RobotPose& pose, const TagPlace& place) const {
+  if (config_.search_return_timeout_us <= 0) return std::nullopt;
+  const double nx = std::cos(place.normal_rad);
+  const double ny = std::sin(place.normal_rad);
+  Returning ret;
+  ret.search = search;
+  ret.since_us = now_us;
+  ret.stage_since_us = now_us;
+  ret.from = pose;
+  ret.view_x_m = place.x_m + config_.search_return_standoff_m * nx;
+  ret.view_y_m = place.y_m + config_.search_return_standoff_m * ny;
+  ret.face_rad = wrap_angle(place.normal_rad + kHalfTurnRad);
+  // In the near field, back off first: along the normal when in front of the tag's plane (out to
+  // search_near_field_m along it), else straight out from the tag (beside or behind its box).
+  const double dx = pose.x_m - place.x_m;
+  const double dy = pose.y_m - place.y_m;
+  const double tag_m = std::hypot(dx, dy);
+  double length_m = 0;
+  double leg_from_x = pose.x_m;
+  double leg_from_y = pose.y_m;
+  if (tag_m < config_.search_near_field_m) {
+    const double along_m = dx * nx + dy * ny;
+    double ux = nx;
+    double uy = ny;
+    double back_m = config_.search_near_field_m - along_m;
+    if (along_m < 0 && tag_m > 1e-6) {
+      ux = dx / tag_m;
+      uy = dy / tag_m;
+      back_m = config_.search_near_field_m - tag_m;
+    }
+    ret.goal_x_m = pose.x_m + back_m * ux;
+    ret.goal_y_m = pose.y_m + back_m * uy;
+    ret.backwards = std::cos(pose.heading_rad - std::atan2(uy, ux)) < 0;  // whatever its length (< 0.6 m)
+    ret.stage = ReturnStage::align_back_off;
+    length_m += back_m;
+    leg_from_x = ret.goal_x_m;
+    leg_from_y = ret.goal_y_m;
+  }
+  const double view_m = std::hypot(ret.view_x_m - leg_from_x, ret.view_y_m - leg_from_y);
+  length_m += view_m;
+  if (length_m > config_.search_return_max_m) return std::nullopt;
+  if (ret.stage != ReturnStage::align_back_off) {
+    if (view_m < kAtViewpointM) return std::nullopt;  // already there: the sweep goes on round
+    ret.stage = ReturnStage::turn_to_point;
+    ret.backwards = drive_backwards(pose, ret.view_x_m, ret.view_y_m, config_.search_reverse_m);
+  }
+  return ret;
+}
+
+PickupCommand TagSearch::return_step(Returning& ret, int64_t now_us, const RobotPose& pose,
+                                     int64_t round_trip_us) {
+  PickupCommand command;
+  const auto to_scan = [&]() {
+    // Where the tag was known to be, facing it, and still nothing (the box moved, or odometry
+    // drifted): the full scan, which ends the pickup if it finds nothing either.
+    scan(now_us, pose, now_us);
+    return scan_step(std::get<Scanning>(state_), now_us, pose, round_trip_us);
+  };
+  if (now_us - ret.since_us > config_.search_return_timeout_us) return to_scan();
+  const double rate = std::min(config_.search_yaw_rate_radps, config_.max_yaw_rate_radps);
+  const double speed = std::min(config_.search_return_speed_mps, config_.max_linear_mps);
+  const int64_t turn_limit_us = static_cast<int64_t>(2e6 * kHalfTurnRad / rate) + round_trip_us;
+  const auto next = [&](ReturnStage stage) {
+    ret.stage = stage;
+    ret.stage_since_us = now_us;
+    ret.from = pose;
+  };
+  const auto bearing_to = [&](double x_m, double y_m) { return std::atan2(y_m - pose.y_m, x_m - pose.x_m); };
+  // At most one pass through every stage per step: a stage that is done hands over to the next at
+  // once, so the step's command is the next stage's.
+  for (int pass = 0; pass < 5; ++pass) {
+    const bool back_off = ret.stage == ReturnStage::align_back_off || ret.stage == ReturnStage::back_off;
+    const double goal_x = back_off ? ret.goal_x_m : ret.view_x_m;
+    const double goal_y = back_off ? ret.goal_y_m : ret.view_y_m;
+    const bool backwards = ret.backwards;
+    if (ret.stage == ReturnStage::align_back_off || ret.stage == ReturnStage::turn_to_point ||
+        ret.stage == ReturnStage::face_tag) {
+      double want_rad = ret.face_rad;
+      if (ret.stage != ReturnStage::face_tag) {
+        want_rad = bearing_to(goal_x, goal_y) + (backwards ? kHalfTurnRad : 0.0);
+      }
+      const double error_rad = wrap_angle(want_rad - pose.heading_rad);
+      if (std::abs(error_rad) > kHeadingToleranceRad && now_us - ret.stage_since_us < turn_limit_us) {
+        command.yaw_rate_radps = static_cast<float>(clamp_abs(kTurnGainPerS * error_rad, rate));
+        return command;
+      }
+      if (ret.stage == ReturnStage::face_tag) return to_scan();
+      next(ret.stage == ReturnStage::align_back_off ? ReturnStage::back_off : ReturnStage::drive);
+      continue;
+    }
+    // A drive (back_off or drive): straight to the goal by odometry, forward or backward.
+    const double sign = backwards ? -1.0 : 1.0;
+    const double leg_m = std::hypot(goal_x - ret.from.x_m, goal_y - ret.from.y_m);
+    const double left_m = sign * ((goal_x - pose.x_m) * std::cos(pose.heading_rad) +
+                                  (goal_y - pose.y_m) * std::sin(pose.heading_rad));
+    const double driven_m = std::hypot(pose.x_m - ret.from.x_m, pose.y_m - ret.from.y_m);
+    const int64_t drive_limit_us = static_cast<int64_t>(2e6 * leg_m / speed) + round_trip_us;
+    if (left_m > kArrivedM && driven_m < leg_m + kDriveSlackM && now_us - ret.stage_since_us < drive_limit_us) {
+      command.linear_mps = static_cast<float>(sign * std::min(speed, std::max(kMinDriveSpeedMps, left_m)));
+      if (std::hypot(goal_x - pose.x_m, goal_y - pose.y_m) > kHoldHeadingWithinM) {
+        const double want_rad = bearing_to(goal_x, goal_y) + (backwards ? kHalfTurnRad : 0.0);
+        command.yaw_rate_radps =
+            static_cast<float>(clamp_abs(kTurnGainPerS * wrap_angle(want_rad - pose.heading_rad), rate));
+      }
+      return command;
+    }
+    if (ret.stage == ReturnStage::back_off) {
+      const bool there = std::hypot(ret.view_x_m - pose.x_m, ret.view_y_m - pose.y_m) < kAtViewpointM;
+      next(there ? ReturnStage::face_tag : ReturnStage::turn_to_point);
+      ret.backwards = drive_backwards(pose, ret.view_x_m, ret.view_y_m, config_.search_reverse_m);
+    } else {
+      next(ReturnStage::face_tag);
+    }
+  }
+  return command;
+}
+
+PickupCommand TagSearch::step(int64_t now_us, const RobotPose& pose, int64_t round_trip_us,
+                              const std::optional<TagPlace>& place) {
   if (auto* scan = std::get_if<Scanning>(&state_)) return scan_step(*scan, now_us, pose, round_trip_us);
+  if (auto* ret = std::get_if<Returning>(&state_)) return return_step(*ret, now_us, pose, round_trip_us);
   PickupCommand command;
   const float reverse_mps =
       static_cast<float>(-std::min(config_.search_reverse_speed_mps, config_.max_linear_mps));
@@ -183,6 +327,14 @@ PickupCommand TagSearch::step(int64_t now_us, const RobotPose& pose, int64_t rou
               now_us - sweep.leg_since_us >= limit_us(2 * config_.search_sweep_rad))) {
     sweep.leg = Leg::round;
     sweep.leg_since_us = now_us;
+    // Both ways turned and nothing: rather than on round where it stands (a turning search cannot
+    // see a tag from behind, nor one nearer than the near field), back in front of where it was.
+    if (place && !place->moving) {
+      if (std::optional<Returning> ret = plan_return(now_us, sweep.search, pose, *place)) {
+        state_ = *ret;
+        return return_step(std::get<Returning>(state_), now_us, pose, round_trip_us);
+      }
+    }
   }
   const double sign = sweep.leg == Leg::toward_first_side ? first_side : -first_side;
   command.yaw_rate_radps = static_cast<float>(sign * rate);
@@ -201,6 +353,11 @@ void shift_times(TagSearch::State& state, int64_t delta_us) {
     scanning->stage_since_us += delta_us;
   }
   if (auto* not_found = std::get_if<TagSearch::NotFound>(&state)) not_found->since_us += delta_us;
+  if (auto* ret = std::get_if<TagSearch::Returning>(&state)) {
+    ret->search.since_us += delta_us;
+    ret->since_us += delta_us;
+    ret->stage_since_us += delta_us;
+  }
 }
 
 }  // namespace fogbot::server::ibvs

@@ -1,6 +1,7 @@
 #pragma once
 // What the pickup controller does while the tag is lost (Phase::lost): wait, or search for it by
-// reversing and sweeping the yaw, chosen from where the tag was last estimated; or, when the tag was
+// reversing and sweeping the yaw, chosen from where the tag was last estimated, then by driving back in
+// front of where it was last seen; or, when the tag was
 // never seen since the start, or when the search found nothing, scan for it (a full turn in place, a
 // reverse, a second full turn) and give up when that finds nothing. docs/ibvs.md, "Losing the tag", gives the rules and the traces
 // behind them.
@@ -77,11 +78,41 @@ class TagSearch {
     double turned_rad = 0;        // heading turned in this stage, accumulated from odometry
     double last_heading_rad = 0;  // odometry heading at the previous step
   };
+  /// The stages of the return in front of the tag: in the near field, turn to the back-off's line
+  /// (forward or backward, whichever needs less turn) and back off along it; turn to face the
+  /// viewpoint (or turn the back to it, when it lies behind within search_reverse_m); drive to it;
+  /// turn to face the tag.
+  enum class ReturnStage : uint8_t { align_back_off, back_off, turn_to_point, drive, face_tag };
+  /// Driving back by odometry to the viewpoint in front of the tag's last known place (on its
+  /// normal at search_return_standoff_m, facing it), after the sweep turned both ways without a
+  /// sighting. Bounded by search_return_timeout_us from since_us, each turn by twice a half turn's
+  /// time plus the round trip, each drive by twice its time plus the round trip and by its length
+  /// plus kDriveSlackM from where it began; then the full scan.
+  struct Returning {
+    Search search;
+    ReturnStage stage = ReturnStage::turn_to_point;
+    int64_t since_us = 0;        // the return began
+    int64_t stage_since_us = 0;
+    RobotPose from;              // where the stage began
+    double goal_x_m = 0;         // the back-off's end (the back-off stages)
+    double goal_y_m = 0;
+    bool backwards = false;      // the stage's leg (back-off, or to the viewpoint) is driven backwards
+    double view_x_m = 0;         // the viewpoint
+    double view_y_m = 0;
+    double face_rad = 0;         // the heading that faces the tag from the viewpoint
+  };
   /// The scan ended without a sighting: the controller ends the pickup (Reason::tag_not_found).
   struct NotFound {
     int64_t since_us = 0;  // when the scan began
   };
-  using State = std::variant<Waiting, Blind, OcclusionWait, Reversing, Sweeping, Scanning, NotFound>;
+  using State = std::variant<Waiting, Blind, OcclusionWait, Reversing, Sweeping, Scanning, NotFound, Returning>;
+
+  /// A drive of the return may run this much past its planned length (odometry) before it ends.
+  static constexpr double kDriveSlackM = 0.25;
+  /// A turn of the return is done within this of its heading.
+  static constexpr double kHeadingToleranceRad = 0.1;
+  /// A drive of the return is done within this of its goal, along the heading.
+  static constexpr double kArrivedM = 0.05;
 
   /// Requires a validated config (validate(config, camera)).
   TagSearch(const PickupConfig& config, const CameraModel& camera);
@@ -104,8 +135,12 @@ class TagSearch {
   bool occlusion_wait_over(int64_t now_us) const;
   /// One control period: the reverse and the sweep, by odometry `pose`, bounded in time (the bounds
   /// allow for round_trip_us). A search that finds nothing in search_timeout_us goes on as the scan (a
-  /// never-seen tag's), which ends in NotFound after its last stage. Zero command unless searching or scanning.
-  PickupCommand step(int64_t now_us, const RobotPose& pose, int64_t round_trip_us);
+  /// never-seen tag's), which ends in NotFound after its last stage. With `place` (a static tag's
+  /// last known place), the sweep that has turned both ways goes back in front of it (Returning)
+  /// instead of going on round, unless that path is over search_return_max_m or the robot is
+  /// already there; the return then goes on as the scan. Zero command unless searching or scanning.
+  PickupCommand step(int64_t now_us, const RobotPose& pose, int64_t round_trip_us,
+                     const std::optional<TagPlace>& place = std::nullopt);
 
   bool blind_now() const { return std::holds_alternative<Blind>(state_); }
   bool not_found() const { return std::holds_alternative<NotFound>(state_); }
@@ -118,14 +153,19 @@ class TagSearch {
 
  private:
   PickupCommand scan_step(Scanning& scan, int64_t now_us, const RobotPose& pose, int64_t round_trip_us);
+  /// Returning from `pose` to the viewpoint of `place`, or nullopt when the return is off, its path
+  /// is over search_return_max_m, or the robot already stands at the viewpoint.
+  std::optional<Returning> plan_return(int64_t now_us, const Search& search, const RobotPose& pose,
+                                       const TagPlace& place) const;
+  PickupCommand return_step(Returning& ret, int64_t now_us, const RobotPose& pose, int64_t round_trip_us);
 
   PickupConfig config_;
   CameraModel camera_;
   State state_ = Waiting{};
 };
 
-/// Moves the search state's times by delta_us: since_us of OcclusionWait, of a Search, of Scanning and
-/// of NotFound, leg_since_us of Sweeping, stage_since_us of Scanning.
+/// Moves the search state's times by delta_us: since_us of OcclusionWait, of a Search, of Scanning, of
+/// Returning and of NotFound, leg_since_us of Sweeping, stage_since_us of Scanning and of Returning.
 void shift_times(TagSearch::State& state, int64_t delta_us);
 
 }  // namespace fogbot::server::ibvs

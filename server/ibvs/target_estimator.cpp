@@ -4,6 +4,13 @@
 #include <cmath>
 
 namespace fogbot::server::ibvs {
+namespace {
+
+// How far one sighting's angle off the normal moves the kept normal: a few frames settle it, and
+// one frame's corner noise (a few degrees at 2 m) moves it a third of that.
+constexpr double kNormalBlend = 0.3;
+
+}  // namespace
 
 TargetEstimator::TargetEstimator(const PickupConfig& config, const CameraModel& camera)
     : config_(config), camera_(camera), tracker_(config.target_accel_noise_mps2, 0.5) {}
@@ -31,11 +38,26 @@ PoseLookup TargetEstimator::add_sighting(const Features& features, RobotPose& ca
   tracker_.update(features.capture_us, world_from_camera(capture_pose, point), variance);
   last_sighting_ = features;
   has_sighting_ = true;
+  const Eigen::Vector3d tag = tracker_.position_at(features.capture_us);
+  TagPlace place = place_.value_or(TagPlace{});
+  place.x_m = tag.x();
+  place.y_m = tag.y();
+  place.moving = target_moving();
+  if (features.off_normal_rad && std::isfinite(*features.off_normal_rad)) {
+    const double measured = tag_normal_rad(capture_pose, tag.x(), tag.y(), *features.off_normal_rad);
+    place.normal_rad = place.normal_measured
+                           ? wrap_angle(place.normal_rad + kNormalBlend * wrap_angle(measured - place.normal_rad))
+                           : measured;
+    place.normal_measured = true;
+  } else if (!place_) {
+    place.normal_rad = tag_normal_rad(capture_pose, tag.x(), tag.y(), 0.0);  // the line of sight
+  }
+  place_ = place;
   return lookup;
 }
 
 TargetEstimator::State TargetEstimator::state() const {
-  return State{history_.state(), tracker_.state(), has_sighting_, last_sighting_};
+  return State{history_.state(), tracker_.state(), has_sighting_, last_sighting_, place_};
 }
 
 void TargetEstimator::restore(const State& state) {
@@ -43,6 +65,7 @@ void TargetEstimator::restore(const State& state) {
   tracker_.restore(state.tracker);
   has_sighting_ = state.has_sighting;
   last_sighting_ = state.has_sighting ? state.last_sighting : Features{};
+  place_ = state.has_sighting ? state.place : std::nullopt;
 }
 
 void shift_times(TargetEstimator::State& state, int64_t delta_us) {
@@ -56,6 +79,7 @@ void TargetEstimator::reset_tracker() { tracker_.reset(); }
 void TargetEstimator::forget_target() {
   tracker_.reset();
   has_sighting_ = false;
+  place_.reset();
 }
 
 double TargetEstimator::delay_s(int64_t now_us, int64_t reference_us, int64_t round_trip_us) const {

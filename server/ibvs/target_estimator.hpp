@@ -6,6 +6,7 @@
 //
 // Pure: times are arguments (server monotonic clock, microseconds). A copyable value.
 #include <cstdint>
+#include <optional>
 
 #include <Eigen/Core>
 
@@ -36,6 +37,7 @@ class TargetEstimator {
     TargetTracker::State tracker;
     bool has_sighting = false;
     Features last_sighting{};  // meaningful only with has_sighting
+    std::optional<TagPlace> place;  // kept across tracker resets; cleared by forget_target
   };
   State state() const;
   /// Continues from a snapshot (see MotionHistory::restore and TargetTracker::restore).
@@ -57,6 +59,11 @@ class TargetEstimator {
   /// The last sighting as measured; meaningful only if has_sighting().
   const Features& last_sighting() const { return last_sighting_; }
   RobotPose newest_pose() const { return history_.newest_pose(); }
+  /// Where the tag was at the last sighting (the tracker's filtered position, which a lost tag's
+  /// tracker reset does not forget) and its normal: the corners' angle off the normal where they
+  /// gave one, averaged over sightings (each moves it kNormalBlend of the way), else the first
+  /// sighting's line of sight. nullopt before any sighting since forget_target().
+  const std::optional<TagPlace>& tag_place() const { return place_; }
 
   /// The estimate at now_us. With prediction on, a tracker and odometry no older than frame_timeout_us:
   /// the tracker's target seen from the newest odometry pose, at the newest odometry instant (a target
@@ -84,6 +91,7 @@ class TargetEstimator {
   TargetTracker tracker_;
   bool has_sighting_ = false;
   Features last_sighting_{};
+  std::optional<TagPlace> place_;
 };
 
 /// Moves every time of the estimator's state by delta_us: the odometry samples', the tracker's and

@@ -142,6 +142,7 @@ inline RobotCheckpoint largest_checkpoint() {
   }
   s.estimator.has_sighting = true;
   s.estimator.last_sighting = ibvs::Features{true, 320, 240, 100, 7, 1'000'004, std::nullopt};
+  s.estimator.place = ibvs::TagPlace{1.25, -0.5, 0.3, true, false};
   s.law.dwell_count = 2;
   s.grasp = ibvs::GraspSupervisor::State{1, 1'000'005, 1, false, 1'000'006, {0.1, 0.2, 0.3, 0.4}, true};
   s.search = ibvs::TagSearch::Sweeping{{1'000'007, -1.0}, ibvs::RobotPose{0.5, 0.6, 0.7, 0.8},

@@ -227,6 +227,28 @@ inline std::vector<CheckpointScenario> checkpoint_scenarios() {
                  return r.step();
                },
                30});
+  s.push_back({"lost: driving back in front of the tag", plain,
+               [](SessionRig& r) {
+                 // Lost by the right edge: the sweep turns right to -1 rad, back across to +1 rad,
+                 // and then, the tag's place known, drives back in front of it.
+                 r.start();
+                 for (int k = 0; k < 5; ++k) r.tick(600, 239.5, 96);
+                 lose(r);
+                 for (int k = 1; k <= 32; ++k) {
+                   r.odom_heading_rad = k <= 11 ? -0.1F * static_cast<float>(k) : -1.1F + 0.1F * static_cast<float>(k - 11);
+                   r.no_frame();
+                   r.step();
+                 }
+               },
+               [](const PickupCheckpoint& c) { EXPECT_TRUE(searching_as<TagSearch::Returning>(c)); },
+               [](SessionRig& r, int k) {
+                 r.odom_heading_rad = 1.0F - 0.1F * static_cast<float>(k);
+                 r.odom_x_m = 0.05F * static_cast<float>(k);
+                 if (k >= 12) return r.tick(339.5, 239.5, 90);
+                 r.no_frame();
+                 return r.step();
+               },
+               25});
   s.push_back({"lost: blind, no frames at all", plain,
                [](SessionRig& r) {
                  r.start();

@@ -20,7 +20,7 @@ using namespace testing;
 
 TEST(RobotCheckpoint, RestoredInEveryPhaseAndSearchStateItContinuesBitForBit) {
   const std::vector<CheckpointScenario> scenarios = checkpoint_scenarios();
-  EXPECT_EQ(scenarios.size(), 13u);
+  EXPECT_EQ(scenarios.size(), 14u);
   for (const CheckpointScenario& s : scenarios) expect_resumes_alike(s, 0);
 }
 
@@ -118,12 +118,15 @@ TEST(RobotCheckpoint, AClosedLoopPickupRestoredAtEveryStepEndsAsWithoutCheckpoin
 TEST(RobotCheckpoint, SizeIsUnderFourKilobytesForAPickupAndNeverBeyondTheBound) {
   // A pickup that saw the tag five times, lost it, and has searched for 24 s: the odometry history is
   // full (128 samples of telemetry floats, 24 bytes each), the tracker reset when the tag was lost,
-  // no frame pending after the step, the search gone on as the scan, with two ROI tracks:
+  // no frame pending after the step, the search gone on as the return in front of the tag, with two
+  // ROI tracks:
   //   version 1 + robot 4 + session 37
   //   + controller: phase 1 + status 90 + counters 80 + history 2 + 128 * 24 + tracker 3 * 1
-  //     + sighting 1 + 37 + dwell 4 + grasp 58 + search 1 + pending 1 + times and lock 44 = 3,395
-  //   + ROI 26 + 2 * 81 = 188                                                      -> 3,624 bytes,
-  // and the scan's state (its times, stage, start pose and headings) 65 more: 3,689.
+  //     + sighting 1 + 37 + place 1 + 26 + dwell 4 + grasp 58 + search 1 + pending 1
+  //     + times and lock 44 = 3,422
+  //   + ROI 26 + 2 * 81 = 188                                                      -> 3,651 bytes,
+  // and the return's state (the search's start and side, stage, times, start pose, goal,
+  // direction, viewpoint and heading) 106 more: 3,757.
   // With an initialised tracker (a tag in view) it is 3 * 60 bytes more.
   SessionRig rig{PickupSessionConfig{}};
   rig.start();
@@ -136,17 +139,18 @@ TEST(RobotCheckpoint, SizeIsUnderFourKilobytesForAPickupAndNeverBeyondTheBound) 
   RobotCheckpoint c = checkpoint_of(rig);
   ASSERT_TRUE(c.pickup.active);
   ASSERT_EQ(c.pickup.controller.estimator.history.count, ibvs::MotionHistory::capacity);
-  ASSERT_TRUE(std::holds_alternative<ibvs::TagSearch::Scanning>(c.pickup.controller.search));
+  ASSERT_TRUE(std::holds_alternative<ibvs::TagSearch::Returning>(c.pickup.controller.search));
   c.roi.tracker.tracks.resize(2);
   c.roi.tracker.last_update_us = rig.now - 100'000;
   const std::size_t typical = encode_checkpoint(c).size();
-  EXPECT_EQ(typical, 3'689u);
+  EXPECT_EQ(typical, 3'757u);
   RecordProperty("typical_bytes", static_cast<int>(typical));
 
   // The largest: every count at its capacity and every optional part present (see
-  // kMaxCheckpointBytes): 1 + 4 + 91 + 6,281 + 5,210.
+  // kMaxCheckpointBytes), searching in its sweep: 1 + 4 + 91 + 6,308 + 5,210; a return is 40 bytes
+  // more than a sweep (106 against 66), 11,654 at most.
   const std::size_t largest = encode_checkpoint(largest_checkpoint()).size();
-  EXPECT_EQ(largest, 11'587u);
+  EXPECT_EQ(largest, 11'614u);
   EXPECT_LE(largest, kMaxCheckpointBytes);
   RecordProperty("largest_bytes", static_cast<int>(largest));
 }

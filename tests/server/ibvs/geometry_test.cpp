@@ -170,3 +170,26 @@ TEST(MotionHistory, IsBounded) {
 
 }  // namespace
 }  // namespace fogbot::server::ibvs
+
+namespace fogbot::server::ibvs {
+namespace {
+
+TEST(Geometry, TheTagsNormalFromTheLineOfSightAndTheAngleOffIt) {
+  // The camera at the origin heading 0 and a tag 2 m ahead at (2, 0), seen 0.5 rad off its normal
+  // with the camera to the right of the normal (off_normal_from_corners' positive sign, turned_tag
+  // above): the line of sight back to the camera is pi, the normal pi - 0.5. The normal's ray from
+  // the tag passes on the camera's left (+y): the camera reaches it by moving left, as the sign says.
+  const double normal = tag_normal_rad(RobotPose{0, 0, 0, 0.5}, 2.0, 0.0, 0.5);
+  EXPECT_NEAR(normal, std::numbers::pi - 0.5, 1e-12);
+  EXPECT_GT(std::sin(normal), 0.0);
+  // The same sighting from the robot at (1, 1) heading -pi/2 with the tag 2 m ahead at (1, -1):
+  // line of sight pi/2, normal pi/2 - 0.5. At -0.5 off, the tag at (2, 0) gives pi + 0.5, wrapped
+  // to -pi + 0.5; a tag at (-2, 0) (line of sight 0) gives 0.5.
+  EXPECT_NEAR(tag_normal_rad(RobotPose{1, 1, -std::numbers::pi / 2, 0.5}, 1.0, -1.0, 0.5),
+              std::numbers::pi / 2 - 0.5, 1e-12);
+  EXPECT_NEAR(tag_normal_rad(RobotPose{0, 0, 0, 0.5}, 2.0, 0.0, -0.5), -std::numbers::pi + 0.5, 1e-12);
+  EXPECT_NEAR(tag_normal_rad(RobotPose{0, 0, 0, 0.5}, -2.0, 0.0, -0.5), 0.5, 1e-12);
+}
+
+}  // namespace
+}  // namespace fogbot::server::ibvs

@@ -38,6 +38,11 @@ TEST(PickupConfig, BadConfigThrowsWithTheFieldName) {
   expect_bad([](PickupConfig& c) { c.search_timeout_us = -1; }, "search_timeout_us");
   expect_bad([](PickupConfig& c) { c.occlusion_wait_us = -1; }, "occlusion_wait_us");
   expect_bad([](PickupConfig& c) { c.search_reverse_m = -0.1; }, "search_reverse_m");
+  expect_bad([](PickupConfig& c) { c.search_near_field_m = 0; }, "search_near_field_m");
+  expect_bad([](PickupConfig& c) { c.search_return_standoff_m = 0.5; }, "search_return_standoff_m");  // < 0.6
+  expect_bad([](PickupConfig& c) { c.search_return_speed_mps = std::nan(""); }, "search_return_speed_mps");
+  expect_bad([](PickupConfig& c) { c.search_return_max_m = -1; }, "search_return_max_m");
+  expect_bad([](PickupConfig& c) { c.search_return_timeout_us = -1; }, "search_return_timeout_us");
   expect_bad([](PickupConfig& c) { c.max_linear_mps = 0; }, "speed limits");
   expect_bad([](PickupConfig& c) { c.dwell_steps = 0; }, "dwell_steps");
   expect_bad([](PickupConfig& c) { c.commit_fraction = 1.1; }, "commit_fraction");

@@ -366,3 +366,264 @@ TEST(TagSearchScan, ShiftTimesMovesTheScansTimes) {
 
 }  // namespace
 }  // namespace fogbot::server::ibvs
+
+namespace fogbot::server::ibvs {
+namespace {
+
+// Going back in front of the tag: after the sweep's two legs (1 rad left, then back across to 1 rad
+// right) with the tag's place known, the search drives by odometry to the viewpoint 1.5 m out on the
+// tag's normal and faces the tag; then the scan. Turns at up to 0.5 rad/s (1.5 per second times the
+// heading error), drives at 0.3 m/s.
+using Stage = TagSearch::ReturnStage;
+constexpr double kPi = std::numbers::pi;
+
+const TagSearch::Returning& returning(const TagSearch& search) {
+  return std::get<TagSearch::Returning>(search.state());
+}
+
+// Begins a left-first search at `pose` and steps the sweep through its two legs by odometry heading
+// (to +1 rad, then to -1 rad off the start heading); returns the time of the step that ended them.
+int64_t sweep_both_ways(TagSearch& search, const RobotPose& pose, const std::optional<TagPlace>& place) {
+  search.begin(kT0, SearchClue{40, 30, 0}, false, pose);  // out by the left edge: left first
+  RobotPose turned = pose;
+  turned.heading_rad = wrap_angle(pose.heading_rad + 1.0);
+  search.step(kT0 + 2'000'000, turned, 0, place);
+  turned.heading_rad = wrap_angle(pose.heading_rad - 1.0);
+  search.step(kT0 + 6'000'000, turned, 0, place);
+  return kT0 + 6'000'000;
+}
+
+// A unicycle that follows each command exactly for one 200 ms period, in 10 ms sub-steps.
+RobotPose drive(RobotPose pose, const PickupCommand& command) {
+  for (int i = 0; i < 20; ++i) {
+    pose.heading_rad = wrap_angle(pose.heading_rad + command.yaw_rate_radps * 0.01);
+    pose.x_m += command.linear_mps * 0.01 * std::cos(pose.heading_rad);
+    pose.y_m += command.linear_mps * 0.01 * std::sin(pose.heading_rad);
+  }
+  return pose;
+}
+
+TEST(TagSearchReturn, TheViewpointLiesOnTheNormalAtTheStandoffFacingTheTag) {
+  // Tag at (2, 1), its face looking +y (normal pi/2): viewpoint (2, 1 + 1.5) = (2, 2.5), facing -pi/2.
+  // The robot at the origin, heading 0, swept to -1 rad: the bearing to the viewpoint is
+  // atan2(2.5, 2) = 0.896 rad, 1.896 rad to its left: turn left at the 0.5 rad/s cap.
+  TagSearch search(PickupConfig{}, CameraModel{});
+  const TagPlace place{2, 1, kPi / 2, true, false};
+  const int64_t t = sweep_both_ways(search, RobotPose{0, 0, 0, 0.5}, place);
+  ASSERT_TRUE(std::holds_alternative<TagSearch::Returning>(search.state()));
+  EXPECT_EQ(search.reason(), Reason::searching);
+  const TagSearch::Returning& ret = returning(search);
+  EXPECT_EQ(ret.stage, Stage::turn_to_point);
+  EXPECT_FALSE(ret.backwards);  // 3.2 m away: forward whatever the side
+  EXPECT_NEAR(ret.view_x_m, 2.0, 1e-12);
+  EXPECT_NEAR(ret.view_y_m, 2.5, 1e-12);
+  EXPECT_NEAR(ret.face_rad, -kPi / 2, 1e-12);
+  EXPECT_EQ(ret.since_us, t);
+  const PickupCommand command = search.step(t + 200'000, RobotPose{0, 0, -1.0, 0.5}, 0, place);
+  EXPECT_FLOAT_EQ(command.yaw_rate_radps, kYaw);
+  EXPECT_EQ(command.linear_mps, 0.0f);
+  // 0.2 rad short of the bearing: 1.5 * 0.2 = 0.3 rad/s; within 0.1 rad: the drive, at 0.3 m/s.
+  EXPECT_NEAR(search.step(t + 400'000, RobotPose{0, 0, 0.696, 0.5}, 0, place).yaw_rate_radps, 0.3, 1e-3);
+  const PickupCommand driving = search.step(t + 600'000, RobotPose{0, 0, 0.85, 0.5}, 0, place);
+  EXPECT_EQ(returning(search).stage, Stage::drive);
+  EXPECT_FLOAT_EQ(driving.linear_mps, 0.3f);
+  EXPECT_NEAR(driving.yaw_rate_radps, 1.5 * (std::atan2(2.5, 2.0) - 0.85), 1e-3);  // holds the bearing
+}
+
+TEST(TagSearchReturn, TheStagesByOdometryEndAtTheViewpointFacingTheTagThenScan) {
+  // From 110 degrees off the tag's normal, 2.25 m away (where the tag faces away), the unicycle
+  // follows the return to the viewpoint: turn, drive, turn, each stage ended by odometry. It ends
+  // within 0.1 m of (1.5, 0) on the normal of a tag at the origin looking +x, heading pi (wrapped)
+  // within the 0.1 rad tolerance, and the search goes on as the scan.
+  const TagPlace place{0, 0, 0, true, false};
+  const double off = 110 * kPi / 180;
+  RobotPose pose{2.25 * std::cos(off), 2.25 * std::sin(off), 0.3, 0.5};
+  TagSearch search(PickupConfig{}, CameraModel{});
+  int64_t t = sweep_both_ways(search, pose, place);
+  pose.heading_rad = wrap_angle(pose.heading_rad - 1.0);
+  ASSERT_TRUE(std::holds_alternative<TagSearch::Returning>(search.state()));
+  bool drove = false;
+  bool faced = false;
+  double driven_m = 0;
+  PickupCommand command = search.step(t, pose, 0, place);
+  while (std::holds_alternative<TagSearch::Returning>(search.state()) && t < kT0 + 60'000'000) {
+    const RobotPose before = pose;
+    pose = drive(pose, command);
+    driven_m += std::hypot(pose.x_m - before.x_m, pose.y_m - before.y_m);
+    t += 200'000;
+    command = search.step(t, pose, 0, place);
+    if (const auto* ret = std::get_if<TagSearch::Returning>(&search.state())) {
+      drove = drove || ret->stage == Stage::drive;
+      faced = faced || ret->stage == Stage::face_tag;
+      EXPECT_NE(ret->stage, Stage::back_off);  // 2.25 m is outside the 0.6 m near field
+    }
+  }
+  EXPECT_TRUE(drove);
+  EXPECT_TRUE(faced);
+  ASSERT_TRUE(std::holds_alternative<TagSearch::Scanning>(search.state()));
+  EXPECT_EQ(search.reason(), Reason::scanning);
+  EXPECT_NEAR(pose.x_m, 1.5, 0.1);
+  EXPECT_NEAR(pose.y_m, 0.0, 0.1);
+  EXPECT_LE(std::abs(wrap_angle(pose.heading_rad - kPi)), 0.1 + 0.02);  // one period's turn past it
+  // The straight line from (-0.77, 2.11) to (1.5, 0) is 3.1 m; the drive's heading hold adds little.
+  EXPECT_GT(driven_m, 3.0);
+  EXPECT_LT(driven_m, 3.4);
+  // Under 30 s: about 3.5 s turning to the point, 10.3 s driving, 4 s turning to the tag.
+  EXPECT_LT(t - kT0 - 6'000'000, 30'000'000);
+}
+
+TEST(TagSearchReturn, InTheNearFieldItBacksOffAlongTheNormalFirst) {
+  // Tag at (1, 0) looking -x (normal pi); the robot 0.3 m in front of it on the normal, facing it
+  // (heading 0 after the sweep back to 0: start heading 1). Nearer than 0.6 m: back off along the
+  // normal to 0.6 m, i.e. to (0.4, 0), backwards (the line is behind it); then the viewpoint
+  // (1 - 1.5, 0) = (-0.5, 0), 0.9 m further behind: over search_reverse_m (1 m)? no, 0.9 m: backwards
+  // too; then face the tag, heading 0, already faced.
+  const TagPlace place{1, 0, kPi, true, false};
+  RobotPose pose{0.7, 0, 1.0, 0.5};
+  TagSearch search(PickupConfig{}, CameraModel{});
+  int64_t t = sweep_both_ways(search, pose, place);
+  ASSERT_TRUE(std::holds_alternative<TagSearch::Returning>(search.state()));
+  EXPECT_NEAR(returning(search).goal_x_m, 0.4, 1e-12);
+  EXPECT_NEAR(returning(search).goal_y_m, 0.0, 1e-12);
+  EXPECT_TRUE(returning(search).backwards);
+  pose.heading_rad = 0.0;  // the sweep's second leg ended at 1 - 1 = 0 rad
+  PickupCommand command = search.step(t, pose, 0, place);
+  // Aligned already (backwards along -x is heading 0): the back-off at once, 0.3 m left: -0.3 m/s.
+  EXPECT_EQ(returning(search).stage, Stage::back_off);
+  EXPECT_FLOAT_EQ(command.linear_mps, -0.3f);
+  EXPECT_NEAR(command.yaw_rate_radps, 0.0f, 1e-6);
+  while (std::holds_alternative<TagSearch::Returning>(search.state()) && t < kT0 + 60'000'000) {
+    pose = drive(pose, command);
+    t += 200'000;
+    command = search.step(t, pose, 0, place);
+    EXPECT_LE(command.linear_mps, 0.0f);  // never toward the box
+  }
+  ASSERT_TRUE(std::holds_alternative<TagSearch::Scanning>(search.state()));
+  EXPECT_NEAR(pose.x_m, -0.5, 0.1);
+  EXPECT_NEAR(pose.y_m, 0.0, 0.05);
+  EXPECT_NEAR(wrap_angle(pose.heading_rad), 0.0, 0.1);
+}
+
+TEST(TagSearchReturn, FacingAwayInTheNearFieldItBacksOffForward) {
+  // The same tag, the robot 0.3 m in front of it but turned away (heading pi after the sweep): the
+  // back-off line (-x) lies ahead, so it drives forward to (0.4, 0) without turning.
+  const TagPlace place{1, 0, kPi, true, false};
+  TagSearch search(PickupConfig{}, CameraModel{});
+  const int64_t t = sweep_both_ways(search, RobotPose{0.7, 0, wrap_angle(kPi + 1.0), 0.5}, place);
+  ASSERT_TRUE(std::holds_alternative<TagSearch::Returning>(search.state()));
+  EXPECT_FALSE(returning(search).backwards);
+  const PickupCommand command = search.step(t, RobotPose{0.7, 0, kPi, 0.5}, 0, place);
+  EXPECT_EQ(returning(search).stage, Stage::back_off);
+  EXPECT_FLOAT_EQ(command.linear_mps, 0.3f);
+  // Beside the box (behind the tag's plane: (1.2, 0.3), along the normal -0.2 m): straight out from
+  // the tag to 0.6 m, along (0.2, 0.3) / 0.36 = (0.555, 0.832).
+  TagSearch beside(PickupConfig{}, CameraModel{});
+  sweep_both_ways(beside, RobotPose{1.2, 0.3, 1.0, 0.5}, place);
+  const double r = std::hypot(0.2, 0.3);
+  EXPECT_NEAR(returning(beside).goal_x_m, 1.2 + (0.6 - r) * 0.2 / r, 1e-12);
+  EXPECT_NEAR(returning(beside).goal_y_m, 0.3 + (0.6 - r) * 0.3 / r, 1e-12);
+}
+
+TEST(TagSearchReturn, FaceTheTagAcrossTheHeadingWrap) {
+  // Tag at the origin looking slightly left of +x (normal 0.05 rad): facing it is 0.05 + pi, wrapped
+  // to -3.0916 rad. At the viewpoint with heading 2.9 rad the error is wrap(-3.0916 - 2.9) = 0.2916
+  // rad: turn left (positive) at 1.5 * 0.2916 = 0.437 rad/s, across the wrap; at 3.12 rad the error
+  // is 0.0716 < 0.1: faced, and the scan begins.
+  const TagPlace place{0, 0, 0.05, true, false};
+  const RobotPose at_view{1.5 * std::cos(0.05), 1.5 * std::sin(0.05), 2.9, 0.5};
+  // Start 0.5 m short of the viewpoint along the normal so that a return is planned.
+  TagSearch search(PickupConfig{}, CameraModel{});
+  const int64_t t = sweep_both_ways(search, RobotPose{2.0, 0.1, 0.0, 0.5}, place);
+  ASSERT_TRUE(std::holds_alternative<TagSearch::Returning>(search.state()));
+  TagSearch::State state = search.state();
+  std::get<TagSearch::Returning>(state).stage = Stage::face_tag;
+  search.restore(state);
+  EXPECT_NEAR(returning(search).face_rad, 0.05 - kPi, 1e-12);
+  EXPECT_NEAR(search.step(t, at_view, 0, place).yaw_rate_radps, 1.5 * wrap_angle(0.05 - kPi - 2.9), 1e-5);
+  EXPECT_GT(search.step(t + 200'000, at_view, 0, place).yaw_rate_radps, 0.4f);
+  RobotPose faced = at_view;
+  faced.heading_rad = 3.12;
+  search.step(t + 400'000, faced, 0, place);
+  EXPECT_TRUE(std::holds_alternative<TagSearch::Scanning>(search.state()));
+}
+
+TEST(TagSearchReturn, BoundedInTimeWithoutOdometryThenTheScan) {
+  // Odometry frozen at heading -1 rad: the turn to the point ends on time, 2 * pi / 0.5 = 12.566 s;
+  // the drive ends at once (the point, at bearing 0.896 rad, is not ahead: (2, 2.5) . (cos -1,
+  // sin -1) = -1.02 m); the turn to face the tag ends on time too: 25.13 s in all, then the scan.
+  // With search_return_timeout_us 10 s the return's own bound ends it first, at 10 s. Every command
+  // before is within the search's limits.
+  for (const int64_t bound_us : {int64_t{30'000'000}, int64_t{10'000'000}}) {
+    PickupConfig config;
+    config.search_return_timeout_us = bound_us;
+    TagSearch search(config, CameraModel{});
+    const TagPlace place{2, 1, kPi / 2, true, false};
+    const RobotPose frozen{0, 0, -1.0, 0.5};
+    const int64_t began = sweep_both_ways(search, RobotPose{0, 0, 0, 0.5}, place);
+    int64_t t = began;
+    while (std::holds_alternative<TagSearch::Returning>(search.state())) {
+      t += 200'000;
+      const PickupCommand command = search.step(t, frozen, 0, place);
+      ASSERT_LT(t - began, 31'000'000);
+      EXPECT_LE(std::abs(command.linear_mps), 0.3f);
+      EXPECT_LE(std::abs(command.yaw_rate_radps), kYaw);
+    }
+    EXPECT_TRUE(std::holds_alternative<TagSearch::Scanning>(search.state()));
+    const int64_t expected_us = bound_us == 10'000'000 ? 10'000'001 : 2 * 12'566'370;
+    EXPECT_GE(t - began, expected_us);
+    EXPECT_LT(t - began, expected_us + 2 * 200'000);
+  }
+}
+
+TEST(TagSearchReturn, ADriveEndsPastItsLengthAndOffTooFarMovingOrAtTheViewpointItSweepsOn) {
+  // The drive ends once odometry shows it went 0.25 m past its planned length, wherever it is.
+  TagSearch search(PickupConfig{}, CameraModel{});
+  const TagPlace place{2, 1, kPi / 2, true, false};
+  const int64_t t = sweep_both_ways(search, RobotPose{0, 0, 0, 0.5}, place);
+  TagSearch::State state = search.state();
+  auto& ret = std::get<TagSearch::Returning>(state);
+  ret.stage = Stage::drive;
+  ret.from = RobotPose{0, 0, 0.896, 0.5};
+  search.restore(state);
+  const double leg = std::hypot(2.0, 2.5);  // 3.2 m
+  // 3.5 m away along a heading off to the side (the goal still ahead of it): past 3.2 + 0.25.
+  const RobotPose astray{3.5 * std::cos(0.2), 3.5 * std::sin(0.2), 1.5, 0.5};
+  const PickupCommand command = search.step(t + 200'000, astray, 0, place);
+  ASSERT_GT(3.5, leg + TagSearch::kDriveSlackM);
+  EXPECT_EQ(returning(search).stage, Stage::face_tag);
+  EXPECT_EQ(command.linear_mps, 0.0f);
+  // A path over search_return_max_m (4 m), a moving target, the return off, or the robot already
+  // at the viewpoint: the sweep goes on round as before.
+  const auto goes_round = [](const RobotPose& pose, const TagPlace& where, PickupConfig config = {}) {
+    TagSearch sweep(config, CameraModel{});
+    sweep_both_ways(sweep, pose, where);
+    return std::holds_alternative<TagSearch::Sweeping>(sweep.state()) &&
+           std::get<TagSearch::Sweeping>(sweep.state()).leg == Leg::round;
+  };
+  EXPECT_TRUE(goes_round(RobotPose{0, 0, 0, 0.5}, TagPlace{4, 0, 0, true, false}));  // 5.5 m
+  EXPECT_FALSE(goes_round(RobotPose{0, 0, 0, 0.5}, TagPlace{2.4, 0, 0, true, false}));  // 3.9 m
+  EXPECT_TRUE(goes_round(RobotPose{0, 0, 0, 0.5}, TagPlace{2, 1, kPi / 2, true, true}));
+  PickupConfig off;
+  off.search_return_timeout_us = 0;
+  EXPECT_TRUE(goes_round(RobotPose{0, 0, 0, 0.5}, place, off));
+  EXPECT_TRUE(goes_round(RobotPose{2.1, 2.4, 0, 0.5}, place));  // 0.14 m from (2, 2.5)
+  // No place (never a sighting's, or a checkpoint without one): round, as before.
+  TagSearch none(PickupConfig{}, CameraModel{});
+  sweep_both_ways(none, RobotPose{0, 0, 0, 0.5}, std::nullopt);
+  EXPECT_EQ(sweeping(none).leg, Leg::round);
+}
+
+TEST(TagSearchReturn, ShiftTimesMovesTheReturnsTimes) {
+  TagSearch::Returning ret;
+  ret.search.since_us = 1;
+  ret.since_us = 2;
+  ret.stage_since_us = 3;
+  TagSearch::State state = ret;
+  shift_times(state, 100);
+  EXPECT_EQ(std::get<TagSearch::Returning>(state).search.since_us, 101);
+  EXPECT_EQ(std::get<TagSearch::Returning>(state).since_us, 102);
+  EXPECT_EQ(std::get<TagSearch::Returning>(state).stage_since_us, 103);
+}
+
+}  // namespace
+}  // namespace fogbot::server::ibvs

@@ -3,6 +3,7 @@
 #include "server/ibvs/target_estimator.hpp"
 
 #include <cmath>
+#include <numbers>
 
 #include <gtest/gtest.h>
 
@@ -234,6 +235,61 @@ TEST(TargetEstimator, ForgetTargetKeepsTheOdometry) {
   EXPECT_FALSE(estimator.has_sighting());
   EXPECT_FALSE(estimator.estimate(100'000).valid);
   EXPECT_DOUBLE_EQ(estimator.newest_pose().x_m, 0.7);
+}
+
+}  // namespace
+}  // namespace fogbot::server::ibvs
+
+namespace fogbot::server::ibvs {
+namespace {
+
+TEST(TargetEstimatorPlace, TheTagsPlaceAndNormalInOdometryAreKeptAcrossATrackerReset) {
+  // The robot at (1, 2) heading pi/2 sees the tag straight ahead at 2 m (48 px, centred): the tag
+  // stands at (1, 4). Its line of sight back to the camera points -y (heading -pi/2). Without a
+  // corner angle the normal is that line of sight; then a sighting 0.3 rad off the normal (the camera
+  // to the right of it) measures -pi/2 - 0.3, which replaces the guess; a second at 0.4 rad
+  // (-pi/2 - 0.4) moves the kept normal 0.3 of the way: -pi/2 - 0.33.
+  TargetEstimator estimator(PickupConfig{}, CameraModel{});
+  EXPECT_FALSE(estimator.tag_place().has_value());
+  RobotPose pose;
+  ASSERT_TRUE(estimator.add_motion(RobotMotion{0, 1, 2, std::numbers::pi / 2, 0.5}));
+  estimator.add_sighting(Features{true, 319.5, 239.5, 48.0, 7, 0, std::nullopt}, pose);
+  ASSERT_TRUE(estimator.tag_place().has_value());
+  EXPECT_NEAR(estimator.tag_place()->x_m, 1.0, 1e-9);
+  EXPECT_NEAR(estimator.tag_place()->y_m, 4.0, 1e-9);
+  EXPECT_NEAR(estimator.tag_place()->normal_rad, -std::numbers::pi / 2, 1e-9);
+  EXPECT_FALSE(estimator.tag_place()->normal_measured);
+  EXPECT_FALSE(estimator.tag_place()->moving);
+  estimator.add_sighting(Features{true, 319.5, 239.5, 48.0, 7, 100'000, 0.3}, pose);
+  EXPECT_NEAR(estimator.tag_place()->normal_rad, -std::numbers::pi / 2 - 0.3, 1e-9);
+  EXPECT_TRUE(estimator.tag_place()->normal_measured);
+  estimator.add_sighting(Features{true, 319.5, 239.5, 48.0, 7, 200'000, 0.4}, pose);
+  EXPECT_NEAR(estimator.tag_place()->normal_rad, -std::numbers::pi / 2 - 0.33, 1e-9);
+  // Losing the tag resets the tracker, not the place; a restart (forget_target) forgets it.
+  estimator.reset_tracker();
+  ASSERT_TRUE(estimator.tag_place().has_value());
+  EXPECT_NEAR(estimator.tag_place()->y_m, 4.0, 1e-9);
+  // The snapshot carries it.
+  TargetEstimator copy(PickupConfig{}, CameraModel{});
+  copy.restore(estimator.state());
+  ASSERT_TRUE(copy.tag_place().has_value());
+  EXPECT_EQ(copy.tag_place()->normal_rad, estimator.tag_place()->normal_rad);
+  estimator.forget_target();
+  EXPECT_FALSE(estimator.tag_place().has_value());
+}
+
+TEST(TargetEstimatorPlace, TheKeptNormalAveragesAcrossTheAngleWrap) {
+  // The robot at the origin heading 0 sees the tag 2 m ahead at (2, 0); the line of sight back is pi.
+  // A sighting -0.1 rad off the normal measures pi + 0.1, wrapped to -pi + 0.1; one at +0.1 measures
+  // pi - 0.1. Blended across the wrap: -pi + 0.1 + 0.3 * wrap(pi - 0.1 - (-pi + 0.1)) = -pi + 0.1
+  // + 0.3 * (-0.2) = -pi + 0.04, not a value near 0.
+  TargetEstimator estimator(PickupConfig{}, CameraModel{});
+  RobotPose pose;
+  ASSERT_TRUE(estimator.add_motion(RobotMotion{0, 0, 0, 0, 0.5}));
+  estimator.add_sighting(Features{true, 319.5, 239.5, 48.0, 7, 0, -0.1}, pose);
+  EXPECT_NEAR(estimator.tag_place()->normal_rad, -std::numbers::pi + 0.1, 1e-9);
+  estimator.add_sighting(Features{true, 319.5, 239.5, 48.0, 7, 100'000, 0.1}, pose);
+  EXPECT_NEAR(estimator.tag_place()->normal_rad, -std::numbers::pi + 0.04, 1e-9);
 }
 
 }  // namespace
