@@ -43,7 +43,9 @@ PoseLookup TargetEstimator::add_sighting(const Features& features, RobotPose& ca
   place.x_m = tag.x();
   place.y_m = tag.y();
   place.moving = target_moving();
-  if (features.off_normal_rad && std::isfinite(*features.off_normal_rad)) {
+  // An angle of exactly 0 is a side without a magnitude (the tag looked at least as wide as high,
+  // foreshortening lost in the corners' noise far away): no measurement of the normal.
+  if (features.off_normal_rad && std::isfinite(*features.off_normal_rad) && *features.off_normal_rad != 0.0) {
     const double measured = tag_normal_rad(capture_pose, tag.x(), tag.y(), *features.off_normal_rad);
     place.normal_rad = place.normal_measured
                            ? wrap_angle(place.normal_rad + kNormalBlend * wrap_angle(measured - place.normal_rad))

@@ -61,7 +61,7 @@ class TargetEstimator {
   RobotPose newest_pose() const { return history_.newest_pose(); }
   /// Where the tag was at the last sighting (the tracker's filtered position, which a lost tag's
   /// tracker reset does not forget) and its normal: the corners' angle off the normal where they
-  /// gave one, averaged over sightings (each moves it kNormalBlend of the way), else the first
+  /// gave one (not 0, a side without a magnitude), averaged over sightings (each moves it kNormalBlend of the way), else the first
   /// sighting's line of sight. nullopt before any sighting since forget_target().
   const std::optional<TagPlace>& tag_place() const { return place_; }
 

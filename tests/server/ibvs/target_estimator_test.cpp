@@ -265,6 +265,9 @@ TEST(TargetEstimatorPlace, TheTagsPlaceAndNormalInOdometryAreKeptAcrossATrackerR
   EXPECT_TRUE(estimator.tag_place()->normal_measured);
   estimator.add_sighting(Features{true, 319.5, 239.5, 48.0, 7, 200'000, 0.4}, pose);
   EXPECT_NEAR(estimator.tag_place()->normal_rad, -std::numbers::pi / 2 - 0.33, 1e-9);
+  // An angle of 0 (the corners gave a side but no magnitude) leaves the normal as it was.
+  estimator.add_sighting(Features{true, 319.5, 239.5, 48.0, 7, 300'000, -0.0}, pose);
+  EXPECT_NEAR(estimator.tag_place()->normal_rad, -std::numbers::pi / 2 - 0.33, 1e-9);
   // Losing the tag resets the tracker, not the place; a restart (forget_target) forgets it.
   estimator.reset_tracker();
   ASSERT_TRUE(estimator.tag_place().has_value());
