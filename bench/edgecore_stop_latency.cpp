@@ -184,8 +184,11 @@ json oracles_json(const Oracles& o) {
               {"all_arrivals_false_stops_at", at}};
 }
 
-// The no-stop runs of one (rate, profile): fixed 250 ms, adaptive, and the fixed window at the
-// fresh-arrivals oracle (the best window the fixed mode could have had, through the same 200 Hz core).
+// The no-stop runs of one (rate, profile): fixed 250 ms and adaptive, the oracles on the adaptive
+// runs' fates (the same fates as the fixed runs': they depend only on the seed and the sends), and two
+// of the oracles' windows replayed through the same 200 Hz core: the send-time oracle's (the
+// yardstick: what any edge detector could reach, paying the tick and the refusal of old copies) and
+// the fresh-arrivals oracle's (the best the fixed mode could have had).
 struct NoStop {
   json entry;
   json row;
@@ -205,47 +208,56 @@ NoStop no_stop(const std::string& profile, int64_t period_us, int holds, const s
   const Oracles o = fogbot::bench::oracles(adaptive_pointers, kBudgetPerS);
   const RunResult adaptive = pooled(adaptive_runs);
   const auto [adaptive_fs_low, adaptive_fs_high] = false_stop_range(adaptive_runs);
-  spec.edge = edge_config(LivenessMode::fixed);
-  // One microsecond over the oracle's window: the core expires a window whose next packet arrives
-  // exactly at the deadline, the oracle counts only gaps longer than the window.
-  spec.edge.fixed_window_us =
-      std::max<int64_t>(kTickUs + 1, static_cast<int64_t>(std::ceil(o.fresh_arrivals.window_ms * 1e3)) + 1);
-  const RunResult best_fixed = pooled(run_seeds(spec, seeds));
+  const RunResult send_core = pooled(fogbot::bench::through_core(spec, adaptive_pointers, o.send_time.window_ms,
+                                                                 fogbot::bench::CoreDeadline::from_send_time));
+  const RunResult best_fixed = pooled(fogbot::bench::through_core(
+      spec, adaptive_pointers, o.fresh_arrivals.window_ms, fogbot::bench::CoreDeadline::from_fresh_arrival));
 
   const double fixed_detect = median_of(fixed.detect_fresh_ms);
   const double adaptive_detect = median_of(adaptive.detect_fresh_ms);
+  const double send_core_detect = median_of(send_core.detect_fresh_ms);
   const double x_sooner = fixed_detect / adaptive_detect;
-  const double oracle_ratio = 250.0 / o.all_arrivals.window_ms;
+  const double all_arrivals_ratio = 250.0 / o.all_arrivals.window_ms;
   const double send_ratio = fixed_detect / o.send_time.detect_fresh_median_ms;
-  const double core_ratio = fixed_detect / median_of(best_fixed.detect_fresh_ms);
+  const double send_core_ratio = fixed_detect / send_core_detect;
+  const double best_fixed_ratio = fixed_detect / median_of(best_fixed.detect_fresh_ms);
   const double packets_per_s = 1e6 / static_cast<double>(period_us);
   NoStop out;
   out.entry["fixed_250ms"] = fixed_json;
   out.entry["adaptive"] = to_json(spec, adaptive);
-  out.entry["adaptive"]["mode"] = "adaptive";
   out.entry["adaptive"]["window_ms"] = nullptr;
-  out.entry["best_fixed_window"] = to_json(spec, best_fixed);
+  RunSpec core_spec = spec;
+  core_spec.edge.mode = LivenessMode::fixed;
+  out.entry["send_time_oracle_through_core"] = to_json(core_spec, send_core);
+  out.entry["send_time_oracle_through_core"]["mode"] = "fixed, from the send time";
+  out.entry["send_time_oracle_through_core"]["window_ms"] = o.send_time.window_ms;
+  out.entry["best_fixed_window"] = to_json(core_spec, best_fixed);
+  out.entry["best_fixed_window"]["window_ms"] = o.fresh_arrivals.window_ms;
   out.entry["oracles"] = oracles_json(o);
-  out.entry["oracle_any_detector"] = {{"min_window_ms_within_budget", o.all_arrivals.window_ms},
-                                      {"best_possible_ratio_fixed_over_window", oracle_ratio}};
   out.row = json{{"send_hz", packets_per_s},
                  {"profile", profile},
                  {"bytes_per_s", packets_per_s * static_cast<double>(wire_bytes)},
                  {"fixed_detect_ms", fixed_detect},
                  {"adaptive_detect_ms", adaptive_detect},
                  {"adaptive_x_sooner", x_sooner},
-                 {"oracle_window_ms", o.all_arrivals.window_ms},
-                 {"oracle_ratio", oracle_ratio},
-                 {"share_of_bound", x_sooner / oracle_ratio},
+                 {"send_time_oracle_through_core_window_ms", o.send_time.window_ms},
+                 {"send_time_oracle_through_core_detect_ms", send_core_detect},
+                 {"send_time_oracle_through_core_x", send_core_ratio},
+                 {"share_of_send_time_oracle_through_core", x_sooner / send_core_ratio},
+                 {"send_time_oracle_through_core_false_stops_pct", false_stop_pct(send_core)},
                  {"adaptive_false_stops_pct", false_stop_pct(adaptive)},
                  {"adaptive_false_stops_pct_seed_range", {adaptive_fs_low, adaptive_fs_high}},
                  {"fixed_false_stops_pct", false_stop_pct(fixed)},
-                 {"best_fixed_through_core_x", core_ratio},
-                 {"best_fixed_through_core_false_stops_pct", false_stop_pct(best_fixed)},
                  {"send_time_oracle_x", send_ratio},
                  {"share_of_send_time_oracle", x_sooner / send_ratio},
+                 {"all_arrivals_bound_window_ms", o.all_arrivals.window_ms},
+                 {"all_arrivals_bound_x", all_arrivals_ratio},
+                 {"share_of_all_arrivals_bound", x_sooner / all_arrivals_ratio},
+                 {"best_fixed_through_core_x", best_fixed_ratio},
+                 {"best_fixed_through_core_false_stops_pct", false_stop_pct(best_fixed)},
                  {"release_to_ramp_fixed_ms", median_of(fixed.ramp_start_ms)},
-                 {"release_to_ramp_adaptive_ms", median_of(adaptive.ramp_start_ms)}};
+                 {"release_to_ramp_adaptive_ms", median_of(adaptive.ramp_start_ms)},
+                 {"release_to_ramp_send_time_oracle_through_core_ms", median_of(send_core.ramp_start_ms)}};
   return out;
 }
 
@@ -396,18 +408,25 @@ std::vector<uint64_t> parse_seeds(const std::string& text) {
 
 void print_table(const json& rows, const json& cold) {
   std::fprintf(stderr,
-               "| send Hz | profile | bytes/s | adaptive, x sooner than 250 ms | oracle bound | share of the bound | "
-               "adaptive false stops, mean [seeds' range] | best fixed window through the core | send-time oracle | share of it | "
-               "release to ramp in silence, fixed / adaptive |\n"
+               "| send Hz | profile | bytes/s | adaptive, x sooner than 250 ms | send-time oracle through the core | "
+               "share of it | adaptive false stops, mean [seeds' range] | the oracle's through the core | "
+               "send-time oracle (continuous time) | all-arrivals bound | "
+               "release to ramp in silence, fixed / adaptive / oracle through the core |\n"
                "|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const json& r : rows) {
-    std::fprintf(stderr, "| %.0f | %s | %.0f | %.2fx | %.2fx | %.2f | %.3f %% [%.3f, %.3f] | %.2fx | %.2fx | %.2f | %.0f / %.0f ms |\n",
+    std::fprintf(stderr,
+                 "| %.0f | %s | %.0f | %.2fx | %.2fx (%.1f ms) | %.2f | %.3f %% [%.3f, %.3f] | %.3f %% | %.2fx | %.2fx (%.1f ms) | "
+                 "%.0f / %.0f / %.0f ms |\n",
                  r["send_hz"].get<double>(), r["profile"].get<std::string>().c_str(), r["bytes_per_s"].get<double>(),
-                 r["adaptive_x_sooner"].get<double>(), r["oracle_ratio"].get<double>(), r["share_of_bound"].get<double>(),
-                 r["adaptive_false_stops_pct"].get<double>(), r["adaptive_false_stops_pct_seed_range"][0].get<double>(),
-                 r["adaptive_false_stops_pct_seed_range"][1].get<double>(), r["best_fixed_through_core_x"].get<double>(),
-                 r["send_time_oracle_x"].get<double>(), r["share_of_send_time_oracle"].get<double>(),
-                 r["release_to_ramp_fixed_ms"].get<double>(), r["release_to_ramp_adaptive_ms"].get<double>());
+                 r["adaptive_x_sooner"].get<double>(), r["send_time_oracle_through_core_x"].get<double>(),
+                 r["send_time_oracle_through_core_window_ms"].get<double>(),
+                 r["share_of_send_time_oracle_through_core"].get<double>(), r["adaptive_false_stops_pct"].get<double>(),
+                 r["adaptive_false_stops_pct_seed_range"][0].get<double>(),
+                 r["adaptive_false_stops_pct_seed_range"][1].get<double>(),
+                 r["send_time_oracle_through_core_false_stops_pct"].get<double>(), r["send_time_oracle_x"].get<double>(),
+                 r["all_arrivals_bound_x"].get<double>(), r["all_arrivals_bound_window_ms"].get<double>(),
+                 r["release_to_ramp_fixed_ms"].get<double>(), r["release_to_ramp_adaptive_ms"].get<double>(),
+                 r["release_to_ramp_send_time_oracle_through_core_ms"].get<double>());
   }
   std::fprintf(stderr,
                "\n| send Hz | profile | cold start: within 10 %% of settled after, median [min, max] | settled window | "

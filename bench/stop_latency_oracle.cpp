@@ -124,4 +124,18 @@ Oracles oracles(const std::vector<const RunResult*>& runs, double budget_per_s) 
   return o;
 }
 
+std::vector<RunResult> through_core(const RunSpec& spec, const std::vector<const RunResult*>& runs, double window_ms,
+                                    CoreDeadline deadline) {
+  RunSpec core = spec;
+  core.edge.mode = edge::LivenessMode::fixed;
+  core.edge.fixed_from_send_time = deadline == CoreDeadline::from_send_time;
+  // The core's fixed window must be longer than one tick (EdgeConfig::validate).
+  core.edge.fixed_window_us =
+      std::max<int64_t>(core.edge.tick_us + 1, static_cast<int64_t>(std::llround(window_ms * 1e3)) + 1);
+  std::vector<RunResult> out;
+  out.reserve(runs.size());
+  for (const RunResult* run : runs) out.push_back(replay(core, run->fates));
+  return out;
+}
+
 }  // namespace fogbot::bench

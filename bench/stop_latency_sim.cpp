@@ -27,6 +27,19 @@ struct Packet {
 using Network = std::priority_queue<Packet, std::vector<Packet>, std::greater<>>;
 
 // The sender and the network: packets go in at their send time and come out at their arrival.
+// Delivers every packet due at or before now_us to the unit.
+void deliver(Network& network, int64_t now_us, CommandUnit& unit) {
+  while (!network.empty() && network.top().arrival_us <= now_us) {
+    const Packet packet = network.top();
+    network.pop();
+    if (packet.is_stop) {
+      unit.on_stop(packet.command.source, packet.command.seq, packet.arrival_us);
+    } else {
+      unit.on_drive(packet.command, packet.arrival_us);
+    }
+  }
+}
+
 class Link {
  public:
   Link(const RunSpec& spec) : spec_(spec), impairment_(netsim::parse_profile(spec.profile), spec.seed) {}
@@ -44,18 +57,7 @@ class Link {
     return first;
   }
 
-  // Delivers every packet due at or before now_us to the unit.
-  void deliver(int64_t now_us, CommandUnit& unit) {
-    while (!network_.empty() && network_.top().arrival_us <= now_us) {
-      const Packet packet = network_.top();
-      network_.pop();
-      if (packet.is_stop) {
-        unit.on_stop(packet.command.source, packet.command.seq, packet.arrival_us);
-      } else {
-        unit.on_drive(packet.command, packet.arrival_us);
-      }
-    }
-  }
+  void deliver(int64_t now_us, CommandUnit& unit) { fogbot::bench::deliver(network_, now_us, unit); }
 
  private:
   const RunSpec& spec_;
@@ -77,6 +79,43 @@ DriveCommand drive_command(const RunSpec& spec, uint64_t seq, int64_t sent_us) {
 
 bool is_window_expiry(const TickOutput& out, std::size_t i, edge::Source source) {
   return out.events[i].kind == EdgeEvent::window_expired && out.events[i].source == source;
+}
+
+// The hold's last arrival of any drive copy, and the arrival of its newest delivered seq (the last
+// packet that could extend a window: an older copy arriving later may not).
+struct LastArrivals {
+  int64_t any = INT64_MIN;
+  int64_t fresh = INT64_MIN;
+};
+
+LastArrivals last_arrivals(const HoldFates& fates) {
+  LastArrivals last;
+  uint64_t newest = 0;
+  for (const Arrival& a : fates.arrivals) {
+    last.any = std::max(last.any, a.arrival_us);
+    if (a.seq > newest || (a.seq == newest && a.arrival_us < last.fresh)) {
+      newest = a.seq;
+      last.fresh = a.arrival_us;
+    }
+  }
+  return last;
+}
+
+// After a release at ramp start and zero crossing (-1: not seen): the hold's measurements.
+void record_hold(const RunSpec& spec, int64_t release, int64_t ramp_start, int64_t zero, int64_t first_stop_arrival,
+                 const LastArrivals& last, RunResult& result) {
+  if (ramp_start < 0 || zero < 0) return;
+  ++result.holds_measured;
+  result.ramp_start_ms.push_back(static_cast<double>(ramp_start - release) * 1e-3);
+  result.zero_ms.push_back(static_cast<double>(zero - release) * 1e-3);
+  if (spec.explicit_stop && first_stop_arrival != INT64_MAX && ramp_start >= first_stop_arrival) {
+    result.edge_reaction_ms.push_back(static_cast<double>(ramp_start - first_stop_arrival) * 1e-3);
+  }
+  // Loss detection: only meaningful where no stop copy made it (the window had to notice).
+  if ((!spec.explicit_stop || first_stop_arrival == INT64_MAX) && last.any != INT64_MIN) {
+    result.detect_ms.push_back(static_cast<double>(ramp_start - last.any) * 1e-3);
+    result.detect_fresh_ms.push_back(static_cast<double>(ramp_start - last.fresh) * 1e-3);
+  }
 }
 
 }  // namespace
@@ -111,6 +150,7 @@ RunResult run(const RunSpec& spec) {
     const int64_t release = hold_start + hold_us;
     int64_t first_drive_arrival = INT64_MAX;
     HoldFates fates;
+    fates.start_us = hold_start;
     fates.release_us = release;
     // A window expiring after the hold's first arrival and before the release is a false stop.
     auto count_false_stops = [&](int64_t t, const TickOutput& out) {
@@ -143,18 +183,7 @@ RunResult run(const RunSpec& spec) {
       }
       if (first_stop_arrival == INT64_MAX) ++result.all_stop_copies_lost;
     }
-    // The hold's last arrival of any drive copy, and the arrival of its newest delivered seq (the
-    // last packet that could extend a window: an older copy arriving later may not).
-    int64_t last_any = INT64_MIN;
-    int64_t last_fresh = INT64_MIN;
-    uint64_t newest = 0;
-    for (const Arrival& a : fates.arrivals) {
-      last_any = std::max(last_any, a.arrival_us);
-      if (a.seq > newest || (a.seq == newest && a.arrival_us < last_fresh)) {
-        newest = a.seq;
-        last_fresh = a.arrival_us;
-      }
-    }
+    const LastArrivals last = last_arrivals(fates);
     result.held_s += static_cast<double>(hold_us) * 1e-6;
     // After release: run until at rest (or 3 s), measuring the ramp start and the zero crossing.
     int64_t ramp_start = -1;
@@ -164,24 +193,58 @@ RunResult run(const RunSpec& spec) {
       if (zero < 0 && out.setpoint.linear_mps == 0.0F) zero = t;
     });
     clock = std::max(clock, now);
-    if (ramp_start >= 0 && zero >= 0) {
-      ++result.holds_measured;
-      result.ramp_start_ms.push_back(static_cast<double>(ramp_start - release) * 1e-3);
-      result.zero_ms.push_back(static_cast<double>(zero - release) * 1e-3);
-      if (spec.explicit_stop && first_stop_arrival != INT64_MAX && ramp_start >= first_stop_arrival) {
-        result.edge_reaction_ms.push_back(static_cast<double>(ramp_start - first_stop_arrival) * 1e-3);
-      }
-      // Loss detection: only meaningful where no stop copy made it (the window had to notice).
-      if ((!spec.explicit_stop || first_stop_arrival == INT64_MAX) && last_any != INT64_MIN) {
-        result.detect_ms.push_back(static_cast<double>(ramp_start - last_any) * 1e-3);
-        result.detect_fresh_ms.push_back(static_cast<double>(ramp_start - last_fresh) * 1e-3);
-      }
-    }
+    record_hold(spec, release, ramp_start, zero, first_stop_arrival, last, result);
     if (!spec.explicit_stop) {
       std::stable_sort(fates.arrivals.begin(), fates.arrivals.end(),
                        [](const Arrival& a, const Arrival& b) { return a.arrival_us < b.arrival_us; });
       result.fates.push_back(std::move(fates));
     }
+  }
+  result.status = unit.source_status(spec.source);
+  return result;
+}
+
+RunResult replay(const RunSpec& spec, const std::vector<HoldFates>& fates) {
+  CommandUnit unit(spec.edge);
+  Network network;
+  uint64_t order = 0;
+  RunResult result;
+  int64_t now = 0;  // the next tick's time, on run()'s grid
+  float previous_linear = 0.0F;
+  auto tick_until = [&](int64_t until_us, auto&& on_tick) {
+    for (; now <= until_us; now += kTickUs) {
+      deliver(network, now, unit);
+      const TickOutput out = unit.tick(now);
+      on_tick(now, out);
+      previous_linear = out.setpoint.linear_mps;
+    }
+  };
+  for (const HoldFates& hold : fates) {
+    // Every copy of the hold enters the network at once: none is delivered before its arrival, and
+    // equal arrivals keep their recorded order (run()'s send order), so the unit sees what it saw.
+    int64_t first_drive_arrival = INT64_MAX;
+    for (const Arrival& a : hold.arrivals) {
+      DriveCommand command = drive_command(spec, a.seq, a.sent_us);
+      network.push(Packet{a.arrival_us, order++, false, command});
+      first_drive_arrival = std::min(first_drive_arrival, a.arrival_us);
+    }
+    tick_until(hold.release_us - 1, [&](int64_t t, const TickOutput& out) {
+      for (std::size_t i = 0; i < out.event_count; ++i) {
+        if (is_window_expiry(out, i, spec.source) && out.events[i].at_us >= first_drive_arrival && t >= hold.start_us) {
+          ++result.false_stops;
+          result.false_stop_at_s.push_back(result.held_s + static_cast<double>(t - hold.start_us) * 1e-6);
+        }
+      }
+    });
+    result.held_s += static_cast<double>(hold.release_us - hold.start_us) * 1e-6;
+    int64_t ramp_start = -1;
+    int64_t zero = -1;
+    tick_until(hold.release_us + 3000000, [&](int64_t t, const TickOutput& out) {
+      if (ramp_start < 0 && out.setpoint.linear_mps < previous_linear) ramp_start = t;
+      if (zero < 0 && out.setpoint.linear_mps == 0.0F) zero = t;
+    });
+    record_hold(spec, hold.release_us, ramp_start, zero, INT64_MAX, last_arrivals(hold), result);
+    result.fates.push_back(hold);
   }
   result.status = unit.source_status(spec.source);
   return result;

@@ -39,6 +39,7 @@ struct Arrival {
 
 /// The fates of one hold's drive packets: every copy that arrived, in arrival order.
 struct HoldFates {
+  int64_t start_us = 0;  ///< the hold's first send
   int64_t release_us = 0;
   std::vector<Arrival> arrivals;
 };
@@ -61,6 +62,13 @@ struct RunResult {
 
 /// Runs one spec. Deterministic for a given spec.
 RunResult run(const RunSpec& spec);
+
+/// Replays recorded packet fates (a no-stop run's, in its timeline) through a new CommandUnit with
+/// spec.edge, ticked at 200 Hz as run() ticks it, measuring the same way: replaying a run's fates with
+/// that run's edge gives that run's result. Only spec.edge and spec.source are read. This is how a
+/// window found on the fates (an oracle's) is run through the core: it pays the tick and the core's
+/// refusal of stale and old copies.
+RunResult replay(const RunSpec& spec, const std::vector<HoldFates>& fates);
 
 /// Cold start: a new CommandUnit and one continuous hold of `drive_s` seconds.
 struct ColdStart {

@@ -10,7 +10,7 @@ function(fogbot_add_test name)
 endfunction()
 
 foreach(area common firmware protocol edge_agent/core sim/camera sim sim/network sim/emulator server/vision server/ibvs console/core
-             protocol/transport edge_agent edge_agent/calibrate server console system soak)
+             protocol/transport edge_agent edge_agent/calibrate server console system soak bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt AND (FOGBOT_AREAS STREQUAL "all" OR area IN_LIST FOGBOT_AREAS))
     add_subdirectory(${area})
   endif()

@@ -95,6 +95,11 @@ struct HeightConfig {
 struct EdgeConfig {
   LivenessMode mode = LivenessMode::adaptive;
   int64_t fixed_window_us = 250000;  ///< the paper's sliding window (fixed mode)
+  /// Fixed mode only: the window counts from the packet's send time instead of its arrival, and
+  /// never ends later than fixed_window_us after the arrival (so a clock-mapping error cannot
+  /// prolong motion). This is the send-time oracle's deadline: the stop bench runs the oracle's
+  /// window this way through the core as the yardstick of the adaptive mode (docs/edge_core.md).
+  bool fixed_from_send_time = false;
   AdaptiveConfig adaptive;
   int64_t tick_us = 5000;            ///< 200 Hz balancer tick
   int64_t max_future_us = 50000;     ///< tolerated clock-mapping error: sent_us up to this ahead of now

@@ -38,6 +38,12 @@ int64_t SourceChannel::current_window_us() const {
   return config_.mode == LivenessMode::fixed ? config_.fixed_window_us : estimator_.window_us();
 }
 
+int64_t SourceChannel::fixed_deadline_us(int64_t sent_us, int64_t arrival_us) const {
+  const int64_t from_arrival = arrival_us + config_.fixed_window_us;
+  // sent_us is at most max_future_us ahead of the arrival (checked on entry), so no overflow.
+  return config_.fixed_from_send_time ? std::min(sent_us + config_.fixed_window_us, from_arrival) : from_arrival;
+}
+
 SourceChannel::DriveResult SourceChannel::on_drive(const DriveCommand& command, int64_t now_us,
                                                    bool blocked) {
   DriveResult result;
@@ -98,7 +104,7 @@ SourceChannel::DriveResult SourceChannel::on_drive(const DriveCommand& command, 
     result.switched_on = !on_;
     on_ = true;
     fresh_ = true;
-    deadline_us_ = config_.mode == LivenessMode::fixed ? now_us + config_.fixed_window_us
+    deadline_us_ = config_.mode == LivenessMode::fixed ? fixed_deadline_us(command.sent_us, now_us)
                                                        : estimator_.deadline_us(command.sent_us, now_us);
   } else {
     result.deadman_released = on_;

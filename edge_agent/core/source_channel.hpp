@@ -70,6 +70,9 @@ class SourceChannel {
 
  private:
   int64_t current_window_us() const;
+  /// The fixed mode's deadline: fixed_window_us after the arrival, or after the send time when
+  /// fixed_from_send_time (but never later than after the arrival).
+  int64_t fixed_deadline_us(int64_t sent_us, int64_t arrival_us) const;
 
   Source source_;
   EdgeConfig config_;

@@ -144,6 +144,29 @@ TEST(SourceChannel, LatePacketAfterDeadlineReportsExpiry) {
   EXPECT_TRUE(result.switched_on);
 }
 
+// The fixed window counted from the send time (the stop bench's send-time oracle through the core):
+// a packet sent at 100 ms that arrives at 130 ms is on until 100 + 250 = 350 ms, not 380 ms; an older
+// copy arriving later moves nothing; a packet stamped 40 ms in the future (within max_future_us) ends
+// no later than 250 ms after its arrival.
+TEST(SourceChannel, FixedWindowFromTheSendTimeNeverEndsLaterThanFromTheArrival) {
+  EdgeConfig config = fixed_config();
+  config.fixed_from_send_time = true;
+  SourceChannel channel(Source::teleop, config);
+  ASSERT_EQ(channel.on_drive(drive(Source::teleop, 1, 100000, 0.3F), 130000, false).verdict, DriveVerdict::accepted);
+  EXPECT_EQ(channel.deadline_us(), 350000);
+  EXPECT_FALSE(channel.expire(349999));
+  EXPECT_EQ(channel.on_drive(drive(Source::teleop, 1, 100000, 0.3F), 340000, false).verdict, DriveVerdict::duplicated);
+  EXPECT_EQ(channel.deadline_us(), 350000);
+  EXPECT_TRUE(channel.expire(350000));
+  // Sent "at" 440 ms, arrived at 400 ms: 400 + 250 = 650 ms, not 690 ms.
+  ASSERT_EQ(channel.on_drive(drive(Source::teleop, 2, 440000, 0.3F), 400000, false).verdict, DriveVerdict::accepted);
+  EXPECT_EQ(channel.deadline_us(), 650000);
+  // Without the flag the same packet counts from its arrival.
+  SourceChannel from_arrival(Source::teleop, fixed_config());
+  from_arrival.on_drive(drive(Source::teleop, 1, 100000, 0.3F), 130000, false);
+  EXPECT_EQ(from_arrival.deadline_us(), 380000);
+}
+
 // Adaptive mode counts the deadline from the send time: after a clean 50 Hz run (delay 1 ms, prior
 // off) the send window W is one period plus a margin (~21 ms). A packet 14 ms late (arrival 15 ms
 // after its send time) does not buy a fresh window from its arrival: its deadline is still s + W, and
