@@ -7,7 +7,10 @@
 // paper's fixed 250 ms window (the baseline) and with the adaptive window on the same packet fates
 // (same seed and send sequence, so the comparison is paired). The no-stop runs are measured against
 // oracles (bench/stop_latency_oracle.hpp): the shortest window a detector could use on the same
-// fates within the 0.1 % false-stop budget. Then: the cold start (how soon the window settles), the
+// fates within the 0.1 % false-stop budget. The yardstick of the summary is the send-time oracle's
+// window replayed through the same 200 Hz core (its deadline from the send time of the newest packet,
+// as a fixed window): what any edge detector could reach, paying the tick and the refusal of old
+// copies; the continuous-time send-time oracle and the all-arrivals bound are extra columns. Then: the cold start (how soon the window settles), the
 // 4 Hz IBVS (pickup) source, the false-stop budget's trade-off under lte, and the CPU cost.
 //
 // Loss detection = ramp start minus the arrival of the last new drive packet (its newest seq): the
