@@ -8,6 +8,8 @@ namespace {
 
 // A send window is searched to this resolution (a 5 ms tick quantises far more).
 constexpr double kResolutionUs = 25.0;
+// The loss counts' long memory is never longer than this many slots.
+constexpr double kMinLossGain = 1.0 / 1048576.0;
 
 // EWMA gain that averages the first samples plainly (1/k) before settling at `gain`: an early
 // estimate is the sample mean, not a mean dragged towards an arbitrary start.
@@ -47,10 +49,15 @@ void ArrivalEstimator::on_delay_only(int64_t sent_us, int64_t arrival_us) {
 void ArrivalEstimator::on_resolved(uint64_t slots, uint64_t bursts, uint64_t burst_losses) {
   if (slots == 0) return;
   if (bursts > 0) burst_seen_ = true;
-  decay_and_add(config_.loss_gain, slots, bursts, burst_losses, slots_, bursts_, burst_losses_);
+  decay_and_add(loss_gain(), slots, bursts, burst_losses, slots_, bursts_, burst_losses_);
   decay_and_add(config_.loss_gain_fast, slots, bursts, burst_losses, fast_slots_, fast_bursts_,
                 fast_burst_losses_);
   resolved_slots_ += static_cast<double>(slots);
+}
+
+double ArrivalEstimator::loss_gain() const {
+  if (!warm() || !(period_us_ > 0.0) || !(config_.loss_memory_us > 0.0)) return config_.loss_gain;
+  return std::min(config_.loss_gain, std::max(period_us_ / config_.loss_memory_us, kMinLossGain));
 }
 
 double ArrivalEstimator::burst_start_probability() const {

@@ -67,6 +67,10 @@ class ArrivalEstimator {
   /// whichever is longer (max_seq_gap until the period is known). A longer run is an outage, a link
   /// failure the robot should stop for, and is left out of the loss model.
   uint64_t longest_burst_slots() const;
+  /// The per-slot decay of the long-memory loss counts: config loss_gain until warm, then the smaller
+  /// of it and period / loss_memory_us (never under 2^-20), so that the memory lasts at least
+  /// loss_memory_us at any send rate.
+  double loss_gain() const;
   /// Slots resolved since construction (the prior's clock).
   double resolved_slots() const { return resolved_slots_; }
 

@@ -56,6 +56,8 @@ void AdaptiveConfig::validate() const {
   require(std::isfinite(spread_confidence_z) && spread_confidence_z >= 0.0 && spread_confidence_z <= 10.0,
           "adaptive.spread_confidence_z must be in [0, 10]");
   require(in_unit(loss_gain), "adaptive.loss_gain must be in (0, 1]");
+  require(std::isfinite(loss_memory_us) && loss_memory_us >= 0.0 && loss_memory_us <= 1e11,
+          "adaptive.loss_memory_us must be in [0, 1e5 s]");
   require(in_unit(loss_gain_fast) && loss_gain_fast >= loss_gain,
           "adaptive.loss_gain_fast must be in [loss_gain, 1]");
   require(std::isfinite(fast_confidence_z) && fast_confidence_z >= 0.0 && fast_confidence_z <= 10.0,

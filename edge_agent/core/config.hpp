@@ -62,6 +62,10 @@ struct AdaptiveConfig {
   double min_spread_us = 100.0;        ///< the arrival spread is never taken as less than this
   double spread_confidence_z = 1.0;    ///< spread inflation 1 + z / sqrt(delay samples in memory)
   double loss_gain = 1.0 / 65536.0;    ///< per packet slot, decay of the loss counts (long memory)
+  /// The long memory of the loss counts is at least this long once the period is known: the gain is
+  /// the smaller of loss_gain and period / loss_memory_us (1/65536 at 50 Hz, 1/262144 at 200 Hz), so a
+  /// faster sender's bursts are counted over the same time rather than the same packets.
+  double loss_memory_us = 1.31072e9;
   double loss_gain_fast = 1.0 / 512.0;  ///< and of the fast counts that catch a link turning worse
   double fast_confidence_z = 2.0;       ///< the fast estimate counts only beyond z sigma of its count
   double prior_burst_start = 0.01;      ///< pessimistic prior: 1 % of packets start a loss burst ...

@@ -120,6 +120,52 @@ TEST(ArrivalEstimator, SendWindowFollowsEveryPacketWhileTheDelayMemoryFills) {
   EXPECT_GT(full.send_window_us(), settled);  // the 16th packet after the memory filled
 }
 
+// The loss counts' long memory is a time (loss_memory_us, 1310.72 s) as well as a count (1 /
+// loss_gain = 65536 slots): 1310.72 s / 20 ms = 65536 slots at 50 Hz (the count alone), / 5 ms =
+// 262144 at 200 Hz, / 250 ms = 5243 at 4 Hz (the count's 65536 holds); capped at 2^20 slots. Until
+// warm the period is unknown: the count.
+TEST(ArrivalEstimator, LossMemoryLastsTheSameTimeAtEverySendRate) {
+  auto gain_at = [](int64_t period_us, int packets, double memory_us = 1.31072e9) {
+    AdaptiveConfig config = trusting();
+    config.loss_memory_us = memory_us;
+    ArrivalEstimator estimator(config, period_us > 100000 ? Source::pickup : Source::teleop);
+    feed_regular(estimator, packets, period_us, 1000);
+    return estimator.loss_gain();
+  };
+  EXPECT_DOUBLE_EQ(gain_at(5000, 3), 1.0 / 65536.0);  // 2 period samples: not warm
+  EXPECT_DOUBLE_EQ(gain_at(20000, 20), 1.0 / 65536.0);
+  EXPECT_DOUBLE_EQ(gain_at(10000, 20), 1.0 / 131072.0);
+  EXPECT_DOUBLE_EQ(gain_at(5000, 20), 1.0 / 262144.0);
+  EXPECT_DOUBLE_EQ(gain_at(250000, 20), 1.0 / 65536.0);
+  EXPECT_DOUBLE_EQ(gain_at(100, 20), 1.0 / 1048576.0);
+  EXPECT_DOUBLE_EQ(gain_at(5000, 20, 0.0), 1.0 / 65536.0);  // 0: the count alone
+}
+
+// The same bursts fed at 200 Hz are remembered longer than with the count alone: 20 bursts of 2, one
+// per 1000 slots, then 300000 clean slots (1500 s at 200 Hz). The burst start estimate is bursts over
+// slots, both decayed. The bursts, on average 309500 slots old: exp(-309500 / 65536) with the count
+// (1/65536 per slot), exp(-309500 / 262144) with the time (1/262144): 34.5 times more kept. The
+// slots, 320000 in all: 65536 (1 - exp(-320000 / 65536)) = 65037 against 262144 (1 - exp(-320000 /
+// 262144)) = 184810. So the estimate is 34.5 * 65037 / 184810 = 12.1 times the count's (12.2 with
+// the batches' decay weights). At 50 Hz the memory is the count's and the estimates are equal to the
+// bit.
+TEST(ArrivalEstimator, AFasterSendersBurstsAreCountedOverTheSameTime) {
+  auto fed = [](int64_t period_us, double memory_us) {
+    AdaptiveConfig config = trusting();
+    config.loss_memory_us = memory_us;
+    ArrivalEstimator estimator(config, Source::teleop);
+    feed_regular(estimator, 10, period_us, 1000);  // warm: the period is known
+    for (int i = 0; i < 20; ++i) estimator.on_resolved(1000, 1, 2);
+    estimator.on_resolved(300000, 0, 0);
+    return estimator;
+  };
+  const double by_time = fed(5000, 1.31072e9).burst_start_probability();
+  const double by_count = fed(5000, 0.0).burst_start_probability();
+  EXPECT_NEAR(by_time / by_count, 12.2, 0.3);
+  EXPECT_EQ(fed(20000, 1.31072e9).burst_start_probability(), fed(20000, 0.0).burst_start_probability());
+  EXPECT_EQ(fed(20000, 1.31072e9).model().burst_continue, fed(20000, 0.0).model().burst_continue);
+}
+
 TEST(ArrivalEstimator, PriorHalvesEveryHalfLife) {
   ArrivalEstimator estimator(AdaptiveConfig{}, Source::teleop);
   EXPECT_DOUBLE_EQ(estimator.burst_start_probability(), 0.01);

@@ -45,6 +45,8 @@ TEST(EdgeConfig, RejectsBadFields) {
       {"adaptive.model_budget_fraction", [](EdgeConfig& c) { c.adaptive.model_budget_fraction = 1.5; }},
       {"adaptive.period_gain", [](EdgeConfig& c) { c.adaptive.period_gain = 0.0; }},
       {"adaptive.delay_gain", [](EdgeConfig& c) { c.adaptive.delay_gain = std::nan(""); }},
+      {"adaptive.loss_memory_us", [](EdgeConfig& c) { c.adaptive.loss_memory_us = -1.0; }},
+      {"adaptive.loss_memory_us", [](EdgeConfig& c) { c.adaptive.loss_memory_us = std::nan(""); }},
       {"adaptive.min_spread_us", [](EdgeConfig& c) { c.adaptive.min_spread_us = -1.0; }},
       {"adaptive.spread_confidence_z", [](EdgeConfig& c) { c.adaptive.spread_confidence_z = -1.0; }},
       {"adaptive.loss_gain_fast", [](EdgeConfig& c) { c.adaptive.loss_gain_fast = c.adaptive.loss_gain / 2; }},
