@@ -62,6 +62,10 @@ struct AdaptiveConfig {
   double min_spread_us = 100.0;        ///< the arrival spread is never taken as less than this
   double spread_confidence_z = 1.0;    ///< spread inflation 1 + z / sqrt(delay samples in memory)
   double loss_gain = 1.0 / 65536.0;    ///< per packet slot, decay of the loss counts (long memory)
+  /// The long memory of the loss counts is at least this long once the period is known: the gain is
+  /// the smaller of loss_gain and period / loss_memory_us (1/65536 at 50 Hz, 1/262144 at 200 Hz), so a
+  /// faster sender's bursts are counted over the same time rather than the same packets.
+  double loss_memory_us = 1.31072e9;
   double loss_gain_fast = 1.0 / 512.0;  ///< and of the fast counts that catch a link turning worse
   double fast_confidence_z = 2.0;       ///< the fast estimate counts only beyond z sigma of its count
   double prior_burst_start = 0.01;      ///< pessimistic prior: 1 % of packets start a loss burst ...
@@ -95,6 +99,11 @@ struct HeightConfig {
 struct EdgeConfig {
   LivenessMode mode = LivenessMode::adaptive;
   int64_t fixed_window_us = 250000;  ///< the paper's sliding window (fixed mode)
+  /// Fixed mode only: the window counts from the packet's send time instead of its arrival, and
+  /// never ends later than fixed_window_us after the arrival (so a clock-mapping error cannot
+  /// prolong motion). This is the send-time oracle's deadline: the stop bench runs the oracle's
+  /// window this way through the core as the yardstick of the adaptive mode (docs/edge_core.md).
+  bool fixed_from_send_time = false;
   AdaptiveConfig adaptive;
   int64_t tick_us = 5000;            ///< 200 Hz balancer tick
   int64_t max_future_us = 50000;     ///< tolerated clock-mapping error: sent_us up to this ahead of now
