@@ -82,6 +82,20 @@ void PickupSession::reconfigure(const PickupSessionConfig& config) {
   next_config_.reset();
 }
 
+bool PickupSession::restart_with(const PickupSessionConfig& config) {
+  config.validate();
+  if (!active_ || grasp_sent_) {
+    reconfigure(config);
+    return false;
+  }
+  config_ = config;
+  next_config_.reset();
+  controller_ = ibvs::PickupController(config_.controller, config_.camera);
+  controller_.start(started_us_, requested_tag_id_);
+  last_phase_ = ibvs::Phase::idle;
+  return true;
+}
+
 void PickupSession::start(std::int64_t now_us, std::uint64_t pickup_id, int tag_id, PickupOutput& out) {
   if (next_config_) {
     config_ = *next_config_;
@@ -92,6 +106,7 @@ void PickupSession::start(std::int64_t now_us, std::uint64_t pickup_id, int tag_
   controller_.start(now_us, tag_id);
   active_ = true;
   started_us_ = now_us;
+  requested_tag_id_ = tag_id;
   pickup_id_ = pickup_id;
   grasp_sent_ = false;
   last_phase_ = ibvs::Phase::idle;

@@ -122,6 +122,12 @@ class PickupSession {
   /// pickup is active, else at the next start, so that a running pickup never changes its geometry
   /// mid-way. Validates (std::invalid_argument); the request and command sequences carry on.
   void reconfigure(const PickupSessionConfig& config);
+  /// The robot's own configuration arrived while a pickup runs that was started without it (on the
+  /// server's defaults: no box tag, so the largest tag in view, and a camera that may not be the
+  /// robot's). Before a grasp has been asked for, the pickup starts over under it: from its own start
+  /// time (so its time-outs still count from there), with the tag its operator named, the same
+  /// pickup id; true when it did. After that, or with no pickup active, reconfigure().
+  bool restart_with(const PickupSessionConfig& config);
 
   /// One cloud-loop step. Active: the controller's command as a pickup-source Drive; a grasp request
   /// as stop_copies Arm copies, then repeated each step with the same id until telemetry shows the
@@ -152,6 +158,7 @@ class PickupSession {
   ibvs::PickupController controller_;
   bool active_ = false;
   std::int64_t started_us_ = 0;
+  int requested_tag_id_ = -1;  // the start's tag (-1: none named), for restart_with
   ibvs::Phase last_phase_ = ibvs::Phase::idle;  // for the log line at each phase change
   std::uint64_t pickup_id_ = 0;                 // the start request's origin_seq (protocol::PickupStatus)
   std::uint64_t pickup_seq_ = 0;                // origin_seq of the pickup source's Drives and Stops

@@ -316,6 +316,13 @@ void Relay::on_camera_info(const Session& robot, const protocol::CameraInfo& inf
       PickupSession rebuilt(robot.id, config);
       rebuilt.restore(pickup.checkpoint());
       pickup = std::move(rebuilt);
+    } else if (known == cameras_.end() && pickup.active()) {
+      // Started before the robot told this node its camera, on the server's defaults: no box tag
+      // (the largest tag in view, which may be one on a wall) and maybe another camera. It starts
+      // over with the robot's, from its own start, unless a grasp was already asked for.
+      if (pickup.restart_with(config)) {
+        out.log.push_back("robot " + std::to_string(robot.id) + ": pickup started over with the robot's camera");
+      }
     } else {
       pickup.reconfigure(config);
     }

@@ -1,5 +1,6 @@
 // A robot's own camera at the server: its CameraInfo stored, acknowledged and applied to its pickup
-// (config_for_camera), deferred while a pickup runs, carried in its cloud-side state, and taken by a
+// (config_for_camera), deferred while a pickup runs (but a pickup started before the robot's first
+// camera starts over with it), carried in its cloud-side state, and taken by a
 // pickup resumed from another node's checkpoint.
 #include <gtest/gtest.h>
 
@@ -101,19 +102,61 @@ TEST(RobotCamera, ACameraTheServerCannotUseIsRefusedUnacknowledgedAndCounted) {
   EXPECT_EQ(rig.relay.export_robot(kRobot).pickup.config().camera.fx_px, 600);
 }
 
-TEST(RobotCamera, ARunningPickupKeepsItsGeometryUntilTheNextStart) {
+TEST(RobotCamera, APickupStartedBeforeTheRobotsFirstCameraStartsOverWithItFromItsOwnStart) {
+  // Under a lossy link the operator's start can arrive before the robot's CameraInfo: the pickup
+  // began on the server's defaults, with no box tag (so the largest tag in view: a sticker on a wall
+  // drew a robot 22 m away) and the default camera. The robot's camera restarts it with the robot's
+  // box tag and camera, from its own start (its time-outs still count from there), the same id.
   RelayRig rig;
   rig.robot(kRobot);
   rig.op(kOperator, kRobot);
   rig.deliver(kOperator, protocol::Mode{protocol::ModeKind::start_pickup, -1, 1});
   rig.take();
-  ASSERT_TRUE(rig.relay.export_robot(kRobot).pickup.active());
+  const RobotCloudState before = rig.relay.export_robot(kRobot);
+  ASSERT_TRUE(before.pickup.active());
+  EXPECT_EQ(before.pickup.target_tag_id(), -1);  // the largest in view
+  EXPECT_EQ(before.pickup.config().camera.fx_px, 600);
+  rig.deliver(kRobot, protocol::CameraInfo{1, webcam()});
+  EXPECT_EQ(rig.out.log.size(), 2u);  // started over, and the camera
+  rig.take();
+  const RobotCloudState after = rig.relay.export_robot(kRobot);
+  ASSERT_TRUE(after.pickup.active());
+  EXPECT_EQ(after.pickup.config().camera.fx_px, 900);
+  EXPECT_EQ(after.pickup.target_tag_id(), 3);  // the robot's box tag
+  EXPECT_EQ(after.pickup.checkpoint().started_us, before.pickup.checkpoint().started_us);
+  EXPECT_EQ(after.pickup.checkpoint().pickup_id, before.pickup.checkpoint().pickup_id);
+  EXPECT_EQ(after.pickup.controller().status().phase, ibvs::Phase::approach);
+}
+
+TEST(RobotCamera, APickupStartedOnANamedTagKeepsItWhenTheRobotsFirstCameraStartsItOver) {
+  RelayRig rig;
+  rig.robot(kRobot);
+  rig.op(kOperator, kRobot);
+  rig.deliver(kOperator, protocol::Mode{protocol::ModeKind::start_pickup, 7, 1});
+  rig.take();
   rig.deliver(kRobot, protocol::CameraInfo{1, webcam()});
   rig.take();
-  EXPECT_EQ(rig.relay.export_robot(kRobot).pickup.config().camera.fx_px, 600);  // still the one it started with
+  const RobotCloudState after = rig.relay.export_robot(kRobot);
+  EXPECT_EQ(after.pickup.config().camera.fx_px, 900);
+  EXPECT_EQ(after.pickup.target_tag_id(), 7);  // the operator's, over the robot's box tag 3
+}
+
+TEST(RobotCamera, ARunningPickupKeepsTheRobotsCameraItStartedWithUntilTheNextStart) {
+  RelayRig rig;
+  rig.robot(kRobot);
+  rig.op(kOperator, kRobot);
+  rig.deliver(kRobot, protocol::CameraInfo{1, webcam()});
+  rig.deliver(kOperator, protocol::Mode{protocol::ModeKind::start_pickup, -1, 1});
+  rig.take();
+  ASSERT_TRUE(rig.relay.export_robot(kRobot).pickup.active());
+  camera::RobotCamera refocused = webcam();
+  refocused.model.fx_px = refocused.model.fy_px = 950;
+  rig.deliver(kRobot, protocol::CameraInfo{2, refocused});
+  rig.take();
+  EXPECT_EQ(rig.relay.export_robot(kRobot).pickup.config().camera.fx_px, 900);  // still the one it started with
   rig.deliver(kOperator, protocol::Mode{protocol::ModeKind::start_pickup, -1, 2});  // a restart
   rig.take();
-  EXPECT_EQ(rig.relay.export_robot(kRobot).pickup.config().camera.fx_px, 900);
+  EXPECT_EQ(rig.relay.export_robot(kRobot).pickup.config().camera.fx_px, 950);
 }
 
 TEST(RobotCamera, TheCameraMovesWithTheRobotsCloudState) {
