@@ -24,9 +24,12 @@ ibvs::Features target_features(const vision::DetectionResult& result, int target
   // The controller's pinhole model: the geometry in undistorted pixels.
   f.centre_x_px = chosen->undistorted.centre_px.x;
   f.centre_y_px = chosen->undistorted.centre_px.y;
-  f.size_px = chosen->undistorted.size_px;
   std::array<Eigen::Vector2d, 4> corners;
   for (std::size_t k = 0; k < 4; ++k) corners[k] = {chosen->undistorted.corners_px[k].x, chosen->undistorted.corners_px[k].y};
+  // The depth feature from the vertical edges, which the robot's heading off the normal does not
+  // shrink (ibvs::size_from_corners); the four edges' mean if the corners are degenerate.
+  const double vertical_px = ibvs::size_from_corners(corners);
+  f.size_px = vertical_px > 0 ? vertical_px : chosen->undistorted.size_px;
   f.off_normal_rad = ibvs::off_normal_from_corners(corners, camera, min_edge_difference);
   return f;
 }

@@ -15,7 +15,8 @@ namespace fogbot::server {
 /// negative (the pickup follows no tag yet) the largest tag in view, by its undistorted size: the
 /// nearest one for tags of one printed size, which the controller then locks on and follows alone
 /// (docs/ibvs.md, "Which tag"); the first of equal sizes. Its centre and size in undistorted pixels
-/// (TagDetection::undistorted), which the controller's pinhole model takes. The capture time is brought to the server's clock through robot_clock when it is synced;
+/// (TagDetection::undistorted), which the controller's pinhole model takes; the size is its vertical
+/// edges' mean (ibvs::size_from_corners), which does not shrink off the tag's normal. The capture time is brought to the server's clock through robot_clock when it is synced;
 /// otherwise it is now_us (the controller is not fed unsynced frames, but operators and the trace
 /// still see them). Its angle off the tag's normal from the undistorted corners in `camera`, the
 /// controller's model (ibvs::off_normal_from_corners with min_edge_difference).

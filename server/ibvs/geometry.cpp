@@ -75,6 +75,14 @@ std::optional<double> off_normal_from_corners(const std::array<Eigen::Vector2d, 
   return right > left ? magnitude : -magnitude;
 }
 
+double size_from_corners(const std::array<Eigen::Vector2d, 4>& corners_px) {
+  for (const Eigen::Vector2d& corner : corners_px) {
+    if (!corner.allFinite()) return 0;
+  }
+  // libapriltag's order: bottom-left, bottom-right, top-right, top-left.
+  return 0.5 * ((corners_px[3] - corners_px[0]).norm() + (corners_px[2] - corners_px[1]).norm());
+}
+
 double tag_normal_rad(const RobotPose& camera_pose, double tag_x_m, double tag_y_m, double off_normal_rad) {
   const double line_of_sight_rad = std::atan2(camera_pose.y_m - tag_y_m, camera_pose.x_m - tag_x_m);
   return wrap_angle(line_of_sight_rad - off_normal_rad);

@@ -31,7 +31,7 @@ struct Features {
   bool visible = false;
   double centre_x_px = 0;
   double centre_y_px = 0;
-  double size_px = 0;  // mean edge length of the tag in the image
+  double size_px = 0;  // the tag's size in the image: its vertical edges' mean (size_from_corners)
   int tag_id = -1;
   int64_t capture_us = 0;
   /// The view's angle off the tag's normal (off_normal_from_corners), where the corners told it.
@@ -109,6 +109,14 @@ Features features_from_camera_point(const Eigen::Vector3d& point, const CameraMo
 /// or the corners are degenerate.
 std::optional<double> off_normal_from_corners(const std::array<Eigen::Vector2d, 4>& corners_px,
                                               const CameraModel& camera, double min_edge_difference);
+
+/// The tag's size feature, in pixels, from its corners in libapriltag's order: the mean length of its
+/// two vertical edges (left and right of the upright tag). The robot turns about the vertical, so a
+/// tag seen phi off its normal keeps its vertical edges (the nearer one grows as the farther one
+/// shrinks) while its horizontal edges shrink by cos(phi): the mean of all four edges reads
+/// (1 + cos phi) / 2 of the size at the normal (0.85 at 45 degrees, a depth 17 % too far). On the
+/// normal both means are the same, so the target size is unchanged. 0 when a corner is not finite.
+double size_from_corners(const std::array<Eigen::Vector2d, 4>& corners_px);
 
 /// A camera-frame point moved into the odometry frame, given the camera pose.
 Eigen::Vector3d world_from_camera(const RobotPose& pose, const Eigen::Vector3d& camera_point);

@@ -38,8 +38,7 @@ TEST(TargetFeatures, TheTargetTagIsPickedOthersIgnored) {
 
 TEST(TargetFeatures, TheControllerGetsTheUndistortedGeometryOperatorsTheImagesCorners) {
   auto tag = square_tag(7, 300, 200, 96);
-  tag.undistorted.centre_px = {305, 198};  // where a lens had moved it from
-  tag.undistorted.size_px = 101;
+  tag.undistorted = square_tag(7, 305, 198, 101).undistorted;  // where a lens had moved it from
   const auto result = detection(1, 0, {tag});
   const ibvs::Features f = target_of(result, 7, protocol::ClockSync{}, 5);
   EXPECT_DOUBLE_EQ(f.centre_x_px, 305);
@@ -83,6 +82,17 @@ TEST(TargetFeatures, TheAngleOffTheNormalComesFromTheUndistortedCorners) {
   const ibvs::Features f = target_of(detection(1, 0, {tag}), 7, protocol::ClockSync{}, 5);
   ASSERT_TRUE(f.off_normal_rad);
   EXPECT_GT(*f.off_normal_rad, 0);
+}
+
+TEST(TargetFeatures, TheSizeIsTheVerticalEdgesMean) {
+  // A tag seen off its normal: horizontal edges shrunk to 80 px, vertical edges 92 and 100 px. The
+  // size is the vertical edges' mean, 96 px, not the four edges' 88 px (ibvs::size_from_corners).
+  auto tag = square_tag(7, 300, 200, 96);
+  tag.undistorted.corners_px = {cv::Point2f(260, 246), cv::Point2f(340, 250), cv::Point2f(340, 150),
+                                cv::Point2f(260, 154)};
+  tag.undistorted.size_px = 88;
+  const ibvs::Features f = target_of(detection(1, 0, {tag}), 7, protocol::ClockSync{}, 5);
+  EXPECT_NEAR(f.size_px, 96, 1e-4);
 }
 
 TEST(TargetFeatures, CaptureTimeIsOnTheServersClockWhenSyncedElseNow) {

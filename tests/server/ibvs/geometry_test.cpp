@@ -27,6 +27,31 @@ std::array<Eigen::Vector2d, 4> turned_tag(double depth_m, double phi_rad, double
   return out;
 }
 
+TEST(Geometry, TheSizeFeatureIsTheVerticalEdgesWhichDoNotShrinkOffTheNormal) {
+  // A 0.16 m tag 0.45 m ahead (the grasp's camera-to-tag distance): 600 * 0.16 / 0.45 = 213.3 px on
+  // the normal. Turned by phi its vertical edges stand at 0.45 -+ 0.08 sin(phi): their mean is
+  // 213.3 * 0.45^2 / (0.45^2 - (0.08 sin phi)^2), 0.4 % over at 30 degrees and 1.6 % over at 45.
+  // The four edges' mean falls with the horizontal edges' cos(phi): (1 + cos phi) / 2, 0.93 at 30
+  // and 0.85 at 45, whose depth reads 7 % and 17 % too far.
+  const double deg = std::numbers::pi / 180.0;
+  const double on_normal_px = 600.0 * 0.16 / 0.45;
+  for (double phi_deg : {0.0, 30.0, -30.0, 45.0, -45.0}) {
+    SCOPED_TRACE(testing::Message() << phi_deg << " deg");
+    const auto corners = turned_tag(0.45, phi_deg * deg);
+    const double lean = 0.08 * std::sin(phi_deg * deg);
+    const double expected = on_normal_px * 0.45 * 0.45 / (0.45 * 0.45 - lean * lean);
+    EXPECT_NEAR(size_from_corners(corners), expected, 0.01 * on_normal_px);
+    EXPECT_NEAR(size_from_corners(corners) / on_normal_px, 1.0, 0.02);
+    double four_edges = 0;
+    for (std::size_t i = 0; i < 4; ++i) four_edges += 0.25 * (corners[(i + 1) % 4] - corners[i]).norm();
+    EXPECT_NEAR(four_edges / on_normal_px, (1 + std::cos(phi_deg * deg)) / 2, 0.02);
+  }
+  // A corner that is not finite: no size.
+  auto broken = turned_tag(0.45, 0);
+  broken[2].x() = std::nan("");
+  EXPECT_EQ(size_from_corners(broken), 0.0);
+}
+
 TEST(Geometry, TheAngleOffTheTagsNormalFromItsCorners) {
   const CameraModel camera;
   const double deg = std::numbers::pi / 180.0;
