@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <queue>
 #include <random>
+#include <utility>
 
 #include "sim/network/impairment.hpp"
 
@@ -118,6 +119,37 @@ void record_hold(const RunSpec& spec, int64_t release, int64_t ramp_start, int64
   }
 }
 
+// The edge's 200 Hz tick over a unit: what has arrived is delivered, then the unit ticks.
+template <class Deliver>
+struct Ticker {
+  CommandUnit& unit;
+  Deliver deliver;           // (now_us, unit): hands the unit what has arrived by now_us
+  int64_t now = 0;           // the next tick's time
+  float previous_linear = 0.0F;
+
+  template <class OnTick>
+  void until(int64_t until_us, OnTick&& on_tick) {
+    for (; now <= until_us; now += kTickUs) {
+      deliver(now, unit);
+      const TickOutput out = unit.tick(now);
+      on_tick(now, out);
+      previous_linear = out.setpoint.linear_mps;
+    }
+  }
+  // After a release: run until at rest (or 3 s); the ramp's start and the zero crossing (-1: not seen).
+  std::pair<int64_t, int64_t> ramp_after(int64_t release_us) {
+    int64_t ramp_start = -1;
+    int64_t zero = -1;
+    until(release_us + 3000000, [&](int64_t t, const TickOutput& out) {
+      if (ramp_start < 0 && out.setpoint.linear_mps < previous_linear) ramp_start = t;
+      if (zero < 0 && out.setpoint.linear_mps == 0.0F) zero = t;
+    });
+    return {ramp_start, zero};
+  }
+};
+template <class Deliver>
+Ticker(CommandUnit&, Deliver) -> Ticker<Deliver>;
+
 }  // namespace
 
 RunResult run(const RunSpec& spec) {
@@ -130,16 +162,7 @@ RunResult run(const RunSpec& spec) {
   uint64_t seq = 0;
   RunResult result;
 
-  int64_t now = 0;  // the next tick's time
-  float previous_linear = 0.0F;
-  auto tick_until = [&](int64_t until_us, auto&& on_tick) {
-    for (; now <= until_us; now += kTickUs) {
-      link.deliver(now, unit);
-      const TickOutput out = unit.tick(now);
-      on_tick(now, out);
-      previous_linear = out.setpoint.linear_mps;
-    }
-  };
+  Ticker ticker{unit, [&link](int64_t t, CommandUnit& u) { link.deliver(t, u); }};
 
   // Start with the sender offset from the tick grid, as a real console would be.
   int64_t clock = 1234;
@@ -165,13 +188,13 @@ RunResult run(const RunSpec& spec) {
     for (int64_t nominal = hold_start; nominal < release; nominal += spec.period_us) {
       const int64_t sent = std::max(clock, nominal + send_jitter(rng));
       clock = sent;
-      tick_until(sent - 1, count_false_stops);
+      ticker.until(sent - 1, count_false_stops);
       const int64_t arrival = link.send(sent, false, drive_command(spec, ++seq, sent), &fates);
       first_drive_arrival = std::min(first_drive_arrival, arrival);
     }
     clock = release;
     int64_t first_stop_arrival = INT64_MAX;
-    tick_until(release - 1, count_false_stops);
+    ticker.until(release - 1, count_false_stops);
     if (spec.explicit_stop) {
       ++seq;
       for (int copy = 0; copy < 3; ++copy) {
@@ -185,14 +208,8 @@ RunResult run(const RunSpec& spec) {
     }
     const LastArrivals last = last_arrivals(fates);
     result.held_s += static_cast<double>(hold_us) * 1e-6;
-    // After release: run until at rest (or 3 s), measuring the ramp start and the zero crossing.
-    int64_t ramp_start = -1;
-    int64_t zero = -1;
-    tick_until(release + 3000000, [&](int64_t t, const TickOutput& out) {
-      if (ramp_start < 0 && out.setpoint.linear_mps < previous_linear) ramp_start = t;
-      if (zero < 0 && out.setpoint.linear_mps == 0.0F) zero = t;
-    });
-    clock = std::max(clock, now);
+    const auto [ramp_start, zero] = ticker.ramp_after(release);
+    clock = std::max(clock, ticker.now);
     record_hold(spec, release, ramp_start, zero, first_stop_arrival, last, result);
     if (!spec.explicit_stop) {
       std::stable_sort(fates.arrivals.begin(), fates.arrivals.end(),
@@ -209,16 +226,7 @@ RunResult replay(const RunSpec& spec, const std::vector<HoldFates>& fates) {
   Network network;
   uint64_t order = 0;
   RunResult result;
-  int64_t now = 0;  // the next tick's time, on run()'s grid
-  float previous_linear = 0.0F;
-  auto tick_until = [&](int64_t until_us, auto&& on_tick) {
-    for (; now <= until_us; now += kTickUs) {
-      deliver(network, now, unit);
-      const TickOutput out = unit.tick(now);
-      on_tick(now, out);
-      previous_linear = out.setpoint.linear_mps;
-    }
-  };
+  Ticker ticker{unit, [&network](int64_t t, CommandUnit& u) { deliver(network, t, u); }};  // on run()'s grid
   for (const HoldFates& hold : fates) {
     // Every copy of the hold enters the network at once: none is delivered before its arrival, and
     // equal arrivals keep their recorded order (run()'s send order), so the unit sees what it saw.
@@ -228,7 +236,7 @@ RunResult replay(const RunSpec& spec, const std::vector<HoldFates>& fates) {
       network.push(Packet{a.arrival_us, order++, false, command});
       first_drive_arrival = std::min(first_drive_arrival, a.arrival_us);
     }
-    tick_until(hold.release_us - 1, [&](int64_t t, const TickOutput& out) {
+    ticker.until(hold.release_us - 1, [&](int64_t t, const TickOutput& out) {
       for (std::size_t i = 0; i < out.event_count; ++i) {
         if (is_window_expiry(out, i, spec.source) && out.events[i].at_us >= first_drive_arrival && t >= hold.start_us) {
           ++result.false_stops;
@@ -237,12 +245,7 @@ RunResult replay(const RunSpec& spec, const std::vector<HoldFates>& fates) {
       }
     });
     result.held_s += static_cast<double>(hold.release_us - hold.start_us) * 1e-6;
-    int64_t ramp_start = -1;
-    int64_t zero = -1;
-    tick_until(hold.release_us + 3000000, [&](int64_t t, const TickOutput& out) {
-      if (ramp_start < 0 && out.setpoint.linear_mps < previous_linear) ramp_start = t;
-      if (zero < 0 && out.setpoint.linear_mps == 0.0F) zero = t;
-    });
+    const auto [ramp_start, zero] = ticker.ramp_after(hold.release_us);
     record_hold(spec, hold.release_us, ramp_start, zero, INT64_MAX, last_arrivals(hold), result);
     result.fates.push_back(hold);
   }
