@@ -141,13 +141,19 @@ TEST(RobotCamera, APickupStartedOnANamedTagKeepsItWhenTheRobotsFirstCameraStarts
   EXPECT_EQ(after.pickup.target_tag_id(), 7);  // the operator's, over the robot's box tag 3
 }
 
+// A robot with the webcam's camera and a pickup of its box tag started by the operator.
+RelayRig rig_running_pickup_with_webcam() {
+  RelayRig first;
+  first.robot(kRobot);
+  first.op(kOperator, kRobot);
+  first.deliver(kRobot, protocol::CameraInfo{1, webcam()});
+  first.deliver(kOperator, protocol::Mode{protocol::ModeKind::start_pickup, -1, 1});
+  first.take();
+  return first;
+}
+
 TEST(RobotCamera, ARunningPickupKeepsTheRobotsCameraItStartedWithUntilTheNextStart) {
-  RelayRig rig;
-  rig.robot(kRobot);
-  rig.op(kOperator, kRobot);
-  rig.deliver(kRobot, protocol::CameraInfo{1, webcam()});
-  rig.deliver(kOperator, protocol::Mode{protocol::ModeKind::start_pickup, -1, 1});
-  rig.take();
+  RelayRig rig = rig_running_pickup_with_webcam();
   ASSERT_TRUE(rig.relay.export_robot(kRobot).pickup.active());
   camera::RobotCamera refocused = webcam();
   refocused.model.fx_px = refocused.model.fy_px = 950;
@@ -176,16 +182,6 @@ TEST(RobotCamera, TheCameraMovesWithTheRobotsCloudState) {
 // robot's camera. Resumed where the CameraInfo is known, it takes that camera at once; resumed before
 // the CameraInfo arrived (both follow the robot's hello over a lossy link), it takes the camera when
 // it does, from where it is: neither restarts the pickup nor keeps the defaults to its end.
-RelayRig rig_running_pickup_with_webcam() {
-  RelayRig first;
-  first.robot(kRobot);
-  first.op(kOperator, kRobot);
-  first.deliver(kRobot, protocol::CameraInfo{1, webcam()});
-  first.deliver(kOperator, protocol::Mode{protocol::ModeKind::start_pickup, -1, 1});
-  first.take();
-  return first;
-}
-
 TEST(RobotCamera, APickupResumedWhereTheCameraIsKnownRunsWithItAtOnce) {
   RelayRig first = rig_running_pickup_with_webcam();
   const PickupCheckpoint running = first.relay.export_robot(kRobot).pickup.checkpoint();
